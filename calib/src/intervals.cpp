@@ -32,6 +32,25 @@ double median_of(std::vector<double>& v) {
   return *mid;
 }
 
+/// The χ² quantiles the detector needs for one window length; the quantile functions bisect,
+/// so they are computed once per thread for the last (dof, false_alarm) asked for.
+struct ChiSquareConstants {
+  double dof = -1.0, false_alarm = -1.0;
+  double q05 = 0.0, q50 = 0.0, threshold = 0.0;  // χ²(dof) at 0.05 and 0.5; χ²(3 dof) at 1 − false_alarm
+};
+
+const ChiSquareConstants& chi_square_constants(double dof, double false_alarm) {
+  thread_local ChiSquareConstants c;
+  if (c.dof != dof || c.false_alarm != false_alarm) {
+    c.q05 = stats::chi2_quantile(0.05, dof);
+    c.q50 = stats::chi2_quantile(0.5, dof);
+    c.threshold = stats::chi2_quantile(1.0 - false_alarm, 3.0 * dof);
+    c.dof = dof;
+    c.false_alarm = false_alarm;
+  }
+  return c;
+}
+
 double quantile_of(std::vector<double> v, double q) {
   const auto k = static_cast<std::ptrdiff_t>(std::floor(q * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + k, v.end());
@@ -90,40 +109,62 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
        << config.window_s << " s at " << fs << " Hz)";
     throw Error(os.str());
   }
-  for (std::size_t j = 0; j < n; ++j)
-    if (!readings.y_mps2[j].allFinite()) {
-      std::ostringstream os;
-      os << "detect_static: sample " << j << " is not finite " << fmt_vec(readings.y_mps2[j]);
-      throw Error(os.str());
-    }
+  static_assert(sizeof(Vec3) == 3 * sizeof(double), "readings are packed x, y, z triples");
+  const double* y = readings.y_mps2.front().data();  // y[3 j + i]: sample j, axis i
 
   // Dead axis: constant over the whole record. Also the record's scale and each axis's
   // quantization step (smallest non-zero change), which bound the noise floor from below.
-  const Vec3 y0 = readings.y_mps2.front();
-  double scale = 1e-3;
-  Vec3 quantum = Vec3::Constant(std::numeric_limits<double>::infinity());
+  // One branch-free pass over the packed samples, two samples (six lanes, lane l is axis l % 3)
+  // at a time so that the reductions are independent; max and min do not depend on the order.
+  // v − v is 0 for every finite v and NaN otherwise, so `nonfinite` flags NaN and ±inf.
+  using Lanes = Eigen::Array<double, 6, 1>;
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  Lanes quantum = Lanes::Constant(kInf), largest_step = Lanes::Zero(), largest_abs = Lanes::Zero(),
+        nonfinite = Lanes::Zero();
+  for (int l = 0; l < 3; ++l) {
+    largest_abs[l] = std::abs(y[l]);
+    nonfinite[l] = y[l] - y[l];
+  }
+  std::size_t m0 = 3;
+  for (; m0 + 6 <= 3 * n; m0 += 6) {
+    const Lanes v = Eigen::Map<const Lanes>(y + m0);
+    const Lanes d = (v - Eigen::Map<const Lanes>(y + m0 - 3)).abs();
+    nonfinite += v - v;
+    largest_abs = largest_abs.max(v.abs());
+    largest_step = largest_step.max(d);
+    quantum = quantum.min((d > 0.0).select(d, kInf));
+  }
+  for (int l = 0; m0 + static_cast<std::size_t>(l) < 3 * n; ++l) {  // the last sample when n is even
+    const double v = y[m0 + static_cast<std::size_t>(l)], d = std::abs(v - y[m0 + static_cast<std::size_t>(l) - 3]);
+    nonfinite[l] += v - v;
+    largest_abs[l] = std::max(largest_abs[l], std::abs(v));
+    largest_step[l] = std::max(largest_step[l], d);
+    quantum[l] = std::min(quantum[l], d > 0.0 ? d : kInf);
+  }
   for (int i = 0; i < 3; ++i) {
-    bool varies = false;
-    for (std::size_t j = 0; j < n; ++j) {
-      scale = std::max(scale, std::abs(readings.y_mps2[j](i)));
-      if (j > 0) {
-        const double d = std::abs(readings.y_mps2[j](i) - readings.y_mps2[j - 1](i));
-        if (d > 0.0) {
-          varies = true;
-          quantum(i) = std::min(quantum(i), d);
-        }
+    nonfinite[i] += nonfinite[i + 3];
+    largest_abs[i] = std::max(largest_abs[i], largest_abs[i + 3]);
+    largest_step[i] = std::max(largest_step[i], largest_step[i + 3]);
+    quantum[i] = std::min(quantum[i], quantum[i + 3]);
+  }
+  if (!(nonfinite[0] == 0.0 && nonfinite[1] == 0.0 && nonfinite[2] == 0.0))
+    for (std::size_t j = 0; j < n; ++j)
+      if (!readings.y_mps2[j].allFinite()) {
+        std::ostringstream os;
+        os << "detect_static: sample " << j << " is not finite " << fmt_vec(readings.y_mps2[j]);
+        throw Error(os.str());
       }
-    }
-    if (!varies && !config.allow_constant_axis) {
+  for (int i = 0; i < 3; ++i)
+    if (!(largest_step[i] > 0.0) && !config.allow_constant_axis) {
       std::ostringstream os;
-      os << "detect_static: axis " << i << " reads the constant " << y0(i) << " m/s^2 over all " << n
+      os << "detect_static: axis " << i << " reads the constant " << y[i] << " m/s^2 over all " << n
          << " samples (a dead axis): static intervals cannot be told from motion";
       throw Error(os.str());
     }
-  }
+  const double scale = std::max({1e-3, largest_abs[0], largest_abs[1], largest_abs[2]});
   Vec3 floor2;
   for (int i = 0; i < 3; ++i)
-    floor2(i) = std::max(std::pow(1e-7 * scale, 2), std::isfinite(quantum(i)) ? quantum(i) * quantum(i) / 12.0 : 0.0);
+    floor2(i) = std::max(std::pow(1e-7 * scale, 2), std::isfinite(quantum[i]) ? quantum[i] * quantum[i] / 12.0 : 0.0);
 
   // Window variances by sliding sums in double, re-referenced every block of windows: within a
   // block the data are centred on the block's first sample, so in a static stretch the sums
@@ -133,34 +174,46 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   std::array<std::vector<double>, 3> var;
   {
     constexpr std::size_t kBlock = 64;
-    const double wd = static_cast<double>(w);
+    const double wd = static_cast<double>(w), inv_w = 1.0 / wd, inv_w1 = 1.0 / (wd - 1.0);
     for (int i = 0; i < 3; ++i) var[i].resize(nw);
     for (std::size_t k0 = 0; k0 < nw; k0 += kBlock) {
-      const Vec3 c = readings.y_mps2[k0];
-      Vec3 s1 = Vec3::Zero(), s2 = Vec3::Zero();
-      for (std::size_t j = k0; j < k0 + w; ++j) {
-        const Vec3 d = readings.y_mps2[j] - c;
-        s1 += d;
-        s2 += d.cwiseAbs2();
-      }
+      double c[3], s1[3] = {0.0, 0.0, 0.0}, s2[3] = {0.0, 0.0, 0.0};
+      for (int i = 0; i < 3; ++i) c[i] = y[3 * k0 + i];
+      for (std::size_t j = k0; j < k0 + w; ++j)
+        for (int i = 0; i < 3; ++i) {
+          const double d = y[3 * j + i] - c[i];
+          s1[i] += d;
+          s2[i] += d * d;
+        }
       const std::size_t k1 = std::min(nw, k0 + kBlock);
       for (std::size_t k = k0; k < k1; ++k) {
-        if (k > k0) {
-          const Vec3 din = readings.y_mps2[k + w - 1] - c, dout = readings.y_mps2[k - 1] - c;
-          s1 += din - dout;
-          s2 += din.cwiseAbs2() - dout.cwiseAbs2();
+        for (int i = 0; i < 3; ++i) {
+          if (k > k0) {
+            const double din = y[3 * (k + w - 1) + i] - c[i], dout = y[3 * (k - 1) + i] - c[i];
+            s1[i] += din - dout;
+            s2[i] += din * din - dout * dout;
+          }
+          var[i][k] = std::max(0.0, (s2[i] - s1[i] * s1[i] * inv_w) * inv_w1);
         }
-        for (int i = 0; i < 3; ++i) var[i][k] = std::max(0.0, (s2(i) - s1(i) * s1(i) / wd) / (wd - 1));
       }
     }
   }
 
-  // A window spanning a timestamp gap is never static.
+  // A window spanning a timestamp gap is never static. The largest sample step bounds every
+  // window's span, so a record without gaps (the common case) skips the per-window test.
+  const bool timed = readings.t_ns.size() == n;
+  double dt_max_ns = 0.0;
+  if (timed) {
+    std::int64_t step = 0;
+    for (std::size_t j = 1; j < n; ++j) step = std::max(step, readings.t_ns[j] - readings.t_ns[j - 1]);
+    dt_max_ns = static_cast<double>(step);
+  }
   std::vector<std::uint8_t> gap(nw, 0);
-  if (readings.t_ns.size() == n) {
+  if (timed) {
     const double max_span_ns = 1.5 * static_cast<double>(w - 1) * 1e9 / fs + 1e9 / fs;
-    for (std::size_t k = 0; k < nw; ++k)
-      gap[k] = static_cast<double>(readings.t_ns[k + w - 1] - readings.t_ns[k]) > max_span_ns;
+    if (static_cast<double>(w - 1) * dt_max_ns > max_span_ns)
+      for (std::size_t k = 0; k < nw; ++k)
+        gap[k] = static_cast<double>(readings.t_ns[k + w - 1] - readings.t_ns[k]) > max_span_ns;
   }
 
   // Noise floor: χ²-corrected 5 % quantile as the first guess, then the median of the windows
@@ -175,12 +228,12 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
     sub_gap.push_back(gap[k]);
   }
   const std::size_t ns = sub_gap.size();
+  const ChiSquareConstants& quantiles = chi_square_constants(dof1, config.false_alarm);
   Vec3 sigma2;
-  for (int i = 0; i < 3; ++i)
-    sigma2(i) = std::max(floor2(i), quantile_of(sub[i], 0.05) * dof1 / stats::chi2_quantile(0.05, dof1));
-  double thr = stats::chi2_quantile(1.0 - config.false_alarm, 3.0 * dof1);
+  for (int i = 0; i < 3; ++i) sigma2(i) = std::max(floor2(i), quantile_of(sub[i], 0.05) * dof1 / quantiles.q05);
+  double thr = quantiles.threshold;
   if (config.threshold_factor > 0.0) thr = config.threshold_factor * 3.0 * dof1;
-  const double median_corr = dof1 / stats::chi2_quantile(0.5, dof1);
+  const double median_corr = dof1 / quantiles.q50;
   std::vector<double> v;
   v.reserve(ns);
   std::vector<std::uint8_t> sub_static(ns, 0);
@@ -204,67 +257,51 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
     sigma2 = next;
     if (settled) break;
   }
-  std::vector<std::uint8_t> is_static(nw, 0);
-  auto classify = [&]() {
-    std::size_t count = 0;
-    const Vec3 inv = sigma2.cwiseInverse() * dof1;
-    for (std::size_t k = 0; k < nw; ++k) {
-      const double st = var[0][k] * inv(0) + var[1][k] * inv(1) + var[2][k] * inv(2);
-      is_static[k] = !gap[k] && st < thr;
-      count += is_static[k];
-    }
-    return count;
-  };
-  const std::size_t n_static = classify();
-
   DetectionReport report;
   report.noise_sd_mps2 = sigma2.cwiseSqrt();
   report.threshold = thr;
   report.window_samples = w;
-  report.static_fraction = static_cast<double>(n_static) / static_cast<double>(nw);
 
-  // Union of static windows → runs of static samples → trimmed, long enough intervals.
-  std::vector<int> cover(n + 1, 0);
-  for (std::size_t k = 0; k < nw; ++k)
-    if (is_static[k]) {
-      ++cover[k];
-      --cover[k + w];
-    }
+  // Static windows → their union, as runs of static samples [run_begin, run_end) → cut at
+  // timestamp gaps (the sensor may have moved while nothing was recorded) → trimmed, long
+  // enough intervals.
   const std::size_t trim = static_cast<std::size_t>(std::lround(config.trim_s * fs));
   const std::size_t min_len =
       std::max<std::size_t>(2, static_cast<std::size_t>(std::lround(config.min_interval_s * fs)));
+  const double split_ns = 0.5e9 * config.window_s;
+  const bool may_split = timed && dt_max_ns > split_ns;
   std::size_t longest = 0;
-  int depth = 0;
-  bool in_run = false;
-  std::size_t run_begin = 0;
-  auto close_run = [&](std::size_t j) {
-    const std::size_t a = run_begin + trim;
-    const std::size_t b = j >= trim ? j - trim : 0;
+  auto keep = [&](std::size_t begin, std::size_t end) {
+    const std::size_t a = begin + trim;
+    const std::size_t b = end >= trim ? end - trim : 0;
     if (b > a) {
       longest = std::max(longest, b - a);
       if (b - a >= min_len) report.intervals.push_back(summarize(readings, a, b));
     }
   };
-  for (std::size_t j = 0; j <= n; ++j) {
-    bool s = false;
-    if (j < n) {
-      depth += cover[j];
-      s = depth > 0;
+  auto close_run = [&](std::size_t begin, std::size_t end) {
+    if (may_split)
+      for (std::size_t j = begin + 1; j < end; ++j)
+        if (static_cast<double>(readings.t_ns[j] - readings.t_ns[j - 1]) > split_ns) {
+          keep(begin, j);
+          begin = j;
+        }
+    keep(begin, end);
+  };
+  std::size_t n_static = 0, run_begin = 0, run_end = 0;  // run_end == 0: no run open
+  const Vec3 inv = sigma2.cwiseInverse() * dof1;
+  for (std::size_t k = 0; k < nw; ++k) {
+    const double st = var[0][k] * inv(0) + var[1][k] * inv(1) + var[2][k] * inv(2);
+    if (gap[k] || !(st < thr)) continue;
+    ++n_static;
+    if (run_end == 0 || k > run_end) {
+      if (run_end != 0) close_run(run_begin, run_end);
+      run_begin = k;
     }
-    // A gap in the timestamps ends a run (the sensor may have moved while nothing was recorded).
-    if (s && in_run && j > 0 && readings.t_ns.size() == n &&
-        static_cast<double>(readings.t_ns[j] - readings.t_ns[j - 1]) > 0.5e9 * config.window_s) {
-      close_run(j);
-      in_run = false;
-    }
-    if (s && !in_run) {
-      in_run = true;
-      run_begin = j;
-    } else if (!s && in_run) {
-      in_run = false;
-      close_run(j);
-    }
+    run_end = k + w;
   }
+  if (run_end != 0) close_run(run_begin, run_end);
+  report.static_fraction = static_cast<double>(n_static) / static_cast<double>(nw);
 
   // Everything "static" while the mean moves: the motion is hidden in the noise.
   if (report.intervals.size() == 1 && report.intervals[0].samples * 10 >= n * 9 && report.intervals[0].samples >= 8) {

@@ -9,7 +9,6 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
-#include <deque>
 #include <filesystem>
 #include <mutex>
 #include <thread>
@@ -33,91 +32,84 @@ namespace fs = std::filesystem;
 
 // ------------------------------------------------------------------------------------------
 // The ordered reduction: workers take trial indices in increasing order from a counter and
-// park results in a window; the calling thread commits them in index order. Because indices
-// are taken in order, the set of started trials is always a prefix, so when a stop is asked
-// for and the workers have finished what they took, the committed set is a prefix too.
+// park results in a window; whichever worker finds the next result in line ready commits it
+// and every consecutive one after it, one committer at a time. No thread exists only to commit
+// (on two cores a third, waking per trial, costs a context switch per trial), and the calling
+// thread is one of the workers. Because indices are taken in order, the set of started trials
+// is always a prefix, so when a stop is asked for and the workers have finished what they
+// took, the committed set is a prefix too.
 
 std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
                           const std::function<TrialResult(std::uint64_t)>& trial,
                           const std::function<void(TrialResult&&)>& commit, const std::atomic<bool>* stop) {
   if (end <= begin) return 0;
+  const auto stopping = [&] { return stop && stop->load(std::memory_order_relaxed); };
   const int n_workers = std::max(1, threads);
+  if (n_workers == 1) {
+    std::uint64_t t = begin;
+    for (; t < end && !stopping(); ++t) {
+      TrialResult r = trial(t);
+      r.trial = t;
+      commit(std::move(r));
+    }
+    return t - begin;
+  }
+
   const std::uint64_t window = static_cast<std::uint64_t>(std::max(64, 32 * n_workers));
-  std::mutex mu;
-  std::condition_variable cv_done, cv_space;
+  std::mutex mu;  // guards everything below; commit() itself runs unlocked, by one thread at a time
+  std::condition_variable cv_space;
   std::vector<std::optional<TrialResult>> slots(window);
   std::uint64_t next = begin, committed = begin;
-  int running = n_workers;
-  std::exception_ptr worker_error;
+  bool committing = false;
+  std::exception_ptr error;
 
-  const auto stopping = [&] { return stop && stop->load(std::memory_order_relaxed); };
   auto worker = [&] {
+    std::unique_lock lk(mu);
     for (;;) {
-      std::uint64_t idx;
-      {
-        std::unique_lock lk(mu);
-        cv_space.wait(lk, [&] { return next >= end || stopping() || next < committed + window || worker_error; });
-        if (next >= end || stopping() || worker_error) break;
-        idx = next++;
-      }
-      TrialResult r;
+      cv_space.wait(lk, [&] { return next >= end || stopping() || next < committed + window || error; });
+      if (next >= end || stopping() || error) break;
+      const std::uint64_t idx = next++;
+      lk.unlock();
+      std::optional<TrialResult> r;
       try {
         r = trial(idx);
-        r.trial = idx;
+        r->trial = idx;
       } catch (...) {
-        std::lock_guard lk(mu);
-        if (!worker_error) worker_error = std::current_exception();
+        lk.lock();
+        if (!error) error = std::current_exception();
         break;
       }
-      {
-        std::lock_guard lk(mu);
-        slots[idx % window] = std::move(r);
+      lk.lock();
+      slots[idx % window] = std::move(r);
+      if (committing) continue;  // the committer will find it
+      committing = true;
+      while (!error && slots[committed % window].has_value()) {
+        TrialResult ready = std::move(*slots[committed % window]);
+        slots[committed % window].reset();
+        lk.unlock();
+        std::exception_ptr commit_error;
+        try {
+          commit(std::move(ready));
+        } catch (...) {
+          commit_error = std::current_exception();
+        }
+        lk.lock();
+        if (commit_error && !error) error = commit_error;
+        if (!commit_error) ++committed;
+        cv_space.notify_all();
       }
-      cv_done.notify_one();
+      committing = false;
     }
-    {
-      std::lock_guard lk(mu);
-      --running;
-    }
-    cv_done.notify_one();
+    lk.unlock();
+    cv_space.notify_all();
   };
 
   std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(n_workers));
-  for (int i = 0; i < n_workers; ++i) pool.emplace_back(worker);
-
-  std::exception_ptr commit_error;
-  for (;;) {
-    std::optional<TrialResult> r;
-    {
-      std::unique_lock lk(mu);
-      // Stop waiting for a periodic check of the stop flag (a worker blocked on a full window
-      // wakes only through cv_space).
-      cv_done.wait(lk, [&] { return slots[committed % window].has_value() || (running == 0) || worker_error; });
-      if (!slots[committed % window].has_value()) {
-        if (running == 0 || worker_error) break;
-        continue;
-      }
-      r = std::move(slots[committed % window]);
-      slots[committed % window].reset();
-    }
-    if (!commit_error) {
-      try {
-        commit(std::move(*r));
-      } catch (...) {
-        commit_error = std::current_exception();
-      }
-    }
-    {
-      std::lock_guard lk(mu);
-      ++committed;
-      if (commit_error && !worker_error) worker_error = commit_error;
-    }
-    cv_space.notify_all();
-  }
-  cv_space.notify_all();
+  pool.reserve(static_cast<std::size_t>(n_workers - 1));
+  for (int i = 1; i < n_workers; ++i) pool.emplace_back(worker);
+  worker();
   for (auto& t : pool) t.join();
-  if (worker_error) std::rethrow_exception(worker_error);
+  if (error) std::rethrow_exception(error);
   return committed - begin;
 }
 

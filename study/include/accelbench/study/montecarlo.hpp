@@ -73,9 +73,10 @@ nlohmann::ordered_json without_timing(nlohmann::ordered_json summary);
 std::string format_summary_table(const nlohmann::ordered_json& summary);
 
 /// The ordered reduction at the heart of run_study, exposed for tests: runs trial(t) for t in
-/// [begin, end) on `threads` workers and calls commit(result) in increasing t, from the calling
-/// thread. Stops taking new trials once *stop is set; returns the number committed (always a
-/// prefix [begin, begin + n)).
+/// [begin, end) on `threads` workers (the calling thread is one) and calls commit(result) in
+/// increasing t, one call at a time, on whichever worker finds the next result ready. Stops
+/// taking new trials once *stop is set; returns the number committed (always a prefix
+/// [begin, begin + n)). An exception from trial or commit stops the run and is rethrown.
 std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
                           const std::function<TrialResult(std::uint64_t)>& trial,
                           const std::function<void(TrialResult&&)>& commit, const std::atomic<bool>* stop);
