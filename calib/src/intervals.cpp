@@ -51,7 +51,7 @@ const ChiSquareConstants& chi_square_constants(double dof, double false_alarm) {
   return c;
 }
 
-double quantile_of(std::vector<double> v, double q) {
+double quantile_of(std::vector<double>& v, double q) {
   const auto k = static_cast<std::ptrdiff_t>(std::floor(q * static_cast<double>(v.size() - 1)));
   std::nth_element(v.begin(), v.begin() + k, v.end());
   return v[static_cast<std::size_t>(k)];
@@ -99,6 +99,11 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   if (!readings.t_ns.empty() && readings.t_ns.size() != n) {
     std::ostringstream os;
     os << "detect_static: " << readings.t_ns.size() << " timestamps for " << n << " samples";
+    throw Error(os.str());
+  }
+  if (n < 3) {
+    std::ostringstream os;
+    os << "detect_static: the record has " << n << " samples, shorter than one window (at least 3 samples)";
     throw Error(os.str());
   }
   const double fs = nominal_rate_hz(readings);
@@ -218,7 +223,10 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
 
   // Noise floor: χ²-corrected 5 % quantile as the first guess, then the median of the windows
   // classified static (corrected by the χ² median), iterated to a fixed point. Overlapping
-  // windows carry little new information, so the floor uses every (w/8)-th window.
+  // windows carry little new information, so the floor uses every (w/8)-th window. An axis
+  // clipped at the range has no noise: its floor comes only from windows where it is not
+  // clipped (a triad clipped in every pose would otherwise collapse the floor to zero and
+  // find nothing static, hiding the real cause).
   const double dof1 = static_cast<double>(w - 1);
   const std::size_t stride = std::max<std::size_t>(1, w / 8);
   std::array<std::vector<double>, 3> sub;
@@ -228,30 +236,49 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
     sub_gap.push_back(gap[k]);
   }
   const std::size_t ns = sub_gap.size();
+  // clipped[i][s]: sub-window s holds a sample clipped on axis i (empty: no axis ever clipped).
+  std::array<std::vector<std::uint8_t>, 3> clipped;
+  if (readings.saturated.size() == n &&
+      std::any_of(readings.saturated.begin(), readings.saturated.end(), [](std::uint8_t f) { return f != 0; })) {
+    for (int i = 0; i < 3; ++i) {
+      std::vector<std::uint32_t> count(n + 1, 0);  // count[j]: clipped samples of axis i before j
+      for (std::size_t j = 0; j < n; ++j) count[j + 1] = count[j] + ((readings.saturated[j] >> i) & 1u);
+      clipped[i].resize(ns);
+      for (std::size_t q = 0; q < ns; ++q) clipped[i][q] = count[q * stride + w] > count[q * stride];
+      if (std::all_of(clipped[i].begin(), clipped[i].end(), [](std::uint8_t c) { return c != 0; }))
+        clipped[i].clear();  // clipped everywhere: nothing better than its flat windows
+    }
+  }
+  const auto usable = [&](int i, std::size_t q) { return clipped[i].empty() || !clipped[i][q]; };
   const ChiSquareConstants& quantiles = chi_square_constants(dof1, config.false_alarm);
+  std::vector<double> v;
+  v.reserve(ns);
   Vec3 sigma2;
-  for (int i = 0; i < 3; ++i) sigma2(i) = std::max(floor2(i), quantile_of(sub[i], 0.05) * dof1 / quantiles.q05);
+  for (int i = 0; i < 3; ++i) {
+    v.clear();
+    for (std::size_t q = 0; q < ns; ++q)
+      if (usable(i, q)) v.push_back(sub[i][q]);
+    sigma2(i) = std::max(floor2(i), quantile_of(v, 0.05) * dof1 / quantiles.q05);
+  }
   double thr = quantiles.threshold;
   if (config.threshold_factor > 0.0) thr = config.threshold_factor * 3.0 * dof1;
   const double median_corr = dof1 / quantiles.q50;
-  std::vector<double> v;
-  v.reserve(ns);
   std::vector<std::uint8_t> sub_static(ns, 0);
   for (int iter = 0; iter < 12; ++iter) {
     const Vec3 inv = sigma2.cwiseInverse() * dof1;
     std::size_t count = 0;
-    for (std::size_t k = 0; k < ns; ++k) {
-      const double st = sub[0][k] * inv(0) + sub[1][k] * inv(1) + sub[2][k] * inv(2);
-      sub_static[k] = !sub_gap[k] && st < thr;
-      count += sub_static[k];
+    for (std::size_t q = 0; q < ns; ++q) {
+      const double st = sub[0][q] * inv(0) + sub[1][q] * inv(1) + sub[2][q] * inv(2);
+      sub_static[q] = !sub_gap[q] && st < thr;
+      count += sub_static[q];
     }
     if (count == 0) break;
-    Vec3 next;
+    Vec3 next = sigma2;
     for (int i = 0; i < 3; ++i) {
       v.clear();
-      for (std::size_t k = 0; k < ns; ++k)
-        if (sub_static[k]) v.push_back(sub[i][k]);
-      next(i) = std::max(floor2(i), median_of(v) * median_corr);
+      for (std::size_t q = 0; q < ns; ++q)
+        if (sub_static[q] && usable(i, q)) v.push_back(sub[i][q]);
+      if (!v.empty()) next(i) = std::max(floor2(i), median_of(v) * median_corr);
     }
     const bool settled = ((next - sigma2).array().abs() <= 1e-3 * sigma2.array()).all();
     sigma2 = next;
@@ -294,7 +321,9 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
     const double st = var[0][k] * inv(0) + var[1][k] * inv(1) + var[2][k] * inv(2);
     if (gap[k] || !(st < thr)) continue;
     ++n_static;
-    if (run_end == 0 || k > run_end) {
+    // Windows that share no sample do not join: every window across the boundary between them
+    // is moving (a step in the readings, e.g. a knock or two poses with nothing between).
+    if (run_end == 0 || k >= run_end) {
       if (run_end != 0) close_run(run_begin, run_end);
       run_begin = k;
     }
@@ -303,7 +332,12 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   if (run_end != 0) close_run(run_begin, run_end);
   report.static_fraction = static_cast<double>(n_static) / static_cast<double>(nw);
 
-  // Everything "static" while the mean moves: the motion is hidden in the noise.
+  // One static interval over (nearly) the whole record is either a sensor that never moved or
+  // motion hidden in the noise. Two tests tell the latter: the quarters' means differ beyond
+  // their noise, or the noise floor is so high that no change of orientation could have been
+  // seen. A step Δ in mid-window raises the statistic by about (w/4) Σ Δ_i²/σ_i², so the
+  // smallest visible step, along the quietest axis, is 2 σ_min √((thr − 3(w−1)) / w); turning a
+  // triad moves its reading by at most twice the reading's magnitude (gravity).
   if (report.intervals.size() == 1 && report.intervals[0].samples * 10 >= n * 9 && report.intervals[0].samples >= 8) {
     const StaticInterval& whole = report.intervals[0];
     double chi2 = 0.0;
@@ -313,11 +347,23 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
       chi2 += static_cast<double>(q) *
               ((s.mean_mps2 - whole.mean_mps2).cwiseAbs2().array() / sigma2.array()).sum();
     }
+    const double smallest_step = 2.0 * std::sqrt(sigma2.minCoeff()) *
+                                 std::sqrt(std::max(0.0, thr - 3.0 * dof1) / static_cast<double>(w));
+    const double largest_turn = 2.0 * whole.mean_mps2.norm();
     if (chi2 > stats::chi2_quantile(1.0 - 1e-9, 9.0)) {
       std::ostringstream os;
       os << "detect_static: no static interval can be found: at the estimated noise floor sd "
          << fmt_vec(report.noise_sd_mps2) << " m/s^2 the whole record looks static, yet its mean moves between "
          << "its quarters (chi2 = " << chi2 << " on 9 dof): the motion is hidden in the noise";
+      throw Error(os.str());
+    }
+    if (smallest_step > largest_turn) {
+      std::ostringstream os;
+      os << "detect_static: no static interval can be found: the estimated noise floor sd "
+         << fmt_vec(report.noise_sd_mps2) << " m/s^2 hides any change of the reading smaller than " << smallest_step
+         << " m/s^2 in a " << config.window_s << " s window, and turning the sensor changes its reading of "
+         << whole.mean_mps2.norm() << " m/s^2 by at most " << largest_turn
+         << " m/s^2: the whole record looks static whether or not it moved (longer windows or less noise are needed)";
       throw Error(os.str());
     }
   }

@@ -40,7 +40,7 @@ std::string gap_failure(const model::Readings& r, const std::vector<calib::Nomin
       const auto& w = windows[k];
       if (w.start_ns < b && w.end_ns > a) {
         std::ostringstream os;
-        os << "readings: timestamps jump by " << (static_cast<double>(b) - static_cast<double>(a)) * 1e-9
+        os << "readings: a timestamp gap of " << (static_cast<double>(b) - static_cast<double>(a)) * 1e-9
            << " s between samples " << j - 1 << " and " << j << " (t = " << a * 1e-9 << " s to " << b * 1e-9
            << " s), longer than a dwell (" << dwell_ns * 1e-9 << " s): pose " << k << " (dwell " << w.start_ns * 1e-9
            << " s to " << w.end_ns * 1e-9 << " s) was not recorded";

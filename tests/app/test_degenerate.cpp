@@ -93,8 +93,7 @@ std::string write_temp(const std::string& name, const std::string& text) {
 }  // namespace
 
 // The synthetic record itself is sound: six positions calibrate.
-// OPEN (disabled until fixed): fails today, see docs/hardening.md "Open".
-TEST(Degenerate, DISABLED_ControlSixPositionsCalibrate) {
+TEST(Degenerate, ControlSixPositionsCalibrate) {
   const Synth s = synth(kSix);
   const study::PipelineResult r = study::run_pipeline(s.readings, &s.windows, config({"known_pose"}));
   ASSERT_TRUE(r.detect_failure.empty()) << r.detect_failure;
@@ -139,8 +138,7 @@ TEST(Degenerate, ConstantReadingsOnOneAxis) {
   EXPECT_THAT(o.failure, HasSubstr("dead axis"));
 }
 
-// OPEN (disabled until fixed): fails today, see docs/hardening.md "Open".
-TEST(Degenerate, DISABLED_ReadingsSaturatedInEveryPose) {
+TEST(Degenerate, ReadingsSaturatedInEveryPose) {
   // a ±0.5 g range: in every one of the six positions one axis sees 1 g and is clipped
   Synth s = synth(kSix);
   const double range = 0.5 * kG;
@@ -161,8 +159,7 @@ TEST(Degenerate, DISABLED_ReadingsSaturatedInEveryPose) {
   }
 }
 
-// OPEN (disabled until fixed): fails today, see docs/hardening.md "Open".
-TEST(Degenerate, DISABLED_DataFileOfOneLine) {
+TEST(Degenerate, DataFileOfOneLine) {
   const std::string header =
       "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],"
       "a_RS_S_z [m s^-2]\n";
@@ -189,8 +186,7 @@ TEST(Degenerate, DISABLED_DataFileOfOneLine) {
   EXPECT_THROW((void)calib::detect_static(r2, config({}).detector), Error);
 }
 
-// OPEN (disabled until fixed): fails today, see docs/hardening.md "Open".
-TEST(Degenerate, DISABLED_TimestampGapLongerThanADwell) {
+TEST(Degenerate, TimestampGapLongerThanADwell) {
   // six positions with 3 s dwells; the samples of the fourth dwell (and its moves) are missing
   Synth s = synth(kSix);
   const std::int64_t gap_from = s.windows[3].start_ns - kStep_ns * 50, gap_to = s.windows[3].end_ns + kStep_ns * 50;
@@ -213,8 +209,7 @@ TEST(Degenerate, DISABLED_TimestampGapLongerThanADwell) {
 
 // A scenario whose white noise (10 g per sample) hides the moves: the detector finds no static
 // interval, says so, and `run` counts every trial of every method as failed with that reason.
-// OPEN (disabled until fixed): fails today, see docs/hardening.md "Open".
-TEST(Degenerate, DISABLED_NoiseSoHighNoStaticIntervalIsFound) {
+TEST(Degenerate, NoiseSoHighNoStaticIntervalIsFound) {
   const study::Scenario sc = study::load_scenario_text(R"(name: drowned
 seed: 5
 schedule: {preset: six_position, dwell_s: 2.0, transition_s: 1.0, initial_rest_s: 1.0}

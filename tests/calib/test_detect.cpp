@@ -179,5 +179,50 @@ TEST(DetectStatic, TimestampGapSplitsAnInterval) {
   EXPECT_GE(iv[1].start_ns, units::s_to_ns(6.0));
 }
 
+// Two poses with nothing between them (a step in the readings, as from a knock, or a file with
+// the moves cut out): every window across the step is moving, so the two dwells are two
+// intervals, never one whose mean is halfway between the poses.
+TEST(DetectStatic, StepBetweenTwoPosesIsTwoIntervals) {
+  test::SynthSpec spec;
+  spec.up_B = {Vec3::UnitX(), Vec3::UnitY()};
+  spec.dwell_s = 5.0;
+  spec.transition_s = 0.0;
+  spec.rest_s = 0.0;
+  spec.det = test::linear_sensor();
+  spec.sigma_mps2 = Vec3::Constant(1e-2);
+  const test::Synth s = test::synthesize(spec);
+  const auto iv = detect_static(s.readings, DetectorConfig{});
+  ASSERT_EQ(iv.size(), 2u);
+  const model::LinearCalibration lin = model::linear_part(test::linear_sensor());
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Vec3 f_truth = lin.forward(kG * spec.up_B[k]);
+    // within 5 standard errors of the pose's true mean reading on every axis
+    EXPECT_LT((iv[k].mean_mps2 - f_truth).cwiseAbs().maxCoeff(), 5.0 * 1e-2 / std::sqrt(static_cast<double>(iv[k].samples)))
+        << "interval " << k;
+    EXPECT_LT(iv[k].sd_mps2.maxCoeff(), 1.5e-2) << "interval " << k << " straddles the step";
+  }
+}
+
+// A triad clipped in every pose (range ±0.5 g: the axis along gravity reads the range): the
+// clipped axis carries no noise, which must not collapse the noise floor; the detector finds
+// the dwells and then refuses them because they hold clipped readings, saying so.
+TEST(DetectStatic, ClippedInEveryPoseSaysSaturated) {
+  test::SynthSpec spec;
+  spec.up_B = {Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitX(), -Vec3::UnitY(), -Vec3::UnitZ()};
+  spec.det = test::linear_sensor();
+  spec.sigma_mps2 = Vec3::Constant(1e-2);
+  test::Synth s = test::synthesize(spec);
+  const double range = 0.5 * kG;
+  s.readings.saturated.assign(s.readings.size(), 0);
+  for (std::size_t j = 0; j < s.readings.size(); ++j)
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(s.readings.y_mps2[j](i)) > range) {
+        s.readings.y_mps2[j](i) = std::copysign(range, s.readings.y_mps2[j](i));
+        s.readings.saturated[j] |= static_cast<std::uint8_t>(1u << i);
+      }
+  // all six dwells found (the floor did not collapse), each refused for its clipped axis
+  expect_error(s.readings, "all 6 static intervals hold readings saturated");
+}
+
 }  // namespace
 }  // namespace accelbench::calib
