@@ -111,14 +111,19 @@ void ellipsoid_fit(const std::vector<PoseObservation>& poses, double g, Mat3* U,
   double s = 0.0;
   for (const auto& p : poses) s += (p.mean_mps2 - c).squaredNorm();
   s = std::sqrt(s / static_cast<double>(K));
-  Eigen::MatrixXd D(K, 10);
+  // Algebraic fit: the unit q minimising |D q| (rows d_k: the quadric's monomials at the centred,
+  // scaled means), i.e. the eigenvector of DᵀD with the smallest eigenvalue. The monomials are
+  // O(1) after scaling, so forming DᵀD costs no accuracy that matters for a starting point.
+  Eigen::Matrix<double, 10, 10> DtD = Eigen::Matrix<double, 10, 10>::Zero();
   for (Eigen::Index k = 0; k < K; ++k) {
     const Vec3 x = (poses[static_cast<std::size_t>(k)].mean_mps2 - c) / s;
-    D.row(k) << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2), 2 * x(1) * x(2), x(0), x(1),
-        x(2), 1.0;
+    Eigen::Matrix<double, 10, 1> d;
+    d << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2), 2 * x(1) * x(2), x(0), x(1), x(2), 1.0;
+    DtD.selfadjointView<Eigen::Lower>().rankUpdate(d);
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(D, Eigen::ComputeFullV);
-  const Eigen::VectorXd q = svd.matrixV().col(9);
+  const Eigen::Matrix<double, 10, 10> DtD_full = DtD.selfadjointView<Eigen::Lower>();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 10, 10>> algebraic(DtD_full);
+  const Eigen::Matrix<double, 10, 1> q = algebraic.eigenvectors().col(0);
   Mat3 A;
   A << q(0), q(3), q(4), q(3), q(1), q(5), q(4), q(5), q(2);
   const Vec3 p(q(6), q(7), q(8));
@@ -185,11 +190,13 @@ Estimate orientation_free(const CalibInput& in) {
     Vec3 c = Vec3::Zero();
     for (const auto& p : in.poses) c += p.mean_mps2;
     c /= static_cast<double>(K);
-    Eigen::Matrix3Xd C(3, static_cast<Eigen::Index>(K));
-    for (std::size_t k = 0; k < K; ++k) C.col(static_cast<Eigen::Index>(k)) = in.poses[k].mean_mps2 - c;
-    Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(C, Eigen::ComputeFullU);
-    if (svd.singularValues()(2) < 1e-3 * svd.singularValues()(0)) {
-      const Vec3 n = svd.matrixU().col(2);
+    // Scatter matrix S = Σ (m − c)(m − c)ᵀ: its eigenvalues are the squared singular values of
+    // the centred means, so s₃ < 10⁻³ s₁ is λ₃ < 10⁻⁶ λ₁ (well inside double precision).
+    Mat3 S = Mat3::Zero();
+    for (const auto& p : in.poses) S += (p.mean_mps2 - c) * (p.mean_mps2 - c).transpose();
+    const Eigen::SelfAdjointEigenSolver<Mat3> es(S);  // eigenvalues ascending
+    if (es.eigenvalues()(0) < 1e-6 * es.eigenvalues()(2)) {
+      const Vec3 n = es.eigenvectors().col(0);
       for (std::size_t k = 0; k < K; ++k) {
         const Vec3 d = in.poses[k].mean_mps2 - c;
         u[k] = (d - d.dot(n) * n).normalized();
@@ -227,8 +234,14 @@ Estimate orientation_free(const CalibInput& in) {
                              uv[k].data());
     problem.SetManifold(uv[k].data(), &sphere);
   }
+  // The Schur ordering given, not searched for: directions first (eliminated), then U, b.
+  ceres::Solver::Options options = solver_options(in);
+  options.linear_solver_ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (auto& d : uv) options.linear_solver_ordering->AddElementToGroup(d.data(), 0);
+  options.linear_solver_ordering->AddElementToGroup(Uv, 1);
+  options.linear_solver_ordering->AddElementToGroup(bv, 1);
   ceres::Solver::Summary summary;
-  ceres::Solve(solver_options(in), &problem, &summary);
+  ceres::Solve(options, &problem, &summary);
   double all[9] = {Uv[0], Uv[1], Uv[2], Uv[3], Uv[4], Uv[5], bv[0], bv[1], bv[2]};
   check_summary(method, summary, all, 9);
 

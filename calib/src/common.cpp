@@ -91,24 +91,34 @@ Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& u) {
 
 Eigen::Matrix<double, 12, 12> linear_information(const Mat3& M, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
                                                  double g, bool free_directions, double prior_info) {
+  // r = m − (g M u + b). Row i of J_θ is g uᵀ in columns 3i..3i+2 and 1 in column 9 + i, so
+  // J_θᵀ W J_θ is written block by block; J_u = g M B(u) (3×2, B a tangent basis at u).
   Eigen::Matrix<double, 12, 12> H = Eigen::Matrix<double, 12, 12>::Zero();
   for (std::size_t k = 0; k < u.size(); ++k) {
-    // r = m − (g M u + b): J_θ (3×12), J_u (3×2) in the tangent basis.
-    Eigen::Matrix<double, 3, 12> Jt = Eigen::Matrix<double, 3, 12>::Zero();
+    const Vec3& uk = u[k];
+    const Vec3& wk = w[k];
+    const Mat3 uuT = uk * uk.transpose();
     for (int i = 0; i < 3; ++i) {
-      Jt.block<1, 3>(i, 3 * i) = g * u[k].transpose();
-      Jt(i, 9 + i) = 1.0;
+      H.block<3, 3>(3 * i, 3 * i) += (g * g * wk(i)) * uuT;
+      H.block<3, 1>(3 * i, 9 + i) += (g * wk(i)) * uk;
+      H(9 + i, 9 + i) += wk(i);
     }
-    const Eigen::Matrix3d W = w[k].asDiagonal();
-    Eigen::Matrix<double, 12, 12> Hk = Jt.transpose() * W * Jt;
     if (free_directions) {
-      const Eigen::Matrix<double, 3, 2> Ju = g * M * tangent_basis(u[k]);
-      const Eigen::Matrix<double, 12, 2> Htu = Jt.transpose() * W * Ju;
-      const Eigen::Matrix2d Huu = Ju.transpose() * W * Ju + prior_info * Eigen::Matrix2d::Identity();
-      Hk -= Htu * Huu.ldlt().solve(Htu.transpose());
+      // Eliminate the direction: H −= H_θu H_uu⁻¹ H_uθ.
+      const Eigen::Matrix<double, 3, 2> Ju = g * M * tangent_basis(uk);
+      const Eigen::Matrix<double, 3, 2> WJu = wk.asDiagonal() * Ju;
+      Eigen::Matrix<double, 12, 2> Htu;
+      for (int i = 0; i < 3; ++i) {
+        Htu.block<3, 2>(3 * i, 0) = g * uk * WJu.row(i);
+        Htu.row(9 + i) = WJu.row(i);
+      }
+      const Eigen::Matrix2d Huu = Ju.transpose() * WJu + prior_info * Eigen::Matrix2d::Identity();
+      const Eigen::Matrix<double, 12, 2> Z = Htu * Huu.inverse();
+      H.noalias() -= Z * Htu.transpose();
     }
-    H += Hk;
   }
+  // Only the upper M–b blocks were accumulated; mirror them.
+  for (int i = 0; i < 3; ++i) H.block<1, 3>(9 + i, 3 * i) = H.block<3, 1>(3 * i, 9 + i).transpose();
   return 0.5 * (H + H.transpose());
 }
 

@@ -57,6 +57,72 @@ double quantile_of(std::vector<double>& v, double q) {
   return v[static_cast<std::size_t>(k)];
 }
 
+
+/// Smallest non-zero change of axis i over the first n packed samples (∞ if none).
+double quantization_step(const double* y, std::size_t n, int i) {
+  double q = std::numeric_limits<double>::infinity();
+  for (std::size_t j = 1; j < n; ++j) {
+    const double d = std::abs(y[3 * j + static_cast<std::size_t>(i)] - y[3 * (j - 1) + static_cast<std::size_t>(i)]);
+    if (d > 0.0) q = std::min(q, d);
+  }
+  return q;
+}
+
+/// The sub-sampled window variances and what the noise-floor iteration needs of them.
+struct FloorInput {
+  const std::array<std::vector<double>, 3>& var;        // per axis, every stride-th window
+  const std::vector<std::uint8_t>& gap;                 // window spans a timestamp gap
+  const std::array<std::vector<std::uint8_t>, 3>& clipped;  // per axis (empty: never clipped)
+  double dof;                                           // w − 1
+  double threshold;                                     // on the statistic S
+  double q05_corr, q50_corr;                            // dof / χ²(dof) quantile at 0.05, 0.5
+};
+
+/// Per-axis noise variance: χ²-corrected 5 % quantile as the first guess, then the median of
+/// the windows classified static (corrected by the χ² median), iterated to a fixed point; never
+/// below floor2. *below_watch is set when an estimate before flooring falls below watch (the
+/// caller's bound on where a different floor could have changed the result).
+Vec3 noise_floor(const FloorInput& in, const Vec3& floor2, const Vec3& watch, bool* below_watch) {
+  const std::size_t ns = in.gap.size();
+  const auto usable = [&](int i, std::size_t q) { return in.clipped[i].empty() || !in.clipped[i][q]; };
+  const auto floored = [&](int i, double raw) {
+    if (raw < watch(i)) *below_watch = true;
+    return std::max(floor2(i), raw);
+  };
+  *below_watch = false;
+  std::vector<double> v;
+  v.reserve(ns);
+  Vec3 sigma2;
+  for (int i = 0; i < 3; ++i) {
+    v.clear();
+    for (std::size_t q = 0; q < ns; ++q)
+      if (usable(i, q)) v.push_back(in.var[i][q]);
+    sigma2(i) = floored(i, quantile_of(v, 0.05) * in.q05_corr);
+  }
+  std::vector<std::uint8_t> is_static(ns, 0);
+  for (int iter = 0; iter < 12; ++iter) {
+    const Vec3 inv = sigma2.cwiseInverse() * in.dof;
+    std::size_t count = 0;
+    for (std::size_t q = 0; q < ns; ++q) {
+      const double st = in.var[0][q] * inv(0) + in.var[1][q] * inv(1) + in.var[2][q] * inv(2);
+      is_static[q] = !in.gap[q] && st < in.threshold;
+      count += is_static[q];
+    }
+    if (count == 0) break;
+    Vec3 next = sigma2;
+    for (int i = 0; i < 3; ++i) {
+      v.clear();
+      for (std::size_t q = 0; q < ns; ++q)
+        if (is_static[q] && usable(i, q)) v.push_back(in.var[i][q]);
+      if (!v.empty()) next(i) = floored(i, median_of(v) * in.q50_corr);
+    }
+    const bool settled = ((next - sigma2).array().abs() <= 1e-3 * sigma2.array()).all();
+    sigma2 = next;
+    if (settled) break;
+  }
+  return sigma2;
+}
+
 }  // namespace
 
 StaticInterval summarize(const model::Readings& readings, std::size_t begin, std::size_t end) {
@@ -116,65 +182,43 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   }
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "readings are packed x, y, z triples");
   const double* y = readings.y_mps2.front().data();  // y[3 j + i]: sample j, axis i
-
-  // Dead axis: constant over the whole record. Also the record's scale and each axis's
-  // quantization step (smallest non-zero change), which bound the noise floor from below.
-  // One branch-free pass over the packed samples, two samples (six lanes, lane l is axis l % 3)
-  // at a time so that the reductions are independent; max and min do not depend on the order.
-  // v − v is 0 for every finite v and NaN otherwise, so `nonfinite` flags NaN and ±inf.
-  using Lanes = Eigen::Array<double, 6, 1>;
-  constexpr double kInf = std::numeric_limits<double>::infinity();
-  Lanes quantum = Lanes::Constant(kInf), largest_step = Lanes::Zero(), largest_abs = Lanes::Zero(),
-        nonfinite = Lanes::Zero();
-  for (int l = 0; l < 3; ++l) {
-    largest_abs[l] = std::abs(y[l]);
-    nonfinite[l] = y[l] - y[l];
+  {
+    const Eigen::Map<const Eigen::ArrayXd> flat(y, static_cast<Eigen::Index>(3 * n));
+    if (!flat.allFinite())
+      for (std::size_t j = 0; j < n; ++j)
+        if (!readings.y_mps2[j].allFinite()) {
+          std::ostringstream os;
+          os << "detect_static: sample " << j << " is not finite " << fmt_vec(readings.y_mps2[j]);
+          throw Error(os.str());
+        }
   }
-  std::size_t m0 = 3;
-  for (; m0 + 6 <= 3 * n; m0 += 6) {
-    const Lanes v = Eigen::Map<const Lanes>(y + m0);
-    const Lanes d = (v - Eigen::Map<const Lanes>(y + m0 - 3)).abs();
-    nonfinite += v - v;
-    largest_abs = largest_abs.max(v.abs());
-    largest_step = largest_step.max(d);
-    quantum = quantum.min((d > 0.0).select(d, kInf));
-  }
-  for (int l = 0; m0 + static_cast<std::size_t>(l) < 3 * n; ++l) {  // the last sample when n is even
-    const double v = y[m0 + static_cast<std::size_t>(l)], d = std::abs(v - y[m0 + static_cast<std::size_t>(l) - 3]);
-    nonfinite[l] += v - v;
-    largest_abs[l] = std::max(largest_abs[l], std::abs(v));
-    largest_step[l] = std::max(largest_step[l], d);
-    quantum[l] = std::min(quantum[l], d > 0.0 ? d : kInf);
-  }
+  // Dead axis: constant over the whole record.
   for (int i = 0; i < 3; ++i) {
-    nonfinite[i] += nonfinite[i + 3];
-    largest_abs[i] = std::max(largest_abs[i], largest_abs[i + 3]);
-    largest_step[i] = std::max(largest_step[i], largest_step[i + 3]);
-    quantum[i] = std::min(quantum[i], quantum[i + 3]);
-  }
-  if (!(nonfinite[0] == 0.0 && nonfinite[1] == 0.0 && nonfinite[2] == 0.0))
-    for (std::size_t j = 0; j < n; ++j)
-      if (!readings.y_mps2[j].allFinite()) {
-        std::ostringstream os;
-        os << "detect_static: sample " << j << " is not finite " << fmt_vec(readings.y_mps2[j]);
-        throw Error(os.str());
-      }
-  for (int i = 0; i < 3; ++i)
-    if (!(largest_step[i] > 0.0) && !config.allow_constant_axis) {
+    const Eigen::Map<const Eigen::ArrayXd, 0, Eigen::InnerStride<3>> axis(y + i, static_cast<Eigen::Index>(n));
+    if (!(axis != axis[0]).any() && !config.allow_constant_axis) {
       std::ostringstream os;
       os << "detect_static: axis " << i << " reads the constant " << y[i] << " m/s^2 over all " << n
          << " samples (a dead axis): static intervals cannot be told from motion";
       throw Error(os.str());
     }
-  const double scale = std::max({1e-3, largest_abs[0], largest_abs[1], largest_abs[2]});
-  Vec3 floor2;
-  for (int i = 0; i < 3; ++i)
-    floor2(i) = std::max(std::pow(1e-7 * scale, 2), std::isfinite(quantum[i]) ? quantum[i] * quantum[i] / 12.0 : 0.0);
+  }
+  // The noise floor is bounded from below by the record's scale (1e-7 of it) and by each axis's
+  // quantization step q (smallest non-zero change, q²/12): noise-free records. The exact q takes
+  // a pass over the record; the smallest change among the first samples bounds it from above, and
+  // when the floor estimate stays above that bound q cannot matter (see noise_floor).
+  const double scale = std::max(1e-3, Eigen::Map<const Eigen::ArrayXd>(y, static_cast<Eigen::Index>(3 * n)).abs().maxCoeff());
+  const auto floor_with = [&](const Vec3& q) {
+    Vec3 f;
+    for (int i = 0; i < 3; ++i) f(i) = std::max(std::pow(1e-7 * scale, 2), std::isfinite(q(i)) ? q(i) * q(i) / 12.0 : 0.0);
+    return f;
+  };
+  Vec3 q_upper;
+  for (int i = 0; i < 3; ++i) q_upper(i) = quantization_step(y, std::min<std::size_t>(n, 257), i);
 
   // Window variances by sliding sums in double, re-referenced every block of windows: within a
   // block the data are centred on the block's first sample, so in a static stretch the sums
   // stay at the noise level and the cancellation in S2 − S1²/w stays far below any noise floor;
-  // each block starts from an exact sum. floor2 covers noise-free records.
+  // each block starts from an exact sum. The floor (scale, quantization) covers noise-free records.
   const std::size_t nw = n - w + 1;
   std::array<std::vector<double>, 3> var;
   {
@@ -249,40 +293,18 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
         clipped[i].clear();  // clipped everywhere: nothing better than its flat windows
     }
   }
-  const auto usable = [&](int i, std::size_t q) { return clipped[i].empty() || !clipped[i][q]; };
   const ChiSquareConstants& quantiles = chi_square_constants(dof1, config.false_alarm);
-  std::vector<double> v;
-  v.reserve(ns);
-  Vec3 sigma2;
-  for (int i = 0; i < 3; ++i) {
-    v.clear();
-    for (std::size_t q = 0; q < ns; ++q)
-      if (usable(i, q)) v.push_back(sub[i][q]);
-    sigma2(i) = std::max(floor2(i), quantile_of(v, 0.05) * dof1 / quantiles.q05);
-  }
   double thr = quantiles.threshold;
   if (config.threshold_factor > 0.0) thr = config.threshold_factor * 3.0 * dof1;
-  const double median_corr = dof1 / quantiles.q50;
-  std::vector<std::uint8_t> sub_static(ns, 0);
-  for (int iter = 0; iter < 12; ++iter) {
-    const Vec3 inv = sigma2.cwiseInverse() * dof1;
-    std::size_t count = 0;
-    for (std::size_t q = 0; q < ns; ++q) {
-      const double st = sub[0][q] * inv(0) + sub[1][q] * inv(1) + sub[2][q] * inv(2);
-      sub_static[q] = !sub_gap[q] && st < thr;
-      count += sub_static[q];
-    }
-    if (count == 0) break;
-    Vec3 next = sigma2;
-    for (int i = 0; i < 3; ++i) {
-      v.clear();
-      for (std::size_t q = 0; q < ns; ++q)
-        if (sub_static[q] && usable(i, q)) v.push_back(sub[i][q]);
-      if (!v.empty()) next(i) = std::max(floor2(i), median_of(v) * median_corr);
-    }
-    const bool settled = ((next - sigma2).array().abs() <= 1e-3 * sigma2.array()).all();
-    sigma2 = next;
-    if (settled) break;
+  const FloorInput floor_in{sub, sub_gap, clipped, dof1, thr, dof1 / quantiles.q05, dof1 / quantiles.q50};
+  // With an upper bound of each floor (q_upper): exact unless some estimate went below it.
+  const Vec3 floor_upper = floor_with(q_upper);
+  bool below_upper = false;
+  Vec3 sigma2 = noise_floor(floor_in, floor_with(Vec3::Constant(0.0)), floor_upper, &below_upper);
+  if (below_upper) {
+    Vec3 q;
+    for (int i = 0; i < 3; ++i) q(i) = quantization_step(y, n, i);
+    sigma2 = noise_floor(floor_in, floor_with(q), floor_upper, &below_upper);
   }
   DetectionReport report;
   report.noise_sd_mps2 = sigma2.cwiseSqrt();

@@ -106,7 +106,9 @@ TEST(NoiseFree, KnownPoseDodecahedron) {
   const auto ti = model::intrinsic_of(spec.det).vector();
   for (int j = 0; j < 9; ++j) expect_rel(e.intrinsic->values(j), ti(j), 1.0, e.intrinsic->names[static_cast<std::size_t>(j)]);
   EXPECT_TRUE(e.observability.ok);
-  EXPECT_GT(e.observability.condition_number, 1.0);
+  // The dodecahedron is a spherical 2-design (Σu = 0, Σuuᵀ = (K/3) I) and the weights are
+  // equal: the scaled information is the identity, the best-conditioned 12-parameter design.
+  EXPECT_NEAR(e.observability.condition_number, 1.0, 1e-9);
 }
 
 TEST(NoiseFree, OrientationFreeIntrinsic) {
