@@ -72,9 +72,12 @@ ceres::Solver::Options solver_options(const CalibInput& in) {
   ceres::Solver::Options o;
   o.linear_solver_type = ceres::DENSE_SCHUR;
   o.max_num_iterations = in.max_iterations;
-  o.function_tolerance = 1e-14;
+  // Relative changes of 1e-12 in the cost (~1e-6 of a standard error in the parameters) are
+  // converged; much below that the cost's own rounding decides when to stop, and 1e-14 took
+  // 5 to 12 iterations where 3 reach the same optimum.
+  o.function_tolerance = 1e-12;
   o.gradient_tolerance = 1e-16;
-  o.parameter_tolerance = 1e-14;
+  o.parameter_tolerance = 1e-12;
   o.num_threads = 1;  // studies parallelise over trials
   o.logging_type = ceres::SILENT;
   o.minimizer_progress_to_stdout = false;
