@@ -6,6 +6,12 @@ endfunction()
 if(ACCELBENCH_SANITIZE)
   message(STATUS "accelbench: sanitizers ${ACCELBENCH_SANITIZE}")
   add_compile_options(-fsanitize=${ACCELBENCH_SANITIZE} -fno-omit-frame-pointer -fno-sanitize-recover=all)
+  # GCC's flow analysis under sanitizer instrumentation reports -Wmaybe-uninitialized inside
+  # libstdc++ (std::regex's std::function moves) where nothing is uninitialized; the sanitizers
+  # themselves check the real thing at run time.
+  if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU")
+    add_compile_options(-Wno-maybe-uninitialized)
+  endif()
   add_link_options(-fsanitize=${ACCELBENCH_SANITIZE})
 endif()
 
