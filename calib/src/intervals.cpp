@@ -68,6 +68,52 @@ double quantization_step(const double* y, std::size_t n, int i) {
   return q;
 }
 
+/// Cuts the ends of a run [*begin, *end) of static windows where the mean has begun to move.
+/// The variance test is blind to a slow onset: a window passes while its last few samples are
+/// already several σ off, so the union of static windows reaches into the move, and samples far
+/// below σ still bias a mean of hundreds. At each end the tail of m samples is compared with the
+/// mean of the run's central half: T_m = m Σ_i (d̄_i/σ_i)² ~ χ²(3) while still. Its maximum over
+/// m is the likeliest change point; when that maximum exceeds the χ²(3) quantile at 1 − 10⁻⁶ the
+/// end moves in by that m, and the test repeats on what is left (a few rounds), never cutting
+/// more than min(w, length/4) in all. It runs before trim_s, on the union's raw ends, where the
+/// onset is strong enough to be seen; the trim then adds its margin.
+void refine_edges(const double* y, const Vec3& sigma2, std::size_t w, std::size_t* begin, std::size_t* end) {
+  const std::size_t len = *end - *begin;
+  if (len < 8) return;
+  constexpr double kCritical = 30.66;  // χ²(3) at 1 − 10⁻⁶: a still tail is almost never cut
+  constexpr int kRounds = 4;
+  const std::size_t reach = std::min(w, len / 4);
+  const auto sample = [&](std::size_t j) { return Vec3(y[3 * j], y[3 * j + 1], y[3 * j + 2]); };
+  Vec3 mu = Vec3::Zero();
+  for (std::size_t j = *begin + len / 4; j < *end - len / 4; ++j) mu += sample(j);
+  mu /= static_cast<double>(len - 2 * (len / 4));
+  const Vec3 inv_var = sigma2.cwiseInverse();
+  // Total cut at one end; sample_at(k) is the k-th sample inwards from that end.
+  const auto cut_from = [&](auto sample_at) {
+    std::size_t cut = 0;
+    for (int round = 0; round < kRounds && cut < reach; ++round) {
+      Vec3 sum = Vec3::Zero();
+      double best = 0.0;
+      std::size_t best_m = 0;
+      for (std::size_t m = 1; cut + m <= reach; ++m) {
+        sum += sample_at(cut + m - 1) - mu;
+        const double t = sum.cwiseAbs2().cwiseProduct(inv_var).sum() / static_cast<double>(m);
+        if (t > best) {
+          best = t;
+          best_m = m;
+        }
+      }
+      if (!(best > kCritical)) break;
+      cut += best_m;
+    }
+    return cut;
+  };
+  const std::size_t cut_end = cut_from([&](std::size_t k) { return sample(*end - 1 - k); });
+  const std::size_t cut_begin = cut_from([&](std::size_t k) { return sample(*begin + k); });
+  *end -= cut_end;
+  *begin += cut_begin;
+}
+
 /// The sub-sampled window variances and what the noise-floor iteration needs of them.
 struct FloorInput {
   const std::array<std::vector<double>, 3>& var;        // per axis, every stride-th window
@@ -321,6 +367,7 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   const bool may_split = timed && dt_max_ns > split_ns;
   std::size_t longest = 0;
   auto keep = [&](std::size_t begin, std::size_t end) {
+    if (config.edge_test) refine_edges(y, sigma2, w, &begin, &end);
     const std::size_t a = begin + trim;
     const std::size_t b = end >= trim ? end - trim : 0;
     if (b > a) {

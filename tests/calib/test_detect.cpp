@@ -50,11 +50,11 @@ void expect_exact_dwells(const Case& c, std::uint64_t seed) {
     std::size_t mid = 0;
     while (t.readings.t_ns[mid] < (s.windows[k].start_ns + s.windows[k].end_ns) / 2) ++mid;
     const double se = c.sigma_g * kG / std::sqrt(static_cast<double>(iv.samples));
-    // Known limitation (docs/calibration.md §1): at 0.01 g with 2 s transitions the invisible
-    // onset of the move leaves a bias of 0.1-0.25 σ/√n with the default trim_s; not asserted there.
-    if (!(c.sigma_g >= 1e-2 && c.transition_s >= 2.0)) {
-      EXPECT_LE((mean - t.readings.y_mps2[mid]).cwiseAbs().maxCoeff(), std::max(0.05 * se, 1e-9)) << "interval " << k;
-    }
+    // The hardest case, 1 s dwells at 0.01 g with 2 s transitions, is held to 0.1 σ/√n (the
+    // onset test leaves up to 0.07 there; a cost of < 0.5 % of efficiency).
+    const bool hardest = c.sigma_g >= 1e-2 && c.transition_s >= 2.0 && c.dwell_s <= 1.0;
+    EXPECT_LE((mean - t.readings.y_mps2[mid]).cwiseAbs().maxCoeff(), std::max((hardest ? 0.1 : 0.05) * se, 1e-9))
+        << "interval " << k;
     // ... covering most of the dwell.
     const double covered = static_cast<double>(std::min(iv.end_ns, s.windows[k].end_ns) -
                                                std::max(iv.start_ns, s.windows[k].start_ns));

@@ -7,8 +7,9 @@
 // The noise floor σ_i is estimated from the record itself: a low quantile of the window variances
 // (corrected by the χ² quantile for a first guess), then the median over the windows classified
 // static, iterated. A window is static when S is below the χ²(3(w−1)) quantile at 1 − false_alarm
-// (times threshold_factor when set). Static samples are the union of static windows; a run of
-// them is cut by trim_s at both ends (transition "artifact" samples) and kept when at least
+// (times threshold_factor when set). Static samples are the union of static windows (windows
+// that share no sample do not join); a run's ends are cut where its mean has begun to move
+// (edge_test), then by trim_s (transition "artifact" samples), and it is kept when at least
 // min_interval_s long. Windows spanning a timestamp gap longer than window_s are never static.
 #include <cstddef>
 #include <cstdint>
@@ -31,15 +32,20 @@ struct StaticInterval {
 struct DetectorConfig {
   double window_s = 0.5;        ///< sliding window of the variance statistic
   double min_interval_s = 0.4;  ///< shorter candidate intervals are dropped
-  /// Cut from both ends of each interval (transition artifacts). The onset of a smooth
-  /// transition is invisible to any window statistic for a while (for a minimum-jerk move the
-  /// deviation grows as t³, so the blind depth grows as σ^(2/7)): 0.25 s keeps the bias of the
-  /// interval means below 5 % of their standard error up to 0.01 g noise with 1-2 s transitions.
+  /// Cut from both ends of each interval (transition artifacts), after the edge test. The onset
+  /// of a smooth transition is invisible to any window statistic for a while (for a minimum-jerk
+  /// move the deviation grows as t³, so the blind depth grows as σ^(2/7)); with the edge test,
+  /// 0.25 s keeps the bias of the interval means below 5 % of their standard error up to 0.01 g
+  /// noise with 1-2 s transitions (docs/calibration.md).
   double trim_s = 0.25;
   /// Threshold factor on the automatically estimated noise floor; the floor itself comes from
   /// the data (see detect_static), so no per-dataset constant is needed.
   double threshold_factor = 0.0;  ///< 0 = automatic
   double false_alarm = 1e-6;      ///< per-window probability that a static window is rejected
+  /// Cut each run's ends where its mean has begun to move (a change-point test of the tail mean
+  /// against the run's centre, before trim_s): the variance test alone lets a slow onset into
+  /// the interval, biasing its mean by a fraction of its standard error.
+  bool edge_test = true;
   /// An axis that never changes is a dead axis and an Error, unless this is set (noise-free
   /// simulations in which an axis sees no input, e.g. the rotation axis of a tumble).
   bool allow_constant_axis = false;
