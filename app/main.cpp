@@ -3,9 +3,6 @@
 
 #include <cstdio>
 #include <exception>
-#if defined(__GLIBC__)
-#include <malloc.h>
-#endif
 
 #include "accelbench/model/types.hpp"
 #include "commands.hpp"
@@ -21,14 +18,6 @@ Runner not_built(const char* name) {
 
 int main(int argc, char** argv) {
   using namespace accelbench::app;
-#if defined(__GLIBC__)
-  // A Monte Carlo trial allocates and frees a few records of a few hundred kB. With glibc's
-  // default (dynamic) thresholds the main thread's heap is trimmed and regrown every trial:
-  // a page fault per 4 kB, measured at a third of a one-thread study's time. Fixed thresholds
-  // keep freed records in the heap for the next trial.
-  mallopt(M_MMAP_THRESHOLD, 64 << 20);
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-#endif
   CLI::App app{"accelbench: a test bench for accelerometer calibration (simulate, calibrate, study)", "accelbench"};
   app.set_version_flag("--version", std::string("accelbench ") + ACCELBENCH_VERSION);
   app.require_subcommand(0, 1);

@@ -34,10 +34,12 @@ namespace fs = std::filesystem;
 // The ordered reduction: workers take trial indices in increasing order from a counter and
 // park results in a window; whichever worker finds the next result in line ready commits it
 // and every consecutive one after it, one committer at a time. No thread exists only to commit
-// (on two cores a third, waking per trial, costs a context switch per trial), and the calling
-// thread is one of the workers. Because indices are taken in order, the set of started trials
-// is always a prefix, so when a stop is asked for and the workers have finished what they
-// took, the committed set is a prefix too.
+// (on two cores a third, waking per trial, costs a context switch per trial). The workers are
+// threads of their own even for one: glibc trims and regrows the main thread's heap around each
+// trial's few-hundred-kB records (a page fault per 4 kB, a third of a one-thread study's time),
+// the other threads' heaps keep them. Because indices are taken in order, the set of started
+// trials is always a prefix, so when a stop is asked for and the workers have finished what
+// they took, the committed set is a prefix too.
 
 std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
                           const std::function<TrialResult(std::uint64_t)>& trial,
@@ -45,16 +47,6 @@ std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
   if (end <= begin) return 0;
   const auto stopping = [&] { return stop && stop->load(std::memory_order_relaxed); };
   const int n_workers = std::max(1, threads);
-  if (n_workers == 1) {
-    std::uint64_t t = begin;
-    for (; t < end && !stopping(); ++t) {
-      TrialResult r = trial(t);
-      r.trial = t;
-      commit(std::move(r));
-    }
-    return t - begin;
-  }
-
   const std::uint64_t window = static_cast<std::uint64_t>(std::max(64, 32 * n_workers));
   std::mutex mu;  // guards everything below; commit() itself runs unlocked, by one thread at a time
   std::condition_variable cv_space;
@@ -105,9 +97,8 @@ std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
   };
 
   std::vector<std::thread> pool;
-  pool.reserve(static_cast<std::size_t>(n_workers - 1));
-  for (int i = 1; i < n_workers; ++i) pool.emplace_back(worker);
-  worker();
+  pool.reserve(static_cast<std::size_t>(n_workers));
+  for (int i = 0; i < n_workers; ++i) pool.emplace_back(worker);
   for (auto& t : pool) t.join();
   if (error) std::rethrow_exception(error);
   return committed - begin;

@@ -73,7 +73,7 @@ nlohmann::ordered_json without_timing(nlohmann::ordered_json summary);
 std::string format_summary_table(const nlohmann::ordered_json& summary);
 
 /// The ordered reduction at the heart of run_study, exposed for tests: runs trial(t) for t in
-/// [begin, end) on `threads` workers (the calling thread is one) and calls commit(result) in
+/// [begin, end) on `threads` worker threads (the caller waits) and calls commit(result) in
 /// increasing t, one call at a time, on whichever worker finds the next result ready. Stops
 /// taking new trials once *stop is set; returns the number committed (always a prefix
 /// [begin, begin + n)). An exception from trial or commit stops the run and is rethrown.
