@@ -21,7 +21,10 @@ jobs="$(nproc 2>/dev/null || echo 2)"
 
 mkdir -p "$build"
 echo "configure: $build (clang, libFuzzer, ASan+UBSan)"
-CC=clang CXX=clang++ cmake -S "$ROOT" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+# -O1 with line tables only: what libFuzzer and the sanitizers need for exact reports, at a
+# fraction of the build time of -O2 -g on two cores.
+CC=clang CXX=clang++ cmake -S "$ROOT" -B "$build" -DCMAKE_BUILD_TYPE=Release \
+  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG -gline-tables-only" \
   -DACCELBENCH_FUZZ=ON -DACCELBENCH_BUILD_TESTS=OFF -DACCELBENCH_BUILD_BENCH=OFF \
   -DACCELBENCH_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link \
   >"$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }

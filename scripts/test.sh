@@ -22,7 +22,10 @@ case "$mode" in
     ;;
   asan)
     mkdir -p build-asan
-    accelbench_build build-asan -DACCELBENCH_SANITIZE=address,undefined -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF
+    # -O1: the usual optimisation for sanitizer builds; it halves the build time of -O3 on two
+    # cores and keeps stack traces exact.
+    accelbench_build build-asan -DACCELBENCH_SANITIZE=address,undefined -DACCELBENCH_BUILD_TESTS=ON \
+      -DACCELBENCH_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG"
     cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --output-on-failure -j"$jobs" --timeout 1800 -LE slow
     ;;
@@ -33,7 +36,7 @@ case "$mode" in
     mapfile -t tsan_targets < <(grep -lE '^TEST(_F|_P)?\(Parallel' tests/*/*.cpp | cut -d/ -f2 | sort -u | sed 's/^/test_/')
     [ ${#tsan_targets[@]} -gt 0 ] || { echo "tsan: no Parallel* test suite found"; exit 1; }
     cmake -S "$ACCELBENCH_ROOT" -B build-tsan -DCMAKE_BUILD_TYPE=Release -DACCELBENCH_SANITIZE=thread \
-      -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
+      -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
     echo "build: build-tsan (${tsan_targets[*]} accelbench, -j$jobs)"
     cmake --build build-tsan --target "${tsan_targets[@]}" accelbench -j"$jobs"
     cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
