@@ -574,7 +574,7 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
   s.transition_s = r.number("transition_s", 2.0, Range::positive());
   s.profile = r.string("profile", "minimum_jerk", {"minimum_jerk", "linear"});
   s.initial_rest_s = r.number("initial_rest_s", 2.0, Range::nonneg());
-  s.positioning_error_deg_rms = r.number("positioning_error_deg", 0.0, Range::closed(0.0, 30.0));
+  s.positioning_error_deg_rms = r.number("positioning_error_deg", 0.0, Range::closed(0.0, 10.0));  // as sim::plan
   {
     const Vec3 ax = r.vec3("tumble_axis", Vec3::UnitY());
     if (ax.norm() < 1e-9) r.fail("tumble_axis", "expected a non-zero axis");
@@ -597,7 +597,7 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
       seg.rate_radps = sp.number("rate_dps", 0.0, Range::any()) * units::kDegToRad;
       if (!sp.has("duration_s")) sp.fail_here("missing required key 'duration_s'");
       seg.duration_s = sp.number("duration_s", 0.0, Range::positive());
-      seg.ramp_s = sp.number("ramp_s", 0.5, Range::nonneg());
+      seg.ramp_s = sp.number("ramp_s", 0.5, Range::positive());  // as sim::plan
       sp.finish();
       s.spins.push_back(seg);
     }

@@ -184,6 +184,11 @@ TEST(ScenarioLoaderErrors, OutOfRange) {
   EXPECT_THAT(error_of(std::string(kMinimal) + "sensor: {drop_probability: 0.7}\n"), HasSubstr("sensor.drop_probability"));
   EXPECT_THAT(error_of(std::string(kMinimal) + "sensor: {noise: {noise_density_ug_rthz: [1, -2, 3]}}\n"),
               HasSubstr("sensor.noise.noise_density_ug_rthz[1]"));
+  // The simulator's own limits, refused at load time with the key and line rather than later.
+  EXPECT_THAT(error_of("name: x\nschedule: {preset: six_position, positioning_error_deg: 20}\n"),
+              HasSubstr("schedule.positioning_error_deg (line 2"));
+  EXPECT_THAT(error_of("name: x\nschedule:\n  preset: six_position\n  spins: [{after_pose: 0, rate_dps: 90, duration_s: 2, ramp_s: 0}]\n"),
+              HasSubstr("ramp_s"));
 }
 
 TEST(ScenarioLoaderErrors, UnknownValues) {
