@@ -150,6 +150,20 @@ LinearCalibration linear_truth(const SensorParams& p, TrialKey key, double tempe
   return c;
 }
 
+void clip_to_range(Readings& r, double range_mps2) {
+  r.saturated.assign(r.size(), 0);
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    unsigned flags = 0;
+    for (int i = 0; i < 3; ++i) {
+      const double v = r.y_mps2[k](i);
+      const double c = std::min(std::max(v, -range_mps2), range_mps2);
+      flags |= static_cast<unsigned>(c != v) << i;
+      r.y_mps2[k](i) = c;
+    }
+    r.saturated[k] = static_cast<std::uint8_t>(flags);
+  }
+}
+
 Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKey key) {
   if (m.dt_ns <= 0) throw Error("motion dt_ns = " + std::to_string(m.dt_ns) + ": expected a step > 0 ns");
   const double phys_hz = m.rate_hz();
@@ -297,27 +311,19 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
 
   Readings out;
   out.sample_rate_hz = p.acq.sample_rate_hz;
-  out.saturated.assign(n_out, 0);
+  out.y_mps2 = std::move(y);
 
   // Stage 5: range, stage 6: quantization.
   const double range = p.acq.range_mps2, lsb = p.acq.resolution_mps2;
   if (std::isfinite(range) || lsb > 0.0) {
-    // Branch-free: clip, flag the clipped axes, quantize.
-    for (std::size_t k = 0; k < n_out; ++k) {
-      unsigned flags = 0;
-      for (int i = 0; i < 3; ++i) {
-        const double v = y[k](i);
-        const double c = std::min(std::max(v, -range), range);
-        flags |= static_cast<unsigned>(c != v) << i;
-        y[k](i) = c;
-      }
-      out.saturated[k] = static_cast<std::uint8_t>(flags);
-    }
+    clip_to_range(out, range);
     if (lsb > 0.0) {
       // v / lsb, not v · (1/lsb): the latter can differ by one ulp and flip a half-way case.
-      for (auto& v : y)
+      for (auto& v : out.y_mps2)
         for (int i = 0; i < 3; ++i) v(i) = lsb * round_half_away(v(i) / lsb);
     }
+  } else {
+    out.saturated.assign(n_out, 0);
   }
 
   // Stage 7: timestamps, jitter, drops.
@@ -335,7 +341,6 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
     }
   }
   out.t_ns = std::move(t);
-  out.y_mps2 = std::move(y);
   out.temperature_c = std::move(theta);
   if (p.acq.drop_probability > 0.0) {
     RandomStream s(key.seed, key.trial, "drops", 0);

@@ -140,6 +140,10 @@ struct Study {
   std::vector<bool> builtin;  // run through study::run_pipeline (the path `calibrate` takes)
   PipelineConfig pipeline;    // its methods: the built-in ones
   sim::SimulationResult truth;
+  /// truth's motion at the output instants of the scenario's sensor (model::decimate_for): the
+  /// same readings without the strided reads of the 1 kHz series, for every trial whose drawn
+  /// sensor keeps the scenario's sample rate and anti-alias setting.
+  model::MotionSeries sensor_motion;
   std::vector<calib::NominalWindow> windows;
   std::vector<Vec3> f_prefix;  // f_prefix[i] = Σ_{j<i} f_B[j]
   std::vector<std::string> caveats;
@@ -316,7 +320,11 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
     truth.linear.b_mps2 += model::turn_on_bias(truth.params, key);
     truth.linear_vec = model::to_vector(truth.linear);
     truth.intrinsic_vec = model::intrinsic_of(truth.linear).vector();
-    readings = model::simulate_readings(truth.params, s.truth.truth.motion, key);
+    const auto& base = s.scenario.sensor.acq;
+    const bool same_sampling = !s.sensor_motion.f_B_mps2.empty() &&
+                               truth.params.acq.sample_rate_hz == base.sample_rate_hz &&
+                               truth.params.acq.antialias_order == base.antialias_order;
+    readings = model::simulate_readings(truth.params, same_sampling ? s.sensor_motion : s.truth.truth.motion, key);
   } catch (const std::exception& e) {
     fail_all(std::string("readings: ") + e.what());
     return out;
@@ -431,6 +439,11 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.f_prefix[0].setZero();
   for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
   for (const auto& p : s.truth.nominal.poses) s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  try {
+    s.sensor_motion = model::decimate_for(s.scenario.sensor, s.truth.truth.motion);
+  } catch (const Error&) {
+    s.sensor_motion = {};  // each trial then reports why its readings cannot be made
+  }
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const std::uint64_t begin = opt.shard.begin(s.trials_total), end = opt.shard.end(s.trials_total);

@@ -17,6 +17,7 @@
 
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/model/accelerometer.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/io_readings.hpp"
@@ -142,13 +143,7 @@ TEST(Degenerate, ReadingsSaturatedInEveryPose) {
   // a ±0.5 g range: in every one of the six positions one axis sees 1 g and is clipped
   Synth s = synth(kSix);
   const double range = 0.5 * kG;
-  s.readings.saturated.assign(s.readings.size(), 0);
-  for (std::size_t j = 0; j < s.readings.size(); ++j)
-    for (int i = 0; i < 3; ++i)
-      if (std::abs(s.readings.y_mps2[j](i)) > range) {
-        s.readings.y_mps2[j](i) = std::copysign(range, s.readings.y_mps2[j](i));
-        s.readings.saturated[j] |= static_cast<std::uint8_t>(1u << i);
-      }
+  model::clip_to_range(s.readings, range);
   const study::PipelineResult r = study::run_pipeline(s.readings, &s.windows, config({"known_pose", "orientation_free"}));
   EXPECT_THAT(r.detect_failure, HasSubstr("saturated"));
   for (const char* m : {"known_pose", "orientation_free"}) {

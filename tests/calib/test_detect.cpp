@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/model/accelerometer.hpp"
 #include "synth.hpp"
 
 namespace accelbench::calib {
@@ -213,13 +214,7 @@ TEST(DetectStatic, ClippedInEveryPoseSaysSaturated) {
   spec.sigma_mps2 = Vec3::Constant(1e-2);
   test::Synth s = test::synthesize(spec);
   const double range = 0.5 * kG;
-  s.readings.saturated.assign(s.readings.size(), 0);
-  for (std::size_t j = 0; j < s.readings.size(); ++j)
-    for (int i = 0; i < 3; ++i)
-      if (std::abs(s.readings.y_mps2[j](i)) > range) {
-        s.readings.y_mps2[j](i) = std::copysign(range, s.readings.y_mps2[j](i));
-        s.readings.saturated[j] |= static_cast<std::uint8_t>(1u << i);
-      }
+  model::clip_to_range(s.readings, range);
   // all six dwells found (the floor did not collapse), each refused for its clipped axis
   expect_error(s.readings, "all 6 static intervals hold readings saturated");
 }

@@ -112,6 +112,10 @@ MotionSeries decimate_for(const SensorParams& p, const MotionSeries& motion);
 /// ω/α with a size effect, mismatched vector lengths).
 Readings simulate_readings(const SensorParams& p, const MotionSeries& motion, TrialKey key);
 
+/// Stage 5 on its own: clips every axis of r.y_mps2 at ±range_mps2 and sets bit i of
+/// r.saturated (sized to the record) where axis i was clipped. Branch-free.
+void clip_to_range(Readings& r, double range_mps2);
+
 // ---------------------------------------------------------------------------------------------
 
 template <class T>
