@@ -27,5 +27,10 @@ function(accelbench_library name)
     $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
   target_link_libraries(accelbench_${name} PUBLIC ${ARG_PUBLIC_DEPS} PRIVATE ${ARG_PRIVATE_DEPS})
   target_compile_features(accelbench_${name} PUBLIC cxx_std_20)
+  if(ACCELBENCH_SANITIZE)
+    # A sanitized library needs its runtime in whatever links it, the installed package's
+    # consumers included.
+    target_link_options(accelbench_${name} INTERFACE -fsanitize=${ACCELBENCH_SANITIZE})
+  endif()
   accelbench_warnings(accelbench_${name})
 endfunction()
