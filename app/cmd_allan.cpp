@@ -18,25 +18,23 @@
 #include "accelbench/study/plot.hpp"
 #include "accelbench/study/version.hpp"
 #include "commands.hpp"
+#include "data_input.hpp"
 
 namespace accelbench::app {
 namespace fs = std::filesystem;
 namespace {
 
 struct AllanOptions {
-  std::string data, format, units = "mps2", out;
+  DataInput in;
+  std::string out;
   int points_per_octave = 4;
-  bool longest_static = false, skip_bad_lines = false;
+  bool longest_static = false;
 };
 
 nlohmann::json opt_json(const std::optional<double>& v) { return v ? nlohmann::json(*v) : nlohmann::json(nullptr); }
 
 int run_allan(const AllanOptions& o) {
-  const study::DataFormat format = o.format.empty() ? study::detect_data_format(o.data) : study::parse_data_format(o.format);
-  study::ReadOptions ropt;
-  ropt.unit_mps2 = study::unit_scale_mps2(o.units);
-  ropt.skip_bad_lines = o.skip_bad_lines;
-  model::Readings r = study::read_readings(o.data, format, ropt);
+  model::Readings r = o.in.read_readings();
   if (o.longest_static) {
     const auto iv = calib::detect_static(r, calib::DetectorConfig{});
     const auto it = std::max_element(iv.begin(), iv.end(), [](const auto& a, const auto& b) { return a.samples < b.samples; });
@@ -48,7 +46,7 @@ int run_allan(const AllanOptions& o) {
                units::ns_to_s(it->end_ns), it->samples);
     r = std::move(s);
   }
-  if (!(r.sample_rate_hz > 0)) throw Error(o.data + ": cannot tell the sample rate (fewer than 2 samples?)");
+  if (!(r.sample_rate_hz > 0)) throw Error(o.in.data + ": cannot tell the sample rate (fewer than 2 samples?)");
   const auto curves = model::allan_deviation(r, o.points_per_octave);
   std::array<model::NoiseFit, 3> fits;
   for (int i = 0; i < 3; ++i) fits[static_cast<std::size_t>(i)] = model::fit_noise(curves[static_cast<std::size_t>(i)]);
@@ -80,12 +78,12 @@ int run_allan(const AllanOptions& o) {
   j["samples"] = r.size();
   j["sample_rate_hz"] = r.sample_rate_hz;
   j["duration_s"] = r.size() > 1 ? units::ns_to_s(r.t_ns.back() - r.t_ns.front()) : 0.0;
-  j["data"] = o.data;
+  j["data"] = o.in.data;
   j["accelbench_version"] = study::version();
   study::write_file_atomic((fs::path(o.out) / "allan.json").string(), j.dump(2) + "\n");
 
   study::plot::Figure fig;
-  fig.title = fs::path(o.data).filename().string() + ": Allan deviation and fitted N, B, K";
+  fig.title = fs::path(o.in.data).filename().string() + ": Allan deviation and fitted N, B, K";
   const char* axis[3] = {"x", "y", "z"};
   const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
   for (int i = 0; i < 3; ++i) {
@@ -124,7 +122,7 @@ int run_allan(const AllanOptions& o) {
   fig.height_px = 1100;
   const auto pr = study::plot::render(fig, (fs::path(o.out) / "allan").string());
 
-  fmt::print("{}: {} samples at {:.6g} Hz ({:.1f} s)\n", o.data, r.size(), r.sample_rate_hz, j["duration_s"].get<double>());
+  fmt::print("{}: {} samples at {:.6g} Hz ({:.1f} s)\n", o.in.data, r.size(), r.sample_rate_hz, j["duration_s"].get<double>());
   fmt::print("  {:<4} {:>22} {:>18} {:>22}\n", "axis", "N [m/s^2/sqrt(Hz)]", "B [m/s^2]", "K [m/s^3/sqrt(Hz)]");
   const auto show = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("not seen"); };
   for (int i = 0; i < 3; ++i) {
@@ -141,13 +139,13 @@ int run_allan(const AllanOptions& o) {
 void register_allan(CLI::App& app, Runner& run) {
   auto o = std::make_shared<AllanOptions>();
   auto* sub = app.add_subcommand("allan", "Allan deviation per axis with fitted white noise, bias instability and random walk");
-  sub->add_option("--data,-d", o->data, "readings (EuRoC or imu_tk), ideally one long static record")->required();
-  sub->add_option("--format,-f", o->format, "euroc | imutk (default: detected)");
-  sub->add_option("--units", o->units, "unit of the readings in the file: g | mps2 (default mps2)");
+  sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk), ideally one long static record")->required();
+  sub->add_option("--format,-f", o->in.format, "euroc | imutk (default: detected)");
+  sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
   sub->add_option("--out,-o", o->out, "output directory")->required();
   sub->add_option("--points-per-octave", o->points_per_octave, "tau grid density (default 4)")->check(CLI::Range(1, 32));
   sub->add_flag("--longest-static", o->longest_static, "use only the longest static interval of the record");
-  sub->add_flag("--skip-bad-lines", o->skip_bad_lines, "skip malformed data lines instead of failing");
+  sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines instead of failing");
   sub->callback([&run, o] { run = [o] { return run_allan(*o); }; });
 }
 

@@ -10,26 +10,23 @@
 #include "accelbench/study/io_result.hpp"
 #include "accelbench/study/io_writers.hpp"
 #include "commands.hpp"
+#include "data_input.hpp"
 
 namespace accelbench::app {
 namespace {
 
 struct ApplyOptions {
-  std::string calib, data, format, units = "mps2", out;
-  bool skip_bad_lines = false;
+  DataInput in;
+  std::string calib, out;
 };
 
 int run_apply(const ApplyOptions& o) {
   const study::CalibrationFile cal = study::read_result_json(o.calib);
-  const study::DataFormat format = o.format.empty() ? study::detect_data_format(o.data) : study::parse_data_format(o.format);
-  study::ReadOptions ropt;
-  ropt.unit_mps2 = study::unit_scale_mps2(o.units);
-  ropt.skip_bad_lines = o.skip_bad_lines;
   study::ReadReport rep;
-  const model::Readings raw = study::read_readings(o.data, format, ropt, &rep);
+  const model::Readings raw = o.in.read_readings(&rep);
   const model::Readings corrected = calib::apply(raw, cal.linear);
   study::write_file_atomic(o.out, study::euroc_csv(corrected));
-  fmt::print("applied {} ({}) to {} samples of {} -> {}\n", o.calib, cal.method, corrected.size(), o.data, o.out);
+  fmt::print("applied {} ({}) to {} samples of {} -> {}\n", o.calib, cal.method, corrected.size(), o.in.data, o.out);
   if (rep.skipped) fmt::print("skipped {} malformed line(s); first: {}\n", rep.skipped, rep.first_skipped.front());
   return kExitOk;
 }
@@ -40,11 +37,11 @@ void register_apply(CLI::App& app, Runner& run) {
   auto o = std::make_shared<ApplyOptions>();
   auto* sub = app.add_subcommand("apply", "apply a calibration result to readings: corrected specific force (EuRoC CSV)");
   sub->add_option("--calib,-c", o->calib, "result JSON of `accelbench calibrate` (a method with a triad correction)")->required();
-  sub->add_option("--data,-d", o->data, "readings (EuRoC or imu_tk)")->required();
-  sub->add_option("--format,-f", o->format, "euroc | imutk (default: detected)");
-  sub->add_option("--units", o->units, "unit of the readings in the file: g | mps2 (default mps2)");
+  sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk)")->required();
+  sub->add_option("--format,-f", o->in.format, "euroc | imutk (default: detected)");
+  sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
   sub->add_option("--out,-o", o->out, "output file (EuRoC layout, m/s^2)")->required();
-  sub->add_flag("--skip-bad-lines", o->skip_bad_lines, "skip malformed data lines (counted) instead of failing");
+  sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines (counted) instead of failing");
   sub->callback([&run, o] { run = [o] { return run_apply(*o); }; });
 }
 

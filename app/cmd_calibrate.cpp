@@ -19,6 +19,7 @@
 #include "accelbench/study/scenario_loader.hpp"
 #include "accelbench/study/version.hpp"
 #include "commands.hpp"
+#include "data_input.hpp"
 
 namespace accelbench::app {
 namespace fs = std::filesystem;
@@ -26,10 +27,10 @@ namespace fs = std::filesystem;
 namespace {
 
 struct CalibrateOptions {
-  std::string data, format, units = "mps2", schedule, out, injected;
+  DataInput in;
+  std::string schedule, out, injected;
   std::vector<std::string> methods;
   std::vector<std::string> sets;
-  bool skip_bad_lines = false;
   double gravity_mps2 = 0.0;
   double window_s = 0.0, min_interval_s = 0.0, trim_s = -1.0, threshold_factor = -1.0;
 };
@@ -81,8 +82,8 @@ void plot_intervals(const model::Readings& r, const std::vector<calib::StaticInt
 }
 
 int run_calibrate(const CalibrateOptions& o) {
-  const double unit = study::unit_scale_mps2(o.units);
-  const study::DataFormat format = o.format.empty() ? study::detect_data_format(o.data) : study::parse_data_format(o.format);
+  const study::ReadOptions ropt = o.in.read_options();
+  const study::DataFormat format = o.in.resolved_format();
   study::PipelineConfig cfg;
   cfg.methods = o.methods.empty() ? std::vector<std::string>{"all"} : o.methods;
   bool explicit_methods = !o.methods.empty() && !(o.methods.size() == 1 && o.methods[0] == "all");
@@ -112,31 +113,28 @@ int run_calibrate(const CalibrateOptions& o) {
   if (o.trim_s >= 0) cfg.detector.trim_s = o.trim_s;
   if (o.threshold_factor >= 0) cfg.detector.threshold_factor = o.threshold_factor;
 
-  study::ReadOptions ropt;
-  ropt.unit_mps2 = unit;
-  ropt.skip_bad_lines = o.skip_bad_lines;
   study::ReadReport rep;
   study::PipelineResult res;
   model::Readings readings;
   study::ResultSource src;
-  src.data_file = o.data;
+  src.data_file = o.in.data;
   src.format = study::to_string(format);
-  src.input_units = o.units == "g" ? "g" : "m/s^2";
+  src.input_units = o.in.units == "g" ? "g" : "m/s^2";
   src.gravity_mps2 = cfg.gravity_mps2;
   if (format == study::DataFormat::table) {
-    const study::PoseTable tab = study::read_pose_table(o.data, ropt, &rep);
+    const study::PoseTable tab = study::read_pose_table(o.in.data, ropt, &rep);
     cfg.noise_from_residuals = !(tab.has_sd && tab.has_samples);
     res = study::run_pipeline_table(study::observations_of(tab), cfg);
-    fmt::print("{}: {} poses (pose table{})\n", o.data, tab.size(), cfg.noise_from_residuals ? ", noise from the residuals" : "");
+    fmt::print("{}: {} poses (pose table{})\n", o.in.data, tab.size(), cfg.noise_from_residuals ? ", noise from the residuals" : "");
   } else {
-    readings = study::read_readings(o.data, format, ropt, &rep);
+    readings = study::read_readings(o.in.data, format, ropt, &rep);
     src.sample_rate_hz = readings.sample_rate_hz;
     res = study::run_pipeline(readings, windows.empty() ? nullptr : &windows, cfg);
-    fmt::print("{}: {} samples at {:.6g} Hz, {} static intervals{}\n", o.data, readings.size(), readings.sample_rate_hz,
+    fmt::print("{}: {} samples at {:.6g} Hz, {} static intervals{}\n", o.in.data, readings.size(), readings.sample_rate_hz,
                res.intervals.size(), windows.empty() ? " (poses unknown)" : fmt::format(", {} nominal poses", windows.size()));
   }
   if (rep.skipped > 0) {
-    fmt::print("skipped {} malformed line(s) of {} (--skip-bad-lines); first: {}\n", rep.skipped, o.data, rep.first_skipped.front());
+    fmt::print("skipped {} malformed line(s) of {} (--skip-bad-lines); first: {}\n", rep.skipped, o.in.data, rep.first_skipped.front());
   }
   if (!res.detect_failure.empty()) fmt::print(stderr, "accelbench calibrate: static-interval detection failed: {}\n", res.detect_failure);
 
@@ -144,13 +142,13 @@ int run_calibrate(const CalibrateOptions& o) {
   std::optional<study::InjectedTruth> truth;
   std::string inj_path = o.injected;
   if (inj_path.empty()) {
-    const fs::path beside = fs::path(o.data).parent_path() / "injected.yaml";
+    const fs::path beside = fs::path(o.in.data).parent_path() / "injected.yaml";
     if (fs::exists(beside)) inj_path = beside.string();
   }
   if (!inj_path.empty()) truth = study::read_injected_yaml(inj_path);
 
   study::ensure_directory(o.out);
-  nlohmann::json summary = {{"accelbench_version", study::version()}, {"data", o.data}, {"format", src.format},
+  nlohmann::json summary = {{"accelbench_version", study::version()}, {"data", o.in.data}, {"format", src.format},
                             {"intervals", res.intervals.size()}, {"detect_failure", res.detect_failure}, {"methods", nlohmann::json::array()}};
   int ok = 0, failed_explicit = 0;
   if (res.outcomes.empty()) throw Error("no calibration method supports these data" + std::string(windows.empty() && format != study::DataFormat::table
@@ -179,7 +177,7 @@ int run_calibrate(const CalibrateOptions& o) {
   study::write_file_atomic((fs::path(o.out) / "calibration.json").string(), summary.dump(2) + "\n");
   if (format != study::DataFormat::table && readings.size() > 0)
     plot_intervals(readings, res.intervals, (fs::path(o.out) / "intervals").string(),
-                   fs::path(o.data).filename().string() + ": readings and detected static intervals (shaded)");
+                   fs::path(o.in.data).filename().string() + ": readings and detected static intervals (shaded)");
   if (ok == 0) throw Error("every method failed (see above)");
   return failed_explicit > 0 ? kExitFailure : kExitOk;
 }
@@ -189,9 +187,9 @@ int run_calibrate(const CalibrateOptions& o) {
 void register_calibrate(CLI::App& app, Runner& run) {
   auto o = std::make_shared<CalibrateOptions>();
   auto* sub = app.add_subcommand("calibrate", "calibrate from recorded or simulated data: result JSON, Kalibr fragment, table, plot");
-  sub->add_option("--data,-d", o->data, "readings (EuRoC imu0/data.csv, imu_tk text) or a pose table")->required();
-  sub->add_option("--format,-f", o->format, "euroc | imutk | table (default: detected from the file)");
-  sub->add_option("--units", o->units, "unit of the readings in the file: g | mps2 (default mps2)");
+  sub->add_option("--data,-d", o->in.data, "readings (EuRoC imu0/data.csv, imu_tk text) or a pose table")->required();
+  sub->add_option("--format,-f", o->in.format, "euroc | imutk | table (default: detected from the file)");
+  sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
   sub->add_option("--method,-m", o->methods, "method(s) to run, or all (default all: every method the data support)");
   sub->add_option("--schedule,-s", o->schedule, "nominal poses: schedule.csv (from simulate) or a scenario YAML");
   sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")->expected(1)->take_all();
@@ -202,7 +200,7 @@ void register_calibrate(CLI::App& app, Runner& run) {
   sub->add_option("--min-interval-s", o->min_interval_s, "shortest static interval kept");
   sub->add_option("--trim-s", o->trim_s, "cut from both ends of each interval");
   sub->add_option("--threshold-factor", o->threshold_factor, "detector threshold factor (0 = automatic)");
-  sub->add_flag("--skip-bad-lines", o->skip_bad_lines, "skip malformed data lines (their count is reported) instead of failing");
+  sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines (their count is reported) instead of failing");
   sub->callback([&run, o] { run = [o] { return run_calibrate(*o); }; });
 }
 

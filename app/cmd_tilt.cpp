@@ -11,33 +11,27 @@
 
 #include "accelbench/calib/apply.hpp"
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/model/inverse.hpp"
 #include "accelbench/study/io_atomic.hpp"
 #include "accelbench/study/io_readings.hpp"
 #include "accelbench/study/io_result.hpp"
 #include "accelbench/study/io_writers.hpp"
 #include "commands.hpp"
+#include "data_input.hpp"
 
 namespace accelbench::app {
 namespace fs = std::filesystem;
 namespace {
 
 struct TiltOptions {
-  std::string calib, data, format, units = "mps2", truth, out;
+  DataInput in;
+  std::string calib, truth, out;
   double window_s = 0.0, min_interval_s = 0.0, trim_s = -1.0;
-  bool skip_bad_lines = false;
 };
-
-double angle_deg(const Vec3& a, const Vec3& b) {
-  return std::atan2(a.normalized().cross(b.normalized()).norm(), a.normalized().dot(b.normalized())) * units::kRadToDeg;
-}
 
 int run_tilt(const TiltOptions& o) {
   const study::CalibrationFile cal = study::read_result_json(o.calib);
-  const study::DataFormat format = o.format.empty() ? study::detect_data_format(o.data) : study::parse_data_format(o.format);
-  study::ReadOptions ropt;
-  ropt.unit_mps2 = study::unit_scale_mps2(o.units);
-  ropt.skip_bad_lines = o.skip_bad_lines;
-  const model::Readings raw = study::read_readings(o.data, format, ropt);
+  const model::Readings raw = o.in.read_readings();
   calib::DetectorConfig det;
   if (o.window_s > 0) det.window_s = o.window_s;
   if (o.min_interval_s > 0) det.min_interval_s = o.min_interval_s;
@@ -47,7 +41,7 @@ int run_tilt(const TiltOptions& o) {
   std::optional<study::TruthTable> truth;
   std::string truth_path = o.truth;
   if (truth_path.empty()) {
-    const fs::path beside = fs::path(o.data).parent_path() / "truth.csv";
+    const fs::path beside = fs::path(o.in.data).parent_path() / "truth.csv";
     if (fs::exists(beside)) truth_path = beside.string();
   }
   if (!truth_path.empty()) truth = study::read_truth_csv(truth_path);
@@ -56,7 +50,7 @@ int run_tilt(const TiltOptions& o) {
   std::string csv = "interval,start_s,end_s,roll_raw_deg,pitch_raw_deg,roll_cal_deg,pitch_cal_deg";
   if (truth) csv += ",roll_true_deg,pitch_true_deg,tilt_error_before_deg,tilt_error_after_deg";
   csv += "\n";
-  fmt::print("{} ({}) on {}: {} static intervals{}\n", o.calib, cal.method, o.data, intervals.size(),
+  fmt::print("{} ({}) on {}: {} static intervals{}\n", o.calib, cal.method, o.in.data, intervals.size(),
              truth ? ", truth from " + truth_path : std::string(" (no truth: give --truth truth.csv for tilt errors)"));
   fmt::print("  {:>3} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}{}\n", "#", "start_s", "end_s", "roll_raw", "pitch_raw", "roll_cal", "pitch_cal",
              truth ? fmt::format(" {:>10} {:>10} {:>11} {:>11}", "roll_true", "pitch_true", "err_before", "err_after") : "");
@@ -73,7 +67,8 @@ int run_tilt(const TiltOptions& o) {
       const std::size_t i = truth->nearest((iv.start_ns + iv.end_ns) / 2);
       const Vec3 up_true = truth->q_WB[i].toRotationMatrix().transpose() * Vec3::UnitZ();
       const calib::Tilt tt = calib::tilt_of(up_true);
-      const double eb = angle_deg(before.up_B, up_true), ea = angle_deg(after.up_B, up_true);
+      const double eb = model::tilt_error_rad(before.up_B, up_true) * units::kRadToDeg,
+                   ea = model::tilt_error_rad(after.up_B, up_true) * units::kRadToDeg;
       sb += eb * eb, sa += ea * ea, ++n;
       line += fmt::format(",{},{},{},{}", tt.roll_rad * d, tt.pitch_rad * d, eb, ea);
       extra = fmt::format(" {:>10.4f} {:>10.4f} {:>11.4f} {:>11.4f}", tt.roll_rad * d, tt.pitch_rad * d, eb, ea);
@@ -82,7 +77,7 @@ int run_tilt(const TiltOptions& o) {
     fmt::print("  {:>3} {:>9.3f} {:>9.3f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}{}\n", k, units::ns_to_s(iv.start_ns), units::ns_to_s(iv.end_ns),
                before.roll_rad * d, before.pitch_rad * d, after.roll_rad * d, after.pitch_rad * d, extra);
   }
-  nlohmann::json j = {{"calibration", o.calib}, {"method", cal.method}, {"data", o.data}, {"intervals", intervals.size()},
+  nlohmann::json j = {{"calibration", o.calib}, {"method", cal.method}, {"data", o.in.data}, {"intervals", intervals.size()},
                       {"convention", "roll = atan2(g_y, g_z), pitch = atan2(-g_x, sqrt(g_y^2 + g_z^2)), g = corrected f / |f|, degrees"}};
   if (n > 0) {
     fmt::print("tilt error rms over {} intervals: before calibration {:.4f} deg, after {:.4f} deg\n", n, std::sqrt(sb / n), std::sqrt(sa / n));
@@ -106,15 +101,15 @@ void register_tilt(CLI::App& app, Runner& run) {
   auto o = std::make_shared<TiltOptions>();
   auto* sub = app.add_subcommand("tilt", "roll and pitch per static interval, tilt error before/after calibration when the truth is known");
   sub->add_option("--calib,-c", o->calib, "result JSON of `accelbench calibrate`")->required();
-  sub->add_option("--data,-d", o->data, "readings (EuRoC or imu_tk)")->required();
-  sub->add_option("--format,-f", o->format, "euroc | imutk (default: detected)");
-  sub->add_option("--units", o->units, "unit of the readings in the file: g | mps2 (default mps2)");
+  sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk)")->required();
+  sub->add_option("--format,-f", o->in.format, "euroc | imutk (default: detected)");
+  sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
   sub->add_option("--truth", o->truth, "truth.csv (default: truth.csv beside the data, if any)");
   sub->add_option("--out,-o", o->out, "also write DIR/tilt.csv and DIR/tilt.json");
   sub->add_option("--window-s", o->window_s, "detector window");
   sub->add_option("--min-interval-s", o->min_interval_s, "shortest static interval kept");
   sub->add_option("--trim-s", o->trim_s, "cut from both ends of each interval");
-  sub->add_flag("--skip-bad-lines", o->skip_bad_lines, "skip malformed data lines instead of failing");
+  sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines instead of failing");
   sub->callback([&run, o] { run = [o] { return run_tilt(*o); }; });
 }
 

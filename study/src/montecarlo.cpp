@@ -16,6 +16,7 @@
 #include "accelbench/calib/apply.hpp"
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/model/accelerometer.hpp"
+#include "accelbench/model/inverse.hpp"
 #include "accelbench/model/linear.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/crlb.hpp"
@@ -294,9 +295,7 @@ struct TiltRow {
   std::vector<double> after_deg;  // per estimator (NaN where none)
 };
 
-double angle_deg(const Vec3& a, const Vec3& b) {
-  return std::atan2(a.cross(b).norm(), a.dot(b)) * units::kRadToDeg;
-}
+double angle_deg(const Vec3& a, const Vec3& b) { return model::tilt_error_rad(a, b) * units::kRadToDeg; }
 
 TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* tilt) {
   TrialResult out;

@@ -9,6 +9,7 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/study/crlb.hpp"
+#include "calib/synth.hpp"
 
 using namespace accelbench;
 using study::CrlbInterval;
@@ -17,36 +18,9 @@ namespace {
 
 constexpr double g = units::kStandardGravity_mps2;
 
-std::vector<Vec3> six_directions() {
-  return {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
-}
-
-std::vector<Vec3> dodecahedron() {
-  // The paper's twenty gravity directions (source-paper.md), normalised.
-  const double t[20][3] = {{0, 0, 1},
-                           {0.577350269, 0.333333333, 0.745355992},
-                           {0.35682209, 0.872677996, 0.333333333},
-                           {-0.35682209, 0.872677996, 0.333333333},
-                           {-0.577350269, 0.333333333, 0.745355992},
-                           {-0.934172359, -0.127322004, 0.333333333},
-                           {-0.934172359, 0.127322004, -0.333333333},
-                           {-0.577350269, 0.745355992, -0.333333333},
-                           {0, 0.666666667, -0.745355992},
-                           {0.577350269, 0.745355992, -0.333333333},
-                           {0.934172359, 0.127322004, -0.333333333},
-                           {0.934172359, -0.127322004, 0.333333333},
-                           {0.577350269, -0.745355992, 0.333333333},
-                           {0, -0.666666667, 0.745355992},
-                           {-0.577350269, -0.745355992, 0.333333333},
-                           {-0.35682209, -0.872677996, -0.333333333},
-                           {-0.577350269, -0.333333333, -0.745355992},
-                           {0, 0, -1},
-                           {0.577350269, -0.333333333, -0.745355992},
-                           {0.35682209, -0.872677996, -0.333333333}};
-  std::vector<Vec3> d;
-  for (const auto& r : t) d.push_back(Vec3(r[0], r[1], r[2]).normalized());
-  return d;
-}
+// The shared test geometries (tests/calib/synth.hpp): the paper's twenty directions, six positions.
+std::vector<Vec3> six_directions() { return calib::test::six_position(); }
+std::vector<Vec3> dodecahedron() { return calib::test::dodecahedron(); }
 
 std::vector<CrlbInterval> intervals(const std::vector<Vec3>& dirs, double n, const Vec3& sigma) {
   std::vector<CrlbInterval> v;
