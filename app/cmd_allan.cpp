@@ -13,10 +13,10 @@
 
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/allan.hpp"
-#include "accelbench/study/io_atomic.hpp"
-#include "accelbench/study/io_readings.hpp"
-#include "accelbench/study/plot.hpp"
-#include "accelbench/study/version.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/io/readings.hpp"
+#include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/sys/version.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 

@@ -5,10 +5,10 @@
 #include <memory>
 
 #include "accelbench/calib/apply.hpp"
-#include "accelbench/study/io_atomic.hpp"
-#include "accelbench/study/io_readings.hpp"
-#include "accelbench/study/io_result.hpp"
-#include "accelbench/study/io_writers.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/io/readings.hpp"
+#include "accelbench/study/io/result.hpp"
+#include "accelbench/study/io/writers.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 

@@ -9,15 +9,16 @@
 #include <filesystem>
 #include <memory>
 
+#include "accelbench/calib/parameters.hpp"
 #include "accelbench/sim/rig.hpp"
-#include "accelbench/study/io_atomic.hpp"
-#include "accelbench/study/io_readings.hpp"
-#include "accelbench/study/io_result.hpp"
-#include "accelbench/study/io_writers.hpp"
-#include "accelbench/study/pipeline.hpp"
-#include "accelbench/study/plot.hpp"
-#include "accelbench/study/scenario_loader.hpp"
-#include "accelbench/study/version.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/io/readings.hpp"
+#include "accelbench/study/io/result.hpp"
+#include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
+#include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/version.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 
@@ -40,14 +41,6 @@ bool is_yaml(const std::string& p) {
   return ext == ".yaml" || ext == ".yml";
 }
 
-std::string unit_of(const std::string& name) {
-  if (name.rfind("angle_", 0) == 0 || name.rfind("alpha_", 0) == 0 || name.rfind("delta", 0) == 0) return "rad";
-  if (name[0] == 'b' || name.rfind("K0", 0) == 0) return "m/s^2";
-  if (name.rfind("K2", 0) == 0 || name.rfind("Kip", 0) == 0 || name.rfind("Kio", 0) == 0) return "1/(m/s^2)";
-  if (name.rfind("K3", 0) == 0) return "1/(m/s^2)^2";
-  return "1";
-}
-
 void print_table(const calib::Estimate& e, const std::optional<study::InjectedTruth>& truth, int axis) {
   const Eigen::VectorXd se = e.covariance.rows() == e.values.size() && e.values.size() > 0
                                  ? Eigen::VectorXd(e.covariance.diagonal().cwiseMax(0.0).cwiseSqrt())
@@ -66,7 +59,7 @@ void print_table(const calib::Estimate& e, const std::optional<study::InjectedTr
       }
     }
     fmt::print("  {:<12} {:>16.9g} {:>13.4g} {:<12}{}\n", e.names[i], e.values(static_cast<Eigen::Index>(i)), se(static_cast<Eigen::Index>(i)),
-               unit_of(e.names[i]), extra);
+               calib::parameter_unit(e.names[i]), extra);
   }
   fmt::print("  residual rms {:.4g} m/s^2, {} intervals, condition number {:.3g}\n", e.residual_rms_mps2, e.intervals.size(),
              e.observability.condition_number);

@@ -3,8 +3,8 @@
 
 #include <memory>
 
-#include "accelbench/study/merge.hpp"
-#include "accelbench/study/montecarlo.hpp"
+#include "accelbench/study/scale/merge.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {

@@ -3,7 +3,7 @@
 
 #include <memory>
 
-#include "accelbench/study/regress.hpp"
+#include "accelbench/study/scale/regress.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {

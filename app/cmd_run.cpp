@@ -5,12 +5,12 @@
 #include <string>
 #include <vector>
 
-#include "accelbench/study/montecarlo.hpp"
-#include "accelbench/study/progress.hpp"
-#include "accelbench/study/resume.hpp"
-#include "accelbench/study/scenario_loader.hpp"
-#include "accelbench/study/shard.hpp"
-#include "accelbench/study/slurm.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/sys/progress.hpp"
+#include "accelbench/study/scale/resume.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/scale/slurm.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {

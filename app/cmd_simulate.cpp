@@ -8,11 +8,11 @@
 
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/sim/rig.hpp"
-#include "accelbench/study/io_atomic.hpp"
-#include "accelbench/study/io_result.hpp"
-#include "accelbench/study/io_writers.hpp"
-#include "accelbench/study/plot.hpp"
-#include "accelbench/study/scenario_loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/io/result.hpp"
+#include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {

@@ -7,7 +7,7 @@
 #include <vector>
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/slurm.hpp"
+#include "accelbench/study/scale/slurm.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {

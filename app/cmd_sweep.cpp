@@ -3,10 +3,10 @@
 
 #include <memory>
 
-#include "accelbench/study/progress.hpp"
-#include "accelbench/study/shard.hpp"
-#include "accelbench/study/slurm.hpp"
-#include "accelbench/study/sweep.hpp"
+#include "accelbench/study/sys/progress.hpp"
+#include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/scale/sweep.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {

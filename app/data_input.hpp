@@ -3,7 +3,7 @@
 #include <string>
 
 #include "accelbench/model/readings.hpp"
-#include "accelbench/study/io_readings.hpp"
+#include "accelbench/study/io/readings.hpp"
 
 namespace accelbench::app {
 

@@ -5,9 +5,9 @@
 #include <filesystem>
 
 #include "accelbench/model/linear.hpp"
-#include "accelbench/study/crlb.hpp"
-#include "accelbench/study/montecarlo.hpp"
-#include "accelbench/study/scenario_loader.hpp"
+#include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 
 using namespace accelbench;
 

@@ -1,8 +1,15 @@
 include(CMakePackageConfigHelpers)
-foreach(dir model sim calib study)
+set(_study_parts sys scenario io plot engine scale)
+set(_include_dirs model sim calib)
+foreach(part ${_study_parts})
+  list(APPEND _include_dirs study/${part})
+  list(APPEND _study_targets accelbench_study_${part})
+endforeach()
+foreach(dir ${_include_dirs})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
-install(TARGETS accelbench_model accelbench_sim accelbench_calib accelbench_study accelbench_bullet accelbench_rng
+install(TARGETS accelbench_model accelbench_sim accelbench_calib ${_study_targets} accelbench_study
+  accelbench_bullet accelbench_rng
   EXPORT accelbenchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -20,10 +20,10 @@
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/io_readings.hpp"
-#include "accelbench/study/montecarlo.hpp"
-#include "accelbench/study/pipeline.hpp"
-#include "accelbench/study/scenario_loader.hpp"
+#include "accelbench/study/io/readings.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 
 using namespace accelbench;
 using ::testing::HasSubstr;

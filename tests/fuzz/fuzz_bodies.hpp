@@ -19,9 +19,9 @@
 #include <vector>
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/io_readings.hpp"
-#include "accelbench/study/scenario_loader.hpp"
-#include "accelbench/study/sweep_grid.hpp"
+#include "accelbench/study/io/readings.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/scenario/sweep_grid.hpp"
 
 namespace accelbench::fuzz {
 

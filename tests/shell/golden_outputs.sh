@@ -4,9 +4,19 @@
 #   golden_outputs.sh EXE             check (exit 1 on any difference, listing it)
 #   golden_outputs.sh EXE --record    rewrite the hash file (a deliberate change of outputs)
 # The hashes hold for a Release build on x86-64; they are recorded with the same build type.
+#   (under ctest: EXE from $ACCELBENCH_EXE; skipped in sanitizer builds, which are -O1)
 set -euo pipefail
-exe="$(cd "$(dirname "$1")" && pwd)/$(basename "$1")"
+exe="${1:-${ACCELBENCH_EXE:-}}"
+[ -n "$exe" ] || { echo "usage: golden_outputs.sh EXE [--record]" >&2; exit 2; }
+exe="$(cd "$(dirname "$exe")" && pwd)/$(basename "$exe")"
 mode="${2:-check}"
+if [ -n "${ACCELBENCH_BINARY_DIR:-}" ] && [ -f "$ACCELBENCH_BINARY_DIR/CMakeCache.txt" ]; then
+  if grep -qE '^ACCELBENCH_SANITIZE:STRING=.+' "$ACCELBENCH_BINARY_DIR/CMakeCache.txt" ||
+     grep -qE '^CMAKE_CXX_FLAGS_RELEASE:STRING=.*-O1' "$ACCELBENCH_BINARY_DIR/CMakeCache.txt"; then
+    echo "golden: skipped (the hashes are of the -O3 Release build; this build is instrumented)"
+    exit 77
+  fi
+fi
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
 golden="$root/tests/golden/outputs.sha256"
 work="$(mktemp -d)"

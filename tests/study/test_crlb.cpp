@@ -8,7 +8,7 @@
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/rng.hpp"
-#include "accelbench/study/crlb.hpp"
+#include "accelbench/study/engine/crlb.hpp"
 #include "calib/synth.hpp"
 
 using namespace accelbench;

@@ -11,8 +11,8 @@
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/io_atomic.hpp"
-#include "accelbench/study/plot.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/plot/plot.hpp"
 
 namespace fs = std::filesystem;
 using namespace accelbench;

@@ -8,11 +8,11 @@
 
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/misalignment.hpp"
-#include "accelbench/study/io_atomic.hpp"
-#include "accelbench/study/io_readings.hpp"
-#include "accelbench/study/io_result.hpp"
-#include "accelbench/study/io_writers.hpp"
-#include "accelbench/study/scenario_loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/io/readings.hpp"
+#include "accelbench/study/io/result.hpp"
+#include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 
 namespace fs = std::filesystem;
 using namespace accelbench;

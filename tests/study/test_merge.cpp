@@ -4,10 +4,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "accelbench/study/merge.hpp"
-#include "accelbench/study/montecarlo.hpp"
-#include "accelbench/study/scenario_loader.hpp"
-#include "accelbench/study/summary_io.hpp"
+#include "accelbench/study/scale/merge.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/engine/summary_json.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;
@@ -50,7 +51,7 @@ class MergeRefusals : public ::testing::Test {
   static void edit(const std::string& dir, const std::function<void(nlohmann::ordered_json&)>& f) {
     auto j = study::read_summary(dir + "/summary.json");
     f(j);
-    study::write_text_atomic(dir + "/summary.json", j.dump(2));
+    study::write_file_atomic(dir + "/summary.json", j.dump(2));
   }
   static std::string copy(const std::string& from, const std::string& name) {
     const fs::path to = root() / name;

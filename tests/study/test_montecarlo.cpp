@@ -12,12 +12,12 @@
 #include <thread>
 
 #include "accelbench/calib/calibrate.hpp"
-#include "accelbench/study/merge.hpp"
-#include "accelbench/study/montecarlo.hpp"
-#include "accelbench/study/registry.hpp"
-#include "accelbench/study/scenario_loader.hpp"
-#include "accelbench/study/shard.hpp"
-#include "accelbench/study/summary_io.hpp"
+#include "accelbench/study/scale/merge.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/engine/registry.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/engine/summary_json.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;

@@ -4,9 +4,9 @@
 
 #include <filesystem>
 
-#include "accelbench/study/external_estimator.hpp"
-#include "accelbench/study/montecarlo.hpp"
-#include "accelbench/study/scenario_loader.hpp"
+#include "accelbench/study/engine/external_estimator.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/rng.hpp"
-#include "accelbench/study/pipeline.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
 
 using namespace accelbench;
 using namespace accelbench::study;

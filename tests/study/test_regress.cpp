@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "accelbench/calib/calibrate.hpp"
-#include "accelbench/study/regress.hpp"
-#include "accelbench/study/summary_io.hpp"
+#include "accelbench/study/scale/regress.hpp"
+#include "accelbench/study/engine/summary_json.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;

@@ -7,7 +7,7 @@
 #include <string>
 
 #include "accelbench/model/linear.hpp"
-#include "accelbench/study/scenario_loader.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 
 namespace fs = std::filesystem;
 using namespace accelbench;

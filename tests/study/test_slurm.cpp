@@ -13,8 +13,8 @@
 #include <string>
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/shard.hpp"
-#include "accelbench/study/slurm.hpp"
+#include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/scale/slurm.hpp"
 
 namespace accelbench::study {
 namespace {

@@ -6,8 +6,8 @@
 #include <fstream>
 #include <map>
 
-#include "accelbench/study/sweep.hpp"
-#include "accelbench/study/sweep_grid.hpp"
+#include "accelbench/study/scale/sweep.hpp"
+#include "accelbench/study/scenario/sweep_grid.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;

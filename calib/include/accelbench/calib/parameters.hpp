@@ -1,0 +1,24 @@
+#pragma once
+// What an estimated parameter's name means, beside calib::Estimate::names: its SI unit and the
+// group it is reported in (tables, result files, sweeps and figures all ask here).
+//   M<i><j>          scale (i = j) or misalignment (i ≠ j), dimensionless
+//   b<i>, K0*        bias, m/s²
+//   gain<i>          axis gain ‖row_i(M)‖, dimensionless
+//   angle_*, alpha_*, delta*   angles, rad
+//   K2*, Kip*, Kio*  second-order and cross-coupling coefficients, 1/(m/s²)
+//   K3*              third-order coefficients, 1/(m/s²)²
+#include <string>
+#include <string_view>
+
+namespace accelbench::calib {
+
+struct ParameterInfo {
+  std::string unit;   ///< SI unit as printed ("m/s^2", "rad", "1", ...)
+  std::string group;  ///< "bias", "scale", "misalignment", "gain", "angle" or "other"
+};
+
+ParameterInfo parameter_info(std::string_view name);
+inline std::string parameter_unit(std::string_view name) { return parameter_info(name).unit; }
+inline std::string parameter_group(std::string_view name) { return parameter_info(name).group; }
+
+}  // namespace accelbench::calib

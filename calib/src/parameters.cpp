@@ -1,0 +1,29 @@
+#include "accelbench/calib/parameters.hpp"
+
+namespace accelbench::calib {
+
+namespace {
+
+bool starts(std::string_view s, std::string_view prefix) { return s.substr(0, prefix.size()) == prefix; }
+
+std::string unit_of(std::string_view n) {
+  if (starts(n, "angle_") || starts(n, "alpha_") || starts(n, "delta")) return "rad";
+  if (starts(n, "b") || starts(n, "K0")) return "m/s^2";
+  if (starts(n, "K2") || starts(n, "Kip") || starts(n, "Kio")) return "1/(m/s^2)";
+  if (starts(n, "K3")) return "1/(m/s^2)^2";
+  return "1";
+}
+
+std::string group_of(std::string_view n) {
+  if (n.size() == 3 && n[0] == 'M') return n[1] == n[2] ? "scale" : "misalignment";
+  if (n.size() == 2 && n[0] == 'b') return "bias";
+  if (starts(n, "gain")) return "gain";
+  if (starts(n, "angle_")) return "angle";
+  return "other";
+}
+
+}  // namespace
+
+ParameterInfo parameter_info(std::string_view name) { return {unit_of(name), group_of(name)}; }
+
+}  // namespace accelbench::calib

@@ -1,0 +1,39 @@
+#pragma once
+// summary.json: built from a SummaryAccumulator and the run's facts, read back for merge.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/engine/summary.hpp"
+
+namespace accelbench::study {
+
+struct RunInfo {
+  bool complete = false;
+  std::uint64_t seed = 1;
+  std::uint64_t trials_requested = 0;  ///< of the whole study (all shards)
+  std::uint64_t trial_begin = 0;       ///< first trial of this summary
+  std::uint64_t trials_done = 0;       ///< committed (a prefix from trial_begin)
+  ShardSpec shard;                     ///< count 1: the whole study (or a merge)
+  int threads = 1;
+  double wall_s = 0.0;
+  std::string scenario_name;
+  nlohmann::json resolved;
+  std::vector<std::string> caveats;    ///< why the white-noise CRLB is not a bound (empty: it is)
+  std::vector<std::string> methods;
+  nlohmann::ordered_json timing = nlohmann::ordered_json::object();
+};
+
+/// summary.json content. Keys, in order: complete, accelbench_version, scenario_name, seed,
+/// trials, trials_requested, trial_begin, trial_end, [shard], threads, wall_s,
+/// trials_per_second, methods, crlb, scenario, timing. Timing keys: see summary_timing_keys().
+nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInfo& info);
+
+/// Reads and parses a summary.json (Error naming the file on failure).
+nlohmann::ordered_json read_summary(const std::string& path);
+
+
+}  // namespace accelbench::study

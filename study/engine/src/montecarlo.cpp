@@ -1,0 +1,537 @@
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/io/trials_csv.hpp"
+
+#include <fmt/core.h>
+#include <fmt/format.h>
+
+#include <Eigen/Cholesky>
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <condition_variable>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "accelbench/calib/apply.hpp"
+#include "accelbench/calib/calibrate.hpp"
+#include "accelbench/model/accelerometer.hpp"
+#include "accelbench/model/inverse.hpp"
+#include "accelbench/model/linear.hpp"
+#include "accelbench/sim/rig.hpp"
+#include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/plot/study_plots.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
+#include "accelbench/study/sys/progress.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/sys/version.hpp"
+
+namespace accelbench::study {
+
+namespace fs = std::filesystem;
+
+// ------------------------------------------------------------------------------------------
+// The ordered reduction: workers take trial indices in increasing order from a counter and
+// park results in a window; whichever worker finds the next result in line ready commits it
+// and every consecutive one after it, one committer at a time. No thread exists only to commit
+// (on two cores a third, waking per trial, costs a context switch per trial). The workers are
+// threads of their own even for one: glibc trims and regrows the main thread's heap around each
+// trial's few-hundred-kB records (a page fault per 4 kB, a third of a one-thread study's time),
+// the other threads' heaps keep them. Because indices are taken in order, the set of started
+// trials is always a prefix, so when a stop is asked for and the workers have finished what
+// they took, the committed set is a prefix too.
+
+std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
+                          const std::function<TrialResult(std::uint64_t)>& trial,
+                          const std::function<void(TrialResult&&)>& commit, const std::atomic<bool>* stop) {
+  if (end <= begin) return 0;
+  const auto stopping = [&] { return stop && stop->load(std::memory_order_relaxed); };
+  const int n_workers = std::max(1, threads);
+  const std::uint64_t window = static_cast<std::uint64_t>(std::max(64, 32 * n_workers));
+  std::mutex mu;  // guards everything below; commit() itself runs unlocked, by one thread at a time
+  std::condition_variable cv_space;
+  std::vector<std::optional<TrialResult>> slots(window);
+  std::uint64_t next = begin, committed = begin;
+  bool committing = false;
+  std::exception_ptr error;
+
+  auto worker = [&] {
+    std::unique_lock lk(mu);
+    for (;;) {
+      cv_space.wait(lk, [&] { return next >= end || stopping() || next < committed + window || error; });
+      if (next >= end || stopping() || error) break;
+      const std::uint64_t idx = next++;
+      lk.unlock();
+      std::optional<TrialResult> r;
+      try {
+        r = trial(idx);
+        r->trial = idx;
+      } catch (...) {
+        lk.lock();
+        if (!error) error = std::current_exception();
+        break;
+      }
+      lk.lock();
+      slots[idx % window] = std::move(r);
+      if (committing) continue;  // the committer will find it
+      committing = true;
+      while (!error && slots[committed % window].has_value()) {
+        TrialResult ready = std::move(*slots[committed % window]);
+        slots[committed % window].reset();
+        lk.unlock();
+        std::exception_ptr commit_error;
+        try {
+          commit(std::move(ready));
+        } catch (...) {
+          commit_error = std::current_exception();
+        }
+        lk.lock();
+        if (commit_error && !error) error = commit_error;
+        if (!commit_error) ++committed;
+        cv_space.notify_all();
+      }
+      committing = false;
+    }
+    lk.unlock();
+    cv_space.notify_all();
+  };
+
+  std::vector<std::thread> pool;
+  pool.reserve(static_cast<std::size_t>(n_workers));
+  for (int i = 0; i < n_workers; ++i) pool.emplace_back(worker);
+  for (auto& t : pool) t.join();
+  if (error) std::rethrow_exception(error);
+  return committed - begin;
+}
+
+// ------------------------------------------------------------------------------------------
+
+const std::vector<std::string>& summary_timing_keys() {
+  static const std::vector<std::string> k = {"threads", "wall_s", "trials_per_second", "timing"};
+  return k;
+}
+
+nlohmann::ordered_json without_timing(nlohmann::ordered_json s) {
+  for (const auto& k : summary_timing_keys()) s.erase(k);
+  return s;
+}
+
+namespace {
+
+bool is_intrinsic_set(const std::vector<std::string>& names) {
+  for (const auto& n : names)
+    if (n == "gain0" || n == "angle_xy") return true;
+  return false;
+}
+
+int index_in(const auto& names, const std::string& n) {
+  for (std::size_t i = 0; i < names.size(); ++i)
+    if (names[i] == n) return static_cast<int>(i);
+  return -1;
+}
+
+/// Shared, read-only state of a study.
+struct Study {
+  Scenario scenario;  // seed and trials resolved
+  std::uint64_t seed = 1;
+  std::uint64_t trials_total = 0;
+  std::vector<std::string> method_names;
+  std::vector<std::shared_ptr<const Estimator>> estimators;
+  std::vector<bool> builtin;  // run through study::run_pipeline (the path `calibrate` takes)
+  PipelineConfig pipeline;    // its methods: the built-in ones
+  sim::SimulationResult truth;
+  /// truth's motion at the output instants of the scenario's sensor (model::decimate_for): the
+  /// same readings without the strided reads of the 1 kHz series, for every trial whose drawn
+  /// sensor keeps the scenario's sample rate and anti-alias setting.
+  model::MotionSeries sensor_motion;
+  std::vector<calib::NominalWindow> windows;
+  std::vector<Vec3> f_prefix;  // f_prefix[i] = Σ_{j<i} f_B[j]
+  std::vector<std::string> caveats;
+  std::string work_dir;
+  double pose_sd_rad = 0.0;
+};
+
+/// The truth mean specific force over [start_ns, end_ns] (inclusive sample stamps).
+Vec3 truth_mean_f(const Study& s, std::int64_t start_ns, std::int64_t end_ns) {
+  const auto& m = s.truth.truth.motion;
+  const auto n = static_cast<std::int64_t>(m.size());
+  auto idx = [&](std::int64_t t) {
+    const std::int64_t i = (t - m.t0_ns + m.dt_ns / 2) / m.dt_ns;
+    return std::clamp<std::int64_t>(i, 0, n - 1);
+  };
+  const std::int64_t i0 = idx(start_ns), i1 = idx(end_ns) + 1;
+  return (s.f_prefix[static_cast<std::size_t>(i1)] - s.f_prefix[static_cast<std::size_t>(i0)]) /
+         static_cast<double>(i1 - i0);
+}
+
+double interval_temperature(const model::Readings& r, const calib::StaticInterval& iv, const Scenario& sc) {
+  if (!r.temperature_c.empty() && iv.end <= r.temperature_c.size() && iv.end > iv.begin) {
+    double s = 0;
+    for (std::size_t k = iv.begin; k < iv.end; ++k) s += r.temperature_c[k];
+    return s / static_cast<double>(iv.end - iv.begin);
+  }
+  return sc.sensor.temperature.start_c;
+}
+
+struct TrialTruth {
+  model::SensorParams params;
+  model::LinearCalibration linear;
+  Eigen::Matrix<double, 12, 1> linear_vec;
+  Eigen::Matrix<double, 9, 1> intrinsic_vec;
+};
+
+/// Lazily computed bounds of one trial (shared by the methods of that trial).
+struct TrialBounds {
+  const Study& s;
+  const TrialTruth& truth;
+  const model::Readings& readings;
+  const std::vector<calib::StaticInterval>& intervals;
+  const calib::Association& assoc;
+  TrialBounds(const Study& s_, const TrialTruth& t_, const model::Readings& r_,
+              const std::vector<calib::StaticInterval>& i_, const calib::Association& a_)
+      : s(s_), truth(t_), readings(r_), intervals(i_), assoc(a_) {}
+  bool have12 = false, have_ik = false, have_if = false;
+  std::optional<Eigen::MatrixXd> c12, c_intr_known, c_intr_free;
+
+  CrlbInterval to_crlb(const calib::StaticInterval& iv) const {
+    CrlbInterval c;
+    c.f_B_mps2 = truth_mean_f(s, iv.start_ns, iv.end_ns);
+    c.samples = static_cast<double>(iv.samples);
+    c.sigma_mps2 = white_noise_sigma(truth.params, c.f_B_mps2, s.scenario.rig.gravity_mps2,
+                                     interval_temperature(readings, iv, s.scenario));
+    return c;
+  }
+  const std::optional<Eigen::MatrixXd>& known12() {
+    if (!have12) {
+      have12 = true;
+      std::vector<CrlbInterval> ivs;
+      for (int k : assoc.interval_of_pose)
+        if (k >= 0) ivs.push_back(to_crlb(intervals[static_cast<std::size_t>(k)]));
+      c12 = crlb_known_pose(ivs);
+    }
+    return c12;
+  }
+  const std::optional<Eigen::MatrixXd>& intrinsic_known() {
+    if (!have_ik) {
+      have_ik = true;
+      if (known12()) {
+        const Eigen::Matrix<double, 9, 12> J = calib::intrinsic_jacobian(truth.linear);
+        c_intr_known = Eigen::MatrixXd(J * *c12 * J.transpose());
+      }
+    }
+    return c_intr_known;
+  }
+  const std::optional<Eigen::MatrixXd>& intrinsic_free() {
+    if (!have_if) {
+      have_if = true;
+      std::vector<CrlbInterval> ivs;
+      for (const auto& iv : intervals) ivs.push_back(to_crlb(iv));
+      try {
+        c_intr_free = crlb_orientation_free(truth.linear, ivs);
+      } catch (const Error&) {
+        c_intr_free.reset();
+      }
+    }
+    return c_intr_free;
+  }
+};
+
+MethodResult compare(const calib::Estimate& e, const Estimator& est, TrialBounds& bounds) {
+  MethodResult m;
+  m.method = est.name();
+  m.ok = true;
+  const bool intr = is_intrinsic_set(e.names);
+  const auto& names_lin = model::linear_names();
+  const auto& names_intr = model::Intrinsic::names();
+  const std::optional<Eigen::MatrixXd>* bound = nullptr;
+  const bool known = est.bound_with_known_poses(intr);
+  if (intr)
+    bound = known ? &bounds.intrinsic_known() : &bounds.intrinsic_free();
+  else if (known)
+    bound = &bounds.known12();
+  const bool have_cov = e.covariance.rows() == static_cast<Eigen::Index>(e.names.size()) &&
+                        e.covariance.cols() == static_cast<Eigen::Index>(e.names.size());
+  std::vector<int> err_idx;
+  for (std::size_t i = 0; i < e.names.size(); ++i) {
+    ParamResult p;
+    p.name = e.names[i];
+    p.estimate = i < static_cast<std::size_t>(e.values.size()) ? e.values[static_cast<Eigen::Index>(i)] : kNaN;
+    if (have_cov) {
+      const double v = e.covariance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+      p.std_error = v >= 0 ? std::sqrt(v) : kNaN;
+    }
+    const int k = intr ? index_in(names_intr, p.name) : index_in(names_lin, p.name);
+    if (k >= 0) {
+      p.truth = intr ? bounds.truth.intrinsic_vec[k] : bounds.truth.linear_vec[k];
+      p.error = p.estimate - p.truth;
+      if (std::isfinite(p.error)) err_idx.push_back(static_cast<int>(i));
+      if (bound && bound->has_value()) {
+        const double v = (**bound)(k, k);
+        p.crlb_sd = v >= 0 ? std::sqrt(v) : kNaN;
+      }
+    }
+    m.params.push_back(std::move(p));
+  }
+  if (have_cov && !err_idx.empty()) {
+    const auto n = static_cast<Eigen::Index>(err_idx.size());
+    Eigen::MatrixXd C(n, n);
+    Eigen::VectorXd d(n);
+    for (Eigen::Index a = 0; a < n; ++a) {
+      d[a] = m.params[static_cast<std::size_t>(err_idx[static_cast<std::size_t>(a)])].error;
+      for (Eigen::Index b = 0; b < n; ++b) C(a, b) = e.covariance(err_idx[static_cast<std::size_t>(a)], err_idx[static_cast<std::size_t>(b)]);
+    }
+    Eigen::LDLT<Eigen::MatrixXd> ldlt(C);
+    if (ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all())
+      m.nees = d.dot(ldlt.solve(d));
+  }
+  return m;
+}
+
+/// Tilt error per pose, before and after each known-pose method's correction (first trial).
+struct TiltRow {
+  int pose = 0;
+  double before_deg = kNaN;
+  std::vector<double> after_deg;  // per estimator (NaN where none)
+};
+
+double angle_deg(const Vec3& a, const Vec3& b) { return model::tilt_error_rad(a, b) * units::kRadToDeg; }
+
+TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* tilt) {
+  TrialResult out;
+  out.trial = t;
+  const auto fail_all = [&](const std::string& reason) {
+    for (const auto& n : s.method_names) {
+      MethodResult m;
+      m.method = n;
+      m.reason = reason;
+      out.methods.push_back(std::move(m));
+    }
+  };
+  TrialTruth truth;
+  model::Readings readings;
+  std::vector<calib::StaticInterval> intervals;
+  calib::Association assoc;
+  try {
+    truth.params = sensor_for_trial(s.scenario, t);
+    const model::TrialKey key{s.seed, t};
+    truth.linear = model::linear_part(truth.params.det);
+    truth.linear.b_mps2 += model::turn_on_bias(truth.params, key);
+    truth.linear_vec = model::to_vector(truth.linear);
+    truth.intrinsic_vec = model::intrinsic_of(truth.linear).vector();
+    const auto& base = s.scenario.sensor.acq;
+    const bool same_sampling = !s.sensor_motion.f_B_mps2.empty() &&
+                               truth.params.acq.sample_rate_hz == base.sample_rate_hz &&
+                               truth.params.acq.antialias_order == base.antialias_order;
+    readings = model::simulate_readings(truth.params, same_sampling ? s.sensor_motion : s.truth.truth.motion, key);
+  } catch (const std::exception& e) {
+    fail_all(std::string("readings: ") + e.what());
+    return out;
+  }
+  std::optional<PipelineResult> piped;
+  try {
+    if (!s.pipeline.methods.empty()) {
+      piped = run_pipeline(readings, &s.windows, s.pipeline);
+      if (!piped->detect_failure.empty()) throw Error(piped->detect_failure);
+      intervals = piped->intervals;
+      assoc = piped->association;
+    } else {
+      intervals = calib::detect_static(readings, s.scenario.calibration.detector);
+      assoc = calib::associate(intervals, s.windows);
+    }
+  } catch (const std::exception& e) {
+    fail_all(std::string("detection: ") + e.what());
+    return out;
+  }
+  TrialBounds bounds(s, truth, readings, intervals, assoc);
+  const TrialContext ctx{readings, intervals, assoc, s.windows, s.truth.nominal, s.scenario.rig.gravity_mps2,
+                         s.pose_sd_rad, s.seed, t, s.work_dir};
+  if (tilt) {
+    for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
+      const int k = assoc.interval_of_pose[p];
+      if (k < 0) continue;
+      const auto& iv = intervals[static_cast<std::size_t>(k)];
+      TiltRow row;
+      row.pose = static_cast<int>(p);
+      row.before_deg = angle_deg(iv.mean_mps2, truth_mean_f(s, iv.start_ns, iv.end_ns));
+      row.after_deg.assign(s.estimators.size(), kNaN);
+      tilt->push_back(row);
+    }
+  }
+  for (std::size_t mi = 0; mi < s.estimators.size(); ++mi) {
+    const auto& est = *s.estimators[mi];
+    try {
+      calib::Estimate e;
+      if (s.builtin[mi]) {
+        const MethodOutcome* o = piped ? piped->find(est.name()) : nullptr;
+        if (!o) throw Error("the pipeline did not run this method");
+        if (!o->ok()) throw Error(o->failure);
+        e = *o->estimate;
+      } else {
+        e = est.run_trial(ctx);
+      }
+      if (e.values.size() != static_cast<Eigen::Index>(e.names.size()))
+        throw Error(fmt::format("estimate has {} names but {} values", e.names.size(), e.values.size()));
+      out.methods.push_back(compare(e, est, bounds));
+      if (tilt && e.linear && est.known_poses()) {
+        for (auto& row : *tilt) {
+          const auto& iv = intervals[static_cast<std::size_t>(assoc.interval_of_pose[static_cast<std::size_t>(row.pose)])];
+          row.after_deg[mi] = angle_deg(e.linear->correct(iv.mean_mps2), truth_mean_f(s, iv.start_ns, iv.end_ns));
+        }
+      }
+    } catch (const std::exception& ex) {
+      MethodResult m;
+      m.method = est.name();
+      m.reason = ex.what();
+      out.methods.push_back(std::move(m));
+    }
+  }
+  return out;
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+
+RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
+  if (opt.out_dir.empty()) throw Error("run: no output directory (--out)");
+  if (opt.threads < 1 || opt.threads > 1024) throw Error(fmt::format("run: --threads {} out of range 1..1024", opt.threads));
+  Study s;
+  s.scenario = scenario_in;
+  s.seed = opt.seed.value_or(scenario_in.seed);
+  s.scenario.seed = s.seed;
+  const int trials = opt.trials.value_or(scenario_in.montecarlo.trials);
+  if (trials < 1) throw Error(fmt::format("run: --trials {} must be at least 1", trials));
+  s.scenario.montecarlo.trials = trials;
+  s.trials_total = static_cast<std::uint64_t>(trials);
+  if (s.scenario.resolved.is_object()) {
+    s.scenario.resolved["seed"] = s.seed;
+    s.scenario.resolved["montecarlo"]["trials"] = trials;
+  }
+  s.method_names = opt.methods.empty() ? s.scenario.calibration.methods : opt.methods;
+  if (s.method_names.empty()) throw Error("run: no calibration method configured");
+  for (const auto& n : s.method_names) {
+    for (const auto& other : s.estimators)
+      if (other->name() == n) throw Error("run: method '" + n + "' listed twice");
+    s.estimators.push_back(resolve_estimator(n, opt.registry, s.scenario.calibration.external,
+                                             s.scenario.calibration.external_timeout_s));
+    const bool registered = (opt.registry && opt.registry->find(n)) || Registry::global().find(n);
+    s.builtin.push_back(!registered && n.rfind("external:", 0) != 0);
+  }
+  s.pipeline = pipeline_config(s.scenario);
+  s.pipeline.methods.clear();
+  for (std::size_t i = 0; i < s.estimators.size(); ++i)
+    if (s.builtin[i]) s.pipeline.methods.push_back(s.method_names[i]);
+  s.caveats = crlb_caveats(s.scenario.sensor);
+  s.pose_sd_rad = s.scenario.schedule.positioning_error_deg_rms * units::kDegToRad;
+
+  fs::create_directories(opt.out_dir);
+  s.work_dir = (fs::path(opt.out_dir) / ".work").string();
+
+  const auto t_start = std::chrono::steady_clock::now();
+  // Truth once, shared read-only by every trial (the schedule's motion is not per-trial).
+  s.truth = sim::simulate(s.scenario.rig, s.scenario.schedule, s.seed);
+  const auto& f = s.truth.truth.motion.f_B_mps2;
+  s.f_prefix.resize(f.size() + 1);
+  s.f_prefix[0].setZero();
+  for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
+  for (const auto& p : s.truth.nominal.poses) s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  try {
+    s.sensor_motion = model::decimate_for(s.scenario.sensor, s.truth.truth.motion);
+  } catch (const Error&) {
+    s.sensor_motion = {};  // each trial then reports why its readings cannot be made
+  }
+  const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+
+  const std::uint64_t begin = opt.shard.begin(s.trials_total), end = opt.shard.end(s.trials_total);
+  const std::string trials_path = (fs::path(opt.out_dir) / "trials.csv").string();
+  const std::string summary_path = (fs::path(opt.out_dir) / "summary.json").string();
+  // Resume: the whole trials on disk are the prefix [begin, begin + resumed); the summary
+  // is rebuilt from their rows, which read back to the same doubles (as for merge).
+  const std::uint64_t resumed = opt.resume ? truncate_to_whole_trials(trials_path, begin) : 0;
+  TrialsCsvWriter csv(trials_path, opt.resume);
+  SummaryAccumulator acc(s.method_names);
+  if (resumed > 0) read_trials_csv(trials_path, [&](const TrialResult& r) { acc.add(r); });
+  ProgressBar bar(end - begin, "run ", opt.progress);
+
+  RunInfo info;
+  info.seed = s.seed;
+  info.trials_requested = s.trials_total;
+  info.trial_begin = begin;
+  info.shard = opt.shard;
+  info.threads = opt.threads;
+  info.scenario_name = s.scenario.name;
+  info.resolved = s.scenario.resolved;
+  info.caveats = s.caveats;
+  info.methods = s.method_names;
+
+  std::vector<TiltRow> tilt;
+  auto last_partial = std::chrono::steady_clock::now();
+  std::uint64_t done = resumed;
+  const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+
+  const auto trial_fn = [&](std::uint64_t t) {
+    TrialResult r = run_trial(s, t, t == begin ? &tilt : nullptr);
+    r.rows = format_trial_rows(r);
+    return r;
+  };
+  const auto commit = [&](TrialResult&& r) {
+    csv.write(r);
+    acc.add(r);
+    ++done;
+    bar.update(done);
+    if (opt.on_progress) opt.on_progress(done, end - begin);
+    const auto now = std::chrono::steady_clock::now();
+    if (now - last_partial > std::chrono::seconds(5)) {
+      // A valid partial summary on disk at all times: the CSV first, so the summary never
+      // counts rows that are not yet written.
+      last_partial = now;
+      csv.flush();
+      info.complete = false;
+      info.trials_done = done;
+      info.wall_s = wall();
+      write_file_atomic(summary_path, build_summary(acc, info).dump(2) + "\n");
+    }
+  };
+  // A valid summary on disk from the start, so even a run killed in its first seconds resumes.
+  csv.flush();
+  info.complete = false;
+  info.trials_done = done;
+  info.wall_s = wall();
+  write_file_atomic(summary_path, build_summary(acc, info).dump(2) + "\n");
+  if (resumed > 0 && opt.plots && resumed < end - begin) (void)run_trial(s, begin, &tilt);  // the tilt figure's trial
+  const auto t_loop = std::chrono::steady_clock::now();
+  run_ordered(begin + resumed, end, opt.threads, trial_fn, commit, opt.stop);
+  csv.flush();
+  const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
+  bar.finish();
+
+  RunResult res;
+  res.trials_done = done;
+  res.trials_resumed = resumed;
+  res.complete = done == end - begin;
+  res.wall_s = wall();
+  info.complete = res.complete;
+  info.trials_done = done;
+  info.wall_s = res.wall_s;
+  info.timing = {{"simulate_truth_s", sim_s},
+                 {"trial_loop_s", loop_s},
+                 {"trial_loop_trials_per_second", loop_s > 0 ? static_cast<double>(done - resumed) / loop_s : 0.0}};
+  res.summary = build_summary(acc, info);
+  write_file_atomic(summary_path, res.summary.dump(2) + "\n");
+  res.summary_path = summary_path;
+  res.trials_path = trials_path;
+
+  if (opt.plots && done > 0) {
+    std::vector<TiltTable::Row> rows;
+    for (const auto& r : tilt) rows.push_back({r.pose, r.before_deg, r.after_deg});
+    TiltTable tt{s.method_names, rows, begin};
+    res.plots = write_study_plots(opt.out_dir, res.summary, trials_path, tt);
+  }
+  std::error_code ec;
+  fs::remove_all(s.work_dir, ec);
+  return res;
+}
+
+}  // namespace accelbench::study

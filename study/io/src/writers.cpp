@@ -1,0 +1,185 @@
+#include "accelbench/study/io/writers.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cstdlib>
+
+#include "accelbench/model/accelerometer.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+
+namespace accelbench::study {
+namespace {
+
+// Enough digits to round-trip a double (shortest representation).
+std::string num(double v) { return fmt::format("{}", v); }
+
+std::vector<std::string> split_csv(const std::string& s) {
+  std::vector<std::string> f;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t c = s.find(',', start);
+    std::string x = s.substr(start, c == std::string::npos ? std::string::npos : c - start);
+    while (!x.empty() && (x.back() == ' ' || x.back() == '\r')) x.pop_back();
+    while (!x.empty() && x.front() == ' ') x.erase(x.begin());
+    f.push_back(x);
+    if (c == std::string::npos) break;
+    start = c + 1;
+  }
+  return f;
+}
+
+double field_double(const std::string& path, std::size_t line, const std::string& name, const std::string& s) {
+  char* end = nullptr;
+  const double v = std::strtod(s.c_str(), &end);
+  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
+    throw Error(path + ":" + std::to_string(line) + ": field " + name + " is not a finite number: '" + s + "'");
+  return v;
+}
+std::int64_t field_int(const std::string& path, std::size_t line, const std::string& name, const std::string& s) {
+  char* end = nullptr;
+  errno = 0;
+  const long long v = std::strtoll(s.c_str(), &end, 10);
+  if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
+    throw Error(path + ":" + std::to_string(line) + ": field " + name + " is not an integer: '" + s + "'");
+  return v;
+}
+
+/// Lines of a CSV with an exact header; calls row(line_number, fields) for each data row.
+template <class F>
+void read_csv_with_header(const std::string& path, const std::string& header, F&& row) {
+  const std::string content = read_file(path);
+  const auto want = split_csv(header);
+  std::size_t start = 0, n = 0;
+  bool have_header = false;
+  while (start < content.size()) {
+    std::size_t end = content.find('\n', start);
+    if (end == std::string::npos) end = content.size();
+    std::string line = content.substr(start, end - start);
+    start = end + 1;
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    if (line.find_first_not_of(" \t") == std::string::npos) continue;
+    const auto f = split_csv(line);
+    if (!have_header) {
+      if (f != want) throw Error(path + ":" + std::to_string(n) + ": expected the header '" + header + "'");
+      have_header = true;
+      continue;
+    }
+    if (f.size() != want.size())
+      throw Error(path + ":" + std::to_string(n) + ": expected " + std::to_string(want.size()) + " fields, got " + std::to_string(f.size()));
+    row(n, f, want);
+  }
+  if (!have_header) throw Error(path + ": empty file (expected the header '" + header + "')");
+}
+
+}  // namespace
+
+std::string euroc_csv(const model::Readings& r, const std::vector<Vec3>* omega) {
+  if (omega && omega->size() != r.size()) throw Error("euroc_csv: gyro column count differs from the readings");
+  std::string s = std::string(kEurocHeader) + "\n";
+  s.reserve(s.size() + r.size() * 110);
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const Vec3 w = omega ? (*omega)[k] : Vec3::Zero();
+    const Vec3& a = r.y_mps2[k];
+    s += fmt::format("{},{},{},{},{},{},{}\n", r.t_ns[k], num(w(0)), num(w(1)), num(w(2)), num(a(0)), num(a(1)), num(a(2)));
+  }
+  return s;
+}
+
+std::vector<Vec3> ideal_rate_at_samples(const model::Readings& r, const sim::Trajectory& truth) {
+  std::vector<Vec3> w(r.size(), Vec3::Zero());
+  const auto& m = truth.motion;
+  if (m.omega_B_radps.empty() || m.dt_ns <= 0) return w;
+  const std::int64_t last = static_cast<std::int64_t>(m.omega_B_radps.size()) - 1;
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const std::int64_t d = r.t_ns[k] - m.t0_ns;
+    std::int64_t i = (d + m.dt_ns / 2) / m.dt_ns;
+    i = std::clamp<std::int64_t>(i, 0, last);
+    w[k] = m.omega_B_radps[static_cast<std::size_t>(i)];
+  }
+  return w;
+}
+
+std::string truth_csv(const sim::Trajectory& t, const model::TemperatureProfile& temperature) {
+  const auto& m = t.motion;
+  const std::size_t n = m.size();
+  if (t.q_WB.size() != n || t.pose.size() != n || t.is_static.size() != n || m.omega_B_radps.size() != n || m.alpha_B_radps2.size() != n)
+    throw Error("truth_csv: trajectory columns have different lengths");
+  std::string s = std::string(kTruthHeader) + "\n";
+  s.reserve(s.size() + n * 260);
+  for (std::size_t k = 0; k < n; ++k) {
+    const std::int64_t t_ns = m.t0_ns + static_cast<std::int64_t>(k) * m.dt_ns;
+    const double theta = m.temperature_c.size() == n ? m.temperature_c[k]
+                                                     : model::temperature_at(temperature, units::ns_to_s(t_ns - m.t0_ns));
+    const Quat& q = t.q_WB[k];
+    const Vec3 &w = m.omega_B_radps[k], &a = m.alpha_B_radps2[k], &f = m.f_B_mps2[k];
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t_ns, num(q.w()), num(q.x()), num(q.y()), num(q.z()), num(w(0)),
+                     num(w(1)), num(w(2)), num(a(0)), num(a(1)), num(a(2)), num(f(0)), num(f(1)), num(f(2)), num(theta), t.pose[k],
+                     int(t.is_static[k] != 0));
+  }
+  return s;
+}
+
+std::size_t TruthTable::nearest(std::int64_t t) const {
+  const auto it = std::lower_bound(t_ns.begin(), t_ns.end(), t);
+  if (it == t_ns.begin()) return 0;
+  if (it == t_ns.end()) return t_ns.size() - 1;
+  const std::size_t i = static_cast<std::size_t>(it - t_ns.begin());
+  return (t_ns[i] - t) < (t - t_ns[i - 1]) ? i : i - 1;
+}
+
+TruthTable read_truth_csv(const std::string& path) {
+  TruthTable tt;
+  read_csv_with_header(path, kTruthHeader, [&](std::size_t line, const std::vector<std::string>& f, const std::vector<std::string>& names) {
+    const std::int64_t t = field_int(path, line, names[0], f[0]);
+    if (!tt.t_ns.empty() && t <= tt.t_ns.back())
+      throw Error(path + ":" + std::to_string(line) + ": field t_ns: timestamps must increase (" + f[0] + " after " + std::to_string(tt.t_ns.back()) + ")");
+    double v[13];
+    for (int i = 0; i < 13; ++i) v[i] = field_double(path, line, names[static_cast<std::size_t>(1 + i)], f[static_cast<std::size_t>(1 + i)]);
+    tt.t_ns.push_back(t);
+    tt.q_WB.push_back(Quat(v[0], v[1], v[2], v[3]).normalized());
+    tt.f_B_mps2.push_back(Vec3(v[10], v[11], v[12]));
+    tt.pose.push_back(static_cast<int>(field_int(path, line, names[15], f[15])));
+    tt.is_static.push_back(static_cast<std::uint8_t>(field_int(path, line, names[16], f[16]) != 0));
+  });
+  if (tt.size() == 0) throw Error(path + ": no truth rows");
+  return tt;
+}
+
+std::string schedule_csv(const sim::NominalSchedule& nominal) {
+  std::string s = std::string(kScheduleHeader) + "\n";
+  for (std::size_t k = 0; k < nominal.poses.size(); ++k) {
+    const auto& p = nominal.poses[k];
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", k, num(p.up_B(0)), num(p.up_B(1)), num(p.up_B(2)), num(p.q_WB.w()), num(p.q_WB.x()),
+                     num(p.q_WB.y()), num(p.q_WB.z()), p.dwell_start_ns, p.dwell_end_ns);
+  }
+  return s;
+}
+
+std::vector<calib::NominalWindow> read_schedule_csv(const std::string& path) {
+  std::vector<calib::NominalWindow> w;
+  read_csv_with_header(path, kScheduleHeader, [&](std::size_t line, const std::vector<std::string>& f, const std::vector<std::string>& names) {
+    calib::NominalWindow nw;
+    nw.up_B = Vec3(field_double(path, line, names[1], f[1]), field_double(path, line, names[2], f[2]), field_double(path, line, names[3], f[3]));
+    if (std::abs(nw.up_B.norm() - 1.0) > 0.01)
+      throw Error(path + ":" + std::to_string(line) + ": fields up_x,up_y,up_z: not a unit vector (norm " + num(nw.up_B.norm()) + ")");
+    nw.up_B.normalize();
+    nw.start_ns = field_int(path, line, names[8], f[8]);
+    nw.end_ns = field_int(path, line, names[9], f[9]);
+    if (nw.end_ns < nw.start_ns) throw Error(path + ":" + std::to_string(line) + ": field dwell_end_ns is before dwell_start_ns");
+    w.push_back(nw);
+  });
+  if (w.empty()) throw Error(path + ": the schedule has no poses");
+  return w;
+}
+
+std::vector<calib::NominalWindow> nominal_windows(const sim::NominalSchedule& nominal) {
+  std::vector<calib::NominalWindow> w;
+  w.reserve(nominal.poses.size());
+  for (const auto& p : nominal.poses) w.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  return w;
+}
+
+}  // namespace accelbench::study

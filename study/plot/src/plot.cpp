@@ -1,0 +1,266 @@
+// gnuplot runner: one .dat with a block per data set (addressed by `index`), one .gp that
+// renders to the png_out / svg_out variables (defaulting to the final names, so the script can
+// be rerun by hand), and a run that writes to temporaries renamed into place.
+#include "accelbench/study/plot/plot.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <mutex>
+#include <sstream>
+
+#include "accelbench/model/types.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+
+namespace accelbench::study::plot {
+namespace fs = std::filesystem;
+
+namespace {
+
+std::string quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "''";
+    else if (c == '\n') out += ' ';
+    else out += c;
+  }
+  return out + "'";
+}
+
+/// A label or title: enhanced-text markup kept (^ for superscripts) but '_' shown literally.
+std::string quote_text(const std::string& s) {
+  std::string t;
+  for (char c : s) {
+    if (c == '_') t += "\\_";
+    else t += c;
+  }
+  return quote(t);
+}
+
+std::string shell_quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) {
+    if (c == '\'') out += "'\\''";
+    else out += c;
+  }
+  return out + "'";
+}
+
+std::string num(double v) {
+  if (std::isnan(v)) return "NaN";
+  return fmt::format("{:.10g}", v);
+}
+
+bool find_on_path(const std::string& exe) {
+  const char* path = std::getenv("PATH");
+  if (!path) return false;
+  std::stringstream ss(path);
+  std::string dir;
+  while (std::getline(ss, dir, ':')) {
+    if (dir.empty()) continue;
+    const fs::path p = fs::path(dir) / exe;
+    if (::access(p.c_str(), X_OK) == 0) return true;
+  }
+  return false;
+}
+
+const std::string& png_terminal() {
+  static std::string term;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    const int rc = std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1");
+    term = rc == 0 ? "pngcairo" : "png";
+  });
+  return term;
+}
+
+}  // namespace
+
+bool gnuplot_available() {
+  static const bool available = find_on_path("gnuplot");
+  return available;
+}
+
+Bins bin(const Histogram& h) {
+  Bins b;
+  std::vector<double> v;
+  for (double x : h.values)
+    if (std::isfinite(x)) v.push_back(x);
+  if (v.empty()) return b;
+  std::sort(v.begin(), v.end());
+  double lo = v.front(), hi = v.back();
+  int n = h.bins;
+  if (n <= 0) {
+    // Freedman–Diaconis: width = 2 IQR / n^(1/3)
+    const double q1 = v[v.size() / 4], q3 = v[(3 * v.size()) / 4];
+    const double w = 2.0 * (q3 - q1) / std::cbrt(static_cast<double>(v.size()));
+    n = w > 0 ? static_cast<int>(std::ceil((hi - lo) / w)) : 10;
+    n = std::clamp(n, 5, 200);
+  }
+  if (!(hi > lo)) {
+    const double pad = lo == 0 ? 0.5 : std::abs(lo) * 0.05;
+    lo -= pad;
+    hi += pad;
+  }
+  const double w = (hi - lo) / n;
+  b.edges.resize(static_cast<std::size_t>(n) + 1);
+  for (int i = 0; i <= n; ++i) b.edges[static_cast<std::size_t>(i)] = lo + w * i;
+  b.heights.assign(static_cast<std::size_t>(n), 0.0);
+  for (double x : v) {
+    int k = static_cast<int>((x - lo) / w);
+    k = std::clamp(k, 0, n - 1);
+    b.heights[static_cast<std::size_t>(k)] += 1.0;
+  }
+  if (h.density)
+    for (auto& c : b.heights) c /= (static_cast<double>(v.size()) * w);
+  return b;
+}
+
+Result render(const Figure& figure, const std::string& base) {
+  Result res;
+  const fs::path base_path(base);
+  const fs::path dir = base_path.parent_path().empty() ? fs::path(".") : base_path.parent_path();
+  const std::string stem = base_path.filename().string();
+  const std::string dat_name = stem + ".dat", gp_name = stem + ".gp";
+
+  std::string dat;
+  std::string body = "reset\n";
+  int block = 0;
+  const std::size_t n_panels = figure.panels.size();
+  if (n_panels > 1)
+    body += fmt::format("set multiplot layout {},1{}\n", n_panels, figure.title.empty() ? "" : " title " + quote_text(figure.title));
+  for (const Panel& p : figure.panels) {
+    body += "unset object\nunset logscale\nset grid\nset style fill solid 0.5 noborder\n";
+    body += "set title " + quote_text(n_panels == 1 && p.title.empty() ? figure.title : p.title) + "\n";
+    body += "set xlabel " + quote_text(p.xlabel) + "\nset ylabel " + quote_text(p.ylabel) + "\n";
+    body += p.key == "off" ? std::string("set key off\n") : "set key " + p.key + "\n";
+    if (p.logx) body += "set logscale x\n";
+    if (p.logy) body += "set logscale y\n";
+    body += p.xrange ? fmt::format("set xrange [{}:{}]\n", num(p.xrange->first), num(p.xrange->second)) : std::string("set xrange [*:*]\n");
+    body += p.yrange ? fmt::format("set yrange [{}:{}]\n", num(p.yrange->first), num(p.yrange->second)) : std::string("set yrange [*:*]\n");
+    int obj = 1;
+    for (const Shade& s : p.shades)
+      body += fmt::format("set object {} rect from {}, graph 0 to {}, graph 1 behind fc rgb {} fs solid 0.6 noborder\n", obj++, num(s.x0),
+                          num(s.x1), quote(s.color));
+    std::vector<std::string> items;
+    for (const Histogram& h : p.histograms) {
+      const Bins b = bin(h);
+      for (std::size_t i = 0; i < b.heights.size(); ++i)
+        dat += num(0.5 * (b.edges[i] + b.edges[i + 1])) + " " + num(b.heights[i]) + " " + num(b.edges[i + 1] - b.edges[i]) + "\n";
+      if (b.heights.empty()) dat += "NaN NaN NaN\n";
+      dat += "\n\n";
+      items.push_back(fmt::format("{} index {} using 1:2:3 with boxes lc rgb {} title {}", quote(dat_name), block++, quote(h.color),
+                                  quote_text(h.title)));
+    }
+    for (const Series& s : p.series) {
+      const std::size_t n = std::min(s.x.size(), s.y.size());
+      for (std::size_t i = 0; i < n; ++i) dat += num(s.x[i]) + " " + num(s.y[i]) + "\n";
+      if (n == 0) dat += "NaN NaN\n";
+      dat += "\n\n";
+      std::string item = fmt::format("{} index {} using 1:2 with {}", quote(dat_name), block++, s.style);
+      if (!s.color.empty()) item += " lc rgb " + quote(s.color);
+      if (s.style.find("line") != std::string::npos || s.style == "steps") item += " lw " + num(s.width);
+      if (!s.dash.empty()) item += " dt " + s.dash;
+      item += " title " + quote_text(s.title);
+      items.push_back(item);
+    }
+    if (items.empty()) {
+      body += "set key off\nplot NaN notitle\n";
+    } else {
+      body += "plot ";
+      for (std::size_t i = 0; i < items.size(); ++i) body += (i ? ", \\\n     " : "") + items[i];
+      body += "\n";
+    }
+  }
+  if (n_panels > 1) body += "unset multiplot\n";
+
+  const int height = figure.height_px > 0 ? figure.height_px : 420 * static_cast<int>(std::max<std::size_t>(1, n_panels));
+  std::string script = "# " + (figure.title.empty() ? stem : figure.title) + "\n";
+  script += "# data: " + dat_name + " (one block per data set, addressed by index)\n";
+  script += fmt::format("if (!exists('png_out')) png_out = {}\n", quote(stem + ".png"));
+  script += fmt::format("if (!exists('svg_out')) svg_out = {}\n", quote(stem + ".svg"));
+  script += fmt::format("if (!exists('png_term')) png_term = '{}'\n", "pngcairo");
+  script += fmt::format("set terminal @png_term size {},{}\nset output png_out\n", figure.width_px, height);
+  script += body;
+  script += fmt::format("set terminal svg size {},{} dynamic\nset output svg_out\n", figure.width_px, height);
+  script += body;
+  script += "unset output\n";
+
+  const std::string dat_path = (dir / dat_name).string(), gp_path = (dir / gp_name).string();
+  write_file_atomic(dat_path, dat);
+  write_file_atomic(gp_path, script);
+  res.files = {dat_path, gp_path};
+
+  if (!gnuplot_available()) {
+    res.message = "gnuplot not found on PATH: wrote " + gp_path + " and " + dat_path +
+                  " but no PNG/SVG (install gnuplot and run `gnuplot " + gp_name + "` in " + dir.string() + ")";
+    return res;
+  }
+  const std::string png_final = (dir / (stem + ".png")).string(), svg_final = (dir / (stem + ".svg")).string();
+  const std::string png_tmp = temp_path_for(png_final), svg_tmp = temp_path_for(svg_final);
+  // the command runs in dir (the script names its files relative to it): the log needs an absolute path
+  std::error_code aec;
+  const fs::path abs_dir = fs::absolute(dir, aec);
+  const std::string log_tmp = temp_path_for(((aec ? dir : abs_dir) / (stem + ".log")).string());
+  const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " +
+                          shell_quote("png_out=" + quote(fs::path(png_tmp).filename().string()) + "; svg_out=" +
+                                      quote(fs::path(svg_tmp).filename().string()) + "; png_term='" + png_terminal() + "'") +
+                          " " + shell_quote(gp_name) + " 2>" + shell_quote(log_tmp);
+  const int rc = std::system(cmd.c_str());
+  std::string log;
+  try {
+    log = read_file(log_tmp);
+  } catch (const Error&) {
+  }
+  std::remove(log_tmp.c_str());
+  std::error_code ec;
+  if (rc != 0 || !fs::exists(png_tmp, ec) || !fs::exists(svg_tmp, ec)) {
+    std::remove(png_tmp.c_str());
+    std::remove(svg_tmp.c_str());
+    res.message = "gnuplot failed on " + gp_path + (log.empty() ? std::string() : ": " + log);
+    return res;
+  }
+  commit_temp_file(png_tmp, png_final);
+  commit_temp_file(svg_tmp, svg_final);
+  res.files.push_back(png_final);
+  res.files.push_back(svg_final);
+  res.rendered = true;
+  res.message = log;  // warnings, if any
+  return res;
+}
+
+Figure readings_figure(const model::Readings& readings, const std::string& title,
+                       const std::vector<std::pair<std::int64_t, std::int64_t>>& windows_ns,
+                       const std::string& shade_color) {
+  Figure fig;
+  fig.title = title;
+  fig.height_px = 900;
+  const std::int64_t t0 = readings.size() ? readings.t_ns.front() : 0;
+  std::vector<double> t(readings.size());
+  for (std::size_t k = 0; k < readings.size(); ++k) t[k] = units::ns_to_s(readings.t_ns[k] - t0);
+  const char* axis[3] = {"x", "y", "z"};
+  const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
+  for (int i = 0; i < 3; ++i) {
+    auto& p = fig.panels.emplace_back();
+    p.ylabel = std::string("a_") + axis[i] + " [m/s^2]";
+    p.xlabel = i == 2 ? "t [s]" : "";
+    p.key = "off";
+    for (const auto& [start_ns, end_ns] : windows_ns)
+      p.shades.push_back({units::ns_to_s(start_ns - t0), units::ns_to_s(end_ns - t0), shade_color});
+    Series s;
+    s.title = axis[i];
+    s.x = t;
+    s.y.resize(readings.size());
+    for (std::size_t k = 0; k < readings.size(); ++k) s.y[k] = readings.y_mps2[k](i);
+    s.color = color[i];
+    p.series.push_back(std::move(s));
+  }
+  return fig;
+}
+
+}  // namespace accelbench::study::plot

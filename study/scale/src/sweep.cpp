@@ -1,0 +1,193 @@
+#include "accelbench/study/scale/sweep.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "accelbench/calib/parameters.hpp"
+#include "accelbench/model/types.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/engine/summary.hpp"
+#include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/sys/version.hpp"
+
+namespace accelbench::study {
+
+namespace fs = std::filesystem;
+
+namespace {
+double num(const nlohmann::ordered_json& j, const char* k) {
+  return j.contains(k) && j[k].is_number() ? j[k].get<double>() : std::nan("");
+}
+
+/// The summary of a point already on disk, if it is complete and made from exactly the study
+/// this sweep would run there (same resolved scenario with seed and trials, methods, version).
+std::optional<nlohmann::ordered_json> reusable_point(const std::string& dir, const Scenario& sc,
+                                                     const SweepOptions& o) {
+  const fs::path path = fs::path(dir) / "summary.json";
+  std::error_code ec;
+  if (!fs::exists(path, ec)) return std::nullopt;
+  nlohmann::ordered_json j;
+  try {
+    j = read_summary(path.string());
+  } catch (const Error&) {
+    return std::nullopt;  // unreadable or partial: run the point again
+  }
+  if (!j.value("complete", false)) return std::nullopt;
+  nlohmann::ordered_json expected = sc.resolved;
+  const std::uint64_t seed = o.seed.value_or(sc.seed);
+  const int trials = o.trials.value_or(sc.montecarlo.trials);
+  if (expected.is_object()) {
+    expected["seed"] = seed;
+    expected["montecarlo"]["trials"] = trials;
+  }
+  if (!j.contains("scenario") || j["scenario"] != expected) return std::nullopt;
+  if (j.value("accelbench_version", std::string()) != version()) return std::nullopt;
+  if (j.value("seed", std::uint64_t{0}) != seed) return std::nullopt;
+  const std::vector<std::string>& want = o.methods.empty() ? sc.calibration.methods : o.methods;
+  if (!j.contains("methods") || j["methods"].size() != want.size()) return std::nullopt;
+  for (const auto& m : want)
+    if (!j["methods"].contains(m)) return std::nullopt;
+  return j;
+}
+}  // namespace
+
+SweepResult run_sweep(const SweepOptions& o) {
+  if (o.out_dir.empty()) throw Error("sweep: no output directory (--out)");
+  const auto grid = make_grid(o.axes);
+  SweepResult res;
+  res.points = grid.size();
+  fs::create_directories(o.out_dir);
+  res.csv_path = (fs::path(o.out_dir) / "sweep.csv").string();
+  std::string csv = "point";
+  for (const auto& a : o.axes) csv += "," + a.key;
+  csv += ",method,parameter,group,trials,failures,truth_mean,mean_error,sd_error,rmse,crlb_sd,efficiency,coverage95\n";
+  // rows[method][group] -> per point, per parameter (rmse, crlb)
+  struct Cell {
+    std::vector<double> x;
+    std::map<std::string, std::vector<std::pair<double, double>>> series;  // param -> per point
+  };
+  std::map<std::string, std::map<std::string, std::map<std::string, Cell>>> plots;  // others-key -> method -> group
+  std::vector<std::string> method_order;
+  const std::size_t shard_begin = o.shard.begin(grid.size()), shard_end = o.shard.end(grid.size());
+  res.points_in_shard = shard_end - shard_begin;
+  bool interrupted = false;
+  for (std::size_t k = 0; k < grid.size(); ++k) {
+    if (o.stop && o.stop->load()) {
+      interrupted = true;
+      break;
+    }
+    const auto& pt = grid[k];
+    std::vector<std::string> sets = o.sets;
+    for (auto& s : pt.overrides(o.axes)) sets.push_back(s);
+    const Scenario sc = load_scenario(o.scenario_path, sets);
+    const std::string point_dir = (fs::path(o.out_dir) / "points" / fmt::format("{:03d}", k)).string();
+    const bool mine = k >= shard_begin && k < shard_end;
+    RunResult rr;
+    if (auto done = reusable_point(point_dir, sc, o)) {
+      rr.complete = true;
+      rr.summary = std::move(*done);
+      ++res.points_reused;
+    } else if (!mine) {
+      continue;  // another shard's point, not on disk (yet)
+    } else {
+    RunOptions ro;
+    ro.trials = o.trials;
+    ro.threads = o.threads;
+    ro.seed = o.seed;
+    ro.methods = o.methods;
+    ro.registry = o.registry;
+    ro.stop = o.stop;
+    ro.plots = false;
+    ro.progress = o.progress;
+    ro.out_dir = point_dir;
+    if (o.progress) fmt::print(stderr, "point {}/{}: {}\n", k + 1, grid.size(), fmt::join(pt.overrides(o.axes), " "));
+    rr = run_study(sc, ro);
+    if (!rr.complete) {
+      interrupted = true;
+      break;
+    }
+    }
+    std::string others;
+    for (std::size_t i = 1; i < o.axes.size(); ++i)
+      others += fmt::format("{}{}={}", others.empty() ? "" : ",", o.axes[i].key, pt.values[i]);
+    for (const auto& [m, mj] : rr.summary.at("methods").items()) {
+      if (std::find(method_order.begin(), method_order.end(), m) == method_order.end()) method_order.push_back(m);
+      for (const auto& [p, pj] : mj.at("parameters").items()) {
+        csv += fmt::format("{}", k);
+        for (double v : pt.values) csv += "," + format_double(v);
+        csv += fmt::format(",{},{},{},{},{}", m, p, calib::parameter_group(p), mj.at("trials").get<std::uint64_t>(),
+                           mj.at("failures").get<std::uint64_t>());
+        for (const char* key : {"truth_mean", "mean_error", "sd_error", "rmse", "crlb_sd", "efficiency", "coverage95"})
+          csv += "," + format_double(num(pj, key));
+        csv += "\n";
+        Cell& c = plots[others][m][calib::parameter_group(p)];
+        if (c.x.empty() || c.x.back() != pt.values[0]) c.x.push_back(pt.values[0]);
+        c.series[p].emplace_back(num(pj, "rmse"), num(pj, "crlb_sd"));
+      }
+    }
+    ++res.points_done;
+  }
+  write_file_atomic(res.csv_path, csv);
+  res.complete = res.points_done == res.points;
+  res.interrupted = interrupted;
+  if (!o.plots || res.points_done == 0) return res;
+  const VaryAxis& ax = o.axes.front();
+  for (const auto& [others, by_method] : plots) {
+    for (const auto& [m, by_group] : by_method) {
+      for (const auto& [g, cell] : by_group) {
+        std::string name = fmt::format("sweep_{}_{}", m, g);
+        if (!others.empty()) {
+          std::string tag;
+          for (char ch : others) tag += std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' ? ch : '_';
+          name += "_" + tag;
+        }
+        for (char& ch : name)
+          if (ch == ':' || ch == '/') ch = '_';
+        const std::string base = (fs::path(o.out_dir) / name).string();
+        plot::Figure fig;
+        fig.width_px = 900;
+        plot::Panel panel;
+        panel.title = fmt::format("{}: {} parameters{}", m, g, others.empty() ? "" : " at " + others);
+        panel.xlabel = ax.key;
+        panel.ylabel = "RMSE (points), CRLB sd (dashed)";
+        panel.logx = panel.logy = ax.log;
+        panel.key = "outside right";
+        static const char* kColors[] = {"#4477aa", "#ee6677", "#228833", "#ccbb44", "#66ccee", "#aa3377"};
+        std::size_t ci = 0;
+        for (const auto& [p, series] : cell.series) {
+          const std::string color = kColors[ci++ % 6];
+          plot::Series rmse{p, {}, {}, "linespoints", color, 1.0, ""};
+          plot::Series crlb{p + " CRLB", {}, {}, "lines", color, 1.5, "2"};
+          for (std::size_t i = 0; i < cell.x.size() && i < series.size(); ++i) {
+            if (std::isfinite(series[i].first)) {
+              rmse.x.push_back(cell.x[i]);
+              rmse.y.push_back(series[i].first);
+            }
+            if (std::isfinite(series[i].second)) {
+              crlb.x.push_back(cell.x[i]);
+              crlb.y.push_back(series[i].second);
+            }
+          }
+          panel.series.push_back(std::move(rmse));
+          if (!crlb.x.empty()) panel.series.push_back(std::move(crlb));
+        }
+        fig.panels.push_back(std::move(panel));
+        if (plot::render(fig, base).rendered) {
+          res.plots.push_back(base + ".png");
+          res.plots.push_back(base + ".svg");
+        }
+      }
+    }
+  }
+  return res;
+}
+
+}  // namespace accelbench::study

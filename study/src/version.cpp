@@ -1,5 +1,0 @@
-#include "accelbench/study/version.hpp"
-
-namespace accelbench::study {
-std::string version() { return ACCELBENCH_VERSION; }
-}  // namespace accelbench::study
