@@ -6,8 +6,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "accelbench/model/accelerometer.hpp"
-#include "accelbench/sim/rig.hpp"
+#include "accelbench/study/engine/trial.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"
@@ -29,11 +28,13 @@ int run_simulate(const SimulateOptions& o) {
   namespace fs = std::filesystem;
   const study::Scenario sc = study::load_scenario(o.scenario, o.sets);
   study::ensure_directory(o.out);
-  const sim::SimulationResult simr = sim::simulate(sc.rig, sc.schedule, sc.seed);
-  const model::SensorParams params = study::sensor_for_trial(sc, o.trial);
-  const model::TrialKey key{sc.seed, o.trial};
-  const model::Readings readings = model::simulate_readings(params, simr.truth.motion, key);
-  const Vec3 turn_on = model::turn_on_bias(params, key);
+  // The same function makes trial o.trial of `accelbench run`.
+  const study::StudyTruth truth = study::simulate_truth(sc);
+  const study::TrialData trial = study::simulate_trial(sc, truth, o.trial);
+  const sim::SimulationResult& simr = truth.sim;
+  const model::SensorParams& params = trial.params;
+  const model::Readings& readings = trial.readings;
+  const Vec3& turn_on = trial.turn_on_bias_mps2;
 
   const auto path = [&](const char* name) { return (fs::path(o.out) / name).string(); };
   const std::vector<Vec3> omega = study::ideal_rate_at_samples(readings, simr.truth);

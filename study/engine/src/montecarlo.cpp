@@ -20,6 +20,7 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/engine/trial.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/plot/study_plots.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
@@ -141,11 +142,7 @@ struct Study {
   std::vector<std::shared_ptr<const Estimator>> estimators;
   std::vector<bool> builtin;  // run through study::run_pipeline (the path `calibrate` takes)
   PipelineConfig pipeline;    // its methods: the built-in ones
-  sim::SimulationResult truth;
-  /// truth's motion at the output instants of the scenario's sensor (model::decimate_for): the
-  /// same readings without the strided reads of the 1 kHz series, for every trial whose drawn
-  /// sensor keeps the scenario's sample rate and anti-alias setting.
-  model::MotionSeries sensor_motion;
+  StudyTruth truth;  // simulated once (engine/trial.hpp)
   std::vector<calib::NominalWindow> windows;
   std::vector<Vec3> f_prefix;  // f_prefix[i] = Σ_{j<i} f_B[j]
   std::vector<std::string> caveats;
@@ -155,7 +152,7 @@ struct Study {
 
 /// The truth mean specific force over [start_ns, end_ns] (inclusive sample stamps).
 Vec3 truth_mean_f(const Study& s, std::int64_t start_ns, std::int64_t end_ns) {
-  const auto& m = s.truth.truth.motion;
+  const auto& m = s.truth.sim.truth.motion;
   const auto n = static_cast<std::int64_t>(m.size());
   auto idx = [&](std::int64_t t) {
     const std::int64_t i = (t - m.t0_ns + m.dt_ns / 2) / m.dt_ns;
@@ -314,17 +311,13 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   std::vector<calib::StaticInterval> intervals;
   calib::Association assoc;
   try {
-    truth.params = sensor_for_trial(s.scenario, t);
-    const model::TrialKey key{s.seed, t};
+    TrialData data = simulate_trial(s.scenario, s.truth, t);
+    truth.params = std::move(data.params);
     truth.linear = model::linear_part(truth.params.det);
-    truth.linear.b_mps2 += model::turn_on_bias(truth.params, key);
+    truth.linear.b_mps2 += data.turn_on_bias_mps2;
     truth.linear_vec = model::to_vector(truth.linear);
     truth.intrinsic_vec = model::intrinsic_of(truth.linear).vector();
-    const auto& base = s.scenario.sensor.acq;
-    const bool same_sampling = !s.sensor_motion.f_B_mps2.empty() &&
-                               truth.params.acq.sample_rate_hz == base.sample_rate_hz &&
-                               truth.params.acq.antialias_order == base.antialias_order;
-    readings = model::simulate_readings(truth.params, same_sampling ? s.sensor_motion : s.truth.truth.motion, key);
+    readings = std::move(data.readings);
   } catch (const std::exception& e) {
     fail_all(std::string("readings: ") + e.what());
     return out;
@@ -345,7 +338,7 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
     return out;
   }
   TrialBounds bounds(s, truth, readings, intervals, assoc);
-  const TrialContext ctx{readings, intervals, assoc, s.windows, s.truth.nominal, s.scenario.rig.gravity_mps2,
+  const TrialContext ctx{readings, intervals, assoc, s.windows, s.truth.sim.nominal, s.scenario.rig.gravity_mps2,
                          s.pose_sd_rad, s.seed, t, s.work_dir};
   if (tilt) {
     for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
@@ -431,17 +424,12 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
 
   const auto t_start = std::chrono::steady_clock::now();
   // Truth once, shared read-only by every trial (the schedule's motion is not per-trial).
-  s.truth = sim::simulate(s.scenario.rig, s.scenario.schedule, s.seed);
-  const auto& f = s.truth.truth.motion.f_B_mps2;
+  s.truth = simulate_truth(s.scenario);
+  const auto& f = s.truth.sim.truth.motion.f_B_mps2;
   s.f_prefix.resize(f.size() + 1);
   s.f_prefix[0].setZero();
   for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
-  for (const auto& p : s.truth.nominal.poses) s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
-  try {
-    s.sensor_motion = model::decimate_for(s.scenario.sensor, s.truth.truth.motion);
-  } catch (const Error&) {
-    s.sensor_motion = {};  // each trial then reports why its readings cannot be made
-  }
+  for (const auto& p : s.truth.sim.nominal.poses) s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const std::uint64_t begin = opt.shard.begin(s.trials_total), end = opt.shard.end(s.trials_total);
