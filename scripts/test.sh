@@ -30,17 +30,16 @@ case "$mode" in
       ctest --output-on-failure -j"$jobs" --timeout 1800 -LE slow
     ;;
   tsan)
-    # Only the test executables that hold Parallel* suites are built (the others would run nothing).
+    # The tests labelled tsan (tests/CMakeLists.txt: the suites that exercise threads) and the
+    # executables they need (target tsan_tests).
     mkdir -p build-tsan
     "$ACCELBENCH_ROOT/scripts/deps.sh"
-    mapfile -t tsan_targets < <(grep -lE '^TEST(_F|_P)?\(Parallel' tests/*/*.cpp | cut -d/ -f2 | sort -u | sed 's/^/test_/')
-    [ ${#tsan_targets[@]} -gt 0 ] || { echo "tsan: no Parallel* test suite found"; exit 1; }
     cmake -S "$ACCELBENCH_ROOT" -B build-tsan -DCMAKE_BUILD_TYPE=Release -DACCELBENCH_SANITIZE=thread \
       -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
-    echo "build: build-tsan (${tsan_targets[*]} accelbench, -j$jobs)"
-    cmake --build build-tsan --target "${tsan_targets[@]}" accelbench -j"$jobs"
+    echo "build: build-tsan (tsan_tests, -j$jobs)"
+    cmake --build build-tsan --target tsan_tests -j"$jobs"
     cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
-      ctest --output-on-failure -j"$jobs" --timeout 1800 -R "^Parallel" --no-tests=error
+      ctest --output-on-failure -j"$jobs" --timeout 1800 -L tsan --no-tests=error
     ;;
   fuzz)
     "$ACCELBENCH_ROOT/scripts/fuzz.sh"

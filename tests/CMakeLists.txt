@@ -1,6 +1,15 @@
 find_package(GTest REQUIRED CONFIG)
 include(GoogleTest)
 
+# The suites that exercise threads. The ThreadSanitizer stage (scripts/test.sh --tsan) builds
+# the target tsan_tests and runs exactly the tests labelled tsan (ctest -L tsan); a suite added
+# here is in that stage, whatever its name.
+set(_tsan_suites_model ParallelDeterminism)
+set(_tsan_suites_sim ParallelSim)
+set(_tsan_suites_study ParallelMonteCarlo ParallelMonteCarloExternal ParallelRegress)
+add_custom_target(tsan_tests)
+add_dependencies(tsan_tests accelbench)
+
 # One test executable per folder of the house plan: tests/<area>/*.cpp -> test_<area>.
 function(accelbench_test_area area)
   file(GLOB _srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp")
@@ -16,7 +25,18 @@ function(accelbench_test_area area)
     ACCELBENCH_EXE="$<TARGET_FILE:accelbench>"
     ACCELBENCH_VERSION="${PROJECT_VERSION}")
   accelbench_warnings(test_${area})
-  gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  if(DEFINED _tsan_suites_${area})
+    list(TRANSFORM _tsan_suites_${area} APPEND ".*" OUTPUT_VARIABLE _patterns)
+    list(JOIN _patterns ":" _filter)
+    # One label, <area>_tsan: a list value does not reach ctest through gtest_discover_tests;
+    # ctest -L takes a regular expression, so -L tsan and -L <area> both select these.
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
+      PROPERTIES LABELS ${area}_tsan)
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}" PROPERTIES LABELS ${area})
+    add_dependencies(tsan_tests test_${area})
+  else()
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
+  endif()
 endfunction()
 
 accelbench_test_area(model accelbench::model accelbench_rng)

@@ -3,7 +3,7 @@
 # is on disk (trials.csv a complete, contiguous prefix), summary.json is valid JSON marked
 # "complete": false and counts exactly those trials, and the exit status is 130.
 set -euo pipefail
-source "${ACCELBENCH_SOURCE_DIR:?}/tests/hardening/interrupt_lib.sh"
+source "${ACCELBENCH_SOURCE_DIR:?}/tests/shell/lib/interrupt_lib.sh"
 
 for sig in INT TERM; do
   out="$tmp/run_$sig"

@@ -4,7 +4,7 @@
 # "complete": false with every finished trial in its trials.csv, no later point starts, and
 # no temporary file is left behind.
 set -euo pipefail
-source "${ACCELBENCH_SOURCE_DIR:?}/tests/hardening/interrupt_lib.sh"
+source "${ACCELBENCH_SOURCE_DIR:?}/tests/shell/lib/interrupt_lib.sh"
 
 for sig in INT TERM; do
   out="$tmp/sweep_$sig"

@@ -3,7 +3,7 @@
 # summary.json of an uninterrupted run, byte for byte apart from the timing keys, and the same
 # trials.csv. SIGKILL never leaves a file that parses as a complete summary.
 set -euo pipefail
-source "${ACCELBENCH_SOURCE_DIR:?}/tests/hardening/interrupt_lib.sh"
+source "${ACCELBENCH_SOURCE_DIR:?}/tests/shell/lib/interrupt_lib.sh"
 N="${RESUME_TRIALS:-3000}"
 common=("$scenario" "${quick[@]}" --trials "$N" --no-plots --quiet)
 
