@@ -32,6 +32,7 @@
 // A coefficient whose region the record does not show (too short, or masked by another
 // process) is left empty ("not seen") rather than guessed.
 #include <array>
+#include <cmath>
 #include <cstddef>
 #include <optional>
 #include <vector>
@@ -72,5 +73,10 @@ NoiseFit fit_noise(const AllanCurve& c, double max_rel_error = 0.25);
 inline constexpr double kFlickerFloorFactor = 0.664;   ///< σ_floor = 0.664 B (flicker)
 inline constexpr double kGaussMarkovPeakFactor = 0.6174;  ///< σ_peak = 0.6174 σ_GM
 inline constexpr double kGaussMarkovPeakTau = 1.893;      ///< τ_peak = 1.893 τ_c
+
+/// The lines of the reading above, σ(τ) of each fitted term alone (to draw over the curve).
+inline double white_noise_adev(double N, double tau_s) { return N / std::sqrt(tau_s); }
+inline double flicker_floor_adev(double B) { return kFlickerFloorFactor * B; }
+inline double random_walk_adev(double K, double tau_s) { return K * std::sqrt(tau_s / 3.0); }
 
 }  // namespace accelbench::model
