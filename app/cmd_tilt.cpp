@@ -5,17 +5,13 @@
 // gravity direction in body axes.
 #include <fmt/core.h>
 
-#include <cmath>
 #include <filesystem>
 #include <memory>
 
-#include "accelbench/calib/apply.hpp"
-#include "accelbench/calib/intervals.hpp"
-#include "accelbench/model/inverse.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
-#include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
+#include "accelbench/study/io/tilt_report.hpp"
 #include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 
@@ -39,57 +35,34 @@ int run_tilt(const TiltOptions& o) {
   const auto intervals = calib::detect_static(raw, det);
 
   std::optional<study::TruthTable> truth;
-  std::string truth_path = o.truth;
-  if (truth_path.empty()) {
-    const fs::path beside = fs::path(o.in.data).parent_path() / "truth.csv";
-    if (fs::exists(beside)) truth_path = beside.string();
-  }
+  const std::string truth_path = o.in.given_or_beside(o.truth, "truth.csv");
   if (!truth_path.empty()) truth = study::read_truth_csv(truth_path);
+  const study::TiltReport rep = study::tilt_report(intervals, cal.linear, truth ? &*truth : nullptr);
 
-  const double d = units::kRadToDeg;
-  std::string csv = "interval,start_s,end_s,roll_raw_deg,pitch_raw_deg,roll_cal_deg,pitch_cal_deg";
-  if (truth) csv += ",roll_true_deg,pitch_true_deg,tilt_error_before_deg,tilt_error_after_deg";
-  csv += "\n";
   fmt::print("{} ({}) on {}: {} static intervals{}\n", o.calib, cal.method, o.in.data, intervals.size(),
              truth ? ", truth from " + truth_path : std::string(" (no truth: give --truth truth.csv for tilt errors)"));
-  fmt::print("  {:>3} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}{}\n", "#", "start_s", "end_s", "roll_raw", "pitch_raw", "roll_cal", "pitch_cal",
-             truth ? fmt::format(" {:>10} {:>10} {:>11} {:>11}", "roll_true", "pitch_true", "err_before", "err_after") : "");
-  double sb = 0, sa = 0;
-  int n = 0;
-  for (std::size_t k = 0; k < intervals.size(); ++k) {
-    const auto& iv = intervals[k];
-    const calib::Tilt before = calib::tilt_of(iv.mean_mps2);
-    const calib::Tilt after = calib::tilt_of(cal.linear.correct(iv.mean_mps2));
-    std::string line = fmt::format("{},{},{},{},{},{},{}", k, units::ns_to_s(iv.start_ns), units::ns_to_s(iv.end_ns), before.roll_rad * d,
-                                   before.pitch_rad * d, after.roll_rad * d, after.pitch_rad * d);
-    std::string extra;
-    if (truth) {
-      const std::size_t i = truth->nearest((iv.start_ns + iv.end_ns) / 2);
-      const Vec3 up_true = truth->q_WB[i].toRotationMatrix().transpose() * Vec3::UnitZ();
-      const calib::Tilt tt = calib::tilt_of(up_true);
-      const double eb = model::tilt_error_rad(before.up_B, up_true) * units::kRadToDeg,
-                   ea = model::tilt_error_rad(after.up_B, up_true) * units::kRadToDeg;
-      sb += eb * eb, sa += ea * ea, ++n;
-      line += fmt::format(",{},{},{},{}", tt.roll_rad * d, tt.pitch_rad * d, eb, ea);
-      extra = fmt::format(" {:>10.4f} {:>10.4f} {:>11.4f} {:>11.4f}", tt.roll_rad * d, tt.pitch_rad * d, eb, ea);
-    }
-    csv += line + "\n";
-    fmt::print("  {:>3} {:>9.3f} {:>9.3f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}{}\n", k, units::ns_to_s(iv.start_ns), units::ns_to_s(iv.end_ns),
-               before.roll_rad * d, before.pitch_rad * d, after.roll_rad * d, after.pitch_rad * d, extra);
+  fmt::print("  {:>3} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}{}\n", "#", "start_s", "end_s", "roll_raw", "pitch_raw",
+             "roll_cal", "pitch_cal",
+             truth ? fmt::format(" {:>10} {:>10} {:>11} {:>11}", "roll_true", "pitch_true", "err_before", "err_after")
+                   : "");
+  for (const study::TiltRow& r : rep.rows) {
+    const std::string extra = r.truth ? fmt::format(" {:>10.4f} {:>10.4f} {:>11.4f} {:>11.4f}", r.truth->roll_true_deg,
+                                                    r.truth->pitch_true_deg, r.truth->error_before_deg,
+                                                    r.truth->error_after_deg)
+                                      : "";
+    fmt::print("  {:>3} {:>9.3f} {:>9.3f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}{}\n", r.interval, r.start_s, r.end_s,
+               r.roll_raw_deg, r.pitch_raw_deg, r.roll_cal_deg, r.pitch_cal_deg, extra);
   }
-  nlohmann::json j = {{"calibration", o.calib}, {"method", cal.method}, {"data", o.in.data}, {"intervals", intervals.size()},
-                      {"convention", "roll = atan2(g_y, g_z), pitch = atan2(-g_x, sqrt(g_y^2 + g_z^2)), g = corrected f / |f|, degrees"}};
-  if (n > 0) {
-    fmt::print("tilt error rms over {} intervals: before calibration {:.4f} deg, after {:.4f} deg\n", n, std::sqrt(sb / n), std::sqrt(sa / n));
-    j["tilt_error_rms_before_deg"] = std::sqrt(sb / n);
-    j["tilt_error_rms_after_deg"] = std::sqrt(sa / n);
-  }
+  if (rep.rms_before_deg)
+    fmt::print("tilt error rms over {} intervals: before calibration {:.4f} deg, after {:.4f} deg\n", rep.rows.size(),
+               *rep.rms_before_deg, *rep.rms_after_deg);
   if (cal.method == "orientation_free")
     fmt::print("note: orientation_free calibrates in the triad's own frame; its tilt is relative to that frame, not the body's\n");
   if (!o.out.empty()) {
     study::ensure_directory(o.out);
-    study::write_file_atomic((fs::path(o.out) / "tilt.csv").string(), csv);
-    study::write_file_atomic((fs::path(o.out) / "tilt.json").string(), j.dump(2) + "\n");
+    study::write_file_atomic((fs::path(o.out) / "tilt.csv").string(), study::tilt_csv(rep));
+    study::write_file_atomic((fs::path(o.out) / "tilt.json").string(),
+                             study::tilt_json(rep, o.calib, cal.method, o.in.data).dump(2) + "\n");
     fmt::print("wrote {}/tilt.csv and tilt.json\n", o.out);
   }
   return kExitOk;

@@ -1,8 +1,8 @@
 #pragma once
 // What every command that reads a recorded file takes: --data, --format, --units, --skip-bad-lines.
+#include <filesystem>
 #include <string>
 
-#include "accelbench/model/readings.hpp"
 #include "accelbench/study/io/readings.hpp"
 
 namespace accelbench::app {
@@ -24,6 +24,12 @@ struct DataInput {
   /// The readings of a EuRoC or imu_tk file (a pose table has none).
   model::Readings read_readings(study::ReadReport* report = nullptr) const {
     return study::read_readings(data, resolved_format(), read_options(), report);
+  }
+  /// A companion file's option: `given` if set, else `name` beside the data if it is there, else "".
+  std::string given_or_beside(const std::string& given, const std::string& name) const {
+    if (!given.empty()) return given;
+    const std::filesystem::path beside = std::filesystem::path(data).parent_path() / name;
+    return std::filesystem::exists(beside) ? beside.string() : std::string();
   }
 };
 

@@ -1,9 +1,6 @@
 #include "accelbench/calib/apply.hpp"
 
 #include <Eigen/LU>
-#include <cmath>
-
-#include "accelbench/model/inverse.hpp"
 
 namespace accelbench::calib {
 
@@ -28,22 +25,11 @@ model::Readings apply(const model::Readings& readings, const Estimate& estimate)
   return apply(readings, correction_of(estimate));
 }
 
-Tilt tilt_of(const Vec3& f) {
-  const double n = f.norm();
-  if (!(n > 0.0) || !std::isfinite(n)) throw Error("tilt: specific force of zero or non-finite magnitude has no direction");
-  // The convention is model/'s (inverse.hpp); calib only adds the direction to the result.
-  const model::Tilt rp = model::tilt_of(f);
-  Tilt t;
-  t.up_B = model::gravity_direction(f);
-  t.roll_rad = rp.roll_rad;
-  t.pitch_rad = rp.pitch_rad;
-  return t;
-}
-
-std::vector<Tilt> tilt_per_interval(const std::vector<StaticInterval>& intervals, const model::LinearCalibration& c) {
-  std::vector<Tilt> out;
+std::vector<model::Tilt> tilt_per_interval(const std::vector<StaticInterval>& intervals,
+                                           const model::LinearCalibration& c) {
+  std::vector<model::Tilt> out;
   out.reserve(intervals.size());
-  for (const auto& s : intervals) out.push_back(tilt_of(c.correct(s.mean_mps2)));
+  for (const auto& s : intervals) out.push_back(model::tilt_of(c.correct(s.mean_mps2)));
   return out;
 }
 

@@ -63,8 +63,11 @@ std::vector<Vec3> InverseModel::specific_force(const Readings& r) const {
 Vec3 gravity_direction(const Vec3& f_B) { return f_B / f_B.norm(); }
 
 Tilt tilt_of(const Vec3& f_B) {
+  const double n = f_B.norm();
+  if (!(n > 0.0) || !std::isfinite(n))
+    throw Error("tilt: specific force of zero or non-finite magnitude has no direction");
   const Vec3 g = gravity_direction(f_B);
-  return {std::atan2(g.y(), g.z()), std::atan2(-g.x(), std::hypot(g.y(), g.z()))};
+  return {std::atan2(g.y(), g.z()), std::atan2(-g.x(), std::hypot(g.y(), g.z())), g};
 }
 
 double tilt_error_rad(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }

@@ -254,7 +254,7 @@ TEST(Apply, CorrectsReadingsAndTilt) {
   std::size_t j = 0;
   while (s.readings.t_ns[j] < (w.start_ns + w.end_ns) / 2) ++j;
   EXPECT_LT((c.y_mps2[j] - kG * w.up_B).norm(), 1e-9);
-  const Tilt t = tilt_of(c.y_mps2[j]);
+  const model::Tilt t = model::tilt_of(c.y_mps2[j]);
   EXPECT_NEAR(t.roll_rad, std::atan2(w.up_B.y(), w.up_B.z()), 1e-10);
   EXPECT_NEAR(t.pitch_rad, std::atan2(-w.up_B.x(), std::hypot(w.up_B.y(), w.up_B.z())), 1e-10);
   // Single-axis methods imply no triad correction.

@@ -50,12 +50,15 @@ class InverseModel {
 /// ĝ_B = f / ‖f‖: the "up" direction in body axes for a sensor at rest.
 Vec3 gravity_direction(const Vec3& f_B);
 
+/// The tilt a specific force at rest implies: roll and pitch of the convention above, and the
+/// "up" direction ĝ_B they come from (kept for tilt errors against another estimate).
 struct Tilt {
   double roll_rad = 0;
   double pitch_rad = 0;
+  Vec3 up_B = Vec3::UnitZ();
 };
 
-/// Roll and pitch of the convention above, from a specific force at rest.
+/// Roll, pitch and ĝ_B of f_B; throws Error for f_B of zero or non-finite magnitude (no direction).
 Tilt tilt_of(const Vec3& f_B);
 
 /// Angle between the up directions of two specific forces (rad).
