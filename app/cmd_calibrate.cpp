@@ -5,20 +5,17 @@
 // with the injected value where known (injected.yaml beside the data, or --injected).
 #include <fmt/core.h>
 
-#include <cmath>
 #include <filesystem>
 #include <memory>
 
-#include "accelbench/calib/parameters.hpp"
-#include "accelbench/sim/rig.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
+#include "accelbench/study/io/calibration_report.hpp"
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"
-#include "accelbench/study/engine/pipeline.hpp"
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/scenario/loader.hpp"
-#include "accelbench/study/sys/version.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 
@@ -41,28 +38,19 @@ bool is_yaml(const std::string& p) {
   return ext == ".yaml" || ext == ".yml";
 }
 
-void print_table(const calib::Estimate& e, const std::optional<study::InjectedTruth>& truth, int axis) {
-  const Eigen::VectorXd se = e.covariance.rows() == e.values.size() && e.values.size() > 0
-                                 ? Eigen::VectorXd(e.covariance.diagonal().cwiseMax(0.0).cwiseSqrt())
-                                 : Eigen::VectorXd::Constant(e.values.size(), std::nan(""));
-  std::vector<std::optional<double>> inj;
-  if (truth) inj = study::injected_values(*truth, e, axis);
-  fmt::print("  {:<12} {:>16} {:>13} {:<12}{}\n", "parameter", "estimate", "std error", "unit", truth ? fmt::format(" {:>16} {:>8}", "injected", "z") : "");
-  for (std::size_t i = 0; i < e.names.size(); ++i) {
+void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, int axis) {
+  fmt::print("  {:<12} {:>16} {:>13} {:<12}{}\n", "parameter", "estimate", "std error", "unit",
+             truth ? fmt::format(" {:>16} {:>8}", "injected", "z") : "");
+  for (const study::ParameterRow& r : study::parameter_rows(e, truth, axis)) {
     std::string extra;
-    if (truth) {
-      if (inj[i]) {
-        const double z = (e.values(static_cast<Eigen::Index>(i)) - *inj[i]) / se(static_cast<Eigen::Index>(i));
-        extra = fmt::format(" {:>16.9g} {:>8.2f}", *inj[i], z);
-      } else {
-        extra = fmt::format(" {:>16} {:>8}", "-", "");
-      }
-    }
-    fmt::print("  {:<12} {:>16.9g} {:>13.4g} {:<12}{}\n", e.names[i], e.values(static_cast<Eigen::Index>(i)), se(static_cast<Eigen::Index>(i)),
-               calib::parameter_unit(e.names[i]), extra);
+    if (r.injected)
+      extra = fmt::format(" {:>16.9g} {:>8.2f}", *r.injected, *r.z);
+    else if (truth)
+      extra = fmt::format(" {:>16} {:>8}", "-", "");
+    fmt::print("  {:<12} {:>16.9g} {:>13.4g} {:<12}{}\n", r.name, r.value, r.std_error, r.unit, extra);
   }
-  fmt::print("  residual rms {:.4g} m/s^2, {} intervals, condition number {:.3g}\n", e.residual_rms_mps2, e.intervals.size(),
-             e.observability.condition_number);
+  fmt::print("  residual rms {:.4g} m/s^2, {} intervals, condition number {:.3g}\n", e.residual_rms_mps2,
+             e.intervals.size(), e.observability.condition_number);
   for (const auto& n : e.notes) fmt::print("  note: {}\n", n);
 }
 
@@ -133,41 +121,32 @@ int run_calibrate(const CalibrateOptions& o) {
 
   // Injected truth, where known.
   std::optional<study::InjectedTruth> truth;
-  std::string inj_path = o.injected;
-  if (inj_path.empty()) {
-    const fs::path beside = fs::path(o.in.data).parent_path() / "injected.yaml";
-    if (fs::exists(beside)) inj_path = beside.string();
-  }
+  const std::string inj_path = o.in.given_or_beside(o.injected, "injected.yaml");
   if (!inj_path.empty()) truth = study::read_injected_yaml(inj_path);
 
   study::ensure_directory(o.out);
-  nlohmann::json summary = {{"accelbench_version", study::version()}, {"data", o.in.data}, {"format", src.format},
-                            {"intervals", res.intervals.size()}, {"detect_failure", res.detect_failure}, {"methods", nlohmann::json::array()}};
+  study::CalibrationRun run{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}};
   int ok = 0, failed_explicit = 0;
   if (res.outcomes.empty()) throw Error("no calibration method supports these data" + std::string(windows.empty() && format != study::DataFormat::table
                                                                                               ? " (no nominal poses: give --schedule)" : ""));
   for (const auto& oc : res.outcomes) {
-    nlohmann::json m = {{"method", oc.method}, {"ok", oc.ok()}};
+    run.methods.push_back({oc.method, oc.ok() ? &*oc.estimate : nullptr, oc.failure});
     if (oc.ok()) {
       const calib::Estimate& e = *oc.estimate;
-      const std::string jp = (fs::path(o.out) / (oc.method + ".json")).string();
+      const std::string jp = (fs::path(o.out) / study::result_file_name(oc.method)).string();
       study::write_file_atomic(jp, study::result_json(e, src).dump(2) + "\n");
-      m["result"] = oc.method + ".json";
-      if (e.linear) {
-        study::write_file_atomic((fs::path(o.out) / (oc.method + ".imu.yaml")).string(), study::kalibr_imu_yaml(e, src.sample_rate_hz));
-        m["kalibr"] = oc.method + ".imu.yaml";
-      }
+      if (e.linear)
+        study::write_file_atomic((fs::path(o.out) / study::kalibr_file_name(oc.method)).string(),
+                                 study::kalibr_imu_yaml(e, src.sample_rate_hz));
       fmt::print("\n{} -> {}\n", oc.method, jp);
-      print_table(e, truth, cfg.two_point_axis);
+      print_table(e, truth ? &*truth : nullptr, cfg.two_point_axis);
       ++ok;
     } else {
-      m["failure"] = oc.failure;
       fmt::print("\n{}: FAILED: {}\n", oc.method, oc.failure);
       if (explicit_methods) ++failed_explicit;
     }
-    summary["methods"].push_back(m);
   }
-  study::write_file_atomic((fs::path(o.out) / "calibration.json").string(), summary.dump(2) + "\n");
+  study::write_file_atomic((fs::path(o.out) / "calibration.json").string(), study::calibration_json(run).dump(2) + "\n");
   if (format != study::DataFormat::table && readings.size() > 0)
     plot_intervals(readings, res.intervals, (fs::path(o.out) / "intervals").string(),
                    fs::path(o.in.data).filename().string() + ": readings and detected static intervals (shaded)");

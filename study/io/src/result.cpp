@@ -51,6 +51,12 @@ std::string ymat(const Mat3& M) { return "[" + yvec(M.row(0).transpose()) + ", "
 
 }  // namespace
 
+Eigen::VectorXd std_errors_of(const calib::Estimate& e) {
+  return e.covariance.rows() == e.values.size() && e.values.size() > 0
+             ? Eigen::VectorXd(e.covariance.diagonal().cwiseMax(0.0).cwiseSqrt())
+             : Eigen::VectorXd::Constant(e.values.size(), std::nan(""));
+}
+
 json result_json(const calib::Estimate& e, const ResultSource& src) {
   json j;
   j["method"] = e.method;
@@ -65,9 +71,7 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
   j["model"] = "y = M f + b: y raw readings (sensor axes), f specific force in body axes, M rows = axes "
                "(scale x misalignment x mounting), b bias; correction f = M^-1 (y - b). Intrinsic: gain_i = |row_i(M)|, "
                "angle_ij = acos(r_i . r_j) between the rows' directions";
-  const Eigen::VectorXd se = e.covariance.rows() == e.values.size() && e.values.size() > 0
-                                 ? Eigen::VectorXd(e.covariance.diagonal().cwiseMax(0.0).cwiseSqrt())
-                                 : Eigen::VectorXd::Constant(e.values.size(), std::nan(""));
+  const Eigen::VectorXd se = std_errors_of(e);
   const auto& ln = model::linear_names();
   const std::vector<std::string> lin(ln.begin(), ln.end());
   const auto& in = model::Intrinsic::names();

@@ -31,6 +31,10 @@ struct ResultSource {
   double gravity_mps2 = units::kStandardGravity_mps2;
 };
 
+/// The standard errors written with an estimate: √ of its covariance diagonal (negative rounding
+/// clamped to 0), NaN for every parameter when it has no covariance (0×0: no noise information).
+Eigen::VectorXd std_errors_of(const calib::Estimate& estimate);
+
 nlohmann::json result_json(const calib::Estimate& estimate, const ResultSource& source = {});
 /// Kalibr-style fragment; noise density from the intervals' sd when sample_rate_hz > 0.
 /// Error when the estimate carries no full linear correction (single-axis methods).

@@ -1,0 +1,58 @@
+#pragma once
+// `accelbench calibrate`'s summary file, the names of its per-method files, and the comparison of
+// each estimate with the injected truth.
+//
+//   <method>.json       result_json() (result.hpp)
+//   <method>.imu.yaml   kalibr_imu_yaml(), for methods with a triad correction (Estimate::linear)
+//   calibration.json    {"accelbench_version", "data" (readings file), "format" (euroc|imutk|table),
+//                        "intervals" (static intervals detected), "detect_failure" (reason, or ""),
+//                        "methods": one per method run, in order:
+//                          {"method", "ok": true, "result": "<method>.json"[, "kalibr": "<method>.imu.yaml"]}
+//                          or {"method", "ok": false, "failure": reason}}
+//   parameter rows      per parameter of an estimate: value, standard error (std_errors_of), unit
+//                       (calib::parameter_unit); against an injected.yaml, the injected value where
+//                       the truth defines it (injected_values) and z = (estimate − injected) / SE.
+#include <cstddef>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "accelbench/calib/estimate.hpp"
+#include "accelbench/study/io/result.hpp"
+
+namespace accelbench::study {
+
+std::string result_file_name(const std::string& method);  ///< <method>.json
+std::string kalibr_file_name(const std::string& method);  ///< <method>.imu.yaml
+
+/// One method of a calibrate run: its estimate, or why it failed.
+struct MethodRun {
+  std::string method;
+  const calib::Estimate* estimate = nullptr;  ///< set on success
+  std::string failure;
+};
+
+struct CalibrationRun {
+  std::string data, format;
+  std::size_t intervals = 0;
+  std::string detect_failure;
+  std::vector<MethodRun> methods;
+};
+
+nlohmann::json calibration_json(const CalibrationRun& run);
+
+struct ParameterRow {
+  std::string name;
+  double value = 0, std_error = 0;
+  std::string unit;
+  std::optional<double> injected;  ///< where the truth defines the parameter
+  std::optional<double> z;         ///< (value − injected) / std_error, with injected
+};
+
+/// truth: nullptr when none is known (no injected or z). two_point_axis as injected_values.
+std::vector<ParameterRow> parameter_rows(const calib::Estimate& estimate, const InjectedTruth* truth = nullptr,
+                                         int two_point_axis = -1);
+
+}  // namespace accelbench::study
