@@ -7,7 +7,7 @@
 #include <filesystem>
 #include <memory>
 
-#include "accelbench/study/io/allan_report.hpp"
+#include "accelbench/study/io/allan_report.hpp"  // also model/allan.hpp's fitted lines
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
@@ -47,7 +47,7 @@ study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::strin
     s.style = "linespoints";
     s.color = color[i];
     p.series.push_back(s);
-    const auto line = [&](const std::string& title, auto adev_at, const char* col) {
+    const auto line = [&](const std::string& title, const char* col, auto adev_at) {
       study::plot::Series l;
       l.title = title;
       l.x = c.tau_s;
@@ -57,14 +57,14 @@ study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::strin
       p.series.push_back(l);
     };
     if (const auto N = f.white_noise_density)
-      line(fmt::format("N = {:.3g} m/s^2/sqrt(Hz)", *N), [&](double t) { return model::white_noise_adev(*N, t); },
-           "#555555");
+      line(fmt::format("N = {:.3g} m/s^2/sqrt(Hz)", *N), "#555555",
+           [&](double t) { return model::white_noise_adev(*N, t); });
     if (const auto B = f.bias_instability)
-      line(fmt::format("B = {:.3g} m/s^2 (0.664 B)", *B), [&](double) { return model::flicker_floor_adev(*B); },
-           "#8e44ad");
+      line(fmt::format("B = {:.3g} m/s^2 (0.664 B)", *B), "#8e44ad",
+           [&](double) { return model::flicker_floor_adev(*B); });
     if (const auto K = f.random_walk)
-      line(fmt::format("K = {:.3g} m/s^3/sqrt(Hz)", *K), [&](double t) { return model::random_walk_adev(*K, t); },
-           "#d35400");
+      line(fmt::format("K = {:.3g} m/s^3/sqrt(Hz)", *K), "#d35400",
+           [&](double t) { return model::random_walk_adev(*K, t); });
   }
   fig.height_px = 1100;
   return fig;
@@ -75,11 +75,12 @@ int run_allan(const AllanOptions& o) {
   if (o.longest_static) {
     study::StaticPart part = study::longest_static_part(r);
     const auto& iv = part.interval;
-    fmt::print("using the longest static interval: {:.3f} s to {:.3f} s ({} samples)\n", units::ns_to_s(iv.start_ns),
-               units::ns_to_s(iv.end_ns), iv.samples);
+    fmt::print("using the longest static interval: {:.3f} s to {:.3f} s ({} samples)\n",
+               units::ns_to_s(iv.start_ns), units::ns_to_s(iv.end_ns), iv.samples);
     r = std::move(part.readings);
   }
-  if (!(r.sample_rate_hz > 0)) throw Error(o.in.data + ": cannot tell the sample rate (fewer than 2 samples?)");
+  if (!(r.sample_rate_hz > 0))
+    throw Error(o.in.data + ": cannot tell the sample rate (fewer than 2 samples?)");
   const study::AllanAnalysis a = study::analyse_allan(r, o.points_per_octave);
 
   study::ensure_directory(o.out);
@@ -96,8 +97,8 @@ int run_allan(const AllanOptions& o) {
   const auto show = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("not seen"); };
   for (std::size_t i = 0; i < 3; ++i) {
     const auto& f = a.fits[i];
-    fmt::print("  {:<4} {:>22} {:>18} {:>22}\n", kAxis[i], show(f.white_noise_density), show(f.bias_instability),
-               show(f.random_walk));
+    fmt::print("  {:<4} {:>22} {:>18} {:>22}\n", kAxis[i], show(f.white_noise_density),
+               show(f.bias_instability), show(f.random_walk));
   }
   fmt::print("wrote {}/allan.csv allan.json{}\n", o.out, pr.rendered ? " allan.png allan.svg" : "");
   if (!pr.rendered) fmt::print(stderr, "accelbench allan: no plot: {}\n", pr.message);

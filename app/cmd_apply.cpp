@@ -4,11 +4,11 @@
 
 #include <memory>
 
-#include "accelbench/calib/apply.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/calib/apply.hpp"  // calib::apply is the correction itself; no study header wraps it
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 

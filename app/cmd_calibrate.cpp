@@ -12,7 +12,7 @@
 #include "accelbench/study/io/calibration_report.hpp"
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
-#include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/io/writers.hpp"  // also sim::simulate (a scenario's nominal plan), via sim/rig.hpp
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
@@ -125,12 +125,12 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!inj_path.empty()) truth = study::read_injected_yaml(inj_path);
 
   study::ensure_directory(o.out);
-  study::CalibrationRun run{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}};
+  study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}};
   int ok = 0, failed_explicit = 0;
   if (res.outcomes.empty()) throw Error("no calibration method supports these data" + std::string(windows.empty() && format != study::DataFormat::table
                                                                                               ? " (no nominal poses: give --schedule)" : ""));
   for (const auto& oc : res.outcomes) {
-    run.methods.push_back({oc.method, oc.ok() ? &*oc.estimate : nullptr, oc.failure});
+    summary.methods.push_back({oc.method, oc.ok() ? &*oc.estimate : nullptr, oc.failure});
     if (oc.ok()) {
       const calib::Estimate& e = *oc.estimate;
       const std::string jp = (fs::path(o.out) / study::result_file_name(oc.method)).string();
@@ -146,7 +146,8 @@ int run_calibrate(const CalibrateOptions& o) {
       if (explicit_methods) ++failed_explicit;
     }
   }
-  study::write_file_atomic((fs::path(o.out) / "calibration.json").string(), study::calibration_json(run).dump(2) + "\n");
+  study::write_file_atomic((fs::path(o.out) / "calibration.json").string(),
+                           study::calibration_json(summary).dump(2) + "\n");
   if (format != study::DataFormat::table && readings.size() > 0)
     plot_intervals(readings, res.intervals, (fs::path(o.out) / "intervals").string(),
                    fs::path(o.in.data).filename().string() + ": readings and detected static intervals (shaded)");

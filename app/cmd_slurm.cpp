@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "accelbench/model/types.hpp"
+#include "accelbench/model/types.hpp"  // accelbench::Error, the one error type of every library
 #include "accelbench/study/scale/slurm.hpp"
 #include "commands.hpp"
 

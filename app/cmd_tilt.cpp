@@ -9,7 +9,7 @@
 #include <memory>
 
 #include "accelbench/study/io/result.hpp"
-#include "accelbench/study/io/tilt_report.hpp"
+#include "accelbench/study/io/tilt_report.hpp"  // also calib::detect_static, via calib/intervals.hpp
 #include "accelbench/study/io/writers.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
@@ -41,21 +41,22 @@ int run_tilt(const TiltOptions& o) {
 
   fmt::print("{} ({}) on {}: {} static intervals{}\n", o.calib, cal.method, o.in.data, intervals.size(),
              truth ? ", truth from " + truth_path : std::string(" (no truth: give --truth truth.csv for tilt errors)"));
-  fmt::print("  {:>3} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}{}\n", "#", "start_s", "end_s", "roll_raw", "pitch_raw",
-             "roll_cal", "pitch_cal",
-             truth ? fmt::format(" {:>10} {:>10} {:>11} {:>11}", "roll_true", "pitch_true", "err_before", "err_after")
+  fmt::print("  {:>3} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}{}\n", "#", "start_s", "end_s", "roll_raw",
+             "pitch_raw", "roll_cal", "pitch_cal",
+             truth ? fmt::format(" {:>10} {:>10} {:>11} {:>11}", "roll_true", "pitch_true", "err_before",
+                                 "err_after")
                    : "");
   for (const study::TiltRow& r : rep.rows) {
-    const std::string extra = r.truth ? fmt::format(" {:>10.4f} {:>10.4f} {:>11.4f} {:>11.4f}", r.truth->roll_true_deg,
-                                                    r.truth->pitch_true_deg, r.truth->error_before_deg,
-                                                    r.truth->error_after_deg)
-                                      : "";
-    fmt::print("  {:>3} {:>9.3f} {:>9.3f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}{}\n", r.interval, r.start_s, r.end_s,
-               r.roll_raw_deg, r.pitch_raw_deg, r.roll_cal_deg, r.pitch_cal_deg, extra);
+    const std::string extra =
+        r.truth ? fmt::format(" {:>10.4f} {:>10.4f} {:>11.4f} {:>11.4f}", r.truth->roll_true_deg,
+                              r.truth->pitch_true_deg, r.truth->error_before_deg, r.truth->error_after_deg)
+                : "";
+    fmt::print("  {:>3} {:>9.3f} {:>9.3f} {:>10.4f} {:>10.4f} {:>10.4f} {:>10.4f}{}\n", r.interval, r.start_s,
+               r.end_s, r.roll_raw_deg, r.pitch_raw_deg, r.roll_cal_deg, r.pitch_cal_deg, extra);
   }
   if (rep.rms_before_deg)
-    fmt::print("tilt error rms over {} intervals: before calibration {:.4f} deg, after {:.4f} deg\n", rep.rows.size(),
-               *rep.rms_before_deg, *rep.rms_after_deg);
+    fmt::print("tilt error rms over {} intervals: before calibration {:.4f} deg, after {:.4f} deg\n",
+               rep.rows.size(), *rep.rms_before_deg, *rep.rms_after_deg);
   if (cal.method == "orientation_free")
     fmt::print("note: orientation_free calibrates in the triad's own frame; its tilt is relative to that frame, not the body's\n");
   if (!o.out.empty()) {

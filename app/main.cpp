@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <exception>
 
-#include "accelbench/model/types.hpp"
+#include "accelbench/model/types.hpp"  // accelbench::Error, the one error type of every library
 #include "commands.hpp"
 
 namespace accelbench::app {

@@ -51,8 +51,8 @@ std::string allan_csv(const AllanAnalysis& a) {
 
 nlohmann::json allan_json(const AllanAnalysis& a, const model::Readings& r, const std::string& data_path) {
   nlohmann::json j;
-  for (const char* key : {"noise_density", "bias_instability", "random_walk", "bias_floor_tau_s", "gauss_markov_sd",
-                          "gauss_markov_tau_s"})
+  for (const char* key : {"noise_density", "bias_instability", "random_walk", "bias_floor_tau_s",
+                          "gauss_markov_sd", "gauss_markov_tau_s"})
     j[key] = nlohmann::json::array();
   for (const auto& f : a.fits) {
     j["noise_density"].push_back(opt_json(f.white_noise_density));

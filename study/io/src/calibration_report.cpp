@@ -9,9 +9,12 @@ std::string result_file_name(const std::string& method) { return method + ".json
 std::string kalibr_file_name(const std::string& method) { return method + ".imu.yaml"; }
 
 nlohmann::json calibration_json(const CalibrationRun& run) {
-  nlohmann::json j = {{"accelbench_version", version()},   {"data", run.data},
-                      {"format", run.format},              {"intervals", run.intervals},
-                      {"detect_failure", run.detect_failure}, {"methods", nlohmann::json::array()}};
+  nlohmann::json j = {{"accelbench_version", version()},
+                      {"data", run.data},
+                      {"format", run.format},
+                      {"intervals", run.intervals},
+                      {"detect_failure", run.detect_failure},
+                      {"methods", nlohmann::json::array()}};
   for (const MethodRun& m : run.methods) {
     nlohmann::json e = {{"method", m.method}, {"ok", m.estimate != nullptr}};
     if (m.estimate) {
@@ -25,7 +28,8 @@ nlohmann::json calibration_json(const CalibrationRun& run) {
   return j;
 }
 
-std::vector<ParameterRow> parameter_rows(const calib::Estimate& e, const InjectedTruth* truth, int two_point_axis) {
+std::vector<ParameterRow> parameter_rows(const calib::Estimate& e, const InjectedTruth* truth,
+                                         int two_point_axis) {
   const Eigen::VectorXd se = std_errors_of(e);
   std::vector<std::optional<double>> inj;
   if (truth) inj = injected_values(*truth, e, two_point_axis);

@@ -6,8 +6,8 @@
 
 namespace accelbench::study {
 
-TiltReport tilt_report(const std::vector<calib::StaticInterval>& intervals, const model::LinearCalibration& cal,
-                       const TruthTable* truth) {
+TiltReport tilt_report(const std::vector<calib::StaticInterval>& intervals,
+                       const model::LinearCalibration& cal, const TruthTable* truth) {
   const double d = units::kRadToDeg;
   TiltReport rep;
   rep.with_truth = truth != nullptr;
@@ -49,24 +49,25 @@ std::string tilt_csv(const TiltReport& rep) {
   if (rep.with_truth) csv += ",roll_true_deg,pitch_true_deg,tilt_error_before_deg,tilt_error_after_deg";
   csv += "\n";
   for (const TiltRow& r : rep.rows) {
-    csv += fmt::format("{},{},{},{},{},{},{}", r.interval, r.start_s, r.end_s, r.roll_raw_deg, r.pitch_raw_deg,
-                       r.roll_cal_deg, r.pitch_cal_deg);
+    csv += fmt::format("{},{},{},{},{},{},{}", r.interval, r.start_s, r.end_s, r.roll_raw_deg,
+                       r.pitch_raw_deg, r.roll_cal_deg, r.pitch_cal_deg);
     if (r.truth)
-      csv += fmt::format(",{},{},{},{}", r.truth->roll_true_deg, r.truth->pitch_true_deg, r.truth->error_before_deg,
-                         r.truth->error_after_deg);
+      csv += fmt::format(",{},{},{},{}", r.truth->roll_true_deg, r.truth->pitch_true_deg,
+                         r.truth->error_before_deg, r.truth->error_after_deg);
     csv += "\n";
   }
   return csv;
 }
 
-nlohmann::json tilt_json(const TiltReport& rep, const std::string& calibration_path, const std::string& method,
-                         const std::string& data_path) {
+nlohmann::json tilt_json(const TiltReport& rep, const std::string& calibration_path,
+                         const std::string& method, const std::string& data_path) {
   nlohmann::json j = {
       {"calibration", calibration_path},
       {"method", method},
       {"data", data_path},
       {"intervals", rep.rows.size()},
-      {"convention", "roll = atan2(g_y, g_z), pitch = atan2(-g_x, sqrt(g_y^2 + g_z^2)), g = corrected f / |f|, degrees"}};
+      {"convention",
+       "roll = atan2(g_y, g_z), pitch = atan2(-g_x, sqrt(g_y^2 + g_z^2)), g = corrected f / |f|, degrees"}};
   if (rep.rms_before_deg) j["tilt_error_rms_before_deg"] = *rep.rms_before_deg;
   if (rep.rms_after_deg) j["tilt_error_rms_after_deg"] = *rep.rms_after_deg;
   return j;

@@ -11,9 +11,8 @@
 //               "samples", "sample_rate_hz", "duration_s" (first to last timestamp), "data" (its
 //               path), "accelbench_version".
 #include <array>
-#include <string>
-
 #include <nlohmann/json.hpp>
+#include <string>
 
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/allan.hpp"
@@ -32,7 +31,7 @@ AllanAnalysis analyse_allan(const model::Readings& readings, int points_per_octa
 /// The samples of a record's longest static interval (calib::detect_static, default detector;
 /// Error when there is none), for noise terms free of the motion between poses.
 struct StaticPart {
-  model::Readings readings;         ///< rate, timestamps and readings of the interval only
+  model::Readings readings;  ///< rate, timestamps and readings of the interval only
   calib::StaticInterval interval;
 };
 StaticPart longest_static_part(const model::Readings& readings);

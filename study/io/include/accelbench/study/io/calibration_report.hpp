@@ -13,11 +13,10 @@
 //                       (calib::parameter_unit); against an injected.yaml, the injected value where
 //                       the truth defines it (injected_values) and z = (estimate − injected) / SE.
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/calib/estimate.hpp"
 #include "accelbench/study/io/result.hpp"
@@ -52,7 +51,7 @@ struct ParameterRow {
 };
 
 /// truth: nullptr when none is known (no injected or z). two_point_axis as injected_values.
-std::vector<ParameterRow> parameter_rows(const calib::Estimate& estimate, const InjectedTruth* truth = nullptr,
-                                         int two_point_axis = -1);
+std::vector<ParameterRow> parameter_rows(const calib::Estimate& estimate,
+                                         const InjectedTruth* truth = nullptr, int two_point_axis = -1);
 
 }  // namespace accelbench::study

@@ -12,11 +12,10 @@
 // True tilt: the truth row nearest the interval's midpoint, up = R_WBᵀ e_z. Tilt error: the
 // angle between the estimated and the true up (model::tilt_error_rad).
 #include <cstddef>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/inverse.hpp"
@@ -45,11 +44,11 @@ struct TiltReport {
 };
 
 /// Error (from model::tilt_of) for an interval whose mean, raw or corrected, is zero.
-TiltReport tilt_report(const std::vector<calib::StaticInterval>& intervals, const model::LinearCalibration& correction,
-                       const TruthTable* truth = nullptr);
+TiltReport tilt_report(const std::vector<calib::StaticInterval>& intervals,
+                       const model::LinearCalibration& correction, const TruthTable* truth = nullptr);
 
 std::string tilt_csv(const TiltReport& report);
-nlohmann::json tilt_json(const TiltReport& report, const std::string& calibration_path, const std::string& method,
-                         const std::string& data_path);
+nlohmann::json tilt_json(const TiltReport& report, const std::string& calibration_path,
+                         const std::string& method, const std::string& data_path);
 
 }  // namespace accelbench::study
