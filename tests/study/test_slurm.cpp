@@ -15,6 +15,7 @@
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/engine/shard.hpp"
 #include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/sys/quote.hpp"
 
 namespace accelbench::study {
 namespace {

@@ -1,13 +1,6 @@
 #include "accelbench/study/scale/slurm.hpp"
 
 #include <fmt/core.h>
-#include <poll.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
-
-#include <fcntl.h>
 
 #include <cerrno>
 #include <charconv>
@@ -19,12 +12,13 @@
 #include <regex>
 #include <set>
 #include <sstream>
+#include <string_view>
 #include <thread>
 
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/sys/quote.hpp"
+#include "accelbench/study/sys/subprocess.hpp"
 #include "accelbench/study/sys/version.hpp"
-
-extern char** environ;
 
 namespace accelbench::study {
 
@@ -105,18 +99,6 @@ ShardSpec shard_from_slurm_env() { return shard_from_slurm_env(process_env()); }
 
 // ---------------------------------------------------------------------------------------------
 // Scripts.
-
-std::string shell_quote(std::string_view text) {
-  std::string q = "'";
-  for (char c : text) {
-    if (c == '\'')
-      q += "'\\''";
-    else
-      q += c;
-  }
-  q += '\'';
-  return q;
-}
 
 std::string SlurmLayout::shard_dir(int index) const { return shards_dir + "/" + std::to_string(index); }
 std::string SlurmLayout::shard_log(int index, bool err) const {
@@ -280,69 +262,15 @@ SlurmLayout write_slurm_scripts(const SlurmStudy& s) {
 
 CommandResult run_command(const std::vector<std::string>& argv, double timeout_s) {
   if (argv.empty()) throw Error("run_command: empty command");
-  int out_pipe[2], err_pipe[2];
-  if (pipe(out_pipe) != 0) throw Error(fmt::format("cannot run '{}': pipe: {}", argv[0], std::strerror(errno)));
-  if (pipe(err_pipe) != 0) {
-    close(out_pipe[0]);
-    close(out_pipe[1]);
-    throw Error(fmt::format("cannot run '{}': pipe: {}", argv[0], std::strerror(errno)));
-  }
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_adddup2(&actions, out_pipe[1], 1);
-  posix_spawn_file_actions_adddup2(&actions, err_pipe[1], 2);
-  for (int fd : {out_pipe[0], out_pipe[1], err_pipe[0], err_pipe[1]}) posix_spawn_file_actions_addclose(&actions, fd);
-  std::vector<char*> args;
-  for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
-  args.push_back(nullptr);
-  pid_t pid = 0;
-  const int rc = posix_spawnp(&pid, argv[0].c_str(), &actions, nullptr, args.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  close(out_pipe[1]);
-  close(err_pipe[1]);
-  if (rc != 0) {
-    close(out_pipe[0]);
-    close(err_pipe[0]);
-    throw Error(fmt::format("cannot run '{}': {}", argv[0], std::strerror(rc)));
-  }
-
+  SubprocessOptions options;
+  options.timeout_s = timeout_s;  // then SIGKILL at once: sbatch and scontrol have nothing to save
+  SubprocessResult p = run_subprocess(argv, options);
+  if (!p.started()) throw Error(fmt::format("cannot run '{}': {}", argv[0], p.start_error));
   CommandResult r;
-  const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  pollfd fds[2] = {{out_pipe[0], POLLIN, 0}, {err_pipe[0], POLLIN, 0}};
-  std::string* sinks[2] = {&r.out, &r.err};
-  int open_fds = 2;
-  char buf[4096];
-  while (open_fds > 0) {
-    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) {
-      r.timed_out = true;
-      kill(pid, SIGKILL);
-      break;
-    }
-    const int n = poll(fds, 2, static_cast<int>(std::min<long long>(left.count(), 1000)));
-    if (n < 0 && errno != EINTR) break;
-    for (int i = 0; i < 2; ++i) {
-      if (fds[i].fd < 0 || (fds[i].revents & (POLLIN | POLLHUP | POLLERR)) == 0) continue;
-      const ssize_t got = read(fds[i].fd, buf, sizeof buf);
-      if (got > 0) {
-        sinks[i]->append(buf, static_cast<std::size_t>(got));
-      } else if (got == 0 || errno != EINTR) {
-        close(fds[i].fd);
-        fds[i].fd = -1;
-        --open_fds;
-      }
-    }
-  }
-  for (auto& f : fds)
-    if (f.fd >= 0) close(f.fd);
-  int status = 0;
-  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFEXITED(status))
-    r.exit_code = WEXITSTATUS(status);
-  else if (WIFSIGNALED(status))
-    r.exit_code = 128 + WTERMSIG(status);
+  r.exit_code = p.signal != 0 ? 128 + p.signal : p.exit_code;
+  r.timed_out = p.timed_out;
+  r.out = std::move(p.out);
+  r.err = std::move(p.err);
   return r;
 }
 

@@ -15,7 +15,6 @@
 #include <functional>
 #include <optional>
 #include <string>
-#include <string_view>
 #include <vector>
 
 #include "accelbench/study/engine/shard.hpp"
@@ -69,17 +68,16 @@ std::string slurm_submit_script(const SlurmStudy& study);
 /// Validates, creates DIR/slurm, DIR/logs, DIR/shards and writes the three scripts.
 SlurmLayout write_slurm_scripts(const SlurmStudy& study);
 
-/// Quotes text for a POSIX shell (single quotes; ' becomes '\'').
-std::string shell_quote(std::string_view text);
-
-/// A finished child process.
+/// A finished sbatch or scontrol, as the messages about it report it.
 struct CommandResult {
-  int exit_code = -1;     ///< exit status, or 128 + signal
+  int exit_code = -1;     ///< exit status, or 128 + signal (as a shell reports it)
   bool timed_out = false; ///< killed after timeout_s
   std::string out, err;
 };
-/// Runs argv (argv[0] looked up in PATH) without a shell, capturing stdout and stderr; kills it
-/// (SIGKILL) after timeout_s. Throws Error when it cannot be started.
+/// Runs argv (argv[0] looked up in PATH) without a shell through run_subprocess
+/// (sys/subprocess.hpp: own process group, stdin /dev/null), capturing stdout and stderr; after
+/// timeout_s the group gets SIGKILL. Throws Error "cannot run 'ARGV0': <reason>" when it cannot
+/// be started.
 CommandResult run_command(const std::vector<std::string>& argv, double timeout_s);
 
 /// The job id in `sbatch --parsable` output ("123" or "123;cluster"). Throws Error otherwise.
