@@ -1,101 +1,23 @@
 #include "accelbench/study/engine/external_estimator.hpp"
 
-#include <fcntl.h>
 #include <fmt/format.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cctype>
-#include <chrono>
-#include <cstring>
 #include <cmath>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
-#include <thread>
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/io/writers.hpp"
 #include "accelbench/study/engine/summary.hpp"
-
-extern char** environ;
+#include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/sys/quote.hpp"
+#include "accelbench/study/sys/subprocess.hpp"
 
 namespace accelbench::study {
 
 namespace fs = std::filesystem;
-
-ProcessOutcome run_command(const std::string& command, double timeout_s, const std::string& log_path) {
-  ProcessOutcome out;
-  posix_spawn_file_actions_t fa;
-  posix_spawnattr_t attr;
-  posix_spawn_file_actions_init(&fa);
-  posix_spawnattr_init(&attr);
-  posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&fa, 1, log_path.c_str(), O_WRONLY | O_CREAT | O_APPEND, 0644);
-  posix_spawn_file_actions_adddup2(&fa, 1, 2);
-  // Own process group, so a timeout kills the program's children too; default signal
-  // dispositions and an empty mask (the bench may block or catch SIGINT/SIGTERM).
-  posix_spawnattr_setpgroup(&attr, 0);
-  sigset_t none, all;
-  sigemptyset(&none);
-  sigfillset(&all);
-  posix_spawnattr_setsigmask(&attr, &none);
-  sigset_t defaults;
-  sigemptyset(&defaults);
-  sigaddset(&defaults, SIGINT);
-  sigaddset(&defaults, SIGTERM);
-  sigaddset(&defaults, SIGPIPE);
-  posix_spawnattr_setsigdefault(&attr, &defaults);
-  posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP | POSIX_SPAWN_SETSIGMASK | POSIX_SPAWN_SETSIGDEF);
-  std::string sh = "/bin/sh", c = "-c", cmd = command;
-  char* argv[] = {sh.data(), c.data(), cmd.data(), nullptr};
-  pid_t pid = 0;
-  const auto t0 = std::chrono::steady_clock::now();
-  const int rc = posix_spawn(&pid, "/bin/sh", &fa, &attr, argv, environ);
-  posix_spawn_file_actions_destroy(&fa);
-  posix_spawnattr_destroy(&attr);
-  if (rc != 0) {
-    out.error = std::string("cannot start /bin/sh: ") + std::strerror(rc);
-    return out;
-  }
-  out.started = true;
-  int status = 0;
-  auto sleep = std::chrono::microseconds(50);
-  for (;;) {
-    const pid_t w = waitpid(pid, &status, WNOHANG);
-    if (w == pid) break;
-    if (w < 0 && errno != EINTR) {
-      out.error = std::string("waitpid: ") + std::strerror(errno);
-      return out;
-    }
-    const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    if (el > timeout_s) {
-      out.timed_out = true;
-      ::kill(-pid, SIGKILL);
-      while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-      }
-      break;
-    }
-    std::this_thread::sleep_for(sleep);
-    sleep = std::min(sleep * 2, std::chrono::microseconds(5000));
-  }
-  out.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-  if (WIFEXITED(status)) out.exit_code = WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) out.signal = WTERMSIG(status);
-  // Leftover children of the group (a program that forked and exited) must not outlive the trial.
-  if (!out.timed_out) ::kill(-pid, SIGKILL);
-  return out;
-}
-
-namespace {
-std::string shell_quote(const std::string& s) {
-  std::string q = "'";
-  for (char ch : s) q += (ch == '\'') ? std::string("'\\''") : std::string(1, ch);
-  return q + "'";
-}
-}  // namespace
 
 std::string substitute_placeholders(const std::string& command,
                                     const std::vector<std::pair<std::string, std::string>>& values) {
@@ -279,7 +201,10 @@ class External final : public Estimator {
                                                                {"trial", std::to_string(ctx.trial)},
                                                                {"seed", std::to_string(ctx.seed)},
                                                                {"dir", dir.string()}});
-    const ProcessOutcome po = run_command(cmd, timeout_s_, log);
+    SubprocessOptions options;
+    options.timeout_s = timeout_s_;  // then SIGKILL at once, as the reason below says
+    options.log_path = log;
+    const SubprocessResult po = run_subprocess(shell_argv(cmd), options);
     const auto tail = [&] {
       std::ifstream in(log);
       std::stringstream ss;
@@ -291,8 +216,8 @@ class External final : public Estimator {
       return t;
     };
     std::string reason;
-    if (!po.started)
-      reason = po.error;
+    if (!po.started())
+      reason = "cannot start /bin/sh: " + po.start_error;
     else if (po.timed_out)
       reason = fmt::format("timeout: killed after {:g} s", timeout_s_);
     else if (po.signal)

@@ -8,10 +8,11 @@
 //               "dwell_start_ns": …, "dwell_end_ns": …}]}
 //   {out}       where the program writes its result JSON
 //   {trial} {seed} {dir}  the trial index, the seed, the trial's scratch directory
-// and run by /bin/sh -c in its own process group, stdin from /dev/null, stdout and stderr to
-// {dir}/log.txt, with a time limit (calibration.external_timeout_s): on timeout the whole
-// group gets SIGKILL. A non-zero exit, a signal, a timeout or an unreadable result is a
-// failed trial with that reason.
+// and run by /bin/sh -c through run_subprocess (sys/subprocess.hpp) in its own process group,
+// stdin from /dev/null, stdout and stderr appended to {dir}/log.txt, with a time limit
+// (calibration.external_timeout_s): on timeout the whole group gets SIGKILL, and what the
+// program leaves running in its group when it exits is killed too. A non-zero exit, a signal,
+// a timeout or an unreadable result is a failed trial with that reason.
 //
 // Result JSON, any of:
 //  1. the bench's own result schema (accelbench calibrate): "parameters": {"M": [[3×3]],
@@ -25,26 +26,16 @@
 // the parameter names decide which truth and bound a result is compared with.
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "accelbench/calib/estimate.hpp"
+#include "accelbench/model/readings.hpp"
 #include "accelbench/study/engine/registry.hpp"
 
 namespace accelbench::study {
-
-struct ProcessOutcome {
-  bool started = false;
-  bool timed_out = false;
-  int exit_code = -1;   ///< when exited normally
-  int signal = 0;       ///< when killed by a signal
-  double wall_s = 0.0;
-  std::string error;    ///< why it could not start
-};
-
-/// Runs `/bin/sh -c command` in a new process group with a time limit; stdout and stderr go
-/// to log_path (appended). Safe to call from several threads at once.
-ProcessOutcome run_command(const std::string& command, double timeout_s, const std::string& log_path);
 
 /// Substitutes {name} placeholders by shell-quoted values; an unknown placeholder is an Error.
 std::string substitute_placeholders(const std::string& command,
@@ -53,7 +44,8 @@ std::string substitute_placeholders(const std::string& command,
 /// Parses a result JSON of either form above; Error says what is missing.
 calib::Estimate parse_external_result(const nlohmann::json& j, const std::string& method);
 
-/// The Estimator that runs a program per trial.
+/// The Estimator that runs a program per trial. Throws Error for a timeout that is not
+/// positive or a command with an unknown placeholder.
 std::shared_ptr<const Estimator> make_external_estimator(const std::string& name, const std::string& command,
                                                          double timeout_s);
 
