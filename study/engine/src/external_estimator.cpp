@@ -262,4 +262,18 @@ std::shared_ptr<const Estimator> make_external_estimator(const std::string& name
   return std::make_shared<External>(name, command, timeout_s);
 }
 
+std::shared_ptr<const Estimator> external_estimator_for(
+    const std::string& method, const std::vector<std::pair<std::string, std::string>>& external,
+    double timeout_s) {
+  if (method.rfind("external:", 0) != 0) return nullptr;
+  const std::string short_name = method.substr(9);
+  for (const auto& [n, cmd] : external)
+    if (n == short_name || n == method) return make_external_estimator(method, cmd, timeout_s);
+  std::string list;
+  for (const auto& [n, cmd] : external) list += (list.empty() ? "" : ", ") + n;
+  throw Error("method '" + method + "': no external estimator '" + short_name +
+              "' in the scenario's calibration.external (" +
+              (list.empty() ? "none defined" : "defined: " + list) + ")");
+}
+
 }  // namespace accelbench::study

@@ -5,20 +5,6 @@
 
 namespace accelbench::study {
 
-calib::CalibInput make_calib_input(const TrialContext& ctx, bool known_poses) {
-  calib::CalibInput in;
-  in.intervals = ctx.intervals;
-  in.gravity_mps2 = ctx.gravity_mps2;
-  in.pose_sd_rad = ctx.pose_sd_rad;
-  in.poses = known_poses ? calib::observations(ctx.intervals, ctx.association, ctx.windows)
-                         : calib::observations(ctx.intervals);
-  return in;
-}
-
-calib::Estimate Estimator::run_trial(const TrialContext& ctx) const {
-  return estimate(make_calib_input(ctx, known_poses()));
-}
-
 namespace {
 
 class Builtin final : public Estimator {
@@ -75,16 +61,7 @@ std::shared_ptr<const Estimator> resolve_estimator(const std::string& name, cons
   if (registry)
     if (auto e = registry->find(name)) return e;
   if (auto e = Registry::global().find(name)) return e;
-  if (name.rfind("external:", 0) == 0) {
-    const std::string short_name = name.substr(9);
-    for (const auto& [n, cmd] : external)
-      if (n == short_name || n == name) return make_external_estimator(name, cmd, external_timeout_s);
-    std::string list;
-    for (const auto& [n, cmd] : external) list += (list.empty() ? "" : ", ") + n;
-    throw Error("method '" + name + "': no external estimator '" + short_name +
-                "' in the scenario's calibration.external (" + (list.empty() ? "none defined" : "defined: " + list) +
-                ")");
-  }
+  if (auto e = external_estimator_for(name, external, external_timeout_s)) return e;
   return builtin_estimator(name);
 }
 

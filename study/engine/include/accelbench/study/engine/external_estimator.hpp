@@ -24,6 +24,9 @@
 //     with the bench's parameter names, SI units (angles in rad).
 // "known_poses": false in the result (or a name containing orientation_free) is not needed:
 // the parameter names decide which truth and bound a result is compared with.
+//
+// An external estimator is an Estimator (estimator.hpp) and knows nothing of the registry;
+// the registry (registry.cpp) asks external_estimator_for() for every name it resolves.
 #include <memory>
 #include <string>
 #include <utility>
@@ -33,7 +36,7 @@
 
 #include "accelbench/calib/estimate.hpp"
 #include "accelbench/model/readings.hpp"
-#include "accelbench/study/engine/registry.hpp"
+#include "accelbench/study/engine/estimator.hpp"
 
 namespace accelbench::study {
 
@@ -48,6 +51,13 @@ calib::Estimate parse_external_result(const nlohmann::json& j, const std::string
 /// positive or a command with an unknown placeholder.
 std::shared_ptr<const Estimator> make_external_estimator(const std::string& name, const std::string& command,
                                                          double timeout_s);
+
+/// The estimator for a method "external:NAME" from the scenario's calibration.external list
+/// of {name, command} (listed as NAME or as external:NAME); nullptr when the method does not
+/// start with "external:". Throws Error naming the defined ones when NAME is not listed.
+std::shared_ptr<const Estimator> external_estimator_for(
+    const std::string& method, const std::vector<std::pair<std::string, std::string>>& external,
+    double timeout_s);
 
 /// EuRoC imu0/data.csv layout (the gyro columns hold 0: the rig's rate is not an input here).
 void write_euroc_readings(const std::string& path, const model::Readings& readings);
