@@ -12,7 +12,7 @@ using namespace accelbench;
 namespace fs = std::filesystem;
 
 namespace {
-const std::string kTests = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/study/";
+const std::string kTests = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/shell/fixtures/";
 }
 
 TEST(ParallelMonteCarloExternal, ProgramsRunPerTrialAndFailuresAreCountedWithReasons) {

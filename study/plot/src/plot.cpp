@@ -16,6 +16,7 @@
 
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/subprocess.hpp"
 
 namespace accelbench::study::plot {
 namespace fs = std::filesystem;
@@ -42,15 +43,6 @@ std::string quote_text(const std::string& s) {
   return quote(t);
 }
 
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
-  }
-  return out + "'";
-}
-
 std::string num(double v) {
   if (std::isnan(v)) return "NaN";
   return fmt::format("{:.10g}", v);
@@ -69,12 +61,15 @@ bool find_on_path(const std::string& exe) {
   return false;
 }
 
+/// A figure that takes gnuplot longer than this is not coming (a wedged display library, say).
+const SubprocessOptions kGnuplotLimits{300.0, 0.0, "", ""};
+
 const std::string& png_terminal() {
   static std::string term;
   static std::once_flag once;
   std::call_once(once, [] {
-    const int rc = std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1");
-    term = rc == 0 ? "pngcairo" : "png";
+    const SubprocessResult r = run_subprocess({"gnuplot", "-e", "set terminal pngcairo"}, kGnuplotLimits);
+    term = r.exit_code == 0 ? "pngcairo" : "png";
   });
   return term;
 }
@@ -203,23 +198,21 @@ Result render(const Figure& figure, const std::string& base) {
   }
   const std::string png_final = (dir / (stem + ".png")).string(), svg_final = (dir / (stem + ".svg")).string();
   const std::string png_tmp = temp_path_for(png_final), svg_tmp = temp_path_for(svg_final);
-  // the command runs in dir (the script names its files relative to it): the log needs an absolute path
-  std::error_code aec;
-  const fs::path abs_dir = fs::absolute(dir, aec);
-  const std::string log_tmp = temp_path_for(((aec ? dir : abs_dir) / (stem + ".log")).string());
-  const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " +
-                          shell_quote("png_out=" + quote(fs::path(png_tmp).filename().string()) + "; svg_out=" +
-                                      quote(fs::path(svg_tmp).filename().string()) + "; png_term='" + png_terminal() + "'") +
-                          " " + shell_quote(gp_name) + " 2>" + shell_quote(log_tmp);
-  const int rc = std::system(cmd.c_str());
-  std::string log;
-  try {
-    log = read_file(log_tmp);
-  } catch (const Error&) {
-  }
-  std::remove(log_tmp.c_str());
+  // gnuplot runs in dir (the script names its files relative to it), by argv: no shell sees
+  // the file names.
+  SubprocessOptions run_in_dir = kGnuplotLimits;
+  run_in_dir.working_dir = dir.string();
+  const SubprocessResult run =
+      run_subprocess({"gnuplot", "-e",
+                      "png_out=" + quote(fs::path(png_tmp).filename().string()) +
+                          "; svg_out=" + quote(fs::path(svg_tmp).filename().string()) + "; png_term='" +
+                          png_terminal() + "'",
+                      gp_name},
+                     run_in_dir);
+  const bool ok = run.started() && run.exit_code == 0;
+  const std::string log = run.started() ? run.err : run.start_error;
   std::error_code ec;
-  if (rc != 0 || !fs::exists(png_tmp, ec) || !fs::exists(svg_tmp, ec)) {
+  if (!ok || !fs::exists(png_tmp, ec) || !fs::exists(svg_tmp, ec)) {
     std::remove(png_tmp.c_str());
     std::remove(svg_tmp.c_str());
     res.message = "gnuplot failed on " + gp_path + (log.empty() ? std::string() : ": " + log);
