@@ -38,12 +38,6 @@ LinearCalibration from_vector(const Eigen::Matrix<double, 12, 1>& v) {
   return c;
 }
 
-Mat3 rotation_from_rotvec(const Vec3& v_rad) {
-  const double angle = v_rad.norm();
-  if (angle == 0.0) return Mat3::Identity();
-  return Eigen::AngleAxisd(angle, v_rad / angle).toRotationMatrix();
-}
-
 LinearCalibration linear_part(const Deterministic& det) {
   LinearCalibration c;
   c.M = (Mat3::Identity() + det.M_dev) * rotation_from_rotvec(det.C_SB_rotvec_rad);

@@ -73,12 +73,28 @@ AxisAngles axis_angles_of(const Mat3& M) {
 }
 
 Mat3 matrix_of(const AxisAngles& a) {
+  const Vec3 t[3] = {Vec3(1, std::tan(a.xy_rad), std::tan(a.xz_rad)),
+                     Vec3(std::tan(a.yx_rad), 1, std::tan(a.yz_rad)),
+                     Vec3(std::tan(a.zx_rad), std::tan(a.zy_rad), 1)};
   Mat3 M;
-  M.row(0) = Vec3(1, std::tan(a.xy_rad), std::tan(a.xz_rad)).transpose();
-  M.row(1) = Vec3(std::tan(a.yx_rad), 1, std::tan(a.yz_rad)).transpose();
-  M.row(2) = Vec3(std::tan(a.zx_rad), std::tan(a.zy_rad), 1).transpose();
-  for (int i = 0; i < 3; ++i) M.row(i) *= a.gain(i) / M.row(i).norm();
+  // k_i · (t_i / ‖t_i‖) in this order: the scenario outputs were recorded with this rounding.
+  for (int i = 0; i < 3; ++i) M.row(i) = a.gain(i) * t[i].normalized().transpose();
   return M;
+}
+
+Mat3 M_dev_from_angles(const Vec3& scale, const AngleVector& angles_rad) {
+  AxisAngles a;
+  a.gain = Vec3::Ones() + scale;
+  a.xy_rad = angles_rad(0), a.xz_rad = angles_rad(1);
+  a.yx_rad = angles_rad(2), a.yz_rad = angles_rad(3);
+  a.zx_rad = angles_rad(4), a.zy_rad = angles_rad(5);
+  return matrix_of(a) - Mat3::Identity();
+}
+
+void angles_from_M_dev(const Mat3& M_dev, Vec3& scale, AngleVector& angles_rad) {
+  const AxisAngles a = axis_angles_of(Mat3::Identity() + M_dev);
+  scale = a.gain - Vec3::Ones();
+  angles_rad << a.xy_rad, a.xz_rad, a.yx_rad, a.yz_rad, a.zx_rad, a.zy_rad;
 }
 
 Mat3 matrix_of_matlab_percent(const Mat3& P_pct) { return P_pct / 100.0; }
@@ -124,11 +140,6 @@ void set_misalignment(Deterministic& d, const ImuTkForm& f) {
 void set_misalignment(Deterministic& d, const KalibrForm& f) {
   d.M_dev = f.M_k - Mat3::Identity();
   d.C_SB_rotvec_rad = rotvec_from_rotation(f.C_i_b);
-}
-
-Vec3 rotvec_from_rotation(const Mat3& R) {
-  const Eigen::AngleAxisd aa(R);
-  return aa.angle() * aa.axis();
 }
 
 }  // namespace accelbench::model

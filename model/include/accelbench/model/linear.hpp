@@ -11,6 +11,7 @@
 #include <string>
 
 #include "accelbench/model/params.hpp"
+#include "accelbench/model/rotation.hpp"  // C_SB of linear_part
 #include "accelbench/model/types.hpp"
 
 namespace accelbench::model {
@@ -44,8 +45,5 @@ LinearCalibration from_vector(const Eigen::Matrix<double, 12, 1>& v);
 LinearCalibration linear_part(const Deterministic& det);
 Intrinsic intrinsic_of(const LinearCalibration& c);
 inline Intrinsic intrinsic_of(const Deterministic& det) { return intrinsic_of(linear_part(det)); }
-
-/// C_SB = exp([v]×) for a rotation vector v (rad).
-Mat3 rotation_from_rotvec(const Vec3& v_rad);
 
 }  // namespace accelbench::model

@@ -16,6 +16,10 @@
 //                    plane makes θ_ij with e_i); k_i = ‖row_i(M)‖ the axis gain. For small
 //                    angles M ≈ diag(k) (I + Θ), Θ_ij = θ_ij. Six angles + three gains = the
 //                    9 entries of M (non-orthogonality and mounting together); C_SB = 0.
+// Scenario angles    the axis angles as scenario files give them (misalignment_deg with
+//                    scale_ppm) and Deterministic holds them, mounting apart in C_SB:
+//                    I + M_dev = matrix_of(AxisAngles{k = 1 + s, θ}), s_i the scale-factor
+//                    error, θ = [θxy, θxz, θyx, θyz, θzx, θzy] in that order.
 // imu_tk             calibrated = T K (raw − B), T upper unit-triangular
 //                    [1 −mis_yz mis_zy; 0 1 −mis_zx; 0 0 1] ("body" case), K = diag(s) (raw
 //                    to calibrated). imu_tk's calibrated frame C is tied to the triad (z along
@@ -28,6 +32,7 @@
 // angles between rows (linear.hpp, intrinsic_of).
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/params.hpp"
+#include "accelbench/model/rotation.hpp"  // rotvec_from_rotation for the C_SB of set_misalignment
 #include "accelbench/model/types.hpp"
 
 namespace accelbench::model {
@@ -64,6 +69,13 @@ void set_total_matrix(Deterministic& d, const Mat3& M);
 AxisAngles axis_angles_of(const Mat3& M);
 Mat3 matrix_of(const AxisAngles& a);
 
+/// Six angles in the scenario order [θxy, θxz, θyx, θyz, θzx, θzy] (rad).
+using AngleVector = Eigen::Matrix<double, 6, 1>;
+/// M_dev = matrix_of(AxisAngles{1 + scale, angles_rad}) − I.
+Mat3 M_dev_from_angles(const Vec3& scale, const AngleVector& angles_rad);
+/// The inverse: axis_angles_of(I + M_dev), scale = gain − 1 (I + M_dev with a positive diagonal).
+void angles_from_M_dev(const Mat3& M_dev, Vec3& scale, AngleVector& angles_rad);
+
 Mat3 matrix_of_matlab_percent(const Mat3& P_pct);
 Mat3 matlab_percent_of(const Mat3& M);
 
@@ -81,9 +93,6 @@ Mat3 matrix_of(const KalibrForm& f);
 void set_misalignment(Deterministic& d, const AxisAngles& a);
 void set_misalignment(Deterministic& d, const ImuTkForm& f);
 void set_misalignment(Deterministic& d, const KalibrForm& f);
-
-/// The rotation vector v with exp([v]×) = R (inverse of rotation_from_rotvec).
-Vec3 rotvec_from_rotation(const Mat3& R);
 
 inline Intrinsic intrinsic_of(const Mat3& M, const Vec3& b_mps2) { return intrinsic_of(LinearCalibration{M, b_mps2}); }
 inline Intrinsic intrinsic_of(const AxisAngles& a, const Vec3& b) { return intrinsic_of(matrix_of(a), b); }
