@@ -1,28 +1,20 @@
 #pragma once
 // Shared pieces of the estimators: input checks, weights, observability from an information matrix.
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
 #include <Eigen/Dense>
 
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/model/text.hpp"
 
 namespace accelbench::calib::detail {
 
-inline std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-inline std::string fmt(const Vec3& v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
-  return os.str();
-}
+// Numbers in messages and notes: 6 significant digits, vectors 4 (notes are in the result
+// files, so these digits are part of the outputs).
+inline std::string fmt(double v) { return model::num(v, 6); }
+inline std::string fmt(const Vec3& v) { return model::vec(v, 4); }
 inline std::string join(const std::vector<std::string>& names) {
   std::string s;
   for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];

@@ -1,24 +1,20 @@
 #pragma once
-// Number formatting for error messages (sim/ links no formatting library).
-#include <sstream>
+// sim's messages quote numbers to 10 significant digits, formatted by model/text.hpp.
 #include <string>
 
 #include <Eigen/Core>
 
+#include "accelbench/model/text.hpp"
+
 namespace accelbench::sim::detail {
 
-inline std::string num(double x) {
-  std::ostringstream os;
-  os.precision(10);
-  os << x;
-  return os.str();
-}
+inline constexpr int kMessageDigits = 10;
+
+inline std::string num(double x) { return model::num(x, kMessageDigits); }
 
 template <typename Derived>
 std::string str(const Eigen::MatrixBase<Derived>& v) {
-  std::string s = "(";
-  for (Eigen::Index i = 0; i < v.size(); ++i) s += (i ? ", " : "") + num(v(i));
-  return s + ")";
+  return model::vec(v, kMessageDigits);
 }
 
 }  // namespace accelbench::sim::detail
