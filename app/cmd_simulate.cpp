@@ -12,6 +12,7 @@
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"
 #include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/scenario/draws.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "commands.hpp"
 

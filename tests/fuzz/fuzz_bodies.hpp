@@ -20,6 +20,8 @@
 
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/io/readings.hpp"
+#include "accelbench/study/scenario/draws.hpp"
+#include "accelbench/study/scenario/key_path.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/scenario/sweep_grid.hpp"
 

@@ -7,6 +7,9 @@
 #include <string>
 
 #include "accelbench/model/linear.hpp"
+#include "accelbench/model/misalignment.hpp"
+#include "accelbench/study/scenario/draws.hpp"
+#include "accelbench/study/scenario/key_path.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 
 namespace fs = std::filesystem;
@@ -100,7 +103,7 @@ sensor: {scale_ppm: [1000, -2000, 3000], misalignment_deg: [1, -2, 3, 0.5, -0.25
   EXPECT_NEAR(std::atan2(lin.M(2, 1), lin.M(2, 2)) * units::kRadToDeg, 4.0, 1e-12);
   Vec3 sc;
   Eigen::Matrix<double, 6, 1> ang;
-  angles_from_M_dev(s.sensor.det.M_dev, sc, ang);
+  model::angles_from_M_dev(s.sensor.det.M_dev, sc, ang);
   EXPECT_NEAR(sc(2), 3e-3, 1e-14);
   EXPECT_NEAR(ang(5) * units::kRadToDeg, 4.0, 1e-12);
   EXPECT_NEAR(ang(1) * units::kRadToDeg, -2.0, 1e-12);
@@ -297,7 +300,7 @@ montecarlo:
   EXPECT_NE(p3a.det.K0_mps2(0), p4.det.K0_mps2(0));  // another trial, another draw
   Vec3 sc;
   Eigen::Matrix<double, 6, 1> ang;
-  angles_from_M_dev(p3a.det.M_dev, sc, ang);
+  model::angles_from_M_dev(p3a.det.M_dev, sc, ang);
   EXPECT_NEAR(sc(0), 100e-6, 1e-15);  // untouched axes keep their scale
   EXPECT_NEAR(sc(2), 300e-6, 1e-15);
   EXPECT_GE(sc(1), -1000e-6);

@@ -24,7 +24,7 @@
 #include "accelbench/study/plot/study_plots.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
 #include "accelbench/study/sys/progress.hpp"
-#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/scenario/draws.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
 #include "accelbench/study/sys/version.hpp"
 
