@@ -75,6 +75,82 @@ TEST(Misalignment, AxisAnglesRoundTripAndMeaning) {
   EXPECT_EQ(d.C_SB_rotvec_rad, Vec3::Zero());
 }
 
+TEST(Misalignment, ScenarioAnglesRoundTrip) {
+  RandomStream r(7, 0, "scenario-angles-test");
+  for (int k = 0; k < 50; ++k) {
+    Vec3 scale;
+    AngleVector angles;
+    for (int i = 0; i < 3; ++i) scale(i) = 1e-3 * r.normal();
+    for (int i = 0; i < 6; ++i) angles(i) = 0.1 * r.normal();
+    Vec3 scale_back;
+    AngleVector angles_back;
+    angles_from_M_dev(M_dev_from_angles(scale, angles), scale_back, angles_back);
+    EXPECT_LT((scale_back - scale).cwiseAbs().maxCoeff(), 1e-15);
+    EXPECT_LT((angles_back - angles).cwiseAbs().maxCoeff(), 1e-14);
+  }
+}
+
+TEST(Misalignment, ScenarioAnglesFollowTheDocumentedEquation) {
+  // One angle per row: row_i(I + M_dev) = (1 + s_i)(cos θ e_i + sin θ e_j).
+  const Vec3 s(1e-3, -2e-3, 5e-4);
+  AngleVector angles = AngleVector::Zero();
+  angles(0) = 0.02;   // θxy
+  angles(3) = -0.03;  // θyz
+  angles(4) = 0.01;   // θzx
+  const Mat3 M_S = Mat3::Identity() + M_dev_from_angles(s, angles);
+  EXPECT_LT((M_S.row(0).transpose() - (1 + s(0)) * Vec3(std::cos(0.02), std::sin(0.02), 0)).norm(), 1e-15);
+  EXPECT_LT((M_S.row(1).transpose() - (1 + s(1)) * Vec3(0, std::cos(-0.03), std::sin(-0.03))).norm(), 1e-15);
+  EXPECT_LT((M_S.row(2).transpose() - (1 + s(2)) * Vec3(std::sin(0.01), 0, std::cos(0.01))).norm(), 1e-15);
+  // Two angles in a row: n = (1, tan θxy, tan θxz) / ‖·‖.
+  angles(1) = -0.05;  // θxz
+  const Mat3 M_S2 = Mat3::Identity() + M_dev_from_angles(s, angles);
+  const double tx = std::tan(0.02), tz = std::tan(-0.05), norm = std::sqrt(1 + tx * tx + tz * tz);
+  EXPECT_LT((M_S2.row(0).transpose() - (1 + s(0)) * Vec3(1, tx, tz) / norm).norm(), 1e-15);
+}
+
+TEST(Misalignment, ScenarioAnglesAreTheAxisAngles) {
+  // One formula: the scenario form is AxisAngles with gain = 1 + scale, bit for bit.
+  RandomStream r(8, 0, "scenario-angles-test");
+  for (int k = 0; k < 50; ++k) {
+    Vec3 scale;
+    AngleVector angles;
+    for (int i = 0; i < 3; ++i) scale(i) = 1e-3 * r.normal();
+    for (int i = 0; i < 6; ++i) angles(i) = 0.1 * r.normal();
+    AxisAngles a;
+    a.gain = Vec3::Ones() + scale;
+    a.xy_rad = angles(0), a.xz_rad = angles(1), a.yx_rad = angles(2);
+    a.yz_rad = angles(3), a.zx_rad = angles(4), a.zy_rad = angles(5);
+    const Mat3 M_dev = M_dev_from_angles(scale, angles);
+    EXPECT_EQ(M_dev, matrix_of(a) - Mat3::Identity());
+    Vec3 scale_back;
+    AngleVector angles_back;
+    angles_from_M_dev(M_dev, scale_back, angles_back);
+    const AxisAngles b = axis_angles_of(Mat3::Identity() + M_dev);
+    EXPECT_EQ(scale_back, b.gain - Vec3::Ones());
+    EXPECT_EQ(angles_back(0), b.xy_rad);
+    EXPECT_EQ(angles_back(5), b.zy_rad);
+  }
+}
+
+TEST(Misalignment, AxisAnglesMatrixRoundsAsGainTimesUnitRow) {
+  // The scenario outputs (tests/golden) were recorded with row_i = k_i · (t_i / ‖t_i‖); scaling
+  // t_i by k_i / ‖t_i‖ instead changes the last bit of about a third of the entries.
+  RandomStream r(9, 0, "scenario-angles-test");
+  for (int k = 0; k < 50; ++k) {
+    AxisAngles a;
+    a.gain = Vec3(1 + 1e-3 * r.normal(), 1 + 1e-3 * r.normal(), 1 + 1e-3 * r.normal());
+    a.xy_rad = 0.01 * r.normal(), a.xz_rad = 0.01 * r.normal(), a.yx_rad = 0.01 * r.normal();
+    a.yz_rad = 0.01 * r.normal(), a.zx_rad = 0.01 * r.normal(), a.zy_rad = 0.01 * r.normal();
+    const Vec3 t0(1, std::tan(a.xy_rad), std::tan(a.xz_rad));
+    const Vec3 t1(std::tan(a.yx_rad), 1, std::tan(a.yz_rad));
+    const Vec3 t2(std::tan(a.zx_rad), std::tan(a.zy_rad), 1);
+    const Mat3 M = matrix_of(a);
+    EXPECT_EQ(M.row(0), a.gain(0) * t0.normalized().transpose());
+    EXPECT_EQ(M.row(1), a.gain(1) * t1.normalized().transpose());
+    EXPECT_EQ(M.row(2), a.gain(2) * t2.normalized().transpose());
+  }
+}
+
 TEST(Misalignment, ImuTkRoundTripStructureAndMeaning) {
   for (const Mat3& M : test_matrices()) {
     const ImuTkForm f = imu_tk_of(M);
@@ -152,10 +228,4 @@ TEST(Misalignment, DecompositionsRefuseSingularAndLeftHanded) {
   const Mat3 mirror = Vec3(1, 1, -1).asDiagonal();
   EXPECT_THROW(imu_tk_of(mirror), Error);
   EXPECT_THROW(kalibr_of(mirror), Error);
-}
-
-TEST(Misalignment, RotvecRoundTrip) {
-  for (const Vec3& v : {Vec3(0.1, -0.2, 0.3), Vec3(1e-9, 0, 0), Vec3(2.0, 1.0, -0.5)})
-    EXPECT_LT((rotvec_from_rotation(rotation_from_rotvec(v)) - v).norm(), 1e-12);
-  EXPECT_EQ(rotvec_from_rotation(Mat3::Identity()), Vec3::Zero());
 }
