@@ -72,7 +72,6 @@ void read_temperature(const LoadContext& ctx, const YAML::Node& node, json& out,
 
 }  // namespace
 
-/// Which convention the misalignment was given in (written into resolved and outputs).
 void read_sensor(const LoadContext& ctx, const YAML::Node& node, json& out, model::SensorParams& sp, const sim::RigConfig& rig) {
   MapReader r(ctx, node, "sensor", out);
   auto& acq = sp.acq;

@@ -84,11 +84,12 @@ class MapReader {
   long long integer(const std::string& key, long long def, long long lo, long long hi);
   std::uint64_t uint64(const std::string& key, std::uint64_t def);
   bool boolean(const std::string& key, bool def);
-  std::string string(const std::string& key, const std::string& def, const std::vector<std::string>& allowed = {});
+  std::string string(const std::string& key, const std::string& def,
+                     const std::vector<std::string>& allowed = {});
   /// Fixed-length list of numbers.
   std::vector<double> list(const std::string& key, std::size_t n_expected, const Range& r, const char* what);
-  std::vector<double> parse_list(const std::string& path, const YAML::Node& n, std::size_t n_expected, const Range& r,
-                                 const char* what) const;
+  std::vector<double> parse_list(const std::string& path, const YAML::Node& n, std::size_t n_expected,
+                                 const Range& r, const char* what) const;
   /// A geometric 3-vector: a list of exactly 3 numbers.
   Vec3 vec3(const std::string& key, const Vec3& def, const Range& r = Range::any());
   /// A per-axis value: a scalar (same for x, y, z) or a list of 3.

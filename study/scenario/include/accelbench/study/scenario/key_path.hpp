@@ -20,10 +20,10 @@ struct KeyPathElement {
 
 /// A parsed `key.path=value` expression.
 struct SetOverride {
-  std::string expression;             ///< as given
-  std::string path;                   ///< canonical key path, e.g. "schedule.poses[2].up"
+  std::string expression;  ///< as given
+  std::string path;        ///< canonical key path, e.g. "schedule.poses[2].up"
   std::vector<KeyPathElement> elements;
-  std::string value_text;             ///< right of the first '=' (parsed as YAML when applied)
+  std::string value_text;  ///< right of the first '=' (parsed as YAML when applied)
 };
 
 /// Parses one `key.path=value` expression. Keys are [A-Za-z_][A-Za-z0-9_]*, joined by '.',

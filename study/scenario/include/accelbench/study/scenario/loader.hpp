@@ -16,8 +16,8 @@
 namespace accelbench::study {
 
 /// Loads and validates a scenario file. set_overrides are `key.path=value` expressions
-/// (as given to --set, key_path.hpp), applied in order before validation; the value is parsed as YAML,
-/// so `sensor.bias_mg=[1,2,3]` sets a list. An override of an unknown key is an error.
+/// (as given to --set, key_path.hpp), applied in order before validation; the value is parsed
+/// as YAML, so `sensor.bias_mg=[1,2,3]` sets a list. An override of an unknown key is an error.
 Scenario load_scenario(const std::string& path, const std::vector<std::string>& set_overrides = {});
 
 /// The same from text; source_name is used in messages (e.g. the file name).
