@@ -2,7 +2,9 @@
 
 #include <Eigen/LU>
 #include <cmath>
-#include <sstream>
+#include <string>
+
+#include "accelbench/model/text.hpp"
 
 namespace accelbench::model {
 namespace {
@@ -11,17 +13,13 @@ void require_proper(const Mat3& M, const char* what) {
   const double d = M.determinant();
   double hadamard = 1.0;
   for (int r = 0; r < 3; ++r) hadamard *= M.row(r).norm();
-  if (!std::isfinite(d) || !(std::abs(d) > 1e-12 * hadamard)) {
-    std::ostringstream os;
-    os << what << ": matrix M is singular or not finite (det " << d << "); expected a non-singular M";
-    throw Error(os.str());
-  }
-  if (d < 0) {
-    std::ostringstream os;
-    os << what << ": matrix M has det " << d
-       << " < 0 (left-handed axes); expected a right-handed triad (det M > 0) for a decomposition into a rotation";
-    throw Error(os.str());
-  }
+  if (!std::isfinite(d) || !(std::abs(d) > 1e-12 * hadamard))
+    throw Error(std::string(what) + ": matrix M is singular or not finite (det " + num(d) +
+                "); expected a non-singular M");
+  if (d < 0)
+    throw Error(std::string(what) + ": matrix M has det " + num(d) +
+                " < 0 (left-handed axes); expected a right-handed triad (det M > 0) for a decomposition into a"
+                " rotation");
 }
 
 // Modified Gram–Schmidt on the rows of M in the given order; returns the orthonormal rows

@@ -4,15 +4,13 @@
 #include <cmath>
 #include <sstream>
 
+#include "accelbench/model/text.hpp"
+
 namespace accelbench::model {
 namespace {
 
-std::string fmt_double(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
+// Rejected values with 17 digits: every double exactly.
+std::string fmt_double(double v) { return num(v, 17); }
 
 [[noreturn]] void fail(const std::string& name, const std::string& value, const std::string& expected) {
   throw Error("sensor parameter " + name + " = " + value + ": expected " + expected);
