@@ -1,7 +1,7 @@
 #include "accelbench/study/engine/trial.hpp"
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/scenario/draws.hpp"
 
 namespace accelbench::study {
 
