@@ -35,6 +35,11 @@ Scenario load_from_node(YAML::Node root, const std::string& source, const std::v
   sc.source_file = source;
   json out = json::object();
   MapReader top(ctx, root, "", out);
+  // Every section is known up front, so a misspelt one ("schedul:") is reported as an unknown
+  // key with its nearest name before a section reader could call its real name missing.
+  top.declare({"name", "description", "seed", "gravity_mps2", "rig", "mounting", "schedule", "sensor",
+               "calibration", "montecarlo"});
+  top.finish();
   if (!top.has("name")) throw Error(source + ": missing required key 'name' (a short identifier of the scenario)");
   sc.name = top.string("name", "");
   if (sc.name.empty()) top.fail("name", "expected a non-empty name");
@@ -58,6 +63,12 @@ Scenario load_from_node(YAML::Node root, const std::string& source, const std::v
 }
 
 }  // namespace
+
+void check_trial_count(long long trials, const std::string& what) {
+  if (trials < 1 || trials > kMaxTrials)
+    throw Error(what + " " + std::to_string(trials) + " out of range: expected an integer in [1, " +
+                std::to_string(kMaxTrials) + "] (the bounds of montecarlo.trials)");
+}
 
 Scenario load_scenario_text(const std::string& yaml_text, const std::string& source_name, const std::vector<std::string>& set_overrides) {
   YAML::Node root;

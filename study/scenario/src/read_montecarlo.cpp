@@ -11,7 +11,7 @@ using namespace schema;
 
 void read_montecarlo(const LoadContext& ctx, const YAML::Node& node, json& out, MonteCarloConfig& mc) {
   MapReader r(ctx, node, "montecarlo", out);
-  mc.trials = static_cast<int>(r.integer("trials", 200, 1, 100'000'000));
+  mc.trials = static_cast<int>(r.integer("trials", 200, 1, kMaxTrials));
   mc.draws.clear();
   json& jd = r.out()["draw"] = json::object();
   if (r.has("draw")) {
@@ -42,7 +42,7 @@ void read_montecarlo(const LoadContext& ctx, const YAML::Node& node, json& out, 
       MapReader spec(ctx, kv.second, path, jd[k]);
       if (!kv.second.IsMap()) spec.fail_here("expected {dist: fixed|normal|uniform, ...}");
       const std::string dist = spec.string("dist", "", {"fixed", "normal", "uniform"});
-      if (dist.empty()) spec.fail_here("missing required key 'dist' (fixed, normal or uniform)");
+      if (dist.empty()) spec.fail_missing({"dist"}, "missing required key 'dist' (fixed, normal or uniform)");
       spec.declare({"value", "mean", "sd", "low", "high"});
       auto per = [&](const std::string& key, const Range& rg) -> std::vector<double> {
         if (!spec.has(key)) spec.fail_here("dist: " + dist + " needs '" + key + "'");

@@ -68,7 +68,9 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
   MapReader r(ctx, node, "schedule", out);
   const bool has_preset = r.has("preset"), has_poses = r.has("poses");
   if (has_preset && has_poses) r.fail("poses", "give either preset or poses, not both");
-  if (!has_preset && !has_poses) r.fail_here("missing required key: preset (e.g. dodecahedron_20) or poses (an explicit list)");
+  if (!has_preset && !has_poses)
+    r.fail_missing({"preset", "poses"},
+                   "missing required key: preset (e.g. dodecahedron_20) or poses (an explicit list)");
   int n_poses = 0;
   if (has_preset) {
     s.preset = r.string("preset", "");
@@ -109,14 +111,16 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
       js.push_back(json::object());
       MapReader sp(ctx, spins[i], "schedule.spins[" + std::to_string(i) + "]", js.back());
       sim::SpinSegment seg;
-      if (!sp.has("after_pose")) sp.fail_here("missing required key 'after_pose' (index of the pose the spin follows)");
+      if (!sp.has("after_pose"))
+        sp.fail_missing({"after_pose"},
+                        "missing required key 'after_pose' (index of the pose the spin follows)");
       seg.after_pose = static_cast<std::size_t>(sp.integer("after_pose", 0, 0, n_poses - 1));
       const Vec3 ax = sp.vec3("axis", Vec3::UnitZ());
       if (ax.norm() < 1e-9) sp.fail("axis", "expected a non-zero axis");
       seg.axis_B = ax.normalized();
-      if (!sp.has("rate_dps")) sp.fail_here("missing required key 'rate_dps'");
+      if (!sp.has("rate_dps")) sp.fail_missing({"rate_dps"}, "missing required key 'rate_dps'");
       seg.rate_radps = sp.number("rate_dps", 0.0, Range::any()) * units::kDegToRad;
-      if (!sp.has("duration_s")) sp.fail_here("missing required key 'duration_s'");
+      if (!sp.has("duration_s")) sp.fail_missing({"duration_s"}, "missing required key 'duration_s'");
       seg.duration_s = sp.number("duration_s", 0.0, Range::positive());
       seg.ramp_s = sp.number("ramp_s", 0.5, Range::positive());  // as sim::plan
       sp.finish();

@@ -66,7 +66,9 @@ double parse_number(const LoadContext& ctx, const std::string& path, const YAML:
     else if (s == "-.inf" || s == "-.Inf") v = -kInf, ok = true;
   }
   if (!ok) ctx.fail(path, n, "expected a number, got " + scalar_text(n));
-  if (!std::isfinite(v) && !(r.hi == kInf && v == kInf)) ctx.fail(path, n, "expected a finite number, got " + scalar_text(n));
+  // Every key is a finite quantity: .inf or nan would pass a range check and fail far from the
+  // file (e.g. a dwell of .inf seconds in the simulator), so they are refused here.
+  if (!std::isfinite(v)) ctx.fail(path, n, "expected a finite number, got " + scalar_text(n));
   if (!r.contains(v)) ctx.fail(path, n, "value " + fmt_num(v) + " out of range: expected " + r.text());
   return v;
 }
@@ -236,15 +238,30 @@ void MapReader::fail(const std::string& key, const std::string& what) const {
 
 void MapReader::fail_here(const std::string& what) const { ctx_.fail(path_.empty() ? "(top level)" : path_, node_, what); }
 
+void MapReader::unknown_key(const std::string& k, const YAML::Node& key_node, const std::string& near) const {
+  const std::string w = ctx_.where(join_path(path_, k), key_node);
+  throw Error(ctx_.file + ": unknown key '" + k + "' at " + (path_.empty() ? "top level" : path_) +
+              (w.empty() ? "" : " " + w) + (near.empty() ? "" : "; did you mean '" + near + "'?"));
+}
+
+void MapReader::fail_missing(const std::vector<std::string>& required, const std::string& what) const {
+  // A required key is most often missing because it is misspelt: say so, naming the key as written.
+  if (node_.IsMap())
+    for (const auto& kv : node_) {
+      const std::string k = kv.first.as<std::string>();
+      if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
+      const std::string near = nearest_key(k, required);
+      if (!near.empty()) unknown_key(k, kv.first, near);
+    }
+  fail_here(what);
+}
+
 void MapReader::finish() const {
   if (!node_.IsMap()) return;
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
     if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
-    const std::string near = nearest_key(k, known_);
-    std::string w = ctx_.where(join_path(path_, k), kv.first);
-    throw Error(ctx_.file + ": unknown key '" + k + "' at " + (path_.empty() ? "top level" : path_) + (w.empty() ? "" : " " + w) +
-                (near.empty() ? "" : "; did you mean '" + near + "'?"));
+    unknown_key(k, kv.first, nearest_key(k, known_));
   }
 }
 

@@ -61,7 +61,7 @@ std::string scalar_text(const YAML::Node& n);
 /// "base.key", or "key" at the top level.
 std::string join_path(const std::string& base, const std::string& key);
 
-/// A number in r from a scalar (a numeric spelling or YAML's .inf); throws naming path.
+/// A finite number in r from a scalar; throws naming path (also for .inf, .nan, inf, nan).
 double parse_number(const LoadContext& ctx, const std::string& path, const YAML::Node& n, const Range& r);
 
 /// One map of the scenario: typed reads with defaults, each written to out.
@@ -101,8 +101,13 @@ class MapReader {
 
   /// Every key present must have been asked for.
   void finish() const;
+  /// A required key (one of required) is missing: a present key that is not known and is near
+  /// one of them is reported as unknown with that name ("did you mean"), else what.
+  [[noreturn]] void fail_missing(const std::vector<std::string>& required, const std::string& what) const;
 
  private:
+  [[noreturn]] void unknown_key(const std::string& key, const YAML::Node& key_node,
+                                const std::string& near) const;
   const LoadContext& ctx_;
   YAML::Node node_;
   std::string path_;

@@ -24,6 +24,10 @@ Scenario load_scenario(const std::string& path, const std::vector<std::string>& 
 Scenario load_scenario_text(const std::string& yaml_text, const std::string& source_name,
                             const std::vector<std::string>& set_overrides = {});
 
+/// A trial count given on the command line (what: "--trials"), held to the bounds of
+/// montecarlo.trials: 1..kMaxTrials. Throws Error naming both otherwise.
+void check_trial_count(long long trials, const std::string& what);
+
 /// The method names a scenario may list (calibrators), besides "external:NAME".
 const std::vector<std::string>& known_method_names();
 

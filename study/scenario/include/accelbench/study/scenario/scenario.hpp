@@ -33,6 +33,9 @@ struct CalibrationConfig {
   double external_timeout_s = 30.0;
 };
 
+/// The most trials a study may have: montecarlo.trials and every --trials are held to it.
+inline constexpr long long kMaxTrials = 100'000'000;
+
 struct MonteCarloConfig {
   int trials = 200;
   std::vector<ParamDraw> draws;
