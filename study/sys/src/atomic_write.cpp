@@ -1,6 +1,7 @@
 #include "accelbench/study/sys/atomic_write.hpp"
 
 #include <fcntl.h>
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -39,7 +40,15 @@ void commit_temp_file(const std::string& tmp, const std::string& path) {
 
 void write_file_atomic(const std::string& path, std::string_view content) {
   if (path.empty()) throw Error("cannot write a file with an empty path");
-  if (fs::is_directory(path)) throw Error("cannot write '" + path + "': it is a directory");
+  // Replace only what a writer made: renaming over a symlink, FIFO or device would destroy it.
+  struct stat st {};
+  if (::lstat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    throw Error("cannot write '" + path + "': it exists and is " +
+                (S_ISDIR(st.st_mode)    ? "a directory"
+                 : S_ISLNK(st.st_mode)  ? "a symbolic link"
+                 : S_ISFIFO(st.st_mode) ? "a FIFO"
+                                        : "not a regular file") +
+                " (left alone)");
   const std::string tmp = temp_path_for(path);
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
   if (fd < 0) throw Error("cannot write '" + path + "': " + std::strerror(errno));

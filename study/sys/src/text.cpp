@@ -1,6 +1,7 @@
 #include "accelbench/study/sys/text.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <limits>
 
 namespace accelbench::study {
@@ -31,6 +32,48 @@ std::string nearest_key(std::string_view key, const std::vector<std::string>& ca
   }
   const std::size_t limit = std::max<std::size_t>(2, key.size() / 3);
   return best_d <= limit ? best : std::string();
+}
+
+namespace {
+bool word_char(char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; }
+bool digit(char c) { return c >= '0' && c <= '9'; }
+
+/// The end of a number (sign, digits, fraction, exponent) starting at i, or i when none does.
+std::size_t number_end(std::string_view s, std::size_t i) {
+  std::size_t j = i;
+  if (j < s.size() && (s[j] == '-' || s[j] == '+')) ++j;
+  const std::size_t m = j;
+  while (j < s.size() && digit(s[j])) ++j;
+  if (j + 1 < s.size() && s[j] == '.' && digit(s[j + 1])) {
+    ++j;
+    while (j < s.size() && digit(s[j])) ++j;
+  }
+  if (j == m) return i;
+  if (j < s.size() && (s[j] == 'e' || s[j] == 'E')) {
+    std::size_t k = j + 1;
+    if (k < s.size() && (s[k] == '-' || s[k] == '+')) ++k;
+    if (k < s.size() && digit(s[k])) {
+      while (k < s.size() && digit(s[k])) ++k;
+      j = k;
+    }
+  }
+  return j;
+}
+}  // namespace
+
+std::string mask_numbers(std::string_view s, std::string_view placeholder) {
+  std::string out;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    const std::size_t j = (i == 0 || !word_char(s[i - 1])) ? number_end(s, i) : i;
+    if (j == i) {
+      out += s[i++];
+    } else {
+      out.append(placeholder);
+      i = j;
+    }
+  }
+  return out;
 }
 
 }  // namespace accelbench::study

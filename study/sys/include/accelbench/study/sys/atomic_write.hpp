@@ -6,7 +6,8 @@
 //        the temporary never carries the final name, so a crash leaves only a dot-file)
 //     2. fsync it, close it, rename it over path (POSIX rename: readers see old or new)
 //   On any failure the temporary is removed, path is untouched and Error names the file and
-//   the system's reason.
+//   the system's reason. A path that exists and is not a regular file (a directory, symlink,
+//   FIFO, device) is refused: the rename would replace it.
 #include <string>
 #include <string_view>
 
