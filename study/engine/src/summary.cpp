@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -9,6 +10,7 @@
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/sys/text.hpp"
 
 namespace accelbench::study {
 
@@ -55,8 +57,29 @@ void SummaryAccumulator::add(const TrialResult& t) {
     ++m.trials;
     if (!r.ok) {
       ++m.failures;
-      ++m.failure_reasons[r.reason];
+      // Grouped by kind: reasons that differ only in their numbers would add a key per trial.
+      std::string kind = mask_numbers(r.reason);
+      if (!m.failures_by_kind.count(kind) && m.failures_by_kind.size() >= kMaxFailureKinds)
+        kind = kOtherFailures;
+      auto& k = m.failures_by_kind[kind];
+      if (k.count++ == 0)
+        k.first = r.reason;
+      else if (r.reason != k.first)
+        k.varied = true;
       continue;
+    }
+    double scale = 0.0;
+    bool have_se = false, rounding = true;
+    for (const auto& p : r.params)
+      if (std::isfinite(p.estimate)) scale = std::max(scale, std::abs(p.estimate));
+    for (const auto& p : r.params) {
+      if (!std::isfinite(p.std_error)) continue;
+      have_se = true;
+      if (!(p.std_error <= kRoundingLevelSe * scale)) rounding = false;
+    }
+    if (have_se) {
+      ++m.se_checked;
+      if (rounding) ++m.se_rounding;
     }
     std::size_t dof = 0;
     for (const auto& p : r.params) {
@@ -82,11 +105,22 @@ nlohmann::ordered_json SummaryAccumulator::methods_json() const {
     nlohmann::ordered_json mj;
     mj["trials"] = m.trials;
     mj["failures"] = m.failures;
-    nlohmann::ordered_json reasons = nlohmann::ordered_json::object();
-    for (const auto& [r, c] : m.failure_reasons) reasons[r] = c;
+    std::map<std::string, std::uint64_t> reasons;  // by key, as before kinds: sorted
+    nlohmann::ordered_json examples = nlohmann::ordered_json::object();
+    for (const auto& [kind, k] : m.failures_by_kind) {
+      reasons[k.key(kind)] += k.count;
+      if (k.varied) examples[kind] = k.first;
+    }
     mj["failure_reasons"] = reasons;
+    mj["failure_examples"] = examples;
     mj["nees_mean"] = json_number(m.nees_n ? m.nees_sum / static_cast<double>(m.nees_n) : kNaN);
     mj["nees_dof"] = m.nees_dof;
+    mj["se_at_rounding_level"] = m.se_at_rounding_level();
+    if (m.se_at_rounding_level())
+      mj["note"] = fmt::format(
+          "standard errors at rounding level (below {:g} of the estimates) in {} of {} trials: "
+          "noise-free data? nees_mean and coverage95 are not meaningful",
+          kRoundingLevelSe, m.se_rounding, m.se_checked);
     nlohmann::ordered_json pj = nlohmann::ordered_json::object();
     for (const auto& name : m.order) {
       const ParamStats& s = m.params.at(name);
