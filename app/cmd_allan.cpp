@@ -8,10 +8,13 @@
 #include <memory>
 
 #include "accelbench/study/io/allan_report.hpp"  // also model/allan.hpp's fitted lines
+#include "accelbench/study/io/outputs.hpp"
+#include "accelbench/study/io/record_checks.hpp"
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
+#include "output_flags.hpp"
 
 namespace accelbench::app {
 namespace fs = std::filesystem;
@@ -22,6 +25,7 @@ struct AllanOptions {
   std::string out;
   int points_per_octave = 4;
   bool longest_static = false;
+  OutputFlags flags;
 };
 
 constexpr const char* kAxis[3] = {"x", "y", "z"};
@@ -71,7 +75,10 @@ study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::strin
 }
 
 int run_allan(const AllanOptions& o) {
+  study::check_data_memory("allan", {o.in.data}, o.flags.max_memory);
   model::Readings r = o.in.read_readings();
+  const std::string moving = o.longest_static ? std::string() : study::not_static_warning(r);
+  if (!moving.empty()) fmt::print(stderr, "accelbench allan: warning: {}\n", moving);
   if (o.longest_static) {
     study::StaticPart part = study::longest_static_part(r);
     const auto& iv = part.interval;
@@ -83,10 +90,11 @@ int run_allan(const AllanOptions& o) {
     throw Error(o.in.data + ": cannot tell the sample rate (fewer than 2 samples?)");
   const study::AllanAnalysis a = study::analyse_allan(r, o.points_per_octave);
 
-  study::ensure_directory(o.out);
+  const study::OutputDir out_dir = open_output_dir(o.flags, o.out, study::allan_outputs(), {o.in.data});
   study::write_file_atomic((fs::path(o.out) / "allan.csv").string(), study::allan_csv(a));
-  study::write_file_atomic((fs::path(o.out) / "allan.json").string(),
-                           study::allan_json(a, r, o.in.data).dump(2) + "\n");
+  nlohmann::json aj = study::allan_json(a, r, o.in.data);
+  if (!moving.empty()) aj["warnings"] = {moving};
+  study::write_file_atomic((fs::path(o.out) / "allan.json").string(), aj.dump(2) + "\n");
 
   const auto pr = study::plot::render(allan_figure(a, fs::path(o.in.data).filename().string()),
                                       (fs::path(o.out) / "allan").string());
@@ -117,6 +125,7 @@ void register_allan(CLI::App& app, Runner& run) {
   sub->add_option("--points-per-octave", o->points_per_octave, "tau grid density (default 4)")->check(CLI::Range(1, 32));
   sub->add_flag("--longest-static", o->longest_static, "use only the longest static interval of the record");
   sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines instead of failing");
+  add_output_flags(sub, o->flags);
   sub->callback([&run, o] { run = [o] { return run_allan(*o); }; });
 }
 

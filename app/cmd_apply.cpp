@@ -5,12 +5,14 @@
 #include <memory>
 
 #include "accelbench/calib/apply.hpp"  // calib::apply is the correction itself; no study header wraps it
+#include "accelbench/study/io/outputs.hpp"
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
+#include "output_flags.hpp"
 
 namespace accelbench::app {
 namespace {
@@ -18,9 +20,12 @@ namespace {
 struct ApplyOptions {
   DataInput in;
   std::string calib, out;
+  OutputFlags flags;
 };
 
 int run_apply(const ApplyOptions& o) {
+  study::check_output_file(o.out, {o.in.data, o.calib}, "apply");
+  study::check_data_memory("apply", {o.in.data}, o.flags.max_memory);
   const study::CalibrationFile cal = study::read_result_json(o.calib);
   study::ReadReport rep;
   const model::Readings raw = o.in.read_readings(&rep);
@@ -42,6 +47,7 @@ void register_apply(CLI::App& app, Runner& run) {
   sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
   sub->add_option("--out,-o", o->out, "output file (EuRoC layout, m/s^2)")->required();
   sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines (counted) instead of failing");
+  add_output_flags(sub, o->flags, "");
   sub->callback([&run, o] { run = [o] { return run_apply(*o); }; });
 }
 

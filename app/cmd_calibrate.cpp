@@ -10,6 +10,7 @@
 
 #include "accelbench/study/engine/pipeline.hpp"
 #include "accelbench/study/io/calibration_report.hpp"
+#include "accelbench/study/io/outputs.hpp"
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"  // also sim::simulate (a scenario's nominal plan), via sim/rig.hpp
@@ -18,6 +19,7 @@
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
+#include "output_flags.hpp"
 
 namespace accelbench::app {
 namespace fs = std::filesystem;
@@ -31,6 +33,7 @@ struct CalibrateOptions {
   std::vector<std::string> sets;
   double gravity_mps2 = 0.0;
   double window_s = 0.0, min_interval_s = 0.0, trim_s = -1.0, threshold_factor = -1.0;
+  OutputFlags flags;
 };
 
 bool is_yaml(const std::string& p) {
@@ -63,6 +66,7 @@ void plot_intervals(const model::Readings& r, const std::vector<calib::StaticInt
 }
 
 int run_calibrate(const CalibrateOptions& o) {
+  study::check_data_memory("calibrate", {o.in.data}, o.flags.max_memory);
   const study::ReadOptions ropt = o.in.read_options();
   const study::DataFormat format = o.in.resolved_format();
   study::PipelineConfig cfg;
@@ -124,7 +128,8 @@ int run_calibrate(const CalibrateOptions& o) {
   const std::string inj_path = o.in.given_or_beside(o.injected, "injected.yaml");
   if (!inj_path.empty()) truth = study::read_injected_yaml(inj_path);
 
-  study::ensure_directory(o.out);
+  const study::OutputDir out_dir =
+      open_output_dir(o.flags, o.out, study::calibrate_outputs(), {o.in.data, o.schedule, inj_path});
   study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}};
   int ok = 0, failed_explicit = 0;
   if (res.outcomes.empty()) throw Error("no calibration method supports these data" + std::string(windows.empty() && format != study::DataFormat::table
@@ -174,6 +179,7 @@ void register_calibrate(CLI::App& app, Runner& run) {
   sub->add_option("--trim-s", o->trim_s, "cut from both ends of each interval");
   sub->add_option("--threshold-factor", o->threshold_factor, "detector threshold factor (0 = automatic)");
   sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines (their count is reported) instead of failing");
+  add_output_flags(sub, o->flags);
   sub->callback([&run, o] { run = [o] { return run_calibrate(*o); }; });
 }
 

@@ -18,7 +18,12 @@ void register_regress(CLI::App& app, Runner& run) {
   sub->add_option("--trials", o->trials, "trials per scenario (default: the baseline's, else the scenario's)");
   sub->add_option("--threads", o->threads, "worker threads")->default_val(1);
   sub->add_option("--set", o->sets, "override a scenario key: key.path=value (repeatable)");
-  sub->add_option("--out", o->out_dir, "where the studies write (default: a temporary directory)");
+  sub->add_option("--out", o->out_dir,
+                  "where the studies write (default: a new temporary directory, removed after)");
+  sub->add_flag("--force", o->force, "replace other studies in --out (as run --force)");
+  sub->add_option("--max-memory", o->max_memory,
+                  "refuse a study whose estimated memory exceeds SIZE (e.g. 2G; "
+                  "default: half of this machine's memory)");
   sub->callback([&run, o] {
     run = [o]() -> int {
       const study::RegressResult r = study::run_regress(*o);

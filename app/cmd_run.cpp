@@ -6,12 +6,12 @@
 #include <vector>
 
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/sys/progress.hpp"
-#include "accelbench/study/scale/resume.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/scale/resume.hpp"
 #include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "commands.hpp"
+#include "output_flags.hpp"
 
 namespace accelbench::app {
 
@@ -28,6 +28,7 @@ struct RunArgs {
   bool no_plots = false;
   bool quiet = false;
   std::string resume;
+  OutputFlags flags;
 };
 }  // namespace
 
@@ -41,54 +42,58 @@ void register_run(CLI::App& app, Runner& run) {
   sub->add_option("--shard", a->shard,
                   "run shard I/N of the trials (1-based, contiguous blocks), or 'slurm' for the job array's task");
   sub->add_option("--set", a->sets, "override a scenario key: key.path=value (repeatable)");
-  sub->add_option("--method", a->methods,
-                  "estimators to run (repeatable; default: the scenario's calibration.methods; external:NAME too)");
+  sub->add_option(
+      "--method", a->methods,
+      "estimators to run (repeatable; default: the scenario's calibration.methods; external:NAME too; "
+      "all: every method the scenario's poses support)");
   sub->add_option("--out", a->out, "output directory (trials.csv, summary.json, figures)");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no table");
   sub->add_option("--resume", a->resume,
                   "continue the interrupted study in DIR (scenario, seed, trials, shard and methods from "
                   "DIR/summary.json; the finished trials of DIR/trials.csv are kept)");
+  add_output_flags(
+      sub, a->flags,
+      "replace the study in --out if it is another one (its trials.csv, summary.json, figures and "
+      ".work are removed first; other files are left alone)");
   sub->callback([&run, a] {
     run = [a]() -> int {
-      study::RunOptions opt;
-      study::Scenario sc;
+      study::RunRequest req;
+      study::RunOptions& opt = req.options;
       if (!a->resume.empty()) {
-        if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() || !a->methods.empty() ||
-            !a->out.empty())
-          throw Error("run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out from "
-                      "DIR/summary.json; give only --threads, --no-plots, --quiet with it");
-        const study::ResumePoint p = study::read_resume_point(a->resume);
-        if (p.complete) {
-          fmt::print("run --resume {}: the study there is complete; nothing to do\n", a->resume);
-          return kExitOk;
-        }
-        sc = p.scenario;
-        a->trials = p.trials;
-        a->seed = p.seed;
-        a->methods = p.methods;
-        a->out = p.dir;
-        a->shard = p.shard.str();
-        opt.resume = true;
+        if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() ||
+            !a->methods.empty() || !a->out.empty() || a->flags.force)
+          throw Error(
+              "run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out "
+              "from DIR/summary.json; give only --threads, --no-plots, --quiet, --max-memory with it");
+        req.resume_dir = a->resume;
       } else {
         if (a->scenario.empty()) throw Error("run: a SCENARIO file is required (or --resume DIR)");
         if (a->out.empty()) throw Error("run: --out DIR is required");
-        sc = study::load_scenario(a->scenario, a->sets);
-        study::write_run_input(a->out, a->scenario, a->sets);
+        req.scenario_path = a->scenario;
+        req.sets = a->sets;
+        opt.trials = a->trials;
+        opt.seed = a->seed;
+        opt.shard = a->shard == "slurm" ? study::shard_from_slurm_env() : study::parse_shard(a->shard);
+        opt.out_dir = a->out;
+        opt.methods = a->methods;
       }
-      opt.trials = a->trials;
       opt.threads = a->threads;
-      opt.seed = a->seed;
-      opt.shard = a->shard == "slurm" ? study::shard_from_slurm_env() : study::parse_shard(a->shard);
-      opt.out_dir = a->out;
-      opt.methods = a->methods;
       opt.plots = !a->no_plots;
       opt.progress = !a->quiet && study::ProgressBar::stderr_is_terminal();
+      opt.force = a->flags.force;
+      opt.max_memory = a->flags.max_memory;
       study::InterruptGuard guard;
       opt.stop = guard.flag();
-      const study::RunResult r = study::run_study(sc, opt);
-      if (opt.resume)
-        fmt::print("resumed {}: {} finished trials kept, {} run now\n", a->out, r.trials_resumed,
+      const study::RunOutcome oc = study::start_run(req);
+      if (oc.nothing_to_do) {
+        fmt::print("run --resume {}: the study there is complete; nothing to do\n", oc.out_dir);
+        return kExitOk;
+      }
+      const study::RunResult& r = oc.result;
+      if (!r.note.empty()) fmt::print("run: {}\n", r.note);
+      if (!req.resume_dir.empty())
+        fmt::print("resumed {}: {} finished trials kept, {} run now\n", oc.out_dir, r.trials_resumed,
                    r.trials_done - r.trials_resumed);
       if (!a->quiet) fmt::print("{}", study::format_summary_table(r.summary));
       fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done, r.wall_s,

@@ -7,7 +7,10 @@
 #include <vector>
 
 #include "accelbench/model/types.hpp"  // accelbench::Error, the one error type of every library
+#include "accelbench/study/io/outputs.hpp"
 #include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/output_dir.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -29,6 +32,7 @@ struct SlurmOptions {
   bool submit = false;
   bool wait = false;
   double wait_timeout_s = 3600.0;
+  bool force = false;
 };
 
 std::string absolute(const std::string& path) {
@@ -56,7 +60,18 @@ int run_slurm(const SlurmOptions& o) {
   s.seed = o.seed;
   s.set_overrides = o.sets;
   s.job_name = o.job_name;
-  const auto layout = study::write_slurm_scripts(s);
+  if (s.trials) study::check_trial_count(*s.trials, "slurm: --trials");
+  study::validate(s);
+  study::SlurmLayout layout;
+  {
+    // Locked while the scripts are written, not while the jobs run (its merge job writes here).
+    study::OutputDirOptions od;
+    od.identity = study::slurm_array_script(s) + study::slurm_merge_script(s);
+    od.force = o.force;
+    od.inputs = {s.scenario_path};
+    const study::OutputDir out(s.out_dir, study::slurm_outputs(), od);
+    layout = study::write_slurm_scripts(s);
+  }
   fmt::print("wrote {} ({} shards), {} and {}\n", layout.array_script, s.shards, layout.merge_script,
              layout.submit_script);
   fmt::print("logs go to {}, shard results to {}/<i>, the merged study to {}\n", layout.logs_dir, layout.shards_dir,
@@ -95,6 +110,9 @@ void register_slurm(CLI::App& app, Runner& run) {
   sub->add_option("--set", opt->sets, "scenario override key.path=value, passed to every shard (repeatable)");
   sub->add_option("--accelbench", opt->exe, "accelbench binary the tasks run (default: this one)");
   sub->add_option("--job-name", opt->job_name, "Slurm job name (the merge job gets a -merge suffix)");
+  sub->add_flag(
+      "--force", opt->force,
+      "replace another study in --out (its slurm/, logs/, shards/ and merged results are removed first)");
   sub->add_flag("--submit", opt->submit, "submit the array and the dependent merge job; prints both job ids");
   sub->add_flag("--wait", opt->wait,
                 "with --submit: wait until the study settles; exit 0 when merged, 1 naming the failed shards");

@@ -3,11 +3,12 @@
 
 #include <memory>
 
-#include "accelbench/study/sys/progress.hpp"
 #include "accelbench/study/engine/shard.hpp"
 #include "accelbench/study/scale/slurm.hpp"
 #include "accelbench/study/scale/sweep.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "commands.hpp"
+#include "output_flags.hpp"
 
 namespace accelbench::app {
 
@@ -20,6 +21,7 @@ struct SweepArgs {
   std::optional<std::uint64_t> seed;
   bool no_plots = false, quiet = false;
   std::string shard = "1/1";
+  OutputFlags flags;
 };
 }  // namespace
 
@@ -39,6 +41,9 @@ void register_sweep(CLI::App& app, Runner& run) {
                   "the same sweep without --shard then collects the points");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress");
+  add_output_flags(sub, a->flags,
+                   "replace another sweep in --out (sweep.csv, figures and points of another study removed "
+                   "first); not with --shard");
   sub->callback([&run, a] {
     run = [a]() -> int {
       study::SweepOptions o;
@@ -55,6 +60,8 @@ void register_sweep(CLI::App& app, Runner& run) {
       o.progress = !a->quiet && study::ProgressBar::stderr_is_terminal();
       study::InterruptGuard guard;
       o.stop = guard.flag();
+      o.force = a->flags.force;
+      o.max_memory = a->flags.max_memory;
       const study::SweepResult r = study::run_sweep(o);
       fmt::print("sweep: {} of {} points\nwrote {}\n", r.points_done, r.points, r.csv_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);

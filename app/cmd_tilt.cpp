@@ -8,12 +8,14 @@
 #include <filesystem>
 #include <memory>
 
+#include "accelbench/study/io/outputs.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/tilt_report.hpp"  // also calib::detect_static, via calib/intervals.hpp
 #include "accelbench/study/io/writers.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
+#include "output_flags.hpp"
 
 namespace accelbench::app {
 namespace fs = std::filesystem;
@@ -23,9 +25,12 @@ struct TiltOptions {
   DataInput in;
   std::string calib, truth, out;
   double window_s = 0.0, min_interval_s = 0.0, trim_s = -1.0;
+  OutputFlags flags;
 };
 
 int run_tilt(const TiltOptions& o) {
+  study::check_data_memory("tilt", {o.in.data, o.in.given_or_beside(o.truth, "truth.csv")},
+                           o.flags.max_memory);
   const study::CalibrationFile cal = study::read_result_json(o.calib);
   const model::Readings raw = o.in.read_readings();
   calib::DetectorConfig det;
@@ -60,7 +65,8 @@ int run_tilt(const TiltOptions& o) {
   if (cal.method == "orientation_free")
     fmt::print("note: orientation_free calibrates in the triad's own frame; its tilt is relative to that frame, not the body's\n");
   if (!o.out.empty()) {
-    study::ensure_directory(o.out);
+    const study::OutputDir out_dir =
+        open_output_dir(o.flags, o.out, study::tilt_outputs(), {o.in.data, o.calib, truth_path});
     study::write_file_atomic((fs::path(o.out) / "tilt.csv").string(), study::tilt_csv(rep));
     study::write_file_atomic((fs::path(o.out) / "tilt.json").string(),
                              study::tilt_json(rep, o.calib, cal.method, o.in.data).dump(2) + "\n");
@@ -84,6 +90,7 @@ void register_tilt(CLI::App& app, Runner& run) {
   sub->add_option("--min-interval-s", o->min_interval_s, "shortest static interval kept");
   sub->add_option("--trim-s", o->trim_s, "cut from both ends of each interval");
   sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines instead of failing");
+  add_output_flags(sub, o->flags);
   sub->callback([&run, o] { run = [o] { return run_tilt(*o); }; });
 }
 

@@ -3,6 +3,8 @@
 
 #include <cstdio>
 #include <exception>
+#include <new>
+#include <string>
 
 #include "accelbench/model/types.hpp"  // accelbench::Error, the one error type of every library
 #include "commands.hpp"
@@ -48,8 +50,18 @@ int main(int argc, char** argv) {
     fmt::print("{}", app.help());
     return kExitOk;
   }
+  const auto chosen = app.get_subcommands();
+  const std::string command = chosen.empty() ? std::string("accelbench") : chosen.front()->get_name();
   try {
     return run();
+  } catch (const std::bad_alloc&) {
+    // Not an internal error: the inputs asked for more than the machine gave.
+    fmt::print(
+        stderr,
+        "accelbench {}: out of memory (an allocation failed); give it smaller inputs (a shorter record, "
+        "a lower rig.physics_rate_hz or sensor.sample_rate_hz, fewer --threads) or more memory\n",
+        command);
+    return kExitFailure;
   } catch (const accelbench::Error& e) {
     fmt::print(stderr, "accelbench: error: {}\n", e.what());
     return kExitFailure;

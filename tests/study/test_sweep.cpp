@@ -156,8 +156,10 @@ TEST(Sweep, ShardedPointsCollectToTheSingleProcessSweep) {
   EXPECT_EQ(collected.points_reused, 3u);  // nothing is run again
   EXPECT_EQ(slurp(collected.csv_path), slurp(single.csv_path));
 
-  // A point made from another seed is not reused: it is run again.
+  // A point made from another seed is not reused: it is run again. (Another sweep into the same
+  // directory is refused without --force.)
   o.seed = 99;
+  o.force = true;
   const auto reseeded = study::run_sweep(o);
   EXPECT_EQ(reseeded.points_reused, 0u);
   EXPECT_NE(slurp(reseeded.csv_path), slurp(single.csv_path));

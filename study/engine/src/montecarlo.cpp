@@ -1,5 +1,4 @@
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/io/trials_csv.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -11,6 +10,7 @@
 #include <condition_variable>
 #include <filesystem>
 #include <mutex>
+#include <new>
 #include <thread>
 
 #include "accelbench/calib/apply.hpp"
@@ -20,13 +20,18 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/engine/crlb.hpp"
-#include "accelbench/study/engine/trial.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
-#include "accelbench/study/plot/study_plots.hpp"
+#include "accelbench/study/engine/memory_estimate.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
-#include "accelbench/study/sys/progress.hpp"
-#include "accelbench/study/scenario/draws.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/engine/trial.hpp"
+#include "accelbench/study/io/outputs.hpp"
+#include "accelbench/study/io/trials_csv.hpp"
+#include "accelbench/study/plot/study_plots.hpp"
+#include "accelbench/study/scenario/draws.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/output_dir.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -318,6 +323,8 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
     truth.linear_vec = model::to_vector(truth.linear);
     truth.intrinsic_vec = model::intrinsic_of(truth.linear).vector();
     readings = std::move(data.readings);
+  } catch (const std::bad_alloc&) {
+    throw;  // out of memory is not a property of the trial: the run stops
   } catch (const std::exception& e) {
     fail_all(std::string("readings: ") + e.what());
     return out;
@@ -333,6 +340,8 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
       intervals = calib::detect_static(readings, s.scenario.calibration.detector);
       assoc = calib::associate(intervals, s.windows);
     }
+  } catch (const std::bad_alloc&) {
+    throw;  // out of memory is not a property of the trial: the run stops
   } catch (const std::exception& e) {
     fail_all(std::string("detection: ") + e.what());
     return out;
@@ -373,6 +382,8 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
           row.after_deg[mi] = angle_deg(e.linear->correct(iv.mean_mps2), truth_mean_f(s, iv.start_ns, iv.end_ns));
         }
       }
+    } catch (const std::bad_alloc&) {
+      throw;  // out of memory is not a property of the trial: the run stops
     } catch (const std::exception& ex) {
       MethodResult m;
       m.method = est.name();
@@ -395,14 +406,18 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.seed = opt.seed.value_or(scenario_in.seed);
   s.scenario.seed = s.seed;
   const int trials = opt.trials.value_or(scenario_in.montecarlo.trials);
-  if (trials < 1) throw Error(fmt::format("run: --trials {} must be at least 1", trials));
+  check_trial_count(trials, "run: --trials");
+  if (opt.shard.count > trials)
+    throw Error(fmt::format("run: --shard {} of a study of {} trials: every shard needs at least one trial",
+                            opt.shard.str(), trials));
   s.scenario.montecarlo.trials = trials;
   s.trials_total = static_cast<std::uint64_t>(trials);
   if (s.scenario.resolved.is_object()) {
     s.scenario.resolved["seed"] = s.seed;
     s.scenario.resolved["montecarlo"]["trials"] = trials;
   }
-  s.method_names = opt.methods.empty() ? s.scenario.calibration.methods : opt.methods;
+  s.method_names =
+      study_methods(s.scenario, opt.methods.empty() ? s.scenario.calibration.methods : opt.methods);
   if (s.method_names.empty()) throw Error("run: no calibration method configured");
   for (const auto& n : s.method_names) {
     for (const auto& other : s.estimators)
@@ -419,7 +434,20 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.caveats = crlb_caveats(s.scenario.sensor);
   s.pose_sd_rad = s.scenario.schedule.positioning_error_deg_rms * units::kDegToRad;
 
-  fs::create_directories(opt.out_dir);
+  check_memory("run", study_memory_estimate(s.scenario, opt.threads), memory_limit(opt.max_memory));
+
+  // Only now, every option checked, is out_dir touched.
+  OutputDirOptions od;
+  od.identity = nlohmann::json{
+      {"scenario", s.scenario.resolved},
+      {"methods", s.method_names},
+      {"shard", opt.shard.str()},
+      {"version",
+       version()}}.dump();
+  od.force = opt.force;
+  od.resume = opt.resume;
+  const OutputDir out(opt.out_dir, run_outputs(), od);
+  if (opt.on_locked) opt.on_locked(opt.out_dir);
   s.work_dir = (fs::path(opt.out_dir) / ".work").string();
 
   const auto t_start = std::chrono::steady_clock::now();
@@ -496,6 +524,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   bar.finish();
 
   RunResult res;
+  res.note = out.note();
   res.trials_done = done;
   res.trials_resumed = resumed;
   res.complete = done == end - begin;

@@ -3,7 +3,10 @@
 #include <algorithm>
 #include <exception>
 #include <limits>
+#include <new>
 #include <sstream>
+
+#include "accelbench/sim/rig.hpp"
 
 namespace accelbench::study {
 
@@ -14,6 +17,38 @@ PipelineConfig pipeline_config(const Scenario& s) {
   c.gravity_mps2 = s.rig.gravity_mps2;
   c.pose_sd_rad = s.schedule.positioning_error_deg_rms * units::kDegToRad;
   return c;
+}
+
+std::vector<std::string> study_methods(const Scenario& s, const std::vector<std::string>& names) {
+  if (std::find(names.begin(), names.end(), "all") == names.end()) return names;
+  const sim::NominalSchedule nominal = sim::plan(s.rig, s.schedule, s.seed);
+  calib::CalibInput in;
+  in.gravity_mps2 = s.rig.gravity_mps2;
+  in.pose_sd_rad = s.schedule.positioning_error_deg_rms * units::kDegToRad;
+  for (const auto& p : nominal.poses) {
+    calib::PoseObservation o;
+    o.up_B = p.up_B;
+    o.mean_mps2 = p.up_B * s.rig.gravity_mps2;
+    o.samples = units::ns_to_s(p.dwell_end_ns - p.dwell_start_ns) * s.sensor.acq.sample_rate_hz;
+    in.poses.push_back(o);
+  }
+  std::vector<std::string> out;
+  const auto add = [&](const std::string& m) {
+    if (std::find(out.begin(), out.end(), m) == out.end()) out.push_back(m);
+  };
+  for (const auto& n : names) {
+    if (n != "all") {
+      add(n);
+      continue;
+    }
+    bool any = false;
+    for (const auto& m : calib::method_names())
+      if (calib::supports(m, in)) add(m), any = true;
+    if (!any)
+      throw Error(s.source_file + ": method 'all': no calibration method supports the schedule's " +
+                  std::to_string(nominal.poses.size()) + " poses");
+  }
+  return out;
 }
 
 const MethodOutcome* PipelineResult::find(const std::string& method) const {
@@ -91,6 +126,8 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
       } else {
         o.estimate = calib::estimate(m, inputs.for_method(m));
       }
+    } catch (const std::bad_alloc&) {
+      throw;  // out of memory is the run's failure, not the method's
     } catch (const std::exception& e) {
       o.estimate.reset();
       o.failure = e.what();
@@ -108,6 +145,8 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
   base(in.without_poses, c);
   try {
     res.intervals = calib::detect_static(readings, c.detector);
+  } catch (const std::bad_alloc&) {
+    throw;
   } catch (const std::exception& e) {
     res.detect_failure = e.what();
   }

@@ -1,5 +1,4 @@
 #include "accelbench/study/scale/merge.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 
 #include <fmt/format.h>
 
@@ -10,6 +9,9 @@
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/engine/summary.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/io/outputs.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/output_dir.hpp"
 
 namespace accelbench::study {
 
@@ -32,7 +34,7 @@ std::string show(const nlohmann::ordered_json& j) {
 
 }  // namespace
 
-MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string& out_dir) {
+MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string& out_dir, bool force) {
   if (dirs.empty()) throw Error("merge: no shard directories given");
   std::vector<Shard> shards;
   std::vector<std::string> failed;
@@ -100,13 +102,29 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
     if (!by_index.count(i)) missing += (missing.empty() ? "" : ", ") + fmt::format("{}/{}", i, ref.count);
   if (!missing.empty()) throw Error("merge: missing shard(s) " + missing);
 
-  fs::create_directories(out_dir);
   MergeResult res;
   res.trials_path = (fs::path(out_dir) / "trials.csv").string();
   res.summary_path = (fs::path(out_dir) / "summary.json").string();
-  for (const auto& s : shards)
-    if (fs::exists(res.trials_path) && fs::equivalent(fs::path(s.dir) / "trials.csv", res.trials_path))
+  OutputDirOptions od;
+  for (const auto& s : shards) {
+    std::error_code ec;
+    if (fs::exists(res.trials_path, ec) &&
+        fs::equivalent(fs::path(s.dir) / "trials.csv", res.trials_path, ec))
       throw Error("merge: --out " + out_dir + " is one of the shards");
+    od.inputs.push_back((fs::path(s.dir) / "trials.csv").string());
+    od.inputs.push_back((fs::path(s.dir) / "summary.json").string());
+  }
+  std::vector<std::string> method_names;
+  for (const auto& [m, _] : ref.summary["methods"].items()) method_names.push_back(m);
+  od.identity = nlohmann::json{{"scenario", ref.summary["scenario"]},
+                               {"seed", ref.summary["seed"]},
+                               {"trials", ref.summary["trials_requested"]},
+                               {"methods", method_names},
+                               {"shards", ref.count},
+                               {"version", ref.summary["accelbench_version"]}}
+                    .dump();
+  od.force = force;
+  const OutputDir out(out_dir, merge_outputs(), od);
   std::vector<std::string> order;
   for (const auto& [m, _] : ref.summary["methods"].items()) order.push_back(m);
   SummaryAccumulator acc(order);

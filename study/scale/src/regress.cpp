@@ -1,16 +1,23 @@
 #include "accelbench/study/scale/regress.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <cerrno>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/engine/memory_estimate.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/io/outputs.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/output_dir.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -118,17 +125,50 @@ RegressResult run_regress(const RegressOptions& o) {
   } else if (!o.update) {
     throw Error("regress: baseline '" + o.baseline_path + "' does not exist (create it with --update)");
   }
-  const std::string out = o.out_dir.empty() ? (fs::temp_directory_path() / "accelbench-regress").string() : o.out_dir;
-  nlohmann::ordered_json current = nlohmann::ordered_json::object();
+  if (o.trials) check_trial_count(*o.trials, "regress: --trials");
+  // Every scenario loads and fits in memory before anything is written.
+  std::vector<std::pair<std::string, Scenario>> studies;
+  std::vector<std::string> keys;
   for (const auto& path : o.scenarios) {
-    const Scenario sc = load_scenario(path, o.sets);
+    Scenario sc = load_scenario(path, o.sets);
     const std::string key = sc.name.empty() ? fs::path(path).stem().string() : sc.name;
-    if (current.contains(key)) throw Error("regress: scenario '" + key + "' given twice");
+    if (std::find(keys.begin(), keys.end(), key) != keys.end())
+      throw Error("regress: scenario '" + key + "' given twice");
+    if (key.empty() || key == "." || key == ".." || key.find('/') != std::string::npos)
+      throw Error("regress: scenario name '" + key +
+                  "' cannot name a directory (it holds '/' or is . or ..)");
+    check_memory("regress", study_memory_estimate(sc, o.threads), memory_limit(o.max_memory));
+    keys.push_back(key);
+    studies.emplace_back(key, std::move(sc));
+  }
+  // No --out: a directory of this run alone (never a fixed name in /tmp that another user or run
+  // shares), removed at the end.
+  struct TempDir {
+    std::string path;
+    ~TempDir() {
+      std::error_code ec;
+      if (!path.empty()) fs::remove_all(path, ec);
+    }
+  } temp;
+  std::string out = o.out_dir;
+  if (out.empty()) {
+    std::string tmpl = (fs::temp_directory_path() / "accelbench-regress-XXXXXX").string();
+    if (!::mkdtemp(tmpl.data()))
+      throw Error("regress: cannot create a temporary directory: " + std::string(std::strerror(errno)));
+    out = temp.path = tmpl;
+  }
+  OutputDirOptions od;
+  od.force = o.force;
+  const OutputDir out_dir(out, regress_outputs(keys), od);
+  nlohmann::ordered_json current = nlohmann::ordered_json::object();
+  for (const auto& [key, sc] : studies) {
     RunOptions ro;
     ro.threads = o.threads;
     ro.registry = o.registry;
     ro.plots = false;
     ro.out_dir = (fs::path(out) / key).string();
+    ro.force = o.force;
+    ro.max_memory = o.max_memory;
     ro.trials = o.trials;
     if (!ro.trials && have_baseline && baseline["scenarios"].contains(key) && !o.update)
       ro.trials = baseline["scenarios"][key].at("trials").get<int>();

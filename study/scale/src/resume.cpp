@@ -69,14 +69,44 @@ ResumePoint read_resume_point(const std::string& dir) {
   return p;
 }
 
-void write_run_input(const std::string& dir, const std::string& scenario_path, const std::vector<std::string>& sets) {
+void write_run_input(const std::string& dir, const std::string& scenario_path,
+                     const std::string& scenario_text, const std::vector<std::string>& sets) {
   nlohmann::json j;
   j["scenario_path"] = scenario_path;
-  j["scenario_text"] = read_file(scenario_path);
+  j["scenario_text"] = scenario_text;
   j["sets"] = sets;
-  fs::create_directories(dir);
   write_file_atomic((fs::path(dir) / "run_input.json").string(), j.dump(1) + "\n");
 }
 
+RunOutcome start_run(RunRequest req) {
+  RunOutcome oc;
+  RunOptions& opt = req.options;
+  Scenario sc;
+  if (!req.resume_dir.empty()) {
+    const ResumePoint p = read_resume_point(req.resume_dir);
+    oc.out_dir = p.dir;
+    if (p.complete) {
+      oc.nothing_to_do = true;
+      return oc;
+    }
+    sc = p.scenario;
+    opt.trials = p.trials;
+    opt.seed = p.seed;
+    opt.methods = p.methods;
+    opt.out_dir = p.dir;
+    opt.shard = p.shard;
+    opt.resume = true;
+  } else {
+    // One read: the text loaded is the text kept for --resume, even if the file changes meanwhile.
+    const std::string text = read_file(req.scenario_path);
+    sc = load_scenario_text(text, req.scenario_path, req.sets);
+    oc.out_dir = opt.out_dir;
+    opt.on_locked = [path = req.scenario_path, text, sets = req.sets](const std::string& dir) {
+      write_run_input(dir, path, text, sets);
+    };
+  }
+  oc.result = run_study(sc, opt);
+  return oc;
+}
 
 }  // namespace accelbench::study

@@ -1,5 +1,4 @@
 #include "accelbench/study/scale/sweep.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 
 #include <fmt/format.h>
 
@@ -11,11 +10,16 @@
 
 #include "accelbench/calib/parameters.hpp"
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/engine/memory_estimate.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/plot/plot.hpp"
-#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
 #include "accelbench/study/engine/summary.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/io/outputs.hpp"
+#include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/output_dir.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -51,7 +55,8 @@ std::optional<nlohmann::ordered_json> reusable_point(const std::string& dir, con
   if (!j.contains("scenario") || j["scenario"] != expected) return std::nullopt;
   if (j.value("accelbench_version", std::string()) != version()) return std::nullopt;
   if (j.value("seed", std::uint64_t{0}) != seed) return std::nullopt;
-  const std::vector<std::string>& want = o.methods.empty() ? sc.calibration.methods : o.methods;
+  const std::vector<std::string> want =
+      study_methods(sc, o.methods.empty() ? sc.calibration.methods : o.methods);
   if (!j.contains("methods") || j["methods"].size() != want.size()) return std::nullopt;
   for (const auto& m : want)
     if (!j["methods"].contains(m)) return std::nullopt;
@@ -61,10 +66,52 @@ std::optional<nlohmann::ordered_json> reusable_point(const std::string& dir, con
 
 SweepResult run_sweep(const SweepOptions& o) {
   if (o.out_dir.empty()) throw Error("sweep: no output directory (--out)");
+  if (o.force && !o.shard.whole())
+    throw Error(
+        "sweep: --force with --shard would remove what the other shards write; clear --out with the whole "
+        "sweep (without --shard) or give a new directory");
+  if (o.trials) check_trial_count(*o.trials, "sweep: --trials");
   const auto grid = make_grid(o.axes);
+  // Every point loads, names known methods and fits in memory before anything is written.
+  std::vector<Scenario> scenarios;
+  for (const auto& pt : grid) {
+    std::vector<std::string> sets = o.sets;
+    for (auto& s : pt.overrides(o.axes)) sets.push_back(s);
+    Scenario sc = load_scenario(o.scenario_path, sets);
+    for (const auto& m : study_methods(sc, o.methods.empty() ? sc.calibration.methods : o.methods))
+      (void)resolve_estimator(m, o.registry, sc.calibration.external, sc.calibration.external_timeout_s);
+    check_memory("sweep", study_memory_estimate(sc, o.threads), memory_limit(o.max_memory));
+    scenarios.push_back(std::move(sc));
+  }
+  nlohmann::json axes = nlohmann::json::array();
+  for (const auto& a : o.axes) axes.push_back({a.key, a.start, a.stop, a.steps, a.log});
+  OutputDirOptions od;
+  od.identity = nlohmann::json{
+      {"scenario", read_file(o.scenario_path)},
+      {"sets", o.sets},
+      {"axes", axes},
+      {"trials", o.trials ? *o.trials : -1},
+      {"seed", o.seed ? std::to_string(*o.seed) : ""},
+      {"methods", o.methods},
+      {"version",
+       version()}}.dump();
+  od.force = o.force;
+  od.shared = !o.shard.whole();
+  od.inputs = {o.scenario_path};
+  const OutputDir out(o.out_dir, sweep_outputs(), od);
+  if (o.force) {
+    // points beyond this grid are another sweep's
+    std::error_code ec;
+    for (fs::directory_iterator it(fs::path(o.out_dir) / "points", ec), end; !ec && it != end;
+         it.increment(ec)) {
+      const std::string n = it->path().filename().string();
+      bool mine = false;
+      for (std::size_t k = 0; k < grid.size() && !mine; ++k) mine = n == fmt::format("{:03d}", k);
+      if (!mine) fs::remove_all(it->path());
+    }
+  }
   SweepResult res;
   res.points = grid.size();
-  fs::create_directories(o.out_dir);
   res.csv_path = (fs::path(o.out_dir) / "sweep.csv").string();
   std::string csv = "point";
   for (const auto& a : o.axes) csv += "," + a.key;
@@ -85,9 +132,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       break;
     }
     const auto& pt = grid[k];
-    std::vector<std::string> sets = o.sets;
-    for (auto& s : pt.overrides(o.axes)) sets.push_back(s);
-    const Scenario sc = load_scenario(o.scenario_path, sets);
+    const Scenario& sc = scenarios[k];
     const std::string point_dir = (fs::path(o.out_dir) / "points" / fmt::format("{:03d}", k)).string();
     const bool mine = k >= shard_begin && k < shard_end;
     RunResult rr;
@@ -108,6 +153,8 @@ SweepResult run_sweep(const SweepOptions& o) {
     ro.plots = false;
     ro.progress = o.progress;
     ro.out_dir = point_dir;
+    ro.force = o.force;
+    ro.max_memory = o.max_memory;
     if (o.progress) fmt::print(stderr, "point {}/{}: {}\n", k + 1, grid.size(), fmt::join(pt.overrides(o.axes), " "));
     rr = run_study(sc, ro);
     if (!rr.complete) {

@@ -43,6 +43,15 @@ struct RunOptions {
   /// Continue the study already in out_dir (resume.hpp): keep the whole trials of its
   /// trials.csv, rebuild the running summary from them, run the rest.
   bool resume = false;
+  /// out_dir holding another study (or files run does not write): replace it, run's outputs
+  /// removed first (sys/output_dir.hpp). Without it such a directory is refused; the output of
+  /// the same study (same resolved scenario, seed, trials, shard, methods, version) is replaced.
+  bool force = false;
+  /// --max-memory ("": the default, sys/memory.hpp); the estimate is engine/memory_estimate.hpp's.
+  std::string max_memory;
+  /// Called once out_dir is locked and checked, before run writes anything there (the CLI keeps
+  /// the run's input in run_input.json).
+  std::function<void(const std::string& out_dir)> on_locked;
   /// Called after each committed trial (trials done in this run, total of this run).
   std::function<void(std::uint64_t, std::uint64_t)> on_progress;
 };
@@ -55,10 +64,14 @@ struct RunResult {
   nlohmann::ordered_json summary;
   std::string summary_path, trials_path;
   std::vector<std::string> plots;            ///< figure files written
+  std::string note;                          ///< what was in out_dir and what was done with it
 };
 
 /// Runs the study, writing out_dir/trials.csv and out_dir/summary.json (atomically; also a
-/// partial one every few seconds, marked "complete": false). Throws Error for bad input
+/// partial one every few seconds, marked "complete": false). Every option is checked (threads,
+/// trials against kMaxTrials, shard, methods with "all" expanded, the memory estimate against
+/// max_memory) before out_dir is touched; then out_dir is taken as an OutputDir (locked for the
+/// run; another study there refused unless force or resume). Throws Error for bad input
 /// (unknown method, unsimulatable scenario); failed trials are counted, never thrown.
 RunResult run_study(const Scenario& scenario, const RunOptions& options);
 

@@ -36,6 +36,12 @@ struct PipelineConfig {
 /// PipelineConfig from a scenario (its methods, detector, gravity and positioning error).
 PipelineConfig pipeline_config(const Scenario& scenario);
 
+/// The methods a study of the scenario runs: names with "all" expanded to every built-in method
+/// the scenario's nominal poses support (calib::supports on the poses of sim::plan, with their
+/// directions, the dwell's sample count and the positioning error), in calib::method_names()
+/// order, each once. Error when "all" finds none.
+std::vector<std::string> study_methods(const Scenario& scenario, const std::vector<std::string>& names);
+
 struct MethodOutcome {
   std::string method;
   std::optional<calib::Estimate> estimate;  ///< set on success

@@ -21,6 +21,10 @@ struct MergeResult {
   std::string summary_path, trials_path;
 };
 
-MergeResult merge_shards(const std::vector<std::string>& shard_dirs, const std::string& out_dir);
+/// Every shard is checked before out_dir is touched; out_dir is then taken as an OutputDir
+/// (sys/output_dir.hpp: locked; another merged study there refused unless force; the entries of a
+/// Slurm study left alone; a shard's own files never overwritten).
+MergeResult merge_shards(const std::vector<std::string>& shard_dirs, const std::string& out_dir,
+                         bool force = false);
 
 }  // namespace accelbench::study

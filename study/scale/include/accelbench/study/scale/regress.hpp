@@ -31,8 +31,11 @@ struct RegressOptions {
   double sigma = 3.0;
   std::optional<int> trials;            ///< default: the baseline's, else the scenario's
   int threads = 1;
-  std::string out_dir;                  ///< the studies' output (one subdirectory per scenario)
+  std::string out_dir;  ///< the studies' output (one subdirectory per scenario); empty:
+                        ///< a new temporary directory, removed afterwards
   const Registry* registry = nullptr;
+  bool force = false;      ///< replace other studies in out_dir (as run --force)
+  std::string max_memory;  ///< per study, as run's (sys/memory.hpp)
 };
 
 struct RegressResult {

@@ -30,6 +30,11 @@ struct SweepOptions {
   bool progress = false;
   bool plots = true;
   ShardSpec shard;                 ///< which block of grid points this process runs
+  /// out_dir holding another sweep (or files sweep does not write): replace it (sweep.csv and the
+  /// figures removed first, points outside this grid removed, points of another study replaced);
+  /// not with a shard. Without it such a directory is refused; the same sweep continues.
+  bool force = false;
+  std::string max_memory;  ///< per grid point, as run's (sys/memory.hpp)
 };
 
 struct SweepResult {
@@ -42,6 +47,9 @@ struct SweepResult {
   std::vector<std::string> plots;
 };
 
+/// Checks every grid point's scenario, methods, trials and memory before out_dir is touched, then
+/// takes out_dir (sys/output_dir.hpp: locked, shared between the shards of one sweep; another
+/// sweep there refused unless force) and runs or reuses the points.
 SweepResult run_sweep(const SweepOptions& options);
 
 
