@@ -16,6 +16,7 @@
 #include <thread>
 
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/subprocess.hpp"
 #include "accelbench/study/sys/version.hpp"
@@ -230,11 +231,7 @@ std::string slurm_submit_script(const SlurmStudy& s) {
 
 namespace {
 void write_file(const std::string& path, const std::string& text, bool executable) {
-  std::ofstream f(path, std::ios::binary | std::ios::trunc);
-  if (!f) throw Error(fmt::format("slurm: cannot write '{}': {}", path, std::strerror(errno)));
-  f << text;
-  f.close();
-  if (!f) throw Error(fmt::format("slurm: error writing '{}'", path));
+  write_file_atomic(path, text);  // whole or not at all, and never through a planted symlink
   if (executable) {
     std::error_code ec;
     fs::permissions(path, fs::perms::owner_exec | fs::perms::group_exec | fs::perms::others_exec,

@@ -250,8 +250,8 @@ DirLock::DirLock(const std::string& dir, const std::string& command, bool shared
     }
     // The last holder removes the file on release: a lock taken on a removed (or replaced) file
     // guards nothing, so take it again on the file now there.
-    struct stat a {
-    }, b{};
+    struct stat a {};
+    struct stat b {};
     if (::fstat(fd, &a) == 0 && ::lstat(path_.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
         a.st_ino == b.st_ino) {
       fd_ = fd;
@@ -271,8 +271,8 @@ DirLock::~DirLock() {
   if (fd_ < 0) return;
   // Remove the file only while it is still ours and nobody shares it (a shared holder that can
   // take it exclusively is the last one).
-  struct stat a {
-  }, b{};
+  struct stat a {};
+  struct stat b {};
   const bool ours = ::fstat(fd_, &a) == 0 && ::lstat(path_.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
                     a.st_ino == b.st_ino;
   if (ours && (!shared_ || ::flock(fd_, LOCK_EX | LOCK_NB) == 0)) ::unlink(path_.c_str());
@@ -352,7 +352,23 @@ void remove_stale_staging(const fs::path& parent, const std::string& name) {
   }
 }
 
-[[noreturn]] void run_helper(int fd, const std::string& staging) {
+/// Removes a lock file once nobody holds it. The dead holder's lock goes a moment after its pipe
+/// closes (the kernel releases files late in an exit), so wait a little; a live holder keeps it.
+void remove_free_lock(const std::string& path) {
+  const int fd = ::open(path.c_str(), O_RDWR | O_NOFOLLOW | O_CLOEXEC);
+  if (fd < 0) return;
+  bool free = false;
+  for (int i = 0; i < 100 && !(free = ::flock(fd, LOCK_EX | LOCK_NB) == 0); ++i)
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  struct stat a {};
+  struct stat b {};
+  if (free && ::fstat(fd, &a) == 0 && ::lstat(path.c_str(), &b) == 0 && a.st_dev == b.st_dev &&
+      a.st_ino == b.st_ino)
+    ::unlink(path.c_str());
+  ::close(fd);
+}
+
+[[noreturn]] void run_helper(int fd, const std::string& staging, const std::string& lock) {
   // A child of a fork without exec: only what is needed. Own process group and no SIGINT/TERM,
   // so the signal that ends the parent (a terminal's Ctrl-C goes to the whole group) leaves the
   // helper to clean up after it.
@@ -374,8 +390,10 @@ void remove_stale_staging(const fs::path& parent, const std::string& name) {
   do n = ::read(fd, &c, 1);
   while (n < 0 && errno == EINTR);
   if (n == 1 && c == 'K') ::_exit(0);  // the parent finished or cleaned up itself
-  // The parent ended without a word: remove its staging directory. A figure program it started
-  // may still be writing there, so try for a while.
+  // The parent ended without a word: the old --out as it was, without the dead process's lock,
+  // then its staging directory removed last (so once it is gone, all is clean). A figure program
+  // it started may still be writing there, so try for a while.
+  if (!lock.empty()) remove_free_lock(lock);
   for (int i = 0; i < 50; ++i) {
     std::error_code ec;
     fs::remove_all(staging, ec);
@@ -443,7 +461,7 @@ StagedOutputDir::StagedOutputDir(const std::string& dir, const OutputKind& kind,
   const pid_t pid = ::fork();
   if (pid == 0) {
     ::close(p[1]);
-    run_helper(p[0], staging_);
+    run_helper(p[0], staging_, lock_ ? (fs::path(target_) / kLockName).string() : std::string());
   }
   ::close(p[0]);
   if (pid < 0) {
