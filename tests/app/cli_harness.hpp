@@ -139,7 +139,8 @@ inline std::vector<std::string> changes_outside(const Tree& before, const Tree& 
   const auto inside = [&](const std::string& p) {
     for (const auto& a : allowed) {
       const std::string s = fs::path(a).lexically_normal().string();
-      if (p == s || (p.size() > s.size() && p.compare(0, s.size(), s) == 0 && p[s.size()] == '/')) return true;
+      if (p == s || (p.size() > s.size() && p.compare(0, s.size(), s) == 0 && p[s.size()] == '/'))
+        return true;
     }
     return false;
   };
@@ -147,8 +148,10 @@ inline std::vector<std::string> changes_outside(const Tree& before, const Tree& 
   for (const auto& [p, n] : before) {
     if (inside(p)) continue;
     const auto it = after.find(p);
-    if (it == after.end()) out.push_back("removed: " + p);
-    else if (!(it->second == n)) out.push_back("changed: " + p);
+    if (it == after.end())
+      out.push_back("removed: " + p);
+    else if (!(it->second == n))
+      out.push_back("changed: " + p);
   }
   for (const auto& [p, n] : after)
     if (!inside(p) && !before.count(p)) out.push_back("added: " + p);

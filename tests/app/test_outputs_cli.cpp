@@ -29,8 +29,8 @@ const std::string kDodeca = kSrc + "/scenarios/seed_3d_dodecahedron.yaml";
 const std::string kHostile = "we'ird \"q\" $(touch PWNED) `touch PWNED2` ;x\nnl";
 
 fs::path fresh(const std::string& name) {
-  const fs::path p = fs::path(ACCELBENCH_BINARY_DIR) / "test_out" /
-                     ("outcli_" + name + "_" + std::to_string(::getpid()));
+  const fs::path p =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("outcli_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -68,7 +68,8 @@ struct Bench {
     put(scenario, text);
     // regress uses the name as a directory: the same without '/'
     std::string plain = harness::slurp(kSix);
-    plain.replace(plain.find("name: six_position"), 18, "name: \"evil'\\\"$(touch PWNED)`touch PWNED2`\\nnl\"");
+    plain.replace(plain.find("name: six_position"), 18,
+                  "name: \"evil'\\\"$(touch PWNED)`touch PWNED2`\\nnl\"");
     scenario_plain_name = in / "plain.yaml";
     put(scenario_plain_name, plain);
     // the data the data commands read: injected.yaml beside it quotes the scenario's name
@@ -77,14 +78,17 @@ struct Bench {
     age(root);
   }
   /// --out given through `../`: ROOT/in/../NAME
-  std::string out(const std::string& what) const { return (root / "in" / ".." / (what + " " + kHostile)).string(); }
+  std::string out(const std::string& what) const {
+    return (root / "in" / ".." / (what + " " + kHostile)).string();
+  }
   static fs::path real(const std::string& p) { return fs::path(p).lexically_normal(); }
   Proc cli(std::vector<std::string> args) const {
     args.insert(args.begin(), kExe);
     return harness::run(args, root);
   }
   /// Runs args and checks that nothing outside allowed changed and nothing was executed.
-  void expect_only(const std::vector<std::string>& args, const std::vector<fs::path>& allowed, int code = 0) const {
+  void expect_only(const std::vector<std::string>& args, const std::vector<fs::path>& allowed,
+                   int code = 0) const {
     const harness::Tree before = harness::snapshot(root);
     const Proc r = cli(args);
     EXPECT_EQ(r.code, code) << r.out;
@@ -107,8 +111,8 @@ struct Bench {
   }
   fs::path calibrated(const fs::path& sim) const {
     const fs::path d = root / ("cal " + kHostile);
-    const Proc r = cli({"calibrate", "--data", (sim / "imu.csv").string(), "--schedule", (sim / "schedule.csv").string(),
-                        "--method", "known_pose", "--out", d.string()});
+    const Proc r = cli({"calibrate", "--data", (sim / "imu.csv").string(), "--schedule",
+                        (sim / "schedule.csv").string(), "--method", "known_pose", "--out", d.string()});
     EXPECT_EQ(r.code, 0) << r.out;
     age(root);
     return d / "known_pose.json";
@@ -126,7 +130,8 @@ std::vector<std::string> staging_beside(const fs::path& dir) {
   std::vector<std::string> v;
   for (const auto& e : fs::directory_iterator(dir.parent_path())) {
     const std::string n = e.path().filename().string();
-    if (n.find("accelbench-staging") != std::string::npos || n.find(".tmp.") != std::string::npos) v.push_back(n);
+    if (n.find("accelbench-staging") != std::string::npos || n.find(".tmp.") != std::string::npos)
+      v.push_back(n);
   }
   return v;
 }
@@ -147,8 +152,9 @@ TEST(HostileNames, Calibrate) {
   const Bench b("h_cal");
   const fs::path sim = b.simulated();
   const std::string out = b.out("cal");
-  b.expect_only({"calibrate", "--data", (sim / "imu.csv").string(), "--schedule", b.scenario.string(), "--out", out},
-                {Bench::real(out)});
+  b.expect_only(
+      {"calibrate", "--data", (sim / "imu.csv").string(), "--schedule", b.scenario.string(), "--out", out},
+      {Bench::real(out)});
   EXPECT_TRUE(fs::exists(Bench::real(out) / "calibration.json"));
 }
 
@@ -176,7 +182,8 @@ TEST(HostileNames, Allan) {
   const Bench b("h_allan");
   const fs::path sim = b.simulated();
   const std::string out = b.out("allan");
-  b.expect_only({"allan", "--data", (sim / "imu.csv").string(), "--longest-static", "--out", out}, {Bench::real(out)});
+  b.expect_only({"allan", "--data", (sim / "imu.csv").string(), "--longest-static", "--out", out},
+                {Bench::real(out)});
   EXPECT_TRUE(fs::exists(Bench::real(out) / "allan.json"));
 }
 
@@ -190,8 +197,8 @@ TEST(HostileNames, Run) {
 TEST(HostileNames, Sweep) {
   const Bench b("h_sweep");
   const std::string out = b.out("sweep");
-  b.expect_only({"sweep", b.scenario.string(), "--vary", "sensor.noise.noise_density_ug_rthz=200:400:2", "--trials",
-                 "2", "--quiet", "--out", out},
+  b.expect_only({"sweep", b.scenario.string(), "--vary", "sensor.noise.noise_density_ug_rthz=200:400:2",
+                 "--trials", "2", "--quiet", "--out", out},
                 {Bench::real(out)});
   EXPECT_TRUE(fs::exists(Bench::real(out) / "sweep.csv"));
 }
@@ -200,22 +207,23 @@ TEST(HostileNames, Regress) {
   const Bench b("h_regress");
   const std::string out = b.out("regress");
   const std::string base = b.out("baseline") + ".json";
-  b.expect_only({"regress", b.scenario_plain_name.string(), "--baseline", base, "--update", "--trials", "2", "--out",
-                 out},
+  b.expect_only({"regress", b.scenario_plain_name.string(), "--baseline", base, "--update", "--trials", "2",
+                 "--out", out},
                 {Bench::real(out), Bench::real(base)});
   // comparing, without --out: a temporary directory of its own, outside this tree, removed after
   b.expect_only({"regress", b.scenario_plain_name.string(), "--baseline", base}, {});
   // a scenario name with '/' would write outside --out: refused, nothing written
-  b.expect_only({"regress", b.scenario.string(), "--baseline", base, "--update", "--trials", "2", "--out", out + "2"},
-                {}, 1);
+  b.expect_only(
+      {"regress", b.scenario.string(), "--baseline", base, "--update", "--trials", "2", "--out", out + "2"},
+      {}, 1);
 }
 
 TEST(HostileNames, Merge) {
   const Bench b("h_merge");
   const std::string s1 = b.out("shard1"), s2 = b.out("shard2"), out = b.out("merged");
   for (const auto& [dir, shard] : {std::pair{s1, "1/2"}, std::pair{s2, "2/2"}}) {
-    const Proc r = b.cli({"run", b.scenario.string(), "--trials", "4", "--shard", shard, "--no-plots", "--quiet",
-                          "--out", dir});
+    const Proc r = b.cli({"run", b.scenario.string(), "--trials", "4", "--shard", shard, "--no-plots",
+                          "--quiet", "--out", dir});
     ASSERT_EQ(r.code, 0) << r.out;
   }
   age(b.root);
@@ -229,7 +237,8 @@ TEST(HostileNames, Slurm) {
   const Bench b("h_slurm");
   // #SBATCH lines take no whitespace or quotes: the rest of the hostile set
   const std::string out = (b.root / "in" / ".." / "slurm$(touch${IFS}PWNED)`touch${IFS}PWNED2`;x").string();
-  b.expect_only({"slurm", b.scenario.string(), "--shards", "2", "--trials", "4", "--out", out}, {Bench::real(out)});
+  b.expect_only({"slurm", b.scenario.string(), "--shards", "2", "--trials", "4", "--out", out},
+                {Bench::real(out)});
   EXPECT_TRUE(fs::exists(Bench::real(out) / "slurm" / "array.sbatch"));
   // the full hostile name: refused by name, nothing written
   b.expect_only({"slurm", b.scenario.string(), "--shards", "2", "--out", b.out("slurm")}, {}, 1);
@@ -240,13 +249,12 @@ TEST(HostileNames, Slurm) {
 TEST(OutputTransactions, ASecondRunIntoTheSameOutIsRefusedNamingThePid) {
   const fs::path root = fresh("concurrent");
   const fs::path out = root / "out";
-  const pid_t first = harness::start({kExe, "run", kSix, "--trials", "10000000", "--no-plots", "--quiet", "--out",
-                                      out.string()},
-                                     root, root / "first.log");
+  const pid_t first = harness::start(
+      {kExe, "run", kSix, "--trials", "10000000", "--no-plots", "--quiet", "--out", out.string()}, root,
+      root / "first.log");
   ASSERT_TRUE(harness::wait_until([&] { return harness::lines_of(out / "trials.csv") > 20; }, 120));
-  const Proc second = harness::run({kExe, "run", kSix, "--trials", "10000000", "--no-plots", "--quiet", "--out",
-                                    out.string()},
-                                   root);
+  const Proc second = harness::run(
+      {kExe, "run", kSix, "--trials", "10000000", "--no-plots", "--quiet", "--out", out.string()}, root);
   ::kill(first, SIGINT);
   const Proc r1 = harness::finish(first, root / "first.log");
   EXPECT_EQ(second.code, 1);
@@ -298,7 +306,8 @@ TEST(OutputTransactions, AFailedRunIntoAnInterruptedStudyLeavesItToResume) {
   EXPECT_EQ(harness::slurp(out / "run_input.json"), input);
   EXPECT_EQ(harness::slurp(out / "trials.csv"), rows);
   // and --resume finishes exactly the uninterrupted study
-  const Proc resumed = harness::run({kExe, "run", "--resume", out.string(), "--threads", "2", "--quiet", "--no-plots"}, root);
+  const Proc resumed =
+      harness::run({kExe, "run", "--resume", out.string(), "--threads", "2", "--quiet", "--no-plots"}, root);
   ASSERT_EQ(resumed.code, 0) << resumed.out;
   EXPECT_EQ(untimed(read_json(out / "summary.json")), untimed(read_json(root / "ref" / "summary.json")));
   EXPECT_EQ(harness::slurp(out / "trials.csv"), harness::slurp(root / "ref" / "trials.csv"));
@@ -307,19 +316,20 @@ TEST(OutputTransactions, AFailedRunIntoAnInterruptedStudyLeavesItToResume) {
 TEST(OutputTransactions, ForceReplacesAnotherStudyAndLeavesNoStaleFigure) {
   const fs::path root = fresh("force");
   const fs::path out = root / "out";
-  ASSERT_EQ(harness::run({kExe, "run", kDodeca, "--trials", "2", "--quiet", "--out", out.string()}, root).code, 0);
+  ASSERT_EQ(
+      harness::run({kExe, "run", kDodeca, "--trials", "2", "--quiet", "--out", out.string()}, root).code, 0);
   ASSERT_TRUE(fs::exists(out / "hist_orientation_free_gain.gp"));
   put(out / "my notes.txt", "kept");
   const harness::Tree before = harness::snapshot(out);
-  const Proc refused =
-      harness::run({kExe, "run", kDodeca, "--trials", "2", "--method", "known_pose", "--quiet", "--out", out.string()},
-                   root);
+  const Proc refused = harness::run(
+      {kExe, "run", kDodeca, "--trials", "2", "--method", "known_pose", "--quiet", "--out", out.string()},
+      root);
   EXPECT_EQ(refused.code, 1);
   EXPECT_THAT(refused.out, HasSubstr("--force"));
   EXPECT_TRUE(harness::changes_outside(before, harness::snapshot(out), {}).empty());
-  const Proc forced = harness::run(
-      {kExe, "run", kDodeca, "--trials", "2", "--method", "known_pose", "--quiet", "--force", "--out", out.string()},
-      root);
+  const Proc forced = harness::run({kExe, "run", kDodeca, "--trials", "2", "--method", "known_pose",
+                                    "--quiet", "--force", "--out", out.string()},
+                                   root);
   ASSERT_EQ(forced.code, 0) << forced.out;
   for (const auto& e : fs::directory_iterator(out))
     EXPECT_EQ(e.path().filename().string().find("orientation_free"), std::string::npos) << e.path();
@@ -334,7 +344,8 @@ TEST(OutputTransactions, OutThatIsAFileIsAClearError) {
   const std::string f = (root / "f").string();
   for (const auto& args : std::vector<std::vector<std::string>>{
            {kExe, "run", kSix, "--trials", "2", "--out", f},
-           {kExe, "sweep", kSix, "--vary", "sensor.noise.noise_density_ug_rthz=200:400:2", "--trials", "2", "--out", f},
+           {kExe, "sweep", kSix, "--vary", "sensor.noise.noise_density_ug_rthz=200:400:2", "--trials", "2",
+            "--out", f},
            {kExe, "simulate", kSix, "--out", f}}) {
     const Proc r = harness::run(args, root);
     EXPECT_EQ(r.code, 1) << args[1];
@@ -354,8 +365,8 @@ TEST(OutputTransactions, SimulateKilledMidwayLeavesTheOldDirectoryAndNoTemporary
   // a long simulation replacing it (--force), killed while it writes
   for (const bool existing : {true, false}) {
     const fs::path target = existing ? out : root / "fresh";
-    const pid_t pid = harness::start({kExe, "simulate", kDodeca, "--set", "rig.physics_rate_hz=20000", "--force", "--out",
-                                      target.string()},
+    const pid_t pid = harness::start({kExe, "simulate", kDodeca, "--set", "rig.physics_rate_hz=20000",
+                                      "--force", "--out", target.string()},
                                      root, root / "kill.log");
     ASSERT_TRUE(harness::wait_until([&] { return !staging_beside(target).empty(); }, 60)) << existing;
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // the truth is being simulated or written
@@ -405,7 +416,8 @@ TEST(OutputTransactions, ApplyNeverWritesOverItsInputOrANonRegularFile) {
     EXPECT_TRUE(harness::changes_outside(before, harness::snapshot(b.root), {}).empty()) << out;
   }
   // --data through a link to the --out file
-  const Proc r = b.cli({"apply", "--calib", cal.string(), "--data", (b.root / "link.csv").string(), "--out", data.string()});
+  const Proc r = b.cli(
+      {"apply", "--calib", cal.string(), "--data", (b.root / "link.csv").string(), "--out", data.string()});
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.out, HasSubstr("is the input"));
 }
@@ -415,19 +427,23 @@ TEST(OutputTransactions, ApplyNeverWritesOverItsInputOrANonRegularFile) {
 TEST(Resources, SizesBeyondTheLimitAreRefusedBeforeAnythingIsWritten) {
   const fs::path root = fresh("memory");
   const Proc big = harness::run(
-      {kExe, "simulate", kDodeca, "--set", "rig.physics_rate_hz=500000", "--max-memory", "2G", "--out", "o"}, root);
+      {kExe, "simulate", kDodeca, "--set", "rig.physics_rate_hz=500000", "--max-memory", "2G", "--out", "o"},
+      root);
   EXPECT_EQ(big.code, 1);
   EXPECT_THAT(big.out, HasSubstr("simulate: needs about"));
   EXPECT_THAT(big.out, HasSubstr("rig.physics_rate_hz"));
   const Proc trials = harness::run({kExe, "run", kSix, "--trials", "100000001", "--out", "o"}, root);
   EXPECT_EQ(trials.code, 1);
   EXPECT_THAT(trials.out, HasSubstr("[1, 100000000]"));
-  const Proc slurm = harness::run({kExe, "slurm", kSix, "--shards", "2", "--trials", "100000001", "--out", "o"}, root);
+  const Proc slurm =
+      harness::run({kExe, "slurm", kSix, "--shards", "2", "--trials", "100000001", "--out", "o"}, root);
   EXPECT_EQ(slurm.code, 1);
   EXPECT_THAT(slurm.out, HasSubstr("[1, 100000000]"));
-  put(root / "imu.csv", "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],"
-                        "a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n0,0,0,0,0,0,9.8\n");
-  const Proc data = harness::run({kExe, "allan", "--data", "imu.csv", "--max-memory", "1K", "--out", "o"}, root);
+  put(root / "imu.csv",
+      "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],"
+      "a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n0,0,0,0,0,0,9.8\n");
+  const Proc data =
+      harness::run({kExe, "allan", "--data", "imu.csv", "--max-memory", "1K", "--out", "o"}, root);
   EXPECT_EQ(data.code, 1);
   EXPECT_THAT(data.out, HasSubstr("allan: needs about"));
   EXPECT_FALSE(fs::exists(root / "o"));
@@ -439,8 +455,8 @@ TEST(Resources, OutOfMemoryIsSaidSoNotAnInternalError) {
 #endif
   const fs::path root = fresh("oom");
   // the estimate is let through (--max-memory), the address space is not
-  const Proc r = harness::run({kExe, "run", kDodeca, "--set", "rig.physics_rate_hz=200000", "--max-memory", "100G",
-                               "--trials", "1", "--out", "o"},
+  const Proc r = harness::run({kExe, "run", kDodeca, "--set", "rig.physics_rate_hz=200000", "--max-memory",
+                               "100G", "--trials", "1", "--out", "o"},
                               root, rlim_t{1536} << 20);
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_THAT(r.out, HasSubstr("accelbench run: out of memory"));
@@ -452,20 +468,22 @@ TEST(Resources, OutOfMemoryIsSaidSoNotAnInternalError) {
 TEST(HonestAnswers, AllanOnARecordWithMotionWarns) {
   const Bench b("allan_motion");
   const fs::path sim = b.simulated();
-  const Proc moving = b.cli({"allan", "--data", (sim / "imu.csv").string(), "--out", (b.root / "a").string()});
+  const Proc moving =
+      b.cli({"allan", "--data", (sim / "imu.csv").string(), "--out", (b.root / "a").string()});
   ASSERT_EQ(moving.code, 0) << moving.out;
   EXPECT_THAT(moving.out, HasSubstr("warning: the record is not static"));
   EXPECT_THAT(moving.out, HasSubstr("--longest-static"));
   EXPECT_THAT(harness::slurp(b.root / "a" / "allan.json"), HasSubstr("\"warnings\""));
-  const Proc still = b.cli({"allan", "--data", (sim / "imu.csv").string(), "--longest-static", "--out",
-                            (b.root / "b").string()});
+  const Proc still = b.cli(
+      {"allan", "--data", (sim / "imu.csv").string(), "--longest-static", "--out", (b.root / "b").string()});
   ASSERT_EQ(still.code, 0) << still.out;
   EXPECT_THAT(still.out, Not(HasSubstr("warning")));
 }
 
 TEST(HonestAnswers, RunMethodAllRunsEverySupportedMethod) {
   const fs::path root = fresh("all");
-  const Proc r = harness::run({kExe, "run", kSix, "--method", "all", "--trials", "2", "--no-plots", "--out", "o"}, root);
+  const Proc r =
+      harness::run({kExe, "run", kSix, "--method", "all", "--trials", "2", "--no-plots", "--out", "o"}, root);
   ASSERT_EQ(r.code, 0) << r.out;
   const json s = read_json(root / "o" / "summary.json");
   EXPECT_EQ(s["methods"].size(), 3u) << s["methods"].dump();
@@ -475,12 +493,13 @@ TEST(HonestAnswers, RunMethodAllRunsEverySupportedMethod) {
 
 TEST(HonestAnswers, NoiseFreeStudySaysNeesIsNotMeaningful) {
   const fs::path root = fresh("noisefree");
-  const Proc r = harness::run({kExe, "run", kDodeca, "--set", "sensor.noise.noise_density_ug_rthz=0", "--trials", "3",
-                               "--no-plots", "--out", "o"},
+  const Proc r = harness::run({kExe, "run", kDodeca, "--set", "sensor.noise.noise_density_ug_rthz=0",
+                               "--trials", "3", "--no-plots", "--out", "o"},
                               root);
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_THAT(r.out, HasSubstr("mean NEES not meaningful"));
-  EXPECT_TRUE(read_json(root / "o" / "summary.json")["methods"]["known_pose"]["se_at_rounding_level"].get<bool>());
+  EXPECT_TRUE(
+      read_json(root / "o" / "summary.json")["methods"]["known_pose"]["se_at_rounding_level"].get<bool>());
 }
 
 TEST(HonestAnswers, ScenarioMessagesNameTheFileLineAndKey) {
@@ -490,6 +509,7 @@ TEST(HonestAnswers, ScenarioMessagesNameTheFileLineAndKey) {
   const Proc inf = harness::run({kExe, "simulate", "inf.yaml", "--out", "o"}, root);
   EXPECT_THAT(inf.out, HasSubstr("inf.yaml: schedule.dwell_s (line 4, col 12): expected a finite number"));
   const Proc typo = harness::run({kExe, "run", "typo.yaml", "--out", "o"}, root);
-  EXPECT_THAT(typo.out, HasSubstr("unknown key 'schedul' at top level (line 3, col 1); did you mean 'schedule'?"));
+  EXPECT_THAT(typo.out,
+              HasSubstr("unknown key 'schedul' at top level (line 3, col 1); did you mean 'schedule'?"));
   EXPECT_FALSE(fs::exists(root / "o"));
 }

@@ -30,8 +30,9 @@ using ::testing::Not;
 namespace {
 
 fs::path scratch(const std::string& name) {
-  const fs::path p = fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "outputs" /
-                     (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" + name);
+  const fs::path p =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "outputs" /
+      (std::string(::testing::UnitTest::GetInstance()->current_test_info()->name()) + "_" + name);
   fs::remove_all(p);
   fs::create_directories(p);
   return p;
@@ -167,7 +168,8 @@ TEST(OutputDirContents, AnInputAmongTheOutputsIsNeverRemoved) {
   fs::create_hard_link(d / "result.csv", elsewhere);
   study::OutputDirOptions o = id("B", true);
   o.inputs = {elsewhere.string()};
-  EXPECT_THAT(error_of([&] { study::OutputDir out(d.string(), kKind, o); }), HasSubstr("an input of this test"));
+  EXPECT_THAT(error_of([&] { study::OutputDir out(d.string(), kKind, o); }),
+              HasSubstr("an input of this test"));
   EXPECT_EQ(slurp(d / "result.csv"), "the only copy");
 }
 
@@ -177,7 +179,8 @@ namespace {
 std::vector<std::string> beside(const fs::path& dir) {
   std::vector<std::string> v;
   for (const auto& e : fs::directory_iterator(dir.parent_path()))
-    if (e.path().filename().string().find("accelbench-staging") != std::string::npos) v.push_back(e.path().string());
+    if (e.path().filename().string().find("accelbench-staging") != std::string::npos)
+      v.push_back(e.path().string());
   return v;
 }
 }  // namespace
@@ -219,7 +222,8 @@ TEST(StagedOutputDir, CommitReplacesAndFailureLeavesTheOldDirectoryAndNothingBes
   EXPECT_TRUE(beside(d).empty());
   // anything else in the directory would be lost by replacing it: refused even with force
   put(d / "calib" / "known_pose.json", "{}");
-  EXPECT_THAT(error_of([&] { study::StagedOutputDir s(d.string(), k, true, {}); }), HasSubstr("would be lost"));
+  EXPECT_THAT(error_of([&] { study::StagedOutputDir s(d.string(), k, true, {}); }),
+              HasSubstr("would be lost"));
   EXPECT_TRUE(fs::exists(d / "calib" / "known_pose.json"));
 }
 
@@ -238,11 +242,15 @@ TEST(OutputFile, RefusesTheInputByAnyNameAndAnythingButARegularFile) {
               HasSubstr("is the input"));
   EXPECT_THAT(error_of([&] { study::check_output_file((d / "link.csv").string(), in, "apply"); }),
               HasSubstr("a symbolic link"));
-  EXPECT_THAT(error_of([&] { study::check_output_file((d / "fifo").string(), in, "apply"); }), HasSubstr("a FIFO"));
-  EXPECT_THAT(error_of([&] { study::check_output_file("/dev/null", in, "apply"); }), HasSubstr("a device file"));
+  EXPECT_THAT(error_of([&] { study::check_output_file((d / "fifo").string(), in, "apply"); }),
+              HasSubstr("a FIFO"));
+  EXPECT_THAT(error_of([&] { study::check_output_file("/dev/null", in, "apply"); }),
+              HasSubstr("a device file"));
   EXPECT_THAT(error_of([&] { study::check_output_file(d.string(), in, "apply"); }), HasSubstr("a directory"));
   // the input reached through a symlink is the same file
-  EXPECT_THAT(error_of([&] { study::check_output_file((d / "data.csv").string(), {(d / "link.csv").string()}, "apply"); }),
+  EXPECT_THAT(error_of([&] {
+                study::check_output_file((d / "data.csv").string(), {(d / "link.csv").string()}, "apply");
+              }),
               HasSubstr("through a link"));
   EXPECT_NO_THROW(study::check_output_file((d / "new.csv").string(), in, "apply"));
   EXPECT_EQ(slurp(d / "data.csv"), "raw");
@@ -252,7 +260,8 @@ TEST(OutputFile, AtomicWriteNeverReplacesASymlinkOrFifo) {
   const fs::path d = scratch("d");
   put(d / "target", "kept");
   fs::create_symlink("target", d / "out.json");
-  EXPECT_THAT(error_of([&] { study::write_file_atomic((d / "out.json").string(), "x"); }), HasSubstr("symbolic link"));
+  EXPECT_THAT(error_of([&] { study::write_file_atomic((d / "out.json").string(), "x"); }),
+              HasSubstr("symbolic link"));
   EXPECT_TRUE(fs::is_symlink(d / "out.json"));
   EXPECT_EQ(slurp(d / "target"), "kept");
   ASSERT_EQ(::mkfifo((d / "f").c_str(), 0644), 0);
@@ -294,7 +303,8 @@ TEST(RunOutputs, AnotherStudyIsRefusedTheSameReplacedAndForceLeavesNoStaleFigure
   // another study: refused, nothing changed
   auto other = o;
   other.methods = {"known_pose"};
-  EXPECT_THAT(error_of([&] { study::run_study(dodeca, other); }), HasSubstr("holds the output of another run"));
+  EXPECT_THAT(error_of([&] { study::run_study(dodeca, other); }),
+              HasSubstr("holds the output of another run"));
   EXPECT_EQ(slurp(out / "summary.json"), summary);
   // with force: replaced, and the figures of the method it no longer has are gone
   other.force = true;
@@ -405,7 +415,8 @@ TEST(HonestSummary, FailureReasonsThatDifferOnlyInNumbersAreOneKindWithAnExample
     r.trial = static_cast<std::uint64_t>(t);
     study::MethodResult m;
     m.method = "m";
-    m.reason = "kind " + std::string(1, static_cast<char>('A' + t % 26)) + std::string(1, static_cast<char>('a' + t / 26));
+    m.reason = "kind " + std::string(1, static_cast<char>('A' + t % 26)) +
+               std::string(1, static_cast<char>('a' + t / 26));
     r.methods.push_back(m);
     many.add(r);
   }
@@ -462,12 +473,13 @@ TEST(ScenarioMessages, AMisspeltRequiredKeyIsUnknownWithItsNearestName) {
   EXPECT_THAT(load_error("nme: x\nschedule: {preset: six_position}\n"), HasSubstr("did you mean 'name'?"));
   EXPECT_THAT(load_error("name: x\nschedule:\n  preest: six_position\n"),
               HasSubstr("unknown key 'preest' at schedule (line 3, col 3); did you mean 'preset'?"));
+  EXPECT_THAT(load_error("name: x\nschedule:\n  preset: six_position\n  spins: [{after_pose: 1, rate_dp: 10, "
+                         "duration_s: 1}]\n"),
+              HasSubstr("did you mean 'rate_dps'?"));
   EXPECT_THAT(
-      load_error("name: x\nschedule:\n  preset: six_position\n  spins: [{after_pose: 1, rate_dp: 10, duration_s: 1}]\n"),
-      HasSubstr("did you mean 'rate_dps'?"));
-  EXPECT_THAT(load_error("name: x\nschedule: {preset: six_position}\nmontecarlo:\n  draw:\n    sensor.bias_mg: {dst: "
-                         "normal, mean: 0, sd: 1}\n"),
-              HasSubstr("did you mean 'dist'?"));
+      load_error("name: x\nschedule: {preset: six_position}\nmontecarlo:\n  draw:\n    sensor.bias_mg: {dst: "
+                 "normal, mean: 0, sd: 1}\n"),
+      HasSubstr("did you mean 'dist'?"));
   // a section that is really missing is still said to be missing
   EXPECT_THAT(load_error("name: x\n"), HasSubstr("missing required key 'schedule'"));
 }
