@@ -12,5 +12,7 @@ OUT="${2:-results/demo}"
 TRIALS="${3:-500}"
 threads="$(nproc 2>/dev/null || echo 2)"
 echo "demo: $("$exe" --version), scenario $SCENARIO, $TRIALS trials on $threads threads"
-"$exe" run "$SCENARIO" --trials "$TRIALS" --threads "$threads" --out "$OUT"
+# --force: a rerun with other arguments replaces the demo's earlier study in OUT (only run's own
+# files there are removed)
+"$exe" run "$SCENARIO" --trials "$TRIALS" --threads "$threads" --force --out "$OUT"
 echo "demo: results in $OUT (summary.json, trials.csv, hist_*.png, tilt.png)"

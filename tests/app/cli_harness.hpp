@@ -90,6 +90,30 @@ inline Proc run(const std::vector<std::string>& argv, const fs::path& cwd,
   return r;
 }
 
+/// Runs argv, killing it (SIGKILL) if it has not ended after limit_s: what should be refused at
+/// once must not make a test wait for a long run.
+inline Proc run_for(const std::vector<std::string>& argv, const fs::path& cwd, double limit_s) {
+  static int n = 0;
+  const fs::path log = fs::temp_directory_path() / ("accelbench_cli_for_" + std::to_string(::getpid()) + "_" +
+                                                    std::to_string(n++) + ".log");
+  fs::remove(log);
+  const pid_t pid = start(argv, cwd, log);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(limit_s);
+  int st = 0;
+  while (::waitpid(pid, &st, WNOHANG) == 0) {
+    if (std::chrono::steady_clock::now() > end) {
+      ::kill(pid, SIGKILL);
+      ::waitpid(pid, &st, 0);
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  Proc r = status_of(st);
+  r.out = slurp(log);
+  fs::remove(log);
+  return r;
+}
+
 /// One entry of a tree: type, size, content hash, modification time, link target.
 struct Node {
   char type = '?';

@@ -253,8 +253,8 @@ TEST(OutputTransactions, ASecondRunIntoTheSameOutIsRefusedNamingThePid) {
       {kExe, "run", kSix, "--trials", "10000000", "--no-plots", "--quiet", "--out", out.string()}, root,
       root / "first.log");
   ASSERT_TRUE(harness::wait_until([&] { return harness::lines_of(out / "trials.csv") > 20; }, 120));
-  const Proc second = harness::run(
-      {kExe, "run", kSix, "--trials", "10000000", "--no-plots", "--quiet", "--out", out.string()}, root);
+  const Proc second = harness::run_for(
+      {kExe, "run", kSix, "--trials", "10000000", "--no-plots", "--quiet", "--out", out.string()}, root, 60);
   ::kill(first, SIGINT);
   const Proc r1 = harness::finish(first, root / "first.log");
   EXPECT_EQ(second.code, 1);
