@@ -1,6 +1,5 @@
 #!/usr/bin/env bash
 # CI: every stage on a clean clone, in order of what they guard:
-
 #   release   the README's test command (Release build, whole suite through ctest)
 #   sanitize  the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer
 #   tsan      the tests labelled tsan (the suites that exercise threads) under ThreadSanitizer

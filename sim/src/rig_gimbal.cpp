@@ -20,20 +20,11 @@
 
 #include <cmath>
 
+#include "bullet_convert.hpp"
 #include "rigs.hpp"
 
 namespace accelbench::sim::detail {
 namespace {
-
-btDefaultCollisionConstructionInfo pool_info() {
-  btDefaultCollisionConstructionInfo info;
-  info.m_defaultMaxPersistentManifoldPoolSize = kCollisionPoolSize;
-  info.m_defaultMaxCollisionAlgorithmPoolSize = kCollisionPoolSize;
-  return info;
-}
-
-btVector3 bt(const Vec3& v) { return btVector3(v.x(), v.y(), v.z()); }
-Vec3 eig(const btVector3& v) { return Vec3(v.x(), v.y(), v.z()); }
 
 class GimbalRig final : public RigDriver {
  public:
