@@ -1,7 +1,8 @@
-// accelbench allan --data FILE [--format euroc|imutk] [--units g|mps2] [--longest-static] --out DIR
+// accelbench allan --data FILE [--format euroc|imutk] [--units mps2|g|counts] [--rate HZ] [--keep-stamps]
+//                  [--longest-static] --out DIR
 // Overlapping Allan deviation per axis (DIR/allan.csv), log-log plot with the fitted N, B, K
-// lines (DIR/allan.png/svg), and the fitted values in DIR/allan.json (SI, null where the record
-// does not show that term).
+// lines (DIR/allan.png/svg), and the fitted values in DIR/allan.json (SI, or counts for readings
+// in counts; null where the record does not show that term); the clock of the file's stamps.
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -27,7 +28,7 @@ struct AllanOptions {
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
 // Per axis: the measured curve and the fitted terms' lines (model/allan.hpp) over its τ grid.
-study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::string& file_name) {
+study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::string& file_name, const std::string& u) {
   study::plot::Figure fig;
   fig.title = file_name + ": Allan deviation and fitted N, B, K";
   const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
@@ -38,7 +39,7 @@ study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::strin
     p.title = std::string("axis ") + kAxis[i];
     p.logx = p.logy = true;
     p.xlabel = i == 2 ? "tau [s]" : "";
-    p.ylabel = "Allan deviation [m/s^2]";
+    p.ylabel = "Allan deviation [" + u + "]";
     p.key = "top right";
     study::plot::Series s;
     s.title = "measured";
@@ -57,13 +58,13 @@ study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::strin
       p.series.push_back(l);
     };
     if (const auto N = f.white_noise_density)
-      line(fmt::format("N = {:.3g} m/s^2/sqrt(Hz)", *N), "#555555",
+      line(fmt::format("N = {:.3g} {}/sqrt(Hz)", *N, u), "#555555",
            [&](double t) { return model::white_noise_adev(*N, t); });
     if (const auto B = f.bias_instability)
-      line(fmt::format("B = {:.3g} m/s^2 (0.664 B)", *B), "#8e44ad",
+      line(fmt::format("B = {:.3g} {} (0.664 B)", *B, u), "#8e44ad",
            [&](double) { return model::flicker_floor_adev(*B); });
     if (const auto K = f.random_walk)
-      line(fmt::format("K = {:.3g} m/s^3/sqrt(Hz)", *K), "#d35400",
+      line(fmt::format("K = {:.3g} {}/sqrt(Hz)", *K, u == "m/s^2" ? std::string("m/s^3") : u + "/s"), "#d35400",
            [&](double t) { return model::random_walk_adev(*K, t); });
   }
   fig.height_px = 1100;
@@ -71,7 +72,11 @@ study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::strin
 }
 
 int run_allan(const AllanOptions& o) {
-  model::Readings r = o.in.read_readings();
+  study::Recording rec = o.in.read_recording(true);
+  print_read_notes("allan", o.in.data, rec);
+  const study::ReadingsUnit unit = rec.unit;
+  const std::string u = study::unit_label(unit);
+  model::Readings r = std::move(rec.readings);
   if (o.longest_static) {
     study::StaticPart part = study::longest_static_part(r);
     const auto& iv = part.interval;
@@ -84,16 +89,18 @@ int run_allan(const AllanOptions& o) {
   const study::AllanAnalysis a = study::analyse_allan(r, o.points_per_octave);
 
   study::ensure_directory(o.out);
-  study::write_file_atomic((fs::path(o.out) / "allan.csv").string(), study::allan_csv(a));
+  study::write_file_atomic((fs::path(o.out) / "allan.csv").string(), study::allan_csv(a, unit));
   study::write_file_atomic((fs::path(o.out) / "allan.json").string(),
-                           study::allan_json(a, r, o.in.data).dump(2) + "\n");
+                           study::allan_json(a, r, o.in.data, unit, &rec.clock, rec.timing).dump(2) + "\n");
 
-  const auto pr = study::plot::render(allan_figure(a, fs::path(o.in.data).filename().string()),
+  const auto pr = study::plot::render(allan_figure(a, fs::path(o.in.data).filename().string(), u),
                                       (fs::path(o.out) / "allan").string());
 
   fmt::print("{}: {} samples at {:.6g} Hz ({:.1f} s)\n", o.in.data, r.size(), r.sample_rate_hz,
              study::record_duration_s(r));
-  fmt::print("  {:<4} {:>22} {:>18} {:>22}\n", "axis", "N [m/s^2/sqrt(Hz)]", "B [m/s^2]", "K [m/s^3/sqrt(Hz)]");
+  const bool counts = unit == study::ReadingsUnit::counts;
+  fmt::print("  {:<4} {:>22} {:>18} {:>22}\n", "axis", "N [" + u + "/sqrt(Hz)]", "B [" + u + "]",
+             counts ? "K [counts/s/sqrt(Hz)]" : "K [m/s^3/sqrt(Hz)]");
   const auto show = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("not seen"); };
   for (std::size_t i = 0; i < 3; ++i) {
     const auto& f = a.fits[i];
@@ -111,12 +118,10 @@ void register_allan(CLI::App& app, Runner& run) {
   auto o = std::make_shared<AllanOptions>();
   auto* sub = app.add_subcommand("allan", "Allan deviation per axis with fitted white noise, bias instability and random walk");
   sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk), ideally one long static record")->required();
-  sub->add_option("--format,-f", o->in.format, "euroc | imutk (default: detected)");
-  sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
+  o->in.add_options(sub, true, true);
   sub->add_option("--out,-o", o->out, "output directory")->required();
   sub->add_option("--points-per-octave", o->points_per_octave, "tau grid density (default 4)")->check(CLI::Range(1, 32));
   sub->add_flag("--longest-static", o->longest_static, "use only the longest static interval of the record");
-  sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines instead of failing");
   sub->callback([&run, o] { run = [o] { return run_allan(*o); }; });
 }
 

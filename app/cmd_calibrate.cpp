@@ -1,8 +1,10 @@
-// accelbench calibrate --data FILE [--format euroc|imutk|table] [--units g|mps2] [--method M ...|all]
-//                      [--schedule SCHEDULE.csv|SCENARIO.yaml] [--set k=v ...] --out DIR
-// Detects static intervals, runs the methods, writes DIR/<method>.json (+ <method>.imu.yaml),
-// DIR/calibration.json (what ran, what failed and why) and DIR/intervals.png/svg; prints a table
-// with the injected value where known (injected.yaml beside the data, or --injected).
+// accelbench calibrate --data FILE [--format euroc|imutk|table] [--units mps2|g|counts] [--method M ...|all]
+//                      [--schedule SCHEDULE.csv|SCENARIO.yaml] [--set k=v ...] [--rate HZ] [--keep-stamps]
+//                      [--no-plots] --out DIR
+// Detects static intervals, runs the methods, writes DIR/<method>.json (+ <method>.imu.yaml and
+// <method>.imu_tk.calib for a triad correction), DIR/calibration.json (what ran, what failed and
+// why) and DIR/intervals.png/svg (unless --no-plots); prints the clock of the file's stamps and a
+// table with the injected value where known (injected.yaml beside the data, or --injected).
 #include <fmt/core.h>
 
 #include <filesystem>
@@ -31,6 +33,7 @@ struct CalibrateOptions {
   std::vector<std::string> sets;
   double gravity_mps2 = 0.0;
   double window_s = 0.0, min_interval_s = 0.0, trim_s = -1.0, threshold_factor = -1.0;
+  bool no_plots = false;
 };
 
 bool is_yaml(const std::string& p) {
@@ -38,10 +41,10 @@ bool is_yaml(const std::string& p) {
   return ext == ".yaml" || ext == ".yml";
 }
 
-void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, int axis) {
+void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, int axis, study::ReadingsUnit unit) {
   fmt::print("  {:<12} {:>16} {:>13} {:<12}{}\n", "parameter", "estimate", "std error", "unit",
              truth ? fmt::format(" {:>16} {:>8}", "injected", "z") : "");
-  for (const study::ParameterRow& r : study::parameter_rows(e, truth, axis)) {
+  for (const study::ParameterRow& r : study::parameter_rows(e, truth, axis, unit)) {
     std::string extra;
     if (r.injected)
       extra = fmt::format(" {:>16.9g} {:>8.2f}", *r.injected, *r.z);
@@ -49,21 +52,26 @@ void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, in
       extra = fmt::format(" {:>16} {:>8}", "-", "");
     fmt::print("  {:<12} {:>16.9g} {:>13.4g} {:<12}{}\n", r.name, r.value, r.std_error, r.unit, extra);
   }
-  fmt::print("  residual rms {:.4g} m/s^2, {} intervals, condition number {:.3g}\n", e.residual_rms_mps2,
-             e.intervals.size(), e.observability.condition_number);
+  fmt::print("  residual rms {:.4g} {}, {} intervals, condition number {:.3g}\n", e.residual_rms_mps2,
+             study::unit_label(unit), e.intervals.size(), e.observability.condition_number);
   for (const auto& n : e.notes) fmt::print("  note: {}\n", n);
 }
 
-void plot_intervals(const model::Readings& r, const std::vector<calib::StaticInterval>& iv, const std::string& base, const std::string& title) {
+void plot_intervals(const model::Readings& r, const std::vector<calib::StaticInterval>& iv, const std::string& base,
+                    const std::string& title, study::ReadingsUnit unit) {
   std::vector<std::pair<std::int64_t, std::int64_t>> windows;
   for (const auto& s : iv) windows.emplace_back(s.start_ns, s.end_ns);
-  const auto fig = study::plot::readings_figure(r, title, windows, "#d5f5e3");
+  auto fig = study::plot::readings_figure(r, title, windows, "#d5f5e3");
+  if (unit == study::ReadingsUnit::counts)
+    for (std::size_t i = 0; i < fig.panels.size() && i < 3; ++i)
+      fig.panels[i].ylabel = std::string("a_") + "xyz"[i] + " [counts]";
   const auto res = study::plot::render(fig, base);
   if (!res.rendered) fmt::print(stderr, "accelbench calibrate: no plot: {}\n", res.message);
 }
 
 int run_calibrate(const CalibrateOptions& o) {
   const study::ReadOptions ropt = o.in.read_options();
+  const study::InputUnits units = o.in.input_units();
   const study::DataFormat format = o.in.resolved_format();
   study::PipelineConfig cfg;
   cfg.methods = o.methods.empty() ? std::vector<std::string>{"all"} : o.methods;
@@ -100,23 +108,28 @@ int run_calibrate(const CalibrateOptions& o) {
   study::ResultSource src;
   src.data_file = o.in.data;
   src.format = study::to_string(format);
-  src.input_units = o.in.units == "g" ? "g" : "m/s^2";
+  src.input_units = units.name == "mps2" ? "m/s^2" : units.name;
+  src.unit = units.unit;
   src.gravity_mps2 = cfg.gravity_mps2;
   if (format == study::DataFormat::table) {
+    if (o.in.rate_hz > 0) throw Error("--rate re-times a time series; " + o.in.data + " is a pose table");
     const study::PoseTable tab = study::read_pose_table(o.in.data, ropt, &rep);
     cfg.noise_from_residuals = !(tab.has_sd && tab.has_samples);
     res = study::run_pipeline_table(study::observations_of(tab), cfg);
     fmt::print("{}: {} poses (pose table{})\n", o.in.data, tab.size(), cfg.noise_from_residuals ? ", noise from the residuals" : "");
   } else {
-    readings = study::read_readings(o.in.data, format, ropt, &rep);
+    study::Recording rec = o.in.read_recording(true);
+    rep = rec.report;
+    src.clock = rec.clock;
+    src.timing = rec.timing;
+    print_clock("calibrate", rec);
+    readings = std::move(rec.readings);
     src.sample_rate_hz = readings.sample_rate_hz;
     res = study::run_pipeline(readings, windows.empty() ? nullptr : &windows, cfg);
     fmt::print("{}: {} samples at {:.6g} Hz, {} static intervals{}\n", o.in.data, readings.size(), readings.sample_rate_hz,
                res.intervals.size(), windows.empty() ? " (poses unknown)" : fmt::format(", {} nominal poses", windows.size()));
   }
-  if (rep.skipped > 0) {
-    fmt::print("skipped {} malformed line(s) of {} (--skip-bad-lines); first: {}\n", rep.skipped, o.in.data, rep.first_skipped.front());
-  }
+  print_skipped(o.in.data, rep);
   if (!res.detect_failure.empty()) fmt::print(stderr, "accelbench calibrate: static-interval detection failed: {}\n", res.detect_failure);
 
   // Injected truth, where known.
@@ -125,7 +138,7 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!inj_path.empty()) truth = study::read_injected_yaml(inj_path);
 
   study::ensure_directory(o.out);
-  study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}};
+  study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true};
   int ok = 0, failed_explicit = 0;
   if (res.outcomes.empty()) throw Error("no calibration method supports these data" + std::string(windows.empty() && format != study::DataFormat::table
                                                                                               ? " (no nominal poses: give --schedule)" : ""));
@@ -135,11 +148,14 @@ int run_calibrate(const CalibrateOptions& o) {
       const calib::Estimate& e = *oc.estimate;
       const std::string jp = (fs::path(o.out) / study::result_file_name(oc.method)).string();
       study::write_file_atomic(jp, study::result_json(e, src).dump(2) + "\n");
-      if (e.linear)
+      if (e.linear) {
         study::write_file_atomic((fs::path(o.out) / study::kalibr_file_name(oc.method)).string(),
-                                 study::kalibr_imu_yaml(e, src.sample_rate_hz));
+                                 study::kalibr_imu_yaml(e, src.sample_rate_hz, units.unit));
+        study::write_file_atomic((fs::path(o.out) / study::imu_tk_file_name(oc.method)).string(),
+                                 study::imu_tk_calibration(*e.linear, units.unit, oc.method));
+      }
       fmt::print("\n{} -> {}\n", oc.method, jp);
-      print_table(e, truth ? &*truth : nullptr, cfg.two_point_axis);
+      print_table(e, truth ? &*truth : nullptr, cfg.two_point_axis, units.unit);
       ++ok;
     } else {
       fmt::print("\n{}: FAILED: {}\n", oc.method, oc.failure);
@@ -148,9 +164,10 @@ int run_calibrate(const CalibrateOptions& o) {
   }
   study::write_file_atomic((fs::path(o.out) / "calibration.json").string(),
                            study::calibration_json(summary).dump(2) + "\n");
-  if (format != study::DataFormat::table && readings.size() > 0)
+  if (format != study::DataFormat::table && readings.size() > 0 && !o.no_plots)
     plot_intervals(readings, res.intervals, (fs::path(o.out) / "intervals").string(),
-                   fs::path(o.in.data).filename().string() + ": readings and detected static intervals (shaded)");
+                   fs::path(o.in.data).filename().string() + ": readings and detected static intervals (shaded)",
+                   units.unit);
   if (ok == 0) throw Error("every method failed (see above)");
   return failed_explicit > 0 ? kExitFailure : kExitOk;
 }
@@ -161,8 +178,7 @@ void register_calibrate(CLI::App& app, Runner& run) {
   auto o = std::make_shared<CalibrateOptions>();
   auto* sub = app.add_subcommand("calibrate", "calibrate from recorded or simulated data: result JSON, Kalibr fragment, table, plot");
   sub->add_option("--data,-d", o->in.data, "readings (EuRoC imu0/data.csv, imu_tk text) or a pose table")->required();
-  sub->add_option("--format,-f", o->in.format, "euroc | imutk | table (default: detected from the file)");
-  sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
+  o->in.add_options(sub, false, true);
   sub->add_option("--method,-m", o->methods, "method(s) to run, or all (default all: every method the data support)");
   sub->add_option("--schedule,-s", o->schedule, "nominal poses: schedule.csv (from simulate) or a scenario YAML");
   sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")->expected(1)->take_all();
@@ -173,7 +189,7 @@ void register_calibrate(CLI::App& app, Runner& run) {
   sub->add_option("--min-interval-s", o->min_interval_s, "shortest static interval kept");
   sub->add_option("--trim-s", o->trim_s, "cut from both ends of each interval");
   sub->add_option("--threshold-factor", o->threshold_factor, "detector threshold factor (0 = automatic)");
-  sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines (their count is reported) instead of failing");
+  sub->add_flag("--no-plots", o->no_plots, "do not write the intervals figure (intervals.dat/.gp/.png/.svg)");
   sub->callback([&run, o] { run = [o] { return run_calibrate(*o); }; });
 }
 

@@ -1,4 +1,5 @@
-// accelbench tilt --calib RESULT.json --data FILE [--truth truth.csv] [--out DIR]
+// accelbench tilt --calib RESULT.json|CALIB.imu_tk.calib --data FILE [--units mps2|g|counts] [--rate HZ]
+//                 [--keep-stamps] [--truth truth.csv] [--out DIR]
 // The paper's inverse problem: roll and pitch per static interval from the raw and the
 // calibrated readings, and the tilt error before and after calibration when the truth is known
 // (truth.csv beside the data, or --truth). Tilt error = angle between the estimated and the true
@@ -26,8 +27,14 @@ struct TiltOptions {
 };
 
 int run_tilt(const TiltOptions& o) {
-  const study::CalibrationFile cal = study::read_result_json(o.calib);
-  const model::Readings raw = o.in.read_readings();
+  const study::CalibrationFile cal = study::read_calibration(o.calib);
+  const study::InputUnits units = o.in.input_units();
+  if (cal.unit_known && cal.unit != units.unit)
+    throw Error(o.calib + " maps readings in " + study::unit_label(cal.unit) + ", but " + o.in.data +
+                " is read as " + study::unit_label(units.unit) + " (--units " + units.name + ")");
+  const study::Recording rec = o.in.read_recording(true);
+  print_read_notes("tilt", o.in.data, rec);
+  const model::Readings& raw = rec.readings;
   calib::DetectorConfig det;
   if (o.window_s > 0) det.window_s = o.window_s;
   if (o.min_interval_s > 0) det.min_interval_s = o.min_interval_s;
@@ -57,6 +64,9 @@ int run_tilt(const TiltOptions& o) {
   if (rep.rms_before_deg)
     fmt::print("tilt error rms over {} intervals: before calibration {:.4f} deg, after {:.4f} deg\n",
                rep.rows.size(), *rep.rms_before_deg, *rep.rms_after_deg);
+  if (units.unit == study::ReadingsUnit::counts)
+    fmt::print("note: the raw roll and pitch are of the readings in counts, ADC offset included: only the calibrated "
+               "ones are tilts\n");
   if (cal.method == "orientation_free")
     fmt::print("note: orientation_free calibrates in the triad's own frame; its tilt is relative to that frame, not the body's\n");
   if (!o.out.empty()) {
@@ -74,16 +84,15 @@ int run_tilt(const TiltOptions& o) {
 void register_tilt(CLI::App& app, Runner& run) {
   auto o = std::make_shared<TiltOptions>();
   auto* sub = app.add_subcommand("tilt", "roll and pitch per static interval, tilt error before/after calibration when the truth is known");
-  sub->add_option("--calib,-c", o->calib, "result JSON of `accelbench calibrate`")->required();
+  sub->add_option("--calib,-c", o->calib, "result JSON of `accelbench calibrate` or an imu_tk calibration file")
+      ->required();
   sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk)")->required();
-  sub->add_option("--format,-f", o->in.format, "euroc | imutk (default: detected)");
-  sub->add_option("--units", o->in.units, "unit of the readings in the file: g | mps2 (default mps2)");
+  o->in.add_options(sub, true, true);
   sub->add_option("--truth", o->truth, "truth.csv (default: truth.csv beside the data, if any)");
   sub->add_option("--out,-o", o->out, "also write DIR/tilt.csv and DIR/tilt.json");
   sub->add_option("--window-s", o->window_s, "detector window");
   sub->add_option("--min-interval-s", o->min_interval_s, "shortest static interval kept");
   sub->add_option("--trim-s", o->trim_s, "cut from both ends of each interval");
-  sub->add_flag("--skip-bad-lines", o->in.skip_bad_lines, "skip malformed data lines instead of failing");
   sub->callback([&run, o] { run = [o] { return run_tilt(*o); }; });
 }
 

@@ -1,12 +1,12 @@
 #include "accelbench/study/io/calibration_report.hpp"
 
-#include "accelbench/calib/parameters.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
 
 std::string result_file_name(const std::string& method) { return method + ".json"; }
 std::string kalibr_file_name(const std::string& method) { return method + ".imu.yaml"; }
+std::string imu_tk_file_name(const std::string& method) { return method + ".imu_tk.calib"; }
 
 nlohmann::json calibration_json(const CalibrationRun& run) {
   nlohmann::json j = {{"accelbench_version", version()},
@@ -15,11 +15,15 @@ nlohmann::json calibration_json(const CalibrationRun& run) {
                       {"intervals", run.intervals},
                       {"detect_failure", run.detect_failure},
                       {"methods", nlohmann::json::array()}};
+  if (run.unit) j["readings_unit"] = unit_label(*run.unit);
   for (const MethodRun& m : run.methods) {
     nlohmann::json e = {{"method", m.method}, {"ok", m.estimate != nullptr}};
     if (m.estimate) {
       e["result"] = result_file_name(m.method);
-      if (m.estimate->linear) e["kalibr"] = kalibr_file_name(m.method);
+      if (m.estimate->linear) {
+        e["kalibr"] = kalibr_file_name(m.method);
+        if (run.imu_tk_files) e["imu_tk"] = imu_tk_file_name(m.method);
+      }
     } else {
       e["failure"] = m.failure;
     }
@@ -29,7 +33,7 @@ nlohmann::json calibration_json(const CalibrationRun& run) {
 }
 
 std::vector<ParameterRow> parameter_rows(const calib::Estimate& e, const InjectedTruth* truth,
-                                         int two_point_axis) {
+                                         int two_point_axis, ReadingsUnit unit) {
   const Eigen::VectorXd se = std_errors_of(e);
   std::vector<std::optional<double>> inj;
   if (truth) inj = injected_values(*truth, e, two_point_axis);
@@ -40,7 +44,7 @@ std::vector<ParameterRow> parameter_rows(const calib::Estimate& e, const Injecte
     r.name = e.names[i];
     r.value = e.values(k);
     r.std_error = se(k);
-    r.unit = calib::parameter_unit(e.names[i]);
+    r.unit = parameter_unit_in(e.names[i], unit);
     if (truth && inj[i]) {
       r.injected = *inj[i];
       r.z = (r.value - *r.injected) / r.std_error;

@@ -7,9 +7,11 @@
 #include <regex>
 
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/calib/parameters.hpp"
 #include "accelbench/model/misalignment.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/version.hpp"
+#include "text_input.hpp"
 
 namespace accelbench::study {
 using nlohmann::json;
@@ -51,6 +53,15 @@ std::string ymat(const Mat3& M) { return "[" + yvec(M.row(0).transpose()) + ", "
 
 }  // namespace
 
+std::string parameter_unit_in(std::string_view name, ReadingsUnit unit) {
+  std::string u = calib::parameter_unit(name);
+  if (unit == ReadingsUnit::counts) {
+    if (u == "m/s^2") return "counts";
+    if (u == "1") return "counts/(m/s^2)";
+  }
+  return u;
+}
+
 Eigen::VectorXd std_errors_of(const calib::Estimate& e) {
   return e.covariance.rows() == e.values.size() && e.values.size() > 0
              ? Eigen::VectorXd(e.covariance.diagonal().cwiseMax(0.0).cwiseSqrt())
@@ -61,16 +72,26 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
   json j;
   j["method"] = e.method;
   j["accelbench_version"] = version();
-  j["units"] = {{"bias", "m/s^2"},
-                {"M", "dimensionless"},
-                {"gain", "dimensionless"},
+  const bool counts = src.unit == ReadingsUnit::counts;
+  const std::string ru = unit_label(src.unit);
+  j["units"] = {{"readings", ru},
+                {"bias", ru},
+                {"M", counts ? "counts/(m/s^2)" : "dimensionless"},
+                {"gain", counts ? "counts/(m/s^2)" : "dimensionless"},
                 {"axis_angles_deg", "deg"},
                 {"angles", "rad (in values and covariance)"},
-                {"residual_rms", "m/s^2"},
-                {"covariance", "SI products of the parameters' units (m/s^2, rad, dimensionless), order as covariance.order"}};
-  j["model"] = "y = M f + b: y raw readings (sensor axes), f specific force in body axes, M rows = axes "
+                {"residual_rms", ru},
+                {"intervals", ru + " (mean, sd)"},
+                {"covariance", counts ? "products of the parameters' units (parameter_units), order as covariance.order"
+                                      : "SI products of the parameters' units (m/s^2, rad, dimensionless), order as "
+                                        "covariance.order"}};
+  json punits = json::object();
+  for (const auto& n : e.names) punits[n] = parameter_unit_in(n, src.unit);
+  j["parameter_units"] = punits;
+  j["model"] = std::string("y = M f + b: y raw readings (sensor axes), f specific force in body axes, M rows = axes "
                "(scale x misalignment x mounting), b bias; correction f = M^-1 (y - b). Intrinsic: gain_i = |row_i(M)|, "
-               "angle_ij = acos(r_i . r_j) between the rows' directions";
+               "angle_ij = acos(r_i . r_j) between the rows' directions") +
+               (counts ? "; y in counts (raw), f in m/s^2: M in counts per m/s^2, b in counts" : "");
   const Eigen::VectorXd se = std_errors_of(e);
   const auto& ln = model::linear_names();
   const std::vector<std::string> lin(ln.begin(), ln.end());
@@ -151,23 +172,36 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
   j["source"] = {{"data", src.data_file},
                  {"format", src.format},
                  {"input_units", src.input_units},
+                 {"readings_unit", ru},
                  {"sample_rate_hz", src.sample_rate_hz},
                  {"gravity_mps2", src.gravity_mps2}};
+  if (src.clock) {
+    j["source"]["clock"] = clock_json(*src.clock);
+    j["source"]["timing"] = to_string(src.timing);
+  }
   return j;
 }
 
-std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz) {
+std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz, ReadingsUnit unit) {
   if (!e.linear) throw Error("method " + e.method + " calibrates single axes: no triad matrix for a Kalibr imu.yaml");
   const model::KalibrForm k = model::kalibr_of(e.linear->M);
+  const bool counts = unit == ReadingsUnit::counts;
+  const std::string ru = unit_label(unit);
   std::string s;
   s += "# Kalibr-style IMU parameters (accelerometer part), accelbench " + version() + ", method " + e.method + "\n";
   s += "# Kalibr's scale-misalignment model: y = M C_i_b f + b, here M = accelerometers.M (lower-triangular),\n";
-  s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. SI units.\n";
+  if (counts) {
+    s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. Readings y in counts (raw):\n";
+    s += "# M in counts per m/s^2, bias in counts, noise density in counts/sqrt(Hz). Kalibr itself expects\n";
+    s += "# m/s^2: correct the readings first (accelbench apply) or divide by the scale.\n";
+  } else {
+    s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. SI units.\n";
+  }
   if (e.method == "orientation_free") s += "# orientation_free: C_i_b is the triad's own frame, not a body mounting.\n";
-  s += "imu0:\n";
-  s += "  model: scale-misalignment\n";
-  s += "  rostopic: /imu0\n";
-  if (rate_hz > 0) s += "  update_rate: " + num(rate_hz) + "\n";
+  // Keys not estimated are left out (not .nan, not 0): Kalibr stops and asks for a missing key,
+  // while a 0 random walk or noise density would be taken as measured.
+  s += "# Not estimated, so left out: accelerometer_random_walk (a static calibration does not see it; measure\n";
+  s += "# it with `accelbench allan` on a long static record)";
   double nd = std::nan("");
   if (rate_hz > 0 && !e.intervals.empty()) {
     // white noise: sd of samples in a static interval = N sqrt(f_s)
@@ -177,24 +211,141 @@ std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz) {
       for (int i = 0; i < 3; ++i) sum += iv.sd_mps2(i), ++n;
     nd = sum / n / std::sqrt(rate_hz);
   }
-  s += "  accelerometer_noise_density: " + num(nd) + "  # m/s^2/sqrt(Hz), from the static intervals' sd (white noise)\n";
-  s += "  accelerometer_random_walk: .nan  # m/s^3/sqrt(Hz), not seen by a static calibration: see `accelbench allan`\n";
+  if (!std::isfinite(nd)) s += ", accelerometer_noise_density (no sample rate or no static intervals)";
+  if (!(rate_hz > 0)) s += ", update_rate (no sample rate: a pose table)";
+  s += ".\n";
+  s += "imu0:\n";
+  s += "  model: scale-misalignment\n";
+  s += "  rostopic: /imu0\n";
+  if (rate_hz > 0) s += "  update_rate: " + num(rate_hz) + "\n";
+  if (std::isfinite(nd))
+    s += "  accelerometer_noise_density: " + num(nd) + "  # " + ru + "/sqrt(Hz), from the static intervals' sd (white noise)\n";
   s += "  accelerometers:\n";
-  s += "    M: " + ymat(k.M_k) + "\n";
+  s += "    M: " + ymat(k.M_k) + (counts ? "  # counts per m/s^2\n" : "\n");
   s += "    C_i_b: " + ymat(k.C_i_b) + "\n";
-  s += "    bias: " + yvec(e.linear->b_mps2) + "  # m/s^2 (not a Kalibr key: Kalibr estimates biases online)\n";
+  s += "    bias: " + yvec(e.linear->b_mps2) + "  # " + ru + " (not a Kalibr key: Kalibr estimates biases online)\n";
   return s;
+}
+
+std::string imu_tk_calibration(const model::LinearCalibration& c, ReadingsUnit unit, const std::string& method) {
+  const Mat3 A = c.M.inverse();  // imu_tk's T K
+  for (int i = 0; i < 3; ++i)
+    if (!(A(i, i) != 0.0) || !std::isfinite(A(i, i)))
+      throw Error("imu_tk calibration: M^-1 has a zero diagonal entry: no T K split with a unit-diagonal T");
+  Mat3 K = Mat3::Zero(), T;
+  for (int j = 0; j < 3; ++j) K(j, j) = A(j, j);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) T(i, j) = i == j ? 1.0 : A(i, j) / A(j, j);
+  const auto rows = [](const Mat3& m) {
+    std::string r;
+    for (int i = 0; i < 3; ++i) r += fmt::format("{} {} {}\n", m(i, 0), m(i, 1), m(i, 2));
+    return r;
+  };
+  const bool counts = unit == ReadingsUnit::counts;
+  std::string s = rows(T) + "\n" + rows(K) + "\n";
+  for (int i = 0; i < 3; ++i) s += fmt::format("{}\n", c.b_mps2(i));
+  s += "\n";
+  s += "# imu_tk CalibratedTriad (accelbench " + version() + ", method " + method + "): X' = T K (X - B) with\n";
+  s += "# T the misalignment, K the scale and B the bias above (imu_tk's load reads those 21 numbers only).\n";
+  s += counts ? "# Readings X in counts, X' in m/s^2: K in m/s^2 per count, B in counts.\n"
+              : "# Readings X and X' in m/s^2: K dimensionless, B in m/s^2.\n";
+  s += std::string("# readings_unit: ") + unit_label(unit) + "\n";
+  s += "# method: " + method + "\n";
+  return s;
+}
+
+CalibrationFile read_imu_tk_calibration(const std::string& path) {
+  detail::LineReader in(path);
+  std::vector<double> v;
+  std::vector<std::string_view> f;
+  std::string_view line;
+  CalibrationFile cf;
+  cf.format = "imu_tk";
+  cf.method = "imu_tk";
+  cf.unit_known = false;
+  while (in.next(line)) {
+    const std::string_view t = detail::trim(line);
+    if (t.empty()) continue;
+    if (t[0] == '#') {
+      // accelbench's comments after the numbers
+      for (const std::string_view key : {std::string_view("# readings_unit:"), std::string_view("# method:")})
+        if (t.substr(0, key.size()) == key) {
+          const std::string value(detail::trim(t.substr(key.size())));
+          if (key == "# method:") {
+            cf.method = value;
+          } else {
+            try {
+              cf.unit = parse_readings_unit(value);
+              cf.unit_known = true;
+            } catch (const Error& ex) {
+              throw Error(path + ":" + std::to_string(in.line_number()) + ": " + ex.what());
+            }
+          }
+        }
+      continue;
+    }
+    detail::split_fields(t, false, f);
+    for (const auto& x : f) {
+      double d = 0;
+      if (detail::parse_number(x, d) != detail::NumberStatus::ok)
+        throw Error(path + ":" + std::to_string(in.line_number()) + ": not an imu_tk calibration: '" +
+                    detail::excerpt(x) + "' is not a finite number (expected 21 numbers: T 3x3, K 3x3, B 3)");
+      if (v.size() == 21)
+        throw Error(path + ":" + std::to_string(in.line_number()) +
+                    ": more than 21 numbers: expected imu_tk's T 3x3, K 3x3, B 3");
+      v.push_back(d);
+    }
+  }
+  if (v.size() != 21)
+    throw Error(path + ": not an imu_tk calibration: " + std::to_string(v.size()) +
+                " numbers, expected 21 (misalignment T 3x3, scale K 3x3, bias B 3, row by row)");
+  Mat3 T, K;
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) {
+      T(i, j) = v[static_cast<std::size_t>(3 * i + j)];
+      K(i, j) = v[static_cast<std::size_t>(9 + 3 * i + j)];
+    }
+  const Mat3 A = T * K;
+  if (!(std::abs(A.determinant()) > 1e-300))
+    throw Error(path + ": imu_tk calibration: T K is not invertible (a zero scale?)");
+  cf.linear.M = A.inverse();
+  cf.linear.b_mps2 = Vec3(v[18], v[19], v[20]);
+  if (!cf.linear.M.allFinite()) throw Error(path + ": imu_tk calibration: T K is not invertible");
+  return cf;
+}
+
+CalibrationFile read_calibration(const std::string& path) {
+  char first = 0;
+  {
+    detail::LineReader in(path);
+    std::string_view line;
+    while (first == 0 && in.next(line)) {
+      const std::string_view t = detail::trim(line);
+      if (!t.empty()) first = t[0];
+    }
+  }
+  if (first == '{') return read_result_json(path);
+  return read_imu_tk_calibration(path);
 }
 
 CalibrationFile read_result_json(const std::string& path) {
   CalibrationFile f;
   try {
-    f.json = json::parse(read_file(path));
+    f.json = json::parse(detail::read_small_file(path));
   } catch (const json::parse_error& ex) {
     throw Error(path + ": not a valid JSON result file (byte " + std::to_string(ex.byte) + "): " + ex.what());
   }
   if (!f.json.is_object() || !f.json.contains("method")) throw Error(path + ": not an accelbench result file (no \"method\" key)");
   f.method = f.json["method"].is_string() ? f.json["method"].get<std::string>() : "";
+  f.format = "accelbench";
+  if (f.json.contains("units") && f.json["units"].is_object() && f.json["units"].contains("readings") &&
+      f.json["units"]["readings"].is_string()) {
+    try {
+      f.unit = parse_readings_unit(f.json["units"]["readings"].get<std::string>());
+    } catch (const Error& ex) {
+      throw Error(path + ": key \"units.readings\": " + ex.what());
+    }
+  }
   if (!f.json.contains("linear"))
     throw Error(path + ": method '" + f.method + "' gives no triad correction (no \"linear\" key): use known_pose, pose_refine or orientation_free");
   try {
@@ -274,7 +425,7 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
 InjectedTruth read_injected_yaml(const std::string& path) {
   InjectedTruth t;
   try {
-    const YAML::Node y = YAML::Load(read_file(path));
+    const YAML::Node y = YAML::Load(detail::read_small_file(path));
     auto v3 = [](const YAML::Node& n) { return Vec3(n[0].as<double>(), n[1].as<double>(), n[2].as<double>()); };
     t.scenario = y["scenario"].as<std::string>();
     t.seed = y["seed"].as<std::uint64_t>();

@@ -2,12 +2,17 @@
 
 #include <fmt/format.h>
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <algorithm>
 #include <cerrno>
-#include <cstdlib>
+#include <cstdio>
+#include <cstring>
 
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
+#include "text_input.hpp"
 
 namespace accelbench::study {
 namespace {
@@ -15,64 +20,109 @@ namespace {
 // Enough digits to round-trip a double (shortest representation).
 std::string num(double v) { return fmt::format("{}", v); }
 
-std::vector<std::string> split_csv(const std::string& s) {
-  std::vector<std::string> f;
-  std::size_t start = 0;
-  while (true) {
-    const std::size_t c = s.find(',', start);
-    std::string x = s.substr(start, c == std::string::npos ? std::string::npos : c - start);
-    while (!x.empty() && (x.back() == ' ' || x.back() == '\r')) x.pop_back();
-    while (!x.empty() && x.front() == ' ') x.erase(x.begin());
-    f.push_back(x);
-    if (c == std::string::npos) break;
-    start = c + 1;
-  }
-  return f;
-}
-
-double field_double(const std::string& path, std::size_t line, const std::string& name, const std::string& s) {
-  char* end = nullptr;
-  const double v = std::strtod(s.c_str(), &end);
-  if (s.empty() || end != s.c_str() + s.size() || !std::isfinite(v))
-    throw Error(path + ":" + std::to_string(line) + ": field " + name + " is not a finite number: '" + s + "'");
+double field_double(const std::string& path, std::size_t line, const std::string& name, std::string_view s) {
+  double v = 0;
+  if (detail::parse_number(s, v) != detail::NumberStatus::ok)
+    throw Error(path + ":" + std::to_string(line) + ": field " + name + " is not a finite number: '" +
+                detail::excerpt(s) + "'");
   return v;
 }
-std::int64_t field_int(const std::string& path, std::size_t line, const std::string& name, const std::string& s) {
-  char* end = nullptr;
-  errno = 0;
-  const long long v = std::strtoll(s.c_str(), &end, 10);
-  if (s.empty() || end != s.c_str() + s.size() || errno == ERANGE)
-    throw Error(path + ":" + std::to_string(line) + ": field " + name + " is not an integer: '" + s + "'");
+std::int64_t field_int(const std::string& path, std::size_t line, const std::string& name, std::string_view s) {
+  std::int64_t v = 0;
+  if (detail::parse_integer(s, v) != detail::NumberStatus::ok)
+    throw Error(path + ":" + std::to_string(line) + ": field " + name + " is not an integer: '" +
+                detail::excerpt(s) + "'");
   return v;
 }
 
-/// Lines of a CSV with an exact header; calls row(line_number, fields) for each data row.
+/// Lines of a CSV with an exact header, streamed; calls row(line_number, fields, names) for each
+/// data row.
 template <class F>
 void read_csv_with_header(const std::string& path, const std::string& header, F&& row) {
-  const std::string content = read_file(path);
-  const auto want = split_csv(header);
-  std::size_t start = 0, n = 0;
+  detail::LineReader in(path);
+  std::vector<std::string_view> want_views;
+  detail::split_fields(header, true, want_views);
+  const std::vector<std::string> want(want_views.begin(), want_views.end());
+  std::vector<std::string_view> f;
+  std::string_view line;
   bool have_header = false;
-  while (start < content.size()) {
-    std::size_t end = content.find('\n', start);
-    if (end == std::string::npos) end = content.size();
-    std::string line = content.substr(start, end - start);
-    start = end + 1;
-    ++n;
-    if (!line.empty() && line.back() == '\r') line.pop_back();
-    if (line.find_first_not_of(" \t") == std::string::npos) continue;
-    const auto f = split_csv(line);
+  while (in.next(line)) {
+    if (line.find_first_not_of(" \t") == std::string_view::npos) continue;
+    detail::split_fields(line, true, f);
+    const std::size_t n = in.line_number();
     if (!have_header) {
-      if (f != want) throw Error(path + ":" + std::to_string(n) + ": expected the header '" + header + "'");
+      if (!std::equal(f.begin(), f.end(), want.begin(), want.end()))
+        throw Error(path + ":" + std::to_string(n) + ": expected the header '" + header + "'");
       have_header = true;
       continue;
     }
     if (f.size() != want.size())
-      throw Error(path + ":" + std::to_string(n) + ": expected " + std::to_string(want.size()) + " fields, got " + std::to_string(f.size()));
+      throw Error(path + ":" + std::to_string(n) + ": expected " + std::to_string(want.size()) + " fields, got " +
+                  std::to_string(f.size()));
     row(n, f, want);
   }
   if (!have_header) throw Error(path + ": empty file (expected the header '" + header + "')");
 }
+
+/// A file written through a buffer to a temporary beside it, fsynced and renamed over the final
+/// name (write_file_atomic's guarantee, without holding the whole text).
+class StreamedFile {
+ public:
+  explicit StreamedFile(const std::string& path) : path_(path), tmp_(temp_path_for(path)) {
+    if (path.empty()) throw Error("cannot write a file with an empty path");
+    fd_ = ::open(tmp_.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0644);
+    if (fd_ < 0) throw Error("cannot write '" + path + "': " + std::strerror(errno));
+    buf_.reserve(kChunk + 4096);
+  }
+  ~StreamedFile() {
+    if (fd_ >= 0) {
+      ::close(fd_);
+      std::remove(tmp_.c_str());
+    }
+  }
+  StreamedFile(const StreamedFile&) = delete;
+  StreamedFile& operator=(const StreamedFile&) = delete;
+  fmt::memory_buffer& buffer() { return buf_; }
+  void maybe_flush() {
+    if (buf_.size() >= kChunk) flush();
+  }
+  void commit() {
+    flush();
+    if (::fsync(fd_) != 0) fail("fsync failed");
+    const int fd = fd_;
+    fd_ = -1;
+    if (::close(fd) != 0) {
+      const int err = errno;
+      std::remove(tmp_.c_str());
+      throw Error("cannot write '" + path_ + "': close failed: " + std::strerror(err));
+    }
+    commit_temp_file(tmp_, path_);
+  }
+
+ private:
+  static constexpr std::size_t kChunk = std::size_t{1} << 20;
+  [[noreturn]] void fail(const char* what) {
+    const int err = errno;
+    throw Error("cannot write '" + path_ + "': " + what + ": " + std::strerror(err));
+  }
+  void flush() {
+    const char* p = buf_.data();
+    std::size_t left = buf_.size();
+    while (left > 0) {
+      const ssize_t n = ::write(fd_, p, left);
+      if (n < 0) {
+        if (errno == EINTR) continue;
+        fail("write failed");
+      }
+      p += n;
+      left -= static_cast<std::size_t>(n);
+    }
+    buf_.clear();
+  }
+  std::string path_, tmp_;
+  int fd_ = -1;
+  fmt::memory_buffer buf_;
+};
 
 }  // namespace
 
@@ -86,6 +136,21 @@ std::string euroc_csv(const model::Readings& r, const std::vector<Vec3>* omega) 
     s += fmt::format("{},{},{},{},{},{},{}\n", r.t_ns[k], num(w(0)), num(w(1)), num(w(2)), num(a(0)), num(a(1)), num(a(2)));
   }
   return s;
+}
+
+void write_euroc_file(const std::string& path, const model::Readings& r, const std::vector<Vec3>* omega) {
+  if (omega && omega->size() != r.size()) throw Error("write_euroc_file: gyro column count differs from the readings");
+  StreamedFile out(path);
+  auto& b = out.buffer();
+  fmt::format_to(std::back_inserter(b), "{}\n", kEurocHeader);
+  for (std::size_t k = 0; k < r.size(); ++k) {
+    const Vec3 w = omega ? (*omega)[k] : Vec3::Zero();
+    const Vec3& a = r.y_mps2[k];
+    // {} is the shortest text that reads back to the same double, as num() in euroc_csv
+    fmt::format_to(std::back_inserter(b), "{},{},{},{},{},{},{}\n", r.t_ns[k], w(0), w(1), w(2), a(0), a(1), a(2));
+    out.maybe_flush();
+  }
+  out.commit();
 }
 
 std::vector<Vec3> ideal_rate_at_samples(const model::Readings& r, const sim::Trajectory& truth) {
@@ -132,10 +197,10 @@ std::size_t TruthTable::nearest(std::int64_t t) const {
 
 TruthTable read_truth_csv(const std::string& path) {
   TruthTable tt;
-  read_csv_with_header(path, kTruthHeader, [&](std::size_t line, const std::vector<std::string>& f, const std::vector<std::string>& names) {
+  read_csv_with_header(path, kTruthHeader, [&](std::size_t line, const std::vector<std::string_view>& f, const std::vector<std::string>& names) {
     const std::int64_t t = field_int(path, line, names[0], f[0]);
     if (!tt.t_ns.empty() && t <= tt.t_ns.back())
-      throw Error(path + ":" + std::to_string(line) + ": field t_ns: timestamps must increase (" + f[0] + " after " + std::to_string(tt.t_ns.back()) + ")");
+      throw Error(path + ":" + std::to_string(line) + ": field t_ns: timestamps must increase (" + detail::excerpt(f[0]) + " after " + std::to_string(tt.t_ns.back()) + ")");
     double v[13];
     for (int i = 0; i < 13; ++i) v[i] = field_double(path, line, names[static_cast<std::size_t>(1 + i)], f[static_cast<std::size_t>(1 + i)]);
     tt.t_ns.push_back(t);
@@ -160,7 +225,7 @@ std::string schedule_csv(const sim::NominalSchedule& nominal) {
 
 std::vector<calib::NominalWindow> read_schedule_csv(const std::string& path) {
   std::vector<calib::NominalWindow> w;
-  read_csv_with_header(path, kScheduleHeader, [&](std::size_t line, const std::vector<std::string>& f, const std::vector<std::string>& names) {
+  read_csv_with_header(path, kScheduleHeader, [&](std::size_t line, const std::vector<std::string_view>& f, const std::vector<std::string>& names) {
     calib::NominalWindow nw;
     nw.up_B = Vec3(field_double(path, line, names[1], f[1]), field_double(path, line, names[2], f[2]), field_double(path, line, names[3], f[3]));
     if (std::abs(nw.up_B.norm() - 1.0) > 0.01)

@@ -9,7 +9,11 @@
 //                 bias_floor_tau_s (s), gauss_markov_sd (m/s²), gauss_markov_tau_s (s);
 //               "units" {term: unit}, "convention" (how N, B, K are read), and the record:
 //               "samples", "sample_rate_hz", "duration_s" (first to last timestamp), "data" (its
-//               path), "accelbench_version".
+//               path), "accelbench_version"; with the file's clock given (the command gives
+//               it) "clock" (clock_json), "timing" (file, rate_option, bursty_retimed) and
+//               "readings_unit" (also written whenever the readings are counts).
+//   Readings in counts (--units counts): every m/s² above is counts instead (adev_x_counts,
+//   noise_density in counts/sqrt(Hz), ...), and "units" says so.
 #include <array>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -17,6 +21,7 @@
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/allan.hpp"
 #include "accelbench/model/readings.hpp"
+#include "accelbench/study/io/readings.hpp"
 
 namespace accelbench::study {
 
@@ -39,9 +44,11 @@ StaticPart longest_static_part(const model::Readings& readings);
 /// First to last timestamp, s (0 for fewer than two samples).
 double record_duration_s(const model::Readings& readings);
 
-std::string allan_csv(const AllanAnalysis& analysis);
-/// readings: the record the analysis is of; data_path: its file, as given.
+std::string allan_csv(const AllanAnalysis& analysis, ReadingsUnit unit = ReadingsUnit::mps2);
+/// readings: the record the analysis is of; data_path: its file, as given; clock: the file's
+/// stamps (nullptr: not written).
 nlohmann::json allan_json(const AllanAnalysis& analysis, const model::Readings& readings,
-                          const std::string& data_path);
+                          const std::string& data_path, ReadingsUnit unit = ReadingsUnit::mps2,
+                          const ClockStats* clock = nullptr, Timing timing = Timing::file);
 
 }  // namespace accelbench::study

@@ -4,14 +4,18 @@
 //
 //   <method>.json       result_json() (result.hpp)
 //   <method>.imu.yaml   kalibr_imu_yaml(), for methods with a triad correction (Estimate::linear)
+//   <method>.imu_tk.calib  imu_tk_calibration(), for the same methods
 //   calibration.json    {"accelbench_version", "data" (readings file), "format" (euroc|imutk|table),
 //                        "intervals" (static intervals detected), "detect_failure" (reason, or ""),
+//                        ["readings_unit" (m/s^2|counts), when known,]
 //                        "methods": one per method run, in order:
-//                          {"method", "ok": true, "result": "<method>.json"[, "kalibr": "<method>.imu.yaml"]}
+//                          {"method", "ok": true, "result": "<method>.json"[, "kalibr": "<method>.imu.yaml"]
+//                           [, "imu_tk": "<method>.imu_tk.calib" when written]}
 //                          or {"method", "ok": false, "failure": reason}}
 //   parameter rows      per parameter of an estimate: value, standard error (std_errors_of), unit
-//                       (calib::parameter_unit); against an injected.yaml, the injected value where
-//                       the truth defines it (injected_values) and z = (estimate − injected) / SE.
+//                       (parameter_unit_in: counts where the readings were counts); against an
+//                       injected.yaml, the injected value where the truth defines it
+//                       (injected_values) and z = (estimate − injected) / SE.
 #include <cstddef>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -25,6 +29,7 @@ namespace accelbench::study {
 
 std::string result_file_name(const std::string& method);  ///< <method>.json
 std::string kalibr_file_name(const std::string& method);  ///< <method>.imu.yaml
+std::string imu_tk_file_name(const std::string& method);  ///< <method>.imu_tk.calib
 
 /// One method of a calibrate run: its estimate, or why it failed.
 struct MethodRun {
@@ -38,6 +43,8 @@ struct CalibrationRun {
   std::size_t intervals = 0;
   std::string detect_failure;
   std::vector<MethodRun> methods;
+  std::optional<ReadingsUnit> unit;  ///< what the readings were (written when set)
+  bool imu_tk_files = false;         ///< <method>.imu_tk.calib written beside each triad result
 };
 
 nlohmann::json calibration_json(const CalibrationRun& run);
@@ -52,6 +59,7 @@ struct ParameterRow {
 
 /// truth: nullptr when none is known (no injected or z). two_point_axis as injected_values.
 std::vector<ParameterRow> parameter_rows(const calib::Estimate& estimate,
-                                         const InjectedTruth* truth = nullptr, int two_point_axis = -1);
+                                         const InjectedTruth* truth = nullptr, int two_point_axis = -1,
+                                         ReadingsUnit unit = ReadingsUnit::mps2);
 
 }  // namespace accelbench::study

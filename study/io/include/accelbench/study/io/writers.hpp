@@ -7,6 +7,8 @@
 //                 at the physics rate: q_WB, ω_B, α_B, f_B at the sensor (SI, body axes),
 //                 pose = schedule index while dwelling (-1 moving), static = 0/1 from the truth
 //   schedule.csv  pose,up_x,up_y,up_z,qw,qx,qy,qz,dwell_start_ns,dwell_end_ns: the nominal plan
+// The readers of truth.csv and schedule.csv stream (line by line), skip a UTF-8 byte-order mark
+// and quote field text escaped in their errors (as the readings' readers).
 #include <string>
 #include <vector>
 
@@ -25,6 +27,10 @@ inline constexpr const char* kScheduleHeader = "pose,up_x,up_y,up_z,qw,qx,qy,qz,
 
 /// EuRoC text of readings; omega_B_radps (one per sample) fills the gyro columns, else zeros.
 std::string euroc_csv(const model::Readings& readings, const std::vector<Vec3>* omega_B_radps = nullptr);
+/// The same text written to path as it is made (a buffer, not the whole text: a long record
+/// needs no second copy in memory), atomically as write_file_atomic.
+void write_euroc_file(const std::string& path, const model::Readings& readings,
+                      const std::vector<Vec3>* omega_B_radps = nullptr);
 /// The truth's body rate at each reading's timestamp (nearest physics step).
 std::vector<Vec3> ideal_rate_at_samples(const model::Readings& readings, const sim::Trajectory& truth);
 

@@ -1,0 +1,69 @@
+#pragma once
+// What every reader of a text file in study/io shares (private to study/io):
+//
+//   LineReader   a file read line by line through a fixed buffer, never whole: LF or CR LF
+//                endings, a UTF-8 byte-order mark at the start of the file skipped; Error for a
+//                missing or unreadable file, a directory, or a line longer than kMaxLineBytes
+//                (not a text data file).
+//   excerpt()    field text safe to quote in a message: bytes outside printable ASCII as \xNN,
+//                at most a few dozen characters (a binary file is never echoed raw).
+//   fields       split on commas (or on commas and blanks), each trimmed of blanks, as views.
+//   numbers      std::from_chars (locale-independent, exact), a leading '+' accepted; overflow
+//                reported as such.
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace accelbench::study::detail {
+
+inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
+
+class LineReader {
+ public:
+  explicit LineReader(const std::string& path);
+  ~LineReader();
+  LineReader(const LineReader&) = delete;
+  LineReader& operator=(const LineReader&) = delete;
+
+  /// The next line without its end (LF or CR LF); false at the end of the file. The view is
+  /// valid until the next call.
+  bool next(std::string_view& line);
+  /// 1-based number of the last line returned.
+  std::size_t line_number() const { return line_; }
+  const std::string& path() const { return path_; }
+  /// Lines the file probably holds, from its size and the lines of the first buffer (for
+  /// reserving the readings); 0 when unknown.
+  std::size_t estimated_lines() const { return estimate_; }
+
+ private:
+  void fill();
+  std::string path_;
+  int fd_ = -1;
+  std::vector<char> buf_;
+  std::size_t begin_ = 0, end_ = 0;  // unread bytes are buf_[begin_, end_)
+  bool eof_ = false;
+  std::size_t line_ = 0;
+  std::size_t estimate_ = 0;
+};
+
+/// A small file whole (a result JSON, a YAML): LineReader's errors (missing, a directory).
+std::string read_small_file(const std::string& path);
+
+/// s for a message: printable ASCII as is, every other byte as \xNN, cut after max_chars
+/// characters with "..." appended.
+std::string excerpt(std::string_view s, std::size_t max_chars = 40);
+
+std::string_view trim(std::string_view s);
+/// Fields of a line into out (cleared): commas_only splits on ',' alone; otherwise blanks and/or
+/// commas separate (",," is an empty field). Every field trimmed of blanks.
+void split_fields(std::string_view line, bool commas_only, std::vector<std::string_view>& out);
+
+enum class NumberStatus { ok, empty, not_a_number, overflow, not_finite };
+/// A decimal floating-point number filling all of s (NaN and infinity parse as not_finite).
+NumberStatus parse_number(std::string_view s, double& value);
+/// A decimal integer filling all of s (overflow when it does not fit in 64 bits).
+NumberStatus parse_integer(std::string_view s, std::int64_t& value);
+
+}  // namespace accelbench::study::detail
