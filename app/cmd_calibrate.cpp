@@ -135,7 +135,10 @@ int run_calibrate(const CalibrateOptions& o) {
   // Injected truth, where known.
   std::optional<study::InjectedTruth> truth;
   const std::string inj_path = o.in.given_or_beside(o.injected, "injected.yaml");
-  if (!inj_path.empty()) truth = study::read_injected_yaml(inj_path);
+  if (!inj_path.empty() && units.unit == study::ReadingsUnit::counts)
+    fmt::print("note: {} is SI and these estimates are in counts: not compared\n", inj_path);
+  else if (!inj_path.empty())
+    truth = study::read_injected_yaml(inj_path);
 
   study::ensure_directory(o.out);
   study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true};

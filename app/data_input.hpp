@@ -6,6 +6,7 @@
 #include <fmt/core.h>
 
 #include <CLI/CLI.hpp>
+#include <cstdio>
 #include <filesystem>
 #include <string>
 
@@ -76,6 +77,7 @@ inline void print_skipped(const std::string& data, const study::ReadReport& rep)
 /// The clock of the file's stamps, its warnings (stderr) and what was done about the stamps.
 inline void print_clock(const char* command, const study::Recording& rec) {
   fmt::print("clock: {}\n", study::clock_summary(rec.clock));
+  std::fflush(stdout);  // the warnings (stderr) after the line they qualify
   for (const std::string& w : rec.clock.warnings())
     fmt::print(stderr, "accelbench {}: warning: the stamps are not a clean sampling clock: {}\n", command, w);
   if (rec.timing == study::Timing::rate_option)

@@ -79,16 +79,17 @@ class MemFile {
 };
 
 /// First byte: format (bits 0-1: euroc, imutk, table, detect), skip_bad_lines (bit 2),
-/// readings in g (bit 3). The rest: the file's content.
+/// readings in g (bit 3), in counts (bit 4, over g), --rate 50 (bit 5), bursty stamps re-timed
+/// and the gyro columns kept (bit 6). The rest: the file's content.
 inline void readers_one(const std::uint8_t* data, std::size_t size) {
   static MemFile file;
   if (size == 0) return;
   const std::uint8_t mode = data[0];
   const std::string& path = file.write(reinterpret_cast<const char*>(data + 1), size - 1);
-  study::ReadOptions options;
+  study::ReadOptions options = study::read_options_for((mode & 16) != 0 ? "counts" : (mode & 8) != 0 ? "g" : "mps2");
   options.skip_bad_lines = (mode & 4) != 0;
-  options.unit_mps2 = (mode & 8) != 0 ? 9.80665 : 1.0;
-  study::ReadReport report;
+  options.rate_hz = (mode & 32) != 0 ? 50.0 : 0.0;
+  options.retime_bursty = options.keep_gyro = (mode & 64) != 0;
   try {
     study::DataFormat format = study::DataFormat::euroc;
     switch (mode & 3) {
@@ -97,6 +98,7 @@ inline void readers_one(const std::uint8_t* data, std::size_t size) {
       case 2: format = study::DataFormat::table; break;
       default: format = study::detect_data_format(path); break;
     }
+    study::ReadReport report;
     if (format == study::DataFormat::table) {
       const study::PoseTable table = study::read_pose_table(path, options, &report);
       const auto obs = study::observations_of(table);
@@ -104,14 +106,28 @@ inline void readers_one(const std::uint8_t* data, std::size_t size) {
       for (std::size_t i = 0; i < table.size(); ++i)
         if (!table.up_B[i].allFinite() || !table.mean_mps2[i].allFinite() || !table.sd_mps2[i].allFinite())
           throw std::logic_error("read_pose_table accepted a non-finite value");
+      if (table.has_sd)
+        for (const Vec3& sd : table.sd_mps2)
+          if (!(sd.minCoeff() > 0)) throw std::logic_error("read_pose_table accepted an sd <= 0");
     } else {
-      const model::Readings r = study::read_readings(path, format, options, &report);
+      const study::Recording rec = study::read_recording(path, format, options);
+      const model::Readings& r = rec.readings;
+      report = rec.report;
       if (r.size() == 0) throw std::logic_error("reader returned no rows without an error");
+      if (r.t_ns.size() != r.size()) throw std::logic_error("timestamps and readings differ in count");
       for (std::size_t i = 1; i < r.t_ns.size(); ++i)
         if (r.t_ns[i] <= r.t_ns[i - 1]) throw std::logic_error("reader accepted non-increasing timestamps");
       for (const Vec3& y : r.y_mps2)
-        if (!y.allFinite()) throw std::logic_error("reader accepted a non-finite reading");
+        if (!y.allFinite() || y.cwiseAbs().maxCoeff() > study::kMaxReadingMagnitude)
+          throw std::logic_error("reader accepted a non-finite or out-of-range reading");
       if (!std::isfinite(r.sample_rate_hz)) throw std::logic_error("non-finite sample rate");
+      if (options.keep_gyro && format == study::DataFormat::euroc && rec.gyro_radps.size() != r.size())
+        throw std::logic_error("gyro columns lost rows");
+      const study::ClockStats& c = rec.clock;
+      if (c.stamps != r.size() || !std::isfinite(c.mean_rate_hz) || !std::isfinite(c.jitter_s) ||
+          !(c.burst_fraction >= 0 && c.burst_fraction <= 1))
+        throw std::logic_error("clock statistics inconsistent with the readings");
+      (void)study::clock_json(c).dump();
     }
     if (report.skipped > 0 && !options.skip_bad_lines) throw std::logic_error("lines skipped without skip_bad_lines");
   } catch (const Error&) {

@@ -226,6 +226,14 @@ Recording read_recording(const std::string& path, DataFormat format, const ReadO
     const std::string_view t = detail::trim(line);
     if (t.empty() || comment_line(t, format)) continue;  // EuRoC: the header (and comments)
     ++rep.data_lines;
+    if (r.t_ns.size() == r.t_ns.capacity()) {
+      // The first buffer's lines were shorter than the rest: grow to what the file holds at
+      // the density read so far, not by doubling (a double-size copy at the end of a long file).
+      const std::size_t more = in.estimated_rows(r.t_ns.size());
+      r.t_ns.reserve(more);
+      r.y_mps2.reserve(more);
+      if (o.keep_gyro) rec.gyro_radps.reserve(more);
+    }
     try {
       detail::split_fields(t, euroc, f);
       if (euroc)

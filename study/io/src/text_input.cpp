@@ -61,6 +61,7 @@ LineReader::LineReader(const std::string& path) : path_(path) {
   // vectors then rarely grow, and reserved pages that are never written cost no memory).
   const std::size_t first = end_ - begin_;
   const auto newlines = static_cast<std::size_t>(std::count(buf_.data() + begin_, buf_.data() + end_, '\n'));
+  if (S_ISREG(st.st_mode)) size_ = static_cast<std::uint64_t>(st.st_size);
   if (S_ISREG(st.st_mode) && newlines > 0 && first > 0)
     estimate_ = static_cast<std::size_t>(static_cast<double>(st.st_size) * static_cast<double>(newlines) /
                                          static_cast<double>(first) * 1.05) +
@@ -96,6 +97,7 @@ bool LineReader::next(std::string_view& line) {
     if (nl) {
       std::size_t len = static_cast<std::size_t>(nl - b);
       begin_ += len + 1;
+      consumed_ += len + 1;
       if (len > 0 && b[len - 1] == '\r') --len;
       line = std::string_view(b, len);
       ++line_;
@@ -105,6 +107,7 @@ bool LineReader::next(std::string_view& line) {
       if (begin_ == end_) return false;
       std::size_t len = end_ - begin_;  // a last line without its end
       begin_ = end_;
+      consumed_ += len;
       if (b[len - 1] == '\r') --len;
       line = std::string_view(b, len);
       ++line_;
@@ -118,6 +121,13 @@ bool LineReader::next(std::string_view& line) {
     }
     fill();
   }
+}
+
+std::size_t LineReader::estimated_rows(std::size_t rows) const {
+  const std::size_t at_least = rows + rows / 8 + 16;
+  if (size_ == 0 || consumed_ == 0) return 2 * rows + 16;
+  const double density = static_cast<double>(rows) / static_cast<double>(consumed_);
+  return std::max(at_least, static_cast<std::size_t>(density * static_cast<double>(size_) * 1.05) + 16);
 }
 
 std::string read_small_file(const std::string& path) {

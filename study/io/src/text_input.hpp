@@ -36,6 +36,9 @@ class LineReader {
   /// Lines the file probably holds, from its size and the lines of the first buffer (for
   /// reserving the readings); 0 when unknown.
   std::size_t estimated_lines() const { return estimate_; }
+  /// When `rows` filled the reserve after the bytes read so far: the rows the whole file
+  /// probably holds at that density (5 % spare), for growing without doubling.
+  std::size_t estimated_rows(std::size_t rows) const;
 
  private:
   void fill();
@@ -46,6 +49,8 @@ class LineReader {
   bool eof_ = false;
   std::size_t line_ = 0;
   std::size_t estimate_ = 0;
+  std::uint64_t size_ = 0;      // of a regular file, else 0
+  std::uint64_t consumed_ = 0;  // bytes before buf_[begin_]
 };
 
 /// A small file whole (a result JSON, a YAML): LineReader's errors (missing, a directory).
