@@ -42,7 +42,7 @@ bool is_yaml(const std::string& p) {
 }
 
 void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, int axis, study::ReadingsUnit unit) {
-  fmt::print("  {:<12} {:>16} {:>13} {:<12}{}\n", "parameter", "estimate", "std error", "unit",
+  fmt::print("  {:<14} {:>16} {:>13} {:<14}{}\n", "parameter", "estimate", "std error", "unit",
              truth ? fmt::format(" {:>16} {:>8}", "injected", "z") : "");
   for (const study::ParameterRow& r : study::parameter_rows(e, truth, axis, unit)) {
     std::string extra;
@@ -50,7 +50,7 @@ void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, in
       extra = fmt::format(" {:>16.9g} {:>8.2f}", *r.injected, *r.z);
     else if (truth)
       extra = fmt::format(" {:>16} {:>8}", "-", "");
-    fmt::print("  {:<12} {:>16.9g} {:>13.4g} {:<12}{}\n", r.name, r.value, r.std_error, r.unit, extra);
+    fmt::print("  {:<14} {:>16.9g} {:>13.4g} {:<14}{}\n", r.name, r.value, r.std_error, r.unit, extra);
   }
   fmt::print("  residual rms {:.4g} {}, {} intervals, condition number {:.3g}\n", e.residual_rms_mps2,
              study::unit_label(unit), e.intervals.size(), e.observability.condition_number);
