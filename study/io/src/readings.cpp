@@ -66,10 +66,11 @@ void note_skip(ReadReport& rep, const std::string& msg) {
   if (rep.first_skipped.size() < 5) rep.first_skipped.push_back(msg);
 }
 
-constexpr const char* kEurocNames[7] = {"#timestamp [ns]",   "w_RS_S_x [rad s^-1]", "w_RS_S_y [rad s^-1]",
-                                        "w_RS_S_z [rad s^-1]", "a_RS_S_x [m s^-2]",   "a_RS_S_y [m s^-2]",
-                                        "a_RS_S_z [m s^-2]"};
-constexpr const char* kImuTkNames[4] = {"t [s]", "ax", "ay", "az"};
+// string_view: passed per field, no strlen per call
+constexpr std::string_view kEurocNames[7] = {"#timestamp [ns]",     "w_RS_S_x [rad s^-1]", "w_RS_S_y [rad s^-1]",
+                                             "w_RS_S_z [rad s^-1]", "a_RS_S_x [m s^-2]",   "a_RS_S_y [m s^-2]",
+                                             "a_RS_S_z [m s^-2]"};
+constexpr std::string_view kImuTkNames[4] = {"t [s]", "ax", "ay", "az"};
 constexpr const char* kRateHint = " (--rate HZ replaces the file's stamps by index/rate)";
 
 bool comment_line(std::string_view t, DataFormat format) {

@@ -175,12 +175,16 @@ std::string_view trim(std::string_view s) {
 void split_fields(std::string_view s, bool commas_only, std::vector<std::string_view>& f) {
   f.clear();
   if (commas_only) {
-    std::size_t start = 0;
-    while (true) {
-      const std::size_t c = s.find(',', start);
-      f.push_back(trim(s.substr(start, c == std::string_view::npos ? std::string_view::npos : c - start)));
-      if (c == std::string_view::npos) break;
-      start = c + 1;
+    // One pass (fields are short: a memchr per field costs more than the scan).
+    const char* p = s.data();
+    const char* const end = p + s.size();
+    const char* start = p;
+    for (;; ++p) {
+      if (p == end || *p == ',') {
+        f.push_back(trim(std::string_view(start, static_cast<std::size_t>(p - start))));
+        if (p == end) break;
+        start = p + 1;
+      }
     }
     return;
   }
