@@ -10,6 +10,7 @@
 #include "accelbench/study/io/allan_report.hpp"  // also model/allan.hpp's fitted lines
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 
@@ -29,7 +30,7 @@ constexpr const char* kAxis[3] = {"x", "y", "z"};
 // Per axis: the measured curve and the fitted terms' lines (model/allan.hpp) over its τ grid.
 study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::string& file_name) {
   study::plot::Figure fig;
-  fig.title = file_name + ": Allan deviation and fitted N, B, K";
+  fig.title = study::gnuplot_enhanced_escape(file_name) + ": Allan deviation and fitted N, B, K";
   const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
   for (std::size_t i = 0; i < 3; ++i) {
     const auto& c = a.curves[i];

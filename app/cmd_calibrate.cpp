@@ -16,6 +16,7 @@
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "commands.hpp"
 #include "data_input.hpp"
 
@@ -150,7 +151,8 @@ int run_calibrate(const CalibrateOptions& o) {
                            study::calibration_json(summary).dump(2) + "\n");
   if (format != study::DataFormat::table && readings.size() > 0)
     plot_intervals(readings, res.intervals, (fs::path(o.out) / "intervals").string(),
-                   fs::path(o.in.data).filename().string() + ": readings and detected static intervals (shaded)");
+                   study::gnuplot_enhanced_escape(fs::path(o.in.data).filename().string()) +
+                       ": readings and detected static intervals (shaded)");
   if (ok == 0) throw Error("every method failed (see above)");
   return failed_explicit > 0 ? kExitFailure : kExitOk;
 }

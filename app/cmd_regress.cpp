@@ -4,6 +4,7 @@
 #include <memory>
 
 #include "accelbench/study/scale/regress.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -19,10 +20,16 @@ void register_regress(CLI::App& app, Runner& run) {
   sub->add_option("--threads", o->threads, "worker threads")->default_val(1);
   sub->add_option("--set", o->sets, "override a scenario key: key.path=value (repeatable)");
   sub->add_option("--out", o->out_dir, "where the studies write (default: a temporary directory)");
+  sub->add_flag("--allow-external", o->allow_external,
+                "let the scenario's external estimators (calibration.external) run their programs; without it a "
+                "scenario that names one is refused");
   sub->callback([&run, o] {
     run = [o]() -> int {
+      study::InterruptGuard guard;
+      o->stop = guard.flag();
       const study::RegressResult r = study::run_regress(*o);
       fmt::print("{}", r.table);
+      if (r.interrupted) return kExitInterrupted;
       return r.ok ? kExitOk : kExitFailure;
     };
   });

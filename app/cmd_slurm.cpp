@@ -7,7 +7,9 @@
 #include <vector>
 
 #include "accelbench/model/types.hpp"  // accelbench::Error, the one error type of every library
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -29,6 +31,7 @@ struct SlurmOptions {
   bool submit = false;
   bool wait = false;
   double wait_timeout_s = 3600.0;
+  bool allow_external = false;
 };
 
 std::string absolute(const std::string& path) {
@@ -39,6 +42,9 @@ int run_slurm(const SlurmOptions& o) {
   namespace fs = std::filesystem;
   if (o.wait && !o.submit) throw Error("slurm: --wait needs --submit");
   if (!fs::is_regular_file(o.scenario)) throw Error(fmt::format("slurm: scenario file '{}' not found", o.scenario));
+  // The shards run the scenario's programs on the cluster: consent here, passed on to them.
+  study::require_external_consent(study::load_scenario(o.scenario, o.sets).calibration, {}, o.allow_external,
+                                  "slurm");
   study::SlurmStudy s;
   // The tasks run on compute nodes with their own working directory: every path is absolute.
   std::error_code ec;
@@ -56,6 +62,7 @@ int run_slurm(const SlurmOptions& o) {
   s.seed = o.seed;
   s.set_overrides = o.sets;
   s.job_name = o.job_name;
+  s.allow_external = o.allow_external;
   const auto layout = study::write_slurm_scripts(s);
   fmt::print("wrote {} ({} shards), {} and {}\n", layout.array_script, s.shards, layout.merge_script,
              layout.submit_script);
@@ -95,6 +102,9 @@ void register_slurm(CLI::App& app, Runner& run) {
   sub->add_option("--set", opt->sets, "scenario override key.path=value, passed to every shard (repeatable)");
   sub->add_option("--accelbench", opt->exe, "accelbench binary the tasks run (default: this one)");
   sub->add_option("--job-name", opt->job_name, "Slurm job name (the merge job gets a -merge suffix)");
+  sub->add_flag("--allow-external", opt->allow_external,
+                "let the scenario's external estimators (calibration.external) run their programs in every shard; without it a "
+                "scenario that names one is refused");
   sub->add_flag("--submit", opt->submit, "submit the array and the dependent merge job; prints both job ids");
   sub->add_flag("--wait", opt->wait,
                 "with --submit: wait until the study settles; exit 0 when merged, 1 naming the failed shards");

@@ -18,7 +18,7 @@ struct SweepArgs {
   std::optional<int> trials;
   int threads = 1;
   std::optional<std::uint64_t> seed;
-  bool no_plots = false, quiet = false;
+  bool no_plots = false, quiet = false, allow_external = false;
   std::string shard = "1/1";
 };
 }  // namespace
@@ -39,6 +39,9 @@ void register_sweep(CLI::App& app, Runner& run) {
                   "the same sweep without --shard then collects the points");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress");
+  sub->add_flag("--allow-external", a->allow_external,
+                "let the scenario's external estimators (calibration.external) run their programs; without it a "
+                "scenario that names one is refused");
   sub->callback([&run, a] {
     run = [a]() -> int {
       study::SweepOptions o;
@@ -51,6 +54,7 @@ void register_sweep(CLI::App& app, Runner& run) {
       o.methods = a->methods;
       o.out_dir = a->out;
       o.plots = !a->no_plots;
+      o.allow_external = a->allow_external;
       o.shard = a->shard == "slurm" ? study::shard_from_slurm_env() : study::parse_shard(a->shard);
       o.progress = !a->quiet && study::ProgressBar::stderr_is_terminal();
       study::InterruptGuard guard;

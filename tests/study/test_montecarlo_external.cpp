@@ -29,6 +29,7 @@ TEST(ParallelMonteCarloExternal, ProgramsRunPerTrialAndFailuresAreCountedWithRea
   o.threads = 2;
   o.out_dir = out.string();
   o.plots = false;
+  o.allow_external = true;
   o.methods = {"known_pose", "external:mean_bias", "external:crash", "external:hang", "external:garbage"};
   const auto r = study::run_study(sc, o);
   ASSERT_TRUE(r.complete);

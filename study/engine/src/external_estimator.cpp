@@ -2,7 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/engine/summary.hpp"
 #include "accelbench/study/io/writers.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/subprocess.hpp"
 
@@ -19,31 +19,98 @@ namespace accelbench::study {
 
 namespace fs = std::filesystem;
 
-std::string substitute_placeholders(const std::string& command,
-                                    const std::vector<std::pair<std::string, std::string>>& values) {
+namespace {
+
+// Substitutes each {name} of text by quote(value); an unknown name or an unclosed '{' is an Error
+// naming command.
+template <class Quote>
+std::string substitute(const std::string& command, const std::string& text,
+                       const std::vector<std::pair<std::string, std::string>>& values, Quote quote) {
   std::string out;
-  for (std::size_t i = 0; i < command.size(); ++i) {
-    if (command[i] != '{') {
-      out += command[i];
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    if (text[i] != '{') {
+      out += text[i];
       continue;
     }
-    const auto close = command.find('}', i);
-    if (close == std::string::npos) throw Error("external command '" + command + "': unclosed '{'");
-    const std::string key = command.substr(i + 1, close - i - 1);
+    const auto close = text.find('}', i);
+    if (close == std::string::npos) throw Error("external command '" + printable(command) + "': unclosed '{'");
+    const std::string key = text.substr(i + 1, close - i - 1);
     bool found = false;
     for (const auto& [k, v] : values)
       if (k == key) {
-        out += shell_quote(v);
+        out += quote(v);
         found = true;
       }
     if (!found) {
       std::string list;
       for (const auto& [k, v] : values) list += (list.empty() ? "{" : ", {") + k + "}";
-      throw Error("external command '" + command + "': unknown placeholder {" + key + "} (known: " + list + ")");
+      throw Error("external command '" + printable(command) + "': unknown placeholder {" + printable(key) +
+                  "} (known: " + list + ")");
     }
     i = close;
   }
   return out;
+}
+
+const std::vector<std::pair<std::string, std::string>>& blank_values() {
+  static const std::vector<std::pair<std::string, std::string>> v = {
+      {"readings", ""}, {"schedule", ""}, {"out", ""}, {"trial", ""}, {"seed", ""}, {"dir", ""}};
+  return v;
+}
+
+}  // namespace
+
+std::string substitute_placeholders(const std::string& command,
+                                    const std::vector<std::pair<std::string, std::string>>& values) {
+  return substitute(command, command, values, [](const std::string& v) { return shell_quote(v); });
+}
+
+std::vector<std::string> external_argv(const ExternalEstimatorSpec& spec,
+                                       const std::vector<std::pair<std::string, std::string>>& values) {
+  if (spec.shell) return shell_argv(substitute_placeholders(spec.command, values));
+  std::vector<std::string> argv;
+  // Split first, substitute after: a value is never split or parsed again.
+  for (const std::string& word : split_command_words(spec.command))
+    argv.push_back(substitute(spec.command, word, values, [](const std::string& v) { return v; }));
+  if (argv.empty()) throw Error("external command '" + printable(spec.command) + "' is empty");
+  return argv;
+}
+
+std::vector<std::string> external_programs(const CalibrationConfig& calibration,
+                                           const std::vector<std::string>& methods) {
+  std::vector<std::string> lines;
+  for (const std::string& m : methods.empty() ? calibration.methods : methods) {
+    if (m.rfind("external:", 0) != 0) continue;
+    for (const ExternalEstimatorSpec& x : calibration.external) {
+      if (x.name != m.substr(9) && x.name != m) continue;
+      std::string program = "/bin/sh";
+      if (!x.shell) {
+        try {
+          const auto words = split_command_words(x.command);
+          program = words.empty() ? std::string() : words.front();
+        } catch (const Error&) {
+          program = "(a command that cannot be split into words)";
+        }
+      }
+      lines.push_back(fmt::format("'{}' runs '{}' (calibration.external '{}', {}: {})", printable(m),
+                                  printable(program), printable(x.name),
+                                  x.shell ? "through /bin/sh -c" : "by argv", printable(x.command)));
+      break;
+    }
+  }
+  return lines;
+}
+
+void require_external_consent(const CalibrationConfig& calibration, const std::vector<std::string>& methods,
+                              bool allowed, const std::string& what) {
+  if (allowed) return;
+  const auto lines = external_programs(calibration, methods);
+  if (lines.empty()) return;
+  std::string list;
+  for (const auto& l : lines) list += "\n  " + l;
+  throw Error(fmt::format("{}: the scenario names external estimator programs, which run only with your "
+                          "consent:{}\nRead the commands, then give --allow-external to run them",
+                          what, list));
 }
 
 namespace {
@@ -170,8 +237,8 @@ namespace {
 
 class External final : public Estimator {
  public:
-  External(std::string name, std::string command, double timeout_s)
-      : name_(std::move(name)), command_(std::move(command)), timeout_s_(timeout_s) {}
+  External(std::string name, ExternalEstimatorSpec spec, double timeout_s)
+      : name_(std::move(name)), spec_(std::move(spec)), timeout_s_(timeout_s) {}
   std::string name() const override { return name_; }
   bool known_poses() const override { return true; }
   // A program that reports only the intrinsic set is treated as orientation-free.
@@ -180,9 +247,8 @@ class External final : public Estimator {
     throw Error(name_ + ": an external estimator needs the trial's readings (run it in a study)");
   }
   calib::Estimate run_trial(const TrialContext& ctx) const override {
-    std::string safe;
-    for (char ch : name_) safe += std::isalnum(static_cast<unsigned char>(ch)) ? ch : '_';
-    const fs::path dir = fs::path(ctx.work_dir) / safe / std::to_string(ctx.trial);
+    // One directory per method and trial; the method's name is the scenario's text.
+    const fs::path dir = fs::path(ctx.work_dir) / file_name_component(name_) / std::to_string(ctx.trial);
     fs::create_directories(dir);
     const std::string readings = (dir / "imu0.csv").string(), schedule = (dir / "schedule.json").string(),
                       out = (dir / "result.json").string(), log = (dir / "log.txt").string();
@@ -195,16 +261,23 @@ class External final : public Estimator {
                              {"dwell_start_ns", p.dwell_start_ns},
                              {"dwell_end_ns", p.dwell_end_ns}});
     std::ofstream(schedule) << sj.dump(1) << '\n';
-    const std::string cmd = substitute_placeholders(command_, {{"readings", readings},
-                                                               {"schedule", schedule},
-                                                               {"out", out},
-                                                               {"trial", std::to_string(ctx.trial)},
-                                                               {"seed", std::to_string(ctx.seed)},
-                                                               {"dir", dir.string()}});
+    const std::vector<std::string> argv = external_argv(spec_, {{"readings", readings},
+                                                                {"schedule", schedule},
+                                                                {"out", out},
+                                                                {"trial", std::to_string(ctx.trial)},
+                                                                {"seed", std::to_string(ctx.seed)},
+                                                                {"dir", dir.string()}});
     SubprocessOptions options;
     options.timeout_s = timeout_s_;  // then SIGKILL at once, as the reason below says
     options.log_path = log;
-    const SubprocessResult po = run_subprocess(shell_argv(cmd), options);
+    options.stop = ctx.stop;
+    const SubprocessResult po = run_subprocess(argv, options);
+    std::error_code ec;
+    if (po.interrupted) {
+      // Not a result: the trial runs again when the study is resumed.
+      fs::remove_all(dir, ec);
+      throw Interrupted(name_ + ": interrupted");
+    }
     const auto tail = [&] {
       std::ifstream in(log);
       std::stringstream ss;
@@ -217,12 +290,12 @@ class External final : public Estimator {
     };
     std::string reason;
     if (!po.started())
-      reason = "cannot start /bin/sh: " + po.start_error;
+      reason = "cannot start '" + printable(argv[0]) + "': " + po.start_error;
     else if (po.timed_out)
       reason = fmt::format("timeout: killed after {:g} s", timeout_s_);
     else if (po.signal)
       reason = fmt::format("crashed: killed by signal {} ({})", po.signal, strsignal(po.signal));
-    else if (po.exit_code > 128 && po.exit_code < 128 + 65)  // the shell's 128 + N: its command died of signal N
+    else if (spec_.shell && po.exit_code > 128 && po.exit_code < 128 + 65)  // the shell's 128 + N: its command died of signal N
       reason = fmt::format("crashed: killed by signal {} ({}), exit status {}", po.exit_code - 128,
                            strsignal(po.exit_code - 128), po.exit_code);
     else if (po.exit_code != 0)
@@ -242,35 +315,35 @@ class External final : public Estimator {
     } catch (const Error& ex) {
       throw Error(std::string("unreadable output: ") + ex.what());
     }
-    std::error_code ec;
     fs::remove_all(dir, ec);
     return e;
   }
 
  private:
-  std::string name_, command_;
+  std::string name_;
+  ExternalEstimatorSpec spec_;
   double timeout_s_;
 };
 
 }  // namespace
 
-std::shared_ptr<const Estimator> make_external_estimator(const std::string& name, const std::string& command,
+std::shared_ptr<const Estimator> make_external_estimator(const std::string& name, const ExternalEstimatorSpec& spec,
                                                          double timeout_s) {
   if (!(timeout_s > 0)) throw Error(fmt::format("external estimator '{}': timeout {} s must be positive", name, timeout_s));
-  // Validate placeholders once, up front, so a typo fails the run and not every trial.
-  substitute_placeholders(command, {{"readings", ""}, {"schedule", ""}, {"out", ""}, {"trial", ""}, {"seed", ""}, {"dir", ""}});
-  return std::make_shared<External>(name, command, timeout_s);
+  // Validate the words and placeholders once, up front, so a typo fails the run and not every trial.
+  external_argv(spec, blank_values());
+  return std::make_shared<External>(name, spec, timeout_s);
 }
 
-std::shared_ptr<const Estimator> external_estimator_for(
-    const std::string& method, const std::vector<std::pair<std::string, std::string>>& external,
-    double timeout_s) {
+std::shared_ptr<const Estimator> external_estimator_for(const std::string& method,
+                                                        const std::vector<ExternalEstimatorSpec>& external,
+                                                        double timeout_s) {
   if (method.rfind("external:", 0) != 0) return nullptr;
   const std::string short_name = method.substr(9);
-  for (const auto& [n, cmd] : external)
-    if (n == short_name || n == method) return make_external_estimator(method, cmd, timeout_s);
+  for (const ExternalEstimatorSpec& x : external)
+    if (x.name == short_name || x.name == method) return make_external_estimator(method, x, timeout_s);
   std::string list;
-  for (const auto& [n, cmd] : external) list += (list.empty() ? "" : ", ") + n;
+  for (const ExternalEstimatorSpec& x : external) list += (list.empty() ? "" : ", ") + x.name;
   throw Error("method '" + method + "': no external estimator '" + short_name +
               "' in the scenario's calibration.external (" +
               (list.empty() ? "none defined" : "defined: " + list) + ")");

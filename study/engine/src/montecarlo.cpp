@@ -20,6 +20,7 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/trial.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/plot/study_plots.hpp"
@@ -56,19 +57,25 @@ std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
   std::vector<std::optional<TrialResult>> slots(window);
   std::uint64_t next = begin, committed = begin;
   bool committing = false;
+  bool halted = false;  // a trial was interrupted: nothing from it on is committed
   std::exception_ptr error;
 
   auto worker = [&] {
     std::unique_lock lk(mu);
     for (;;) {
-      cv_space.wait(lk, [&] { return next >= end || stopping() || next < committed + window || error; });
-      if (next >= end || stopping() || error) break;
+      cv_space.wait(lk, [&] { return next >= end || stopping() || halted || next < committed + window || error; });
+      if (next >= end || stopping() || halted || error) break;
       const std::uint64_t idx = next++;
       lk.unlock();
       std::optional<TrialResult> r;
       try {
         r = trial(idx);
         r->trial = idx;
+      } catch (const Interrupted&) {
+        // Its slot stays empty, so the committed trials stay a prefix ending before it.
+        lk.lock();
+        halted = true;
+        break;
       } catch (...) {
         lk.lock();
         if (!error) error = std::current_exception();
@@ -147,6 +154,7 @@ struct Study {
   std::vector<Vec3> f_prefix;  // f_prefix[i] = Σ_{j<i} f_B[j]
   std::vector<std::string> caveats;
   std::string work_dir;
+  const std::atomic<bool>* stop = nullptr;
   double pose_sd_rad = 0.0;
 };
 
@@ -339,7 +347,7 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   }
   TrialBounds bounds(s, truth, readings, intervals, assoc);
   const TrialContext ctx{readings, intervals, assoc, s.windows, s.truth.sim.nominal, s.scenario.rig.gravity_mps2,
-                         s.pose_sd_rad, s.seed, t, s.work_dir};
+                         s.pose_sd_rad, s.seed, t, s.work_dir, s.stop};
   if (tilt) {
     for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
       const int k = assoc.interval_of_pose[p];
@@ -373,6 +381,8 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
           row.after_deg[mi] = angle_deg(e.linear->correct(iv.mean_mps2), truth_mean_f(s, iv.start_ns, iv.end_ns));
         }
       }
+    } catch (const Interrupted&) {
+      throw;  // not a failure of the method: the whole trial is dropped
     } catch (const std::exception& ex) {
       MethodResult m;
       m.method = est.name();
@@ -404,6 +414,14 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   }
   s.method_names = opt.methods.empty() ? s.scenario.calibration.methods : opt.methods;
   if (s.method_names.empty()) throw Error("run: no calibration method configured");
+  {
+    // Consent before anything is written; a registered estimator of that name runs no program.
+    std::vector<std::string> unregistered;
+    for (const auto& n : s.method_names)
+      if (!(opt.registry && opt.registry->find(n)) && !Registry::global().find(n)) unregistered.push_back(n);
+    if (!unregistered.empty())
+      require_external_consent(s.scenario.calibration, unregistered, opt.allow_external, "run");
+  }
   for (const auto& n : s.method_names) {
     for (const auto& other : s.estimators)
       if (other->name() == n) throw Error("run: method '" + n + "' listed twice");
@@ -421,6 +439,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
 
   fs::create_directories(opt.out_dir);
   s.work_dir = (fs::path(opt.out_dir) / ".work").string();
+  s.stop = opt.stop;
 
   const auto t_start = std::chrono::steady_clock::now();
   // Truth once, shared read-only by every trial (the schedule's motion is not per-trial).
@@ -488,7 +507,13 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.trials_done = done;
   info.wall_s = wall();
   write_file_atomic(summary_path, build_summary(acc, info).dump(2) + "\n");
-  if (resumed > 0 && opt.plots && resumed < end - begin) (void)run_trial(s, begin, &tilt);  // the tilt figure's trial
+  if (resumed > 0 && opt.plots && resumed < end - begin) {
+    try {
+      (void)run_trial(s, begin, &tilt);  // the tilt figure's trial
+    } catch (const Interrupted&) {
+      tilt.clear();
+    }
+  }
   const auto t_loop = std::chrono::steady_clock::now();
   run_ordered(begin + resumed, end, opt.threads, trial_fn, commit, opt.stop);
   csv.flush();
@@ -517,8 +542,21 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
     TiltTable tt{s.method_names, rows, begin};
     res.plots = write_study_plots(opt.out_dir, res.summary, trials_path, tt);
   }
+  // The scratch directories of failed external trials stay (external_estimator.hpp); the
+  // rest of the scratch tree, empty, goes.
   std::error_code ec;
-  fs::remove_all(s.work_dir, ec);
+  for (const auto& method_dir : fs::directory_iterator(s.work_dir, ec)) {
+    std::error_code ec2;
+    std::size_t kept = 0;
+    for (auto it = fs::directory_iterator(method_dir.path(), ec2); !ec2 && it != fs::directory_iterator(); it.increment(ec2))
+      ++kept;
+    res.kept_trial_dirs += kept;
+    if (kept == 0) fs::remove(method_dir.path(), ec2);
+  }
+  if (res.kept_trial_dirs > 0)
+    res.work_dir = s.work_dir;
+  else
+    fs::remove(s.work_dir, ec);
   return res;
 }
 

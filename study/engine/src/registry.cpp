@@ -56,7 +56,7 @@ Registry& Registry::global() {
 }
 
 std::shared_ptr<const Estimator> resolve_estimator(const std::string& name, const Registry* registry,
-                                                   const std::vector<std::pair<std::string, std::string>>& external,
+                                                   const std::vector<ExternalEstimatorSpec>& external,
                                                    double external_timeout_s) {
   if (registry)
     if (auto e = registry->find(name)) return e;

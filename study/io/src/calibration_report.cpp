@@ -1,12 +1,13 @@
 #include "accelbench/study/io/calibration_report.hpp"
 
 #include "accelbench/calib/parameters.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
 
-std::string result_file_name(const std::string& method) { return method + ".json"; }
-std::string kalibr_file_name(const std::string& method) { return method + ".imu.yaml"; }
+std::string result_file_name(const std::string& method) { return file_name_component(method) + ".json"; }
+std::string kalibr_file_name(const std::string& method) { return file_name_component(method) + ".imu.yaml"; }
 
 nlohmann::json calibration_json(const CalibrationRun& run) {
   nlohmann::json j = {{"accelbench_version", version()},

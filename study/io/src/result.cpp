@@ -9,6 +9,7 @@
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/model/misalignment.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -160,7 +161,8 @@ std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz) {
   if (!e.linear) throw Error("method " + e.method + " calibrates single axes: no triad matrix for a Kalibr imu.yaml");
   const model::KalibrForm k = model::kalibr_of(e.linear->M);
   std::string s;
-  s += "# Kalibr-style IMU parameters (accelerometer part), accelbench " + version() + ", method " + e.method + "\n";
+  s += "# Kalibr-style IMU parameters (accelerometer part), accelbench " + version() + ", method " +
+       comment_text(e.method) + "\n";
   s += "# Kalibr's scale-misalignment model: y = M C_i_b f + b, here M = accelerometers.M (lower-triangular),\n";
   s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. SI units.\n";
   if (e.method == "orientation_free") s += "# orientation_free: C_i_b is the triad's own frame, not a body mounting.\n";
@@ -218,11 +220,16 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
   const model::Intrinsic I = model::intrinsic_of(lin);
   const auto& d = p.det;
   std::string s;
-  s += "# Parameters injected into trial " + std::to_string(trial) + " of scenario " + sc.name + " (SI units).\n";
+  s += "# Parameters injected into trial " + std::to_string(trial) + " of scenario " + comment_text(sc.name) +
+       " (SI units).\n";
   s += "# linear: the truth the 12-parameter estimators are compared on, y = M f_B + b with\n";
   s += "#   M = (I + M_dev) C_SB (rows = axes, f_B in body axes), b = K0 + turn-on bias of this trial.\n";
   s += "# intrinsic: the mount-invariant truth of orientation_free (gains, angles between axes, biases).\n";
-  s += "scenario: " + sc.name + "\n";
+  try {
+    s += "scenario: " + yaml_scalar(sc.name) + "\n";
+  } catch (const Error& ex) {
+    throw Error(std::string("injected.yaml: the scenario's name: ") + ex.what());
+  }
   s += "seed: " + std::to_string(sc.seed) + "\n";
   s += "trial: " + std::to_string(trial) + "\n";
   s += "gravity_mps2: " + num(sc.rig.gravity_mps2) + "\n";

@@ -16,6 +16,7 @@
 
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/subprocess.hpp"
 
 namespace accelbench::study::plot {
@@ -23,24 +24,27 @@ namespace fs = std::filesystem;
 
 namespace {
 
-std::string quote(const std::string& s) {
-  std::string out = "'";
+std::string quote(const std::string& s) { return gnuplot_quote(s); }
+
+// Styles, dash types and key positions are gnuplot syntax written as they are: the bench's own
+// words only (a title or name never goes here), checked so that no text can become a command.
+void check_syntax(const char* what, const std::string& s, bool quotes_allowed) {
   for (char c : s) {
-    if (c == '\'') out += "''";
-    else if (c == '\n') out += ' ';
-    else out += c;
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == ' ' ||
+                    c == '.' || c == '-' || c == '_' || (quotes_allowed && c == '\'');
+    if (!ok) throw Error(std::string("plot: ") + what + " '" + printable(s) + "' is not a gnuplot " + what);
   }
-  return out + "'";
 }
 
-/// A label or title: enhanced-text markup kept (^ for superscripts) but '_' shown literally.
-std::string quote_text(const std::string& s) {
+// A title as plain text for the script's first comment: the markup escapes taken out again.
+std::string plain_text(const std::string& markup) {
   std::string t;
-  for (char c : s) {
-    if (c == '_') t += "\\_";
-    else t += c;
+  for (std::size_t i = 0; i < markup.size(); ++i) {
+    if (markup[i] == '\\' && i + 1 < markup.size() && std::string_view("^_@&~{}\\").find(markup[i + 1]) != std::string_view::npos)
+      ++i;
+    t += markup[i];
   }
-  return quote(t);
+  return t;
 }
 
 std::string num(double v) {
@@ -128,11 +132,12 @@ Result render(const Figure& figure, const std::string& base) {
   int block = 0;
   const std::size_t n_panels = figure.panels.size();
   if (n_panels > 1)
-    body += fmt::format("set multiplot layout {},1{}\n", n_panels, figure.title.empty() ? "" : " title " + quote_text(figure.title));
+    body += fmt::format("set multiplot layout {},1{}\n", n_panels, figure.title.empty() ? "" : " title " + quote(figure.title));
   for (const Panel& p : figure.panels) {
+    check_syntax("key position", p.key, false);
     body += "unset object\nunset logscale\nset grid\nset style fill solid 0.5 noborder\n";
-    body += "set title " + quote_text(n_panels == 1 && p.title.empty() ? figure.title : p.title) + "\n";
-    body += "set xlabel " + quote_text(p.xlabel) + "\nset ylabel " + quote_text(p.ylabel) + "\n";
+    body += "set title " + quote(n_panels == 1 && p.title.empty() ? figure.title : p.title) + "\n";
+    body += "set xlabel " + quote(p.xlabel) + "\nset ylabel " + quote(p.ylabel) + "\n";
     body += p.key == "off" ? std::string("set key off\n") : "set key " + p.key + "\n";
     if (p.logx) body += "set logscale x\n";
     if (p.logy) body += "set logscale y\n";
@@ -150,9 +155,11 @@ Result render(const Figure& figure, const std::string& base) {
       if (b.heights.empty()) dat += "NaN NaN NaN\n";
       dat += "\n\n";
       items.push_back(fmt::format("{} index {} using 1:2:3 with boxes lc rgb {} title {}", quote(dat_name), block++, quote(h.color),
-                                  quote_text(h.title)));
+                                  quote(h.title)));
     }
     for (const Series& s : p.series) {
+      check_syntax("plot style", s.style, false);
+      check_syntax("dash type", s.dash, true);
       const std::size_t n = std::min(s.x.size(), s.y.size());
       for (std::size_t i = 0; i < n; ++i) dat += num(s.x[i]) + " " + num(s.y[i]) + "\n";
       if (n == 0) dat += "NaN NaN\n";
@@ -161,7 +168,7 @@ Result render(const Figure& figure, const std::string& base) {
       if (!s.color.empty()) item += " lc rgb " + quote(s.color);
       if (s.style.find("line") != std::string::npos || s.style == "steps") item += " lw " + num(s.width);
       if (!s.dash.empty()) item += " dt " + s.dash;
-      item += " title " + quote_text(s.title);
+      item += " title " + quote(s.title);
       items.push_back(item);
     }
     if (items.empty()) {
@@ -175,8 +182,8 @@ Result render(const Figure& figure, const std::string& base) {
   if (n_panels > 1) body += "unset multiplot\n";
 
   const int height = figure.height_px > 0 ? figure.height_px : 420 * static_cast<int>(std::max<std::size_t>(1, n_panels));
-  std::string script = "# " + (figure.title.empty() ? stem : figure.title) + "\n";
-  script += "# data: " + dat_name + " (one block per data set, addressed by index)\n";
+  std::string script = "# " + comment_text(figure.title.empty() ? stem : plain_text(figure.title)) + "\n";
+  script += "# data: " + comment_text(dat_name) + " (one block per data set, addressed by index)\n";
   script += fmt::format("if (!exists('png_out')) png_out = {}\n", quote(stem + ".png"));
   script += fmt::format("if (!exists('svg_out')) svg_out = {}\n", quote(stem + ".svg"));
   script += fmt::format("if (!exists('png_term')) png_term = '{}'\n", "pngcairo");
@@ -240,7 +247,7 @@ Figure readings_figure(const model::Readings& readings, const std::string& title
   const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
   for (int i = 0; i < 3; ++i) {
     auto& p = fig.panels.emplace_back();
-    p.ylabel = std::string("a_") + axis[i] + " [m/s^2]";
+    p.ylabel = std::string("a\\_") + axis[i] + " [m/s^2]";
     p.xlabel = i == 2 ? "t [s]" : "";
     p.key = "off";
     for (const auto& [start_ns, end_ns] : windows_ns)

@@ -11,6 +11,7 @@
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/io/trials_csv.hpp"
 #include "accelbench/calib/parameters.hpp"
+#include "accelbench/study/sys/quote.hpp"
 
 
 namespace accelbench::study {
@@ -74,12 +75,13 @@ std::vector<std::string> write_study_plots(const std::string& dir, const nlohman
       const std::string g = calib::parameter_group(p);
       if (!figs.count(g)) {
         group_order.push_back(g);
-        figs[g].title = m + ": " + g + " errors (estimate - truth; bars) and N(0, CRLB^2) (line)";
+        figs[g].title = gnuplot_enhanced_escape(m) + ": " + gnuplot_enhanced_escape(g) +
+                        " errors (estimate - truth; bars) and N(0, CRLB^2) (line)";
       }
       const Hist& h = hists[m][p];
       const double w = 2 * h.half / kBins;
       plot::Panel panel;
-      panel.title = p;
+      panel.title = gnuplot_enhanced_escape(p);
       panel.xlabel = "error";
       panel.ylabel = "trials per bin";
       plot::Series bars{"errors", {}, {}, "boxes", "#4477aa", 1.0, ""};
@@ -104,7 +106,8 @@ std::vector<std::string> write_study_plots(const std::string& dir, const nlohman
       plot::Figure& f = figs[g];
       f.width_px = 900;
       f.height_px = 260 * static_cast<int>(f.panels.size()) + 40;
-      const std::string base = (fs::path(dir) / ("hist_" + m + "_" + g)).string();
+      // Method names come from the scenario (external:NAME): one safe file-name component.
+      const std::string base = (fs::path(dir) / file_name_component("hist_" + m + "_" + g)).string();
       const plot::Result r = plot::render(f, base);
       if (r.rendered) {
         figures.push_back(base + ".png");
@@ -128,7 +131,7 @@ std::vector<std::string> write_study_plots(const std::string& dir, const nlohman
     }
     panel.series.push_back(std::move(raw));
     for (std::size_t i = 0; i < tilt.methods.size(); ++i) {
-      plot::Series after{"after " + tilt.methods[i], {}, {}, "linespoints", "", 1.0, ""};
+      plot::Series after{"after " + gnuplot_enhanced_escape(tilt.methods[i]), {}, {}, "linespoints", "", 1.0, ""};
       for (const auto& r : tilt.rows)
         if (std::isfinite(r.after_deg[i])) {
           after.x.push_back(r.pose + 1);

@@ -8,9 +8,11 @@
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -120,6 +122,9 @@ RegressResult run_regress(const RegressOptions& o) {
   }
   const std::string out = o.out_dir.empty() ? (fs::temp_directory_path() / "accelbench-regress").string() : o.out_dir;
   nlohmann::ordered_json current = nlohmann::ordered_json::object();
+  // Consent for every study before any runs.
+  for (const auto& path : o.scenarios)
+    require_external_consent(load_scenario(path, o.sets).calibration, {}, o.allow_external, "regress");
   for (const auto& path : o.scenarios) {
     const Scenario sc = load_scenario(path, o.sets);
     const std::string key = sc.name.empty() ? fs::path(path).stem().string() : sc.name;
@@ -128,13 +133,22 @@ RegressResult run_regress(const RegressOptions& o) {
     ro.threads = o.threads;
     ro.registry = o.registry;
     ro.plots = false;
-    ro.out_dir = (fs::path(out) / key).string();
+    ro.allow_external = o.allow_external;
+    ro.stop = o.stop;
+    ro.out_dir = (fs::path(out) / file_name_component(key)).string();  // key: the scenario's name
     ro.trials = o.trials;
     if (!ro.trials && have_baseline && baseline["scenarios"].contains(key) && !o.update)
       ro.trials = baseline["scenarios"][key].at("trials").get<int>();
     if (have_baseline && baseline["scenarios"].contains(key) && !o.update)
       ro.seed = baseline["scenarios"][key].at("seed").get<std::uint64_t>();
     const RunResult rr = run_study(sc, ro);
+    if (!rr.complete) {
+      RegressResult r;
+      r.ok = false;
+      r.interrupted = true;
+      r.table = fmt::format("regress: interrupted in scenario '{}': nothing compared, no baseline written\n", key);
+      return r;
+    }
     current[key] = baseline_entry(rr.summary);
   }
   if (o.update) {

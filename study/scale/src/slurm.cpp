@@ -119,9 +119,21 @@ SlurmLayout slurm_layout(const std::string& out_dir) {
 
 namespace {
 
+// Every value goes into a script line: a control byte (a newline above all) would end that line,
+// and what follows would run in the job, or, before the last #SBATCH line, make sbatch ignore
+// the directives after it. Refused, for every field, whatever line it goes into.
+void check_line_value(const std::string& field, const std::string& value) {
+  for (char c : value)
+    if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
+      throw Error(fmt::format("slurm: {} '{}' contains a control character ({}), which cannot be written into a "
+                              "script line",
+                              field, printable(value), printable(std::string(1, c))));
+}
+
 // #SBATCH lines are read by sbatch itself, not a shell: no quoting is possible there, and
 // '%' starts a filename pattern in --output/--error.
 void check_directive_value(const std::string& field, const std::string& value) {
+  check_line_value(field, value);
   for (char c : value) {
     if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '%' || c == '"' || c == '\'' || c == '\\')
       throw Error(fmt::format("slurm: {} '{}' contains '{}', which cannot be written into an #SBATCH line "
@@ -132,7 +144,7 @@ void check_directive_value(const std::string& field, const std::string& value) {
 
 std::string header(const SlurmStudy& s, std::string_view what) {
   return fmt::format("#!/bin/bash\n# Written by `accelbench slurm` (accelbench {}): {}\n# scenario {}\n",
-                     version(), what, s.scenario_path);
+                     version(), what, comment_text(s.scenario_path));
 }
 
 void common_directives(std::string& t, const SlurmStudy& s) {
@@ -142,6 +154,7 @@ void common_directives(std::string& t, const SlurmStudy& s) {
 
 std::string run_arguments(const SlurmStudy& s) {
   std::string a;
+  if (s.allow_external) a += " --allow-external";
   if (s.trials) a += fmt::format(" --trials {}", *s.trials);
   if (s.seed) a += fmt::format(" --seed {}", *s.seed);
   for (const auto& kv : s.set_overrides) a += " --set " + shell_quote(kv);
@@ -153,6 +166,9 @@ std::string run_arguments(const SlurmStudy& s) {
 void validate(const SlurmStudy& s) {
   if (s.accelbench_exe.empty()) throw Error("slurm: the accelbench executable path is empty");
   if (s.scenario_path.empty()) throw Error("slurm: the scenario path is empty");
+  check_line_value("--accelbench", s.accelbench_exe);
+  check_line_value("the scenario path", s.scenario_path);
+  for (const auto& kv : s.set_overrides) check_line_value("--set", kv);
   if (s.out_dir.empty()) throw Error("slurm: --out is empty (expected a directory)");
   check_directive_value("--out", s.out_dir);
   if (s.shards < 1 || s.shards > 1'000'000)

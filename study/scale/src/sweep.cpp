@@ -11,11 +11,13 @@
 
 #include "accelbench/calib/parameters.hpp"
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -62,6 +64,8 @@ std::optional<nlohmann::ordered_json> reusable_point(const std::string& dir, con
 SweepResult run_sweep(const SweepOptions& o) {
   if (o.out_dir.empty()) throw Error("sweep: no output directory (--out)");
   const auto grid = make_grid(o.axes);
+  // Consent before anything is written (each point's run_study checks again).
+  require_external_consent(load_scenario(o.scenario_path, o.sets).calibration, o.methods, o.allow_external, "sweep");
   SweepResult res;
   res.points = grid.size();
   fs::create_directories(o.out_dir);
@@ -105,6 +109,7 @@ SweepResult run_sweep(const SweepOptions& o) {
     ro.methods = o.methods;
     ro.registry = o.registry;
     ro.stop = o.stop;
+    ro.allow_external = o.allow_external;
     ro.plots = false;
     ro.progress = o.progress;
     ro.out_dir = point_dir;
@@ -149,14 +154,14 @@ SweepResult run_sweep(const SweepOptions& o) {
           for (char ch : others) tag += std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' ? ch : '_';
           name += "_" + tag;
         }
-        for (char& ch : name)
-          if (ch == ':' || ch == '/') ch = '_';
-        const std::string base = (fs::path(o.out_dir) / name).string();
+        // Method names come from the scenario (external:NAME): one safe file-name component.
+        const std::string base = (fs::path(o.out_dir) / file_name_component(name)).string();
         plot::Figure fig;
         fig.width_px = 900;
         plot::Panel panel;
-        panel.title = fmt::format("{}: {} parameters{}", m, g, others.empty() ? "" : " at " + others);
-        panel.xlabel = ax.key;
+        panel.title = fmt::format("{}: {} parameters{}", gnuplot_enhanced_escape(m), gnuplot_enhanced_escape(g),
+                                  others.empty() ? "" : " at " + gnuplot_enhanced_escape(others));
+        panel.xlabel = gnuplot_enhanced_escape(ax.key);
         panel.ylabel = "RMSE (points), CRLB sd (dashed)";
         panel.logx = panel.logy = ax.log;
         panel.key = "outside right";
@@ -164,8 +169,8 @@ SweepResult run_sweep(const SweepOptions& o) {
         std::size_t ci = 0;
         for (const auto& [p, series] : cell.series) {
           const std::string color = kColors[ci++ % 6];
-          plot::Series rmse{p, {}, {}, "linespoints", color, 1.0, ""};
-          plot::Series crlb{p + " CRLB", {}, {}, "lines", color, 1.5, "2"};
+          plot::Series rmse{gnuplot_enhanced_escape(p), {}, {}, "linespoints", color, 1.0, ""};
+          plot::Series crlb{gnuplot_enhanced_escape(p) + " CRLB", {}, {}, "lines", color, 1.5, "2"};
           for (std::size_t i = 0; i < cell.x.size() && i < series.size(); ++i) {
             if (std::isfinite(series[i].first)) {
               rmse.x.push_back(cell.x[i]);

@@ -2,6 +2,7 @@
 #include <algorithm>
 
 #include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/text.hpp"
 #include "sections.hpp"
 
@@ -32,12 +33,23 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
       if (!e.has("command")) e.fail_here("missing required key 'command' (with {readings} {schedule} {out} placeholders)");
       const std::string name = e.string("name", "");
       const std::string cmd = e.string("command", "");
+      const bool shell = e.boolean("shell", false);
       if (cmd.find("{out}") == std::string::npos) e.fail("command", "the command must contain the {out} placeholder (where it writes its result JSON)");
       if (cmd.find("{readings}") == std::string::npos) e.fail("command", "the command must contain the {readings} placeholder");
-      for (const auto& [n, _] : c.external)
-        if (n == name) e.fail("name", "duplicate external estimator name '" + name + "'");
+      if (!shell) {
+        // Run by argv: a command that is not a list of words fails here, not in every trial.
+        std::string why;
+        try {
+          if (split_command_words(cmd).empty()) why = "the command is empty";
+        } catch (const Error& ex) {
+          why = ex.what();
+        }
+        if (!why.empty()) e.fail("command", why);
+      }
+      for (const auto& other : c.external)
+        if (other.name == name) e.fail("name", "duplicate external estimator name '" + name + "'");
       e.finish();
-      c.external.emplace_back(name, cmd);
+      c.external.push_back({name, cmd, shell});
     }
   } else {
     r.out()["external"] = json::array();
@@ -55,7 +67,7 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
     } else
       r.fail("methods", "expected a non-empty list of method names, got " + scalar_text(m));
     std::vector<std::string> valid = known_method_names();
-    for (const auto& [n, _] : c.external) valid.push_back("external:" + n);
+    for (const auto& x : c.external) valid.push_back("external:" + x.name);
     valid.push_back("all");
     c.methods.clear();
     for (std::size_t i = 0; i < names.size(); ++i) {

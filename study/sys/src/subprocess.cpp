@@ -121,6 +121,12 @@ SubprocessResult run_subprocess(const std::vector<std::string>& argv, const Subp
     r.start_error = "empty command";
     return r;
   }
+  const auto stop_requested = [&] { return options.stop && options.stop->load(std::memory_order_relaxed); };
+  if (stop_requested()) {
+    r.interrupted = true;
+    r.start_error = "not started: the bench was interrupted";
+    return r;
+  }
   const bool capture = options.log_path.empty();
   Pipes pipes;
   int write_ends[2] = {-1, -1};
@@ -182,16 +188,23 @@ SubprocessResult run_subprocess(const std::vector<std::string>& argv, const Subp
                                 : Clock::time_point::max();
   const auto grace = std::chrono::duration_cast<Clock::duration>(
       std::chrono::duration<double>(std::clamp(options.kill_grace_s, 0.0, 1e9)));
+  const auto stop_grace = std::chrono::duration_cast<Clock::duration>(
+      std::chrono::duration<double>(std::clamp(options.stop_grace_s, 0.0, 1e9)));
   Clock::time_point kill_at = Clock::time_point::max();
   bool killed = false;
   auto pause = std::chrono::nanoseconds(std::chrono::microseconds(50));
   while (!child.exited()) {
     const auto now = Clock::now();
+    if (!r.interrupted && !killed && stop_requested()) {
+      r.interrupted = true;
+      ::kill(-child.pid, SIGTERM);
+      kill_at = std::min(kill_at, now + stop_grace);
+    }
     if (!r.timed_out && now >= deadline) {
       r.timed_out = true;
       if (grace.count() > 0) {
         ::kill(-child.pid, SIGTERM);
-        kill_at = now + grace;
+        kill_at = std::min(kill_at, now + grace);
       } else {
         ::kill(-child.pid, SIGKILL);
         killed = true;
@@ -200,7 +213,8 @@ SubprocessResult run_subprocess(const std::vector<std::string>& argv, const Subp
       ::kill(-child.pid, SIGKILL);
       killed = true;
     }
-    const auto next = !r.timed_out ? deadline : !killed ? kill_at : Clock::time_point::max();
+    const auto next = std::min(!r.timed_out ? deadline : Clock::time_point::max(),
+                               !killed ? kill_at : Clock::time_point::max());
     pipes.read_some(std::min<std::chrono::nanoseconds>(pause, next - now));
     pause = std::min<std::chrono::nanoseconds>(pause * 2, std::chrono::milliseconds(5));
   }

@@ -12,6 +12,7 @@
 // thread-safe. Its parameters are compared with the truth by name: M00..M22, b0..b2
 // (12-parameter linear model) and gain0..2, angle_xy, angle_xz, angle_yz, b0..b2 (intrinsic
 // set); other names are reported with their estimates and no error.
+#include <atomic>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -35,6 +36,9 @@ struct TrialContext {
   std::uint64_t seed;
   std::uint64_t trial;
   std::string work_dir;  ///< scratch directory of the run
+  /// The study's stop flag (set by SIGINT/SIGTERM): a program an estimator runs is stopped
+  /// when it is set, and the estimator throws Interrupted (sys/progress.hpp). May be null.
+  const std::atomic<bool>* stop = nullptr;
 };
 
 class Estimator {

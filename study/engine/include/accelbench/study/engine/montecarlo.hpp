@@ -40,6 +40,10 @@ struct RunOptions {
   const std::atomic<bool>* stop = nullptr;   ///< set (e.g. by SIGINT): finish trials in flight, stop
   bool progress = false;                     ///< progress bar on stderr
   bool plots = true;                         ///< histograms and the tilt figure (gnuplot)
+  /// The user's consent to run the scenario's external estimator programs: without it a study
+  /// whose methods name one is refused before anything is written (require_external_consent,
+  /// external_estimator.hpp). A resumed study needs it again.
+  bool allow_external = false;
   /// Continue the study already in out_dir (resume.hpp): keep the whole trials of its
   /// trials.csv, rebuild the running summary from them, run the rest.
   bool resume = false;
@@ -55,6 +59,10 @@ struct RunResult {
   nlohmann::ordered_json summary;
   std::string summary_path, trials_path;
   std::vector<std::string> plots;            ///< figure files written
+  /// Scratch directories of failed external trials kept for inspection, under work_dir
+  /// (out_dir/.work/<method>/<trial>/); 0 and "" when none.
+  std::size_t kept_trial_dirs = 0;
+  std::string work_dir;
 };
 
 /// Runs the study, writing out_dir/trials.csv and out_dir/summary.json (atomically; also a
@@ -72,8 +80,10 @@ nlohmann::ordered_json without_timing(nlohmann::ordered_json summary);
 /// The ordered reduction at the heart of run_study, exposed for tests: runs trial(t) for t in
 /// [begin, end) on `threads` worker threads (the caller waits) and calls commit(result) in
 /// increasing t, one call at a time, on whichever worker finds the next result ready. Stops
-/// taking new trials once *stop is set; returns the number committed (always a prefix
-/// [begin, begin + n)). An exception from trial or commit stops the run and is rethrown.
+/// taking new trials once *stop is set, or once a trial throws Interrupted (sys/progress.hpp),
+/// which commits neither that trial nor any after it; returns the number committed (always a
+/// prefix [begin, begin + n)). Any other exception from trial or commit stops the run and is
+/// rethrown.
 std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
                           const std::function<TrialResult(std::uint64_t)>& trial,
                           const std::function<void(TrialResult&&)>& commit, const std::atomic<bool>* stop);

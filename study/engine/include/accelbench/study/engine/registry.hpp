@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "accelbench/study/engine/estimator.hpp"
+#include "accelbench/study/scenario/scenario.hpp"
 
 namespace accelbench::study {
 
@@ -47,7 +48,7 @@ class Registry {
 /// Resolves a method name: the registry (if given) first, then "external:NAME" from the
 /// scenario's calibration.external list, then the built-in calibrators.
 std::shared_ptr<const Estimator> resolve_estimator(const std::string& name, const Registry* registry,
-                                                   const std::vector<std::pair<std::string, std::string>>& external,
+                                                   const std::vector<ExternalEstimatorSpec>& external,
                                                    double external_timeout_s);
 
 }  // namespace accelbench::study

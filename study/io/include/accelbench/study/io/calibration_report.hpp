@@ -23,8 +23,9 @@
 
 namespace accelbench::study {
 
-std::string result_file_name(const std::string& method);  ///< <method>.json
-std::string kalibr_file_name(const std::string& method);  ///< <method>.imu.yaml
+/// <method>.json and <method>.imu.yaml, the method through file_name_component (sys/quote.hpp).
+std::string result_file_name(const std::string& method);
+std::string kalibr_file_name(const std::string& method);
 
 /// One method of a calibrate run: its estimate, or why it failed.
 struct MethodRun {

@@ -11,6 +11,15 @@
 //
 // Rendering never throws for a missing or failing gnuplot: the computation that wanted the
 // figure goes on, and Result says what happened. Files are written atomically.
+//
+// Text: every title, label and key entry is gnuplot enhanced-text markup (m/s^2 is a
+// superscript), written into the script through gnuplot_quote (sys/quote.hpp), so whatever it
+// holds it is only ever a string, never a command. Text from outside the bench (a scenario, a
+// method or parameter name, a file name, a command-line key) goes into it through
+// gnuplot_enhanced_escape, so it is shown as it is:
+//   p.title = gnuplot_enhanced_escape(method) + ": errors, N(0, CRLB^2)";
+// Styles, dash types, key positions and colours are the bench's own words (style and key are
+// checked to be plain words: a name never goes there).
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -22,7 +31,7 @@
 namespace accelbench::study::plot {
 
 struct Series {
-  std::string title;
+  std::string title;            ///< markup (see above)
   std::vector<double> x;
   std::vector<double> y;
   std::string style = "lines";  ///< gnuplot style: lines, points, linespoints, steps, impulses
@@ -79,6 +88,7 @@ struct Result {
 Result render(const Figure& figure, const std::string& base);
 
 /// The readings over time, one panel per axis (m/s² against seconds from the first sample),
+/// titled with title (markup: escape the names in it),
 /// with the given time windows (ns, the readings' clock) shaded: the picture `simulate` draws
 /// with the nominal dwells and `calibrate` with the detected intervals.
 Figure readings_figure(const model::Readings& readings, const std::string& title,

@@ -8,6 +8,7 @@
 //   failures:  f − f₀ > σ · √(N p (1 − p)),  p = max(f₀, 1)/N   (binomial SE)
 // with σ = --sigma (3 by default); a method or parameter missing from the current study is
 // worse too. Improvements pass (update the baseline to keep them).
+#include <atomic>
 #include <optional>
 #include <string>
 #include <vector>
@@ -33,10 +34,13 @@ struct RegressOptions {
   int threads = 1;
   std::string out_dir;                  ///< the studies' output (one subdirectory per scenario)
   const Registry* registry = nullptr;
+  bool allow_external = false;          ///< RunOptions::allow_external of every study (checked first)
+  const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT): stop; nothing is compared or written
 };
 
 struct RegressResult {
   bool ok = true;                       ///< nothing got worse (or update)
+  bool interrupted = false;             ///< stopped by *stop: not ok, no baseline written
   std::vector<RegressFinding> worse;
   nlohmann::ordered_json current;       ///< baseline-shaped figures of this run
   std::string table;                    ///< human-readable comparison

@@ -46,6 +46,8 @@ struct SlurmStudy {
   std::optional<std::uint64_t> seed;
   std::vector<std::string> set_overrides;   ///< --set key=value, passed to every shard
   std::string job_name = "accelbench";
+  /// Pass --allow-external to every shard (the user allowed the scenario's external programs).
+  bool allow_external = false;
 };
 
 /// Where the files of a study under out_dir go.
@@ -57,7 +59,10 @@ struct SlurmLayout {
 };
 SlurmLayout slurm_layout(const std::string& out_dir);
 
-/// Checks a study's fields; throws Error naming the field, its value and what was expected.
+/// Checks a study's fields; throws Error naming the field, its value and what was expected. No
+/// value may hold a control character (a newline would end its script line); the values that go
+/// into #SBATCH lines (--out, --partition, the job name) no blank, quote, backslash or '%'
+/// either. Every value outside #SBATCH lines is written as one shell_quote'd word.
 void validate(const SlurmStudy& study);
 
 /// Script texts (pure; validate() first).

@@ -25,11 +25,20 @@ struct ParamDraw {
   std::function<void(model::SensorParams&, double)> apply;
 };
 
+/// An external estimator program (calibration.external[]), run as the method external:NAME.
+struct ExternalEstimatorSpec {
+  std::string name;
+  /// Command line with {readings} {schedule} {out} … placeholders. Run by argv: split into words
+  /// by split_command_words (sys/quote.hpp), each placeholder substituted inside its word.
+  std::string command;
+  /// true: run by /bin/sh -c instead, the placeholders substituted as shell-quoted words.
+  bool shell = false;
+};
+
 struct CalibrationConfig {
   std::vector<std::string> methods = {"known_pose", "orientation_free"};
   calib::DetectorConfig detector;
-  /// External estimators: name -> command line with {readings} {schedule} {out} placeholders.
-  std::vector<std::pair<std::string, std::string>> external;
+  std::vector<ExternalEstimatorSpec> external;
   double external_timeout_s = 30.0;
 };
 

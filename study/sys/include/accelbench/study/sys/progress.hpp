@@ -3,6 +3,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdint>
+#include <stdexcept>
 #include <string>
 
 namespace accelbench::study {
@@ -28,8 +29,18 @@ class ProgressBar {
   std::chrono::steady_clock::time_point start_, last_;
 };
 
+/// Work given up because the bench was interrupted: not a result and not a failure (it derives
+/// from std::runtime_error, not Error, so that no catch of Error counts it). The Monte Carlo
+/// loop commits no trial from the one that throws it on; a resumed run runs them again.
+class Interrupted : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
 /// Installs SIGINT and SIGTERM handlers for its lifetime that only set a flag (the
-/// previous handlers come back in the destructor). One at a time per process.
+/// previous handlers come back in the destructor). One at a time per process. The handlers
+/// do nothing else (async-signal safety): whoever waits on a child process polls the flag and
+/// signals the child's group itself (SubprocessOptions::stop, sys/subprocess.hpp).
 class InterruptGuard {
  public:
   InterruptGuard();

@@ -12,6 +12,14 @@
 //     3. when the child has exited, SIGKILL what is left of its group (background children
 //        of a program do not outlive it), reap the child, read the rest of its output (to end
 //        of file, or to the deadline while a process outside the group holds a pipe open)
+//   With a stop flag (SubprocessOptions::stop, the InterruptGuard's flag of sys/progress.hpp):
+//   when it is set before the start, nothing is started; when it becomes set while the child
+//   runs, the wait loop (never a signal handler) sends the group SIGTERM, and SIGKILL
+//   stop_grace_s later; either way the result says interrupted. That is how SIGINT/SIGTERM of
+//   the bench reaches the programs it runs, which are in process groups of their own and so
+//   get no signal from the terminal or from kill of the bench. SIGKILL of the bench cannot be
+//   caught: the groups of its running children are left (docs/security.md: finding and
+//   killing them).
 //
 // Safe to call from several threads at once: the capture pipes are O_CLOEXEC (a child that
 // another thread starts meanwhile does not inherit them and hold them open), the child is
@@ -22,6 +30,7 @@
 // the group's id, cannot be given to another process, so no unrelated group is ever hit.
 // Grandchildren are children of the child: once killed, they are reparented to and reaped by
 // init (or the nearest subreaper), never left to this process.
+#include <atomic>
 #include <limits>
 #include <string>
 #include <vector>
@@ -40,6 +49,10 @@ struct SubprocessOptions {
   /// Empty (the default): stdout and stderr are captured into SubprocessResult::out and err.
   /// Otherwise both are appended to this file (created with mode 0644 when missing).
   std::string log_path;
+  /// When set (or once it becomes set): the child is not started, or its group is stopped
+  /// (SIGTERM, then SIGKILL stop_grace_s later). Null (the default): no such check.
+  const std::atomic<bool>* stop = nullptr;
+  double stop_grace_s = 2.0;
 };
 
 struct SubprocessResult {
@@ -47,6 +60,7 @@ struct SubprocessResult {
   /// not found, working_dir or log_path not usable; empty when the child ran.
   std::string start_error;
   bool timed_out = false;  ///< the time limit passed and the group was signalled
+  bool interrupted = false;  ///< the stop flag was set: the child was stopped or never started
   int exit_code = -1;      ///< its exit status when it exited, else -1
   int signal = 0;          ///< the signal that ended it, else 0
   std::string out, err;    ///< captured stdout and stderr (empty with a log_path)
