@@ -120,13 +120,8 @@ Bins bin(const Histogram& h) {
   return b;
 }
 
-Result render(const Figure& figure, const std::string& base) {
-  Result res;
-  const fs::path base_path(base);
-  const fs::path dir = base_path.parent_path().empty() ? fs::path(".") : base_path.parent_path();
-  const std::string stem = base_path.filename().string();
-  const std::string dat_name = stem + ".dat", gp_name = stem + ".gp";
-
+Script gnuplot_script(const Figure& figure, const std::string& stem) {
+  const std::string dat_name = stem + ".dat";
   std::string dat;
   std::string body = "reset\n";
   int block = 0;
@@ -192,6 +187,16 @@ Result render(const Figure& figure, const std::string& base) {
   script += fmt::format("set terminal svg size {},{} dynamic\nset output svg_out\n", figure.width_px, height);
   script += body;
   script += "unset output\n";
+  return {dat, script};
+}
+
+Result render(const Figure& figure, const std::string& base) {
+  Result res;
+  const fs::path base_path(base);
+  const fs::path dir = base_path.parent_path().empty() ? fs::path(".") : base_path.parent_path();
+  const std::string stem = base_path.filename().string();
+  const std::string dat_name = stem + ".dat", gp_name = stem + ".gp";
+  const auto [dat, script] = gnuplot_script(figure, stem);
 
   const std::string dat_path = (dir / dat_name).string(), gp_path = (dir / gp_name).string();
   write_file_atomic(dat_path, dat);
@@ -214,7 +219,7 @@ Result render(const Figure& figure, const std::string& base) {
                       "png_out=" + quote(fs::path(png_tmp).filename().string()) +
                           "; svg_out=" + quote(fs::path(svg_tmp).filename().string()) + "; png_term='" +
                           png_terminal() + "'",
-                      gp_name},
+                      "./" + gp_name},  // never taken for an option
                      run_in_dir);
   const bool ok = run.started() && run.exit_code == 0;
   const std::string log = run.started() ? run.err : run.start_error;

@@ -87,6 +87,14 @@ struct Result {
 /// Writes base.dat and base.gp, then runs gnuplot to base.png (pngcairo, else png) and base.svg.
 Result render(const Figure& figure, const std::string& base);
 
+/// The data and the script render() writes for a figure whose files are stem.dat, stem.png and
+/// stem.svg (pure: nothing written, nothing run). Throws Error for a style, dash type or key
+/// position that is not a plain word.
+struct Script {
+  std::string dat, gp;
+};
+Script gnuplot_script(const Figure& figure, const std::string& stem);
+
 /// The readings over time, one panel per axis (m/s² against seconds from the first sample),
 /// titled with title (markup: escape the names in it),
 /// with the given time windows (ns, the readings' clock) shaded: the picture `simulate` draws
