@@ -137,14 +137,16 @@ std::string gnuplot_quote(std::string_view text) {
   bool plain = true;
   for (std::size_t i = 0; i < text.size() && plain;) {
     const CodePoint cp = decode_utf8(text, i);
-    if (cp.length == 0 || (cp.length == 1 && is_control(static_cast<unsigned char>(text[i])))) plain = false;
+    if (cp.length == 0 || (cp.length == 1 && (is_control(static_cast<unsigned char>(text[i])) || text[i] == '\'')))
+      plain = false;
     i += cp.length == 0 ? 1 : cp.length;
   }
   std::string q;
   if (plain) {
-    q = "'";
-    for (char c : text) q += c == '\'' ? std::string("''") : std::string(1, c);
-    return q + "'";
+    q += '\'';
+    q.append(text);
+    q += '\'';
+    return q;
   }
   q = "\"";
   for (std::size_t i = 0; i < text.size();) {
@@ -246,7 +248,8 @@ std::string file_name_component(std::string_view text) {
   if (safe) return std::string(text);
   std::string base;
   for (char c : text.substr(0, kMax - kTag)) base += is_safe_file_char(c) ? c : '_';
-  if (!base.empty() && (base[0] == '.' || base[0] == '-')) base[0] = '_';
+  if (base.empty()) base.push_back('_');
+  if (base[0] == '.' || base[0] == '-') base[0] = '_';
   return base + fmt::format("-{:08x}", static_cast<std::uint32_t>(fnv1a64(text) ^ (fnv1a64(text) >> 32)));
 }
 

@@ -41,11 +41,12 @@ std::string shell_quote(std::string_view text);
 std::vector<std::string> split_command_words(std::string_view command);
 
 /// A gnuplot string literal whose value is text (NUL bytes dropped: gnuplot strings are C
-/// strings). Single-quoted, with ' doubled, when text is valid UTF-8 without control bytes
-/// (gnuplot substitutes nothing inside single quotes: no `command`, no @macro, no escape);
-/// otherwise double-quoted with \\ \" \n \t \r and octal \0ooo escapes for ` (which gnuplot
-/// would run as a shell command inside double quotes), the other control bytes and bytes that
-/// are not UTF-8. The result never holds a raw newline, so it can never end a command.
+/// strings). Single-quoted when text is valid UTF-8 without control bytes or ' (gnuplot
+/// substitutes nothing inside single quotes: no `command`, no @macro, no escape; and its ''
+/// for a quote misreads runs of quotes, so it is never used); otherwise double-quoted with
+/// \\ \" \n \t \r, and octal \0ooo escapes for ` (which gnuplot would run as a shell command
+/// inside double quotes), the other control bytes and bytes that are not UTF-8. The result
+/// never holds a raw newline, so it can never end a command.
 std::string gnuplot_quote(std::string_view text);
 
 /// text for a label, title or key entry in enhanced-text mode, shown literally: each of
