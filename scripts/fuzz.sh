@@ -4,7 +4,7 @@
 # the committed crash inputs (tests/fuzz/regressions/<target>/).
 #   FUZZ_SECONDS   time per target (default 60)
 #   FUZZ_TIMEOUT   per-input time limit in seconds, beyond which an input counts as a hang (default 10)
-#   FUZZ_TARGETS   targets to run (default: fuzz_scenario fuzz_readers fuzz_expressions)
+#   FUZZ_TARGETS   targets to run (default: fuzz_scenario fuzz_readers fuzz_expressions fuzz_writers)
 # Fails on any crash, hang, sanitizer report, leak, out-of-memory or uncaught exception;
 # the offending input is left in build-fuzz/artifacts/<target>/.
 set -euo pipefail
@@ -13,7 +13,7 @@ cd "$ROOT"
 
 seconds="${FUZZ_SECONDS:-60}"
 timeout_s="${FUZZ_TIMEOUT:-10}"
-targets=(${FUZZ_TARGETS:-fuzz_scenario fuzz_readers fuzz_expressions})
+targets=(${FUZZ_TARGETS:-fuzz_scenario fuzz_readers fuzz_expressions fuzz_writers})
 build="$ROOT/build-fuzz"
 jobs="$(nproc 2>/dev/null || echo 2)"
 

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "fuzz/fuzz_bodies.hpp"
+#include "fuzz/fuzz_writers_body.hpp"
 
 namespace fs = std::filesystem;
 
@@ -50,3 +51,4 @@ void replay(const std::string& target, Body body, std::size_t min_inputs) {
 TEST(FuzzRegressions, Scenario) { replay("fuzz_scenario", accelbench::fuzz::scenario_one, 3); }
 TEST(FuzzRegressions, Readers) { replay("fuzz_readers", accelbench::fuzz::readers_one, 3); }
 TEST(FuzzRegressions, Expressions) { replay("fuzz_expressions", accelbench::fuzz::expressions_one, 3); }
+TEST(FuzzRegressions, Writers) { replay("fuzz_writers", accelbench::fuzz::writers_one, 8); }

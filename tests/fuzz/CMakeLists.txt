@@ -6,9 +6,11 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
 endif()
 
 # The targets reach the scenario and io parts of study/ only (not the Monte Carlo, plots,
-# Slurm or external estimators), instrumented like every library of this build.
+# Slurm or external estimators), instrumented like every library of this build; fuzz_writers
+# also the plot and Slurm script writers (pure text: nothing is written or run) and yaml-cpp,
+# which reads its YAML back.
 add_custom_target(fuzz_targets)
-foreach(target fuzz_scenario fuzz_readers fuzz_expressions)
+foreach(target fuzz_scenario fuzz_readers fuzz_expressions fuzz_writers)
   add_executable(${target} ${target}.cpp)
   target_link_libraries(${target} PRIVATE accelbench::study_scenario accelbench::study_io)
   target_compile_options(${target} PRIVATE -fsanitize=fuzzer,address,undefined -fno-omit-frame-pointer)
@@ -16,3 +18,4 @@ foreach(target fuzz_scenario fuzz_readers fuzz_expressions)
   accelbench_warnings(${target})
   add_dependencies(fuzz_targets ${target})
 endforeach()
+target_link_libraries(fuzz_writers PRIVATE accelbench::study_plot accelbench::study_scale yaml-cpp)
