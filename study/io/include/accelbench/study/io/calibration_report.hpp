@@ -27,9 +27,11 @@
 
 namespace accelbench::study {
 
-std::string result_file_name(const std::string& method);  ///< <method>.json
-std::string kalibr_file_name(const std::string& method);  ///< <method>.imu.yaml
-std::string imu_tk_file_name(const std::string& method);  ///< <method>.imu_tk.calib
+/// <method>.json, <method>.imu.yaml and <method>.imu_tk.calib, the method through
+/// file_name_component (sys/quote.hpp).
+std::string result_file_name(const std::string& method);
+std::string kalibr_file_name(const std::string& method);
+std::string imu_tk_file_name(const std::string& method);
 
 /// One method of a calibrate run: its estimate, or why it failed.
 struct MethodRun {
