@@ -319,7 +319,7 @@ PoseTable read_pose_table(const std::string& path, const ReadOptions& opt, ReadR
                       (near.empty() ? "" : "; did you mean '" + near + "'?"));
         }
         const std::size_t k = static_cast<std::size_t>(it - known.begin());
-        if (col_of[k] >= 0) throw Error(where(in) + ": column '" + header[c] + "' appears twice");
+        if (col_of[k] >= 0) throw Error(where(in) + ": column '" + excerpt(header[c]) + "' appears twice");
         col_of[k] = static_cast<int>(c);
       }
       for (std::size_t k = 0; k < 6; ++k)

@@ -333,7 +333,8 @@ CalibrationFile read_result_json(const std::string& path) {
   try {
     f.json = json::parse(detail::read_small_file(path));
   } catch (const json::parse_error& ex) {
-    throw Error(path + ": not a valid JSON result file (byte " + std::to_string(ex.byte) + "): " + ex.what());
+    throw Error(path + ": not a valid JSON result file (byte " + std::to_string(ex.byte) + "): " +
+                detail::excerpt(ex.what(), 200));  // the parser quotes what it read: escaped
   }
   if (!f.json.is_object() || !f.json.contains("method")) throw Error(path + ": not an accelbench result file (no \"method\" key)");
   f.method = f.json["method"].is_string() ? f.json["method"].get<std::string>() : "";
