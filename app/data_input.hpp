@@ -30,14 +30,16 @@ struct DataInput {
     sub->add_option("--units", units,
                     "unit of the readings in the file: mps2 | g | counts (raw numbers, kept as they are: the "
                     "calibration then maps counts; default mps2)");
-    sub->add_option("--rate", rate_hz,
-                    "replace the file's timestamps by first + index/RATE (Hz): for stamps that repeat, go back "
-                    "or come in bursts")
+    sub->add_option(
+           "--rate", rate_hz,
+           "replace the file's timestamps by first + index/RATE (Hz): for stamps that repeat, go back "
+           "or come in bursts")
         ->check(CLI::Range(1e-9, 1e9));
     if (retimes)
-      sub->add_flag("--keep-stamps", keep_stamps,
-                    "keep bursty stamps as they are (by default they are re-timed to a uniform grid at their mean "
-                    "rate before static-interval detection)");
+      sub->add_flag(
+          "--keep-stamps", keep_stamps,
+          "keep bursty stamps as they are (by default they are re-timed to a uniform grid at their mean "
+          "rate before static-interval detection)");
     sub->add_flag("--skip-bad-lines", skip_bad_lines,
                   "skip malformed data lines (their count is reported) instead of failing");
   }
@@ -83,10 +85,11 @@ inline void print_clock(const char* command, const study::Recording& rec) {
   if (rec.timing == study::Timing::rate_option)
     fmt::print("stamps replaced by first + index/rate at {:.6g} Hz (--rate)\n", rec.readings.sample_rate_hz);
   else if (rec.timing == study::Timing::bursty_retimed)
-    fmt::print("bursty stamps re-timed to a uniform grid at their mean rate {:.6g} Hz before static-interval "
-               "detection (interval times are on that grid; --keep-stamps keeps the file's stamps, --rate HZ sets "
-               "the rate)\n",
-               rec.readings.sample_rate_hz);
+    fmt::print(
+        "bursty stamps re-timed to a uniform grid at their mean rate {:.6g} Hz before static-interval "
+        "detection (interval times are on that grid; --keep-stamps keeps the file's stamps, --rate HZ sets "
+        "the rate)\n",
+        rec.readings.sample_rate_hz);
 }
 
 inline void print_read_notes(const char* command, const std::string& data, const study::Recording& rec) {

@@ -49,9 +49,10 @@ void generate(const std::string& path) {
   if (!f) throw std::runtime_error("cannot write " + tmp);
   // twelve directions (an icosahedron's vertices): enough distinct poses for every method
   const double a = 0.5257311121191336, b = 0.85065080835204;
-  const Vec3 up[12] = {{-a, b, 0}, {a, b, 0}, {-a, -b, 0}, {a, -b, 0}, {0, -a, b}, {0, a, b},
-                       {0, -a, -b}, {0, a, -b}, {b, 0, -a}, {b, 0, a}, {-b, 0, -a}, {-b, 0, a}};
-  const std::size_t dwell = static_cast<std::size_t>(60 * kRate_hz), move = static_cast<std::size_t>(5 * kRate_hz);
+  const Vec3 up[12] = {{-a, b, 0},  {a, b, 0},  {-a, -b, 0}, {a, -b, 0}, {0, -a, b},  {0, a, b},
+                       {0, -a, -b}, {0, a, -b}, {b, 0, -a},  {b, 0, a},  {-b, 0, -a}, {-b, 0, a}};
+  const std::size_t dwell = static_cast<std::size_t>(60 * kRate_hz),
+                    move = static_cast<std::size_t>(5 * kRate_hz);
   Noise n;
   fmt::memory_buffer buf;
   fmt::format_to(std::back_inserter(buf), "{}\n", study::kEurocHeader);
@@ -61,10 +62,11 @@ void generate(const std::string& path) {
     const Vec3& u1 = up[(cycle + 1) % 12];
     const double s = in < dwell ? 0.0 : static_cast<double>(in - dwell + 1) / static_cast<double>(move + 1);
     const Vec3 f_B = 9.80665 * ((1 - s) * u0 + s * u1).normalized();
-    const auto t_ns = static_cast<std::int64_t>(1'403'636'579'758'555'392LL + static_cast<std::int64_t>(k) * 5'000'000);
-    fmt::format_to(std::back_inserter(buf), "{},{},{},{},{},{},{}\n", t_ns, 0.002 * n.normal(), 0.002 * n.normal(),
-                   0.002 * n.normal(), f_B(0) + 0.02 * n.normal(), f_B(1) + 0.02 * n.normal(),
-                   f_B(2) + 0.02 * n.normal());
+    const auto t_ns =
+        static_cast<std::int64_t>(1'403'636'579'758'555'392LL + static_cast<std::int64_t>(k) * 5'000'000);
+    fmt::format_to(std::back_inserter(buf), "{},{},{},{},{},{},{}\n", t_ns, 0.002 * n.normal(),
+                   0.002 * n.normal(), 0.002 * n.normal(), f_B(0) + 0.02 * n.normal(),
+                   f_B(1) + 0.02 * n.normal(), f_B(2) + 0.02 * n.normal());
     if (buf.size() > (1u << 20)) {
       std::fwrite(buf.data(), 1, buf.size(), f);
       buf.clear();
@@ -95,10 +97,11 @@ static void BM_ReadEuroc10M(benchmark::State& state) {
   }
   state.counters["samples"] = static_cast<double>(rows);
   state.counters["file_MB"] = bytes / 1e6;
-  state.counters["MB_per_s"] = benchmark::Counter(bytes / 1e6 * static_cast<double>(state.iterations()),
-                                                  benchmark::Counter::kIsRate);
+  state.counters["MB_per_s"] =
+      benchmark::Counter(bytes / 1e6 * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
   state.counters["peak_rss_MiB"] = peak_rss_mib();  // the whole process: the readings dominate
-  state.counters["readings_MiB"] = static_cast<double>(rows) * (sizeof(std::int64_t) + sizeof(Vec3)) / 1048576.0;
+  state.counters["readings_MiB"] =
+      static_cast<double>(rows) * (sizeof(std::int64_t) + sizeof(Vec3)) / 1048576.0;
 }
 BENCHMARK(BM_ReadEuroc10M)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 

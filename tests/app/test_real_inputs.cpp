@@ -12,9 +12,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
@@ -57,7 +56,8 @@ CliRun run(const std::string& args) {
 }
 
 fs::path out_dir(const std::string& name) {
-  const fs::path d = fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("real_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("real_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -117,7 +117,9 @@ const Recorded& recorded() {
       const auto f = csv_fields(l);
       out += f[0] + "," + f[1] + "," + f[2] + "," + f[3];
       for (int i = 4; i < 7; ++i) {
-        const double c = std::clamp(std::round(kOffsetCounts + kCountsPerMps2 * std::stod(f[static_cast<std::size_t>(i)])), 0.0, 65535.0);
+        const double c =
+            std::clamp(std::round(kOffsetCounts + kCountsPerMps2 * std::stod(f[static_cast<std::size_t>(i)])),
+                       0.0, 65535.0);
         out.push_back(',');
         out.append(std::to_string(static_cast<int>(c)));
       }
@@ -136,8 +138,8 @@ const Recorded& recorded() {
 TEST(RealInputs, CountsFileCalibratesInCountsAndSaysSo) {
   const Recorded& rec = recorded();
   const fs::path d = out_dir("counts");
-  const CliRun cal = run("calibrate --data " + q(rec.counts) + " --units counts --schedule " + q(rec.schedule) +
-                         " --method known_pose --no-plots --out " + q(d));
+  const CliRun cal = run("calibrate --data " + q(rec.counts) + " --units counts --schedule " +
+                         q(rec.schedule) + " --method known_pose --no-plots --out " + q(d));
   ASSERT_EQ(cal.code, 0) << cal.output;
   // the table: every bias in counts, every scale in counts/(m/s^2); nothing in m/s^2 alone
   for (const std::string& l : lines_of(cal.output)) {
@@ -169,7 +171,8 @@ TEST(RealInputs, CountsFileCalibratesInCountsAndSaysSo) {
       EXPECT_LT(std::abs(est - kCountsPerMps2 * rec.truth.linear.M(i, k)), 4 * se) << "M" << i << k;
     }
     const double est = j["parameters"]["bias"][i], se = j["std_errors"]["bias"][i];
-    EXPECT_LT(std::abs(est - (kOffsetCounts + kCountsPerMps2 * rec.truth.linear.b_mps2(i))), 4 * se) << "b" << i;
+    EXPECT_LT(std::abs(est - (kOffsetCounts + kCountsPerMps2 * rec.truth.linear.b_mps2(i))), 4 * se)
+        << "b" << i;
   }
 
   const std::string kalibr = slurp(d / "known_pose.imu.yaml");
@@ -190,8 +193,8 @@ TEST(RealInputs, CountsFileCalibratesInCountsAndSaysSo) {
   for (std::size_t k = 0; k < 100; ++k) first_second += f.y_mps2[k] / 100.0;
   EXPECT_NEAR(first_second.norm(), 9.80665, 0.05);  // at rest in the first pose
   // a calibration of counts is not applied to readings read as m/s^2
-  const CliRun mixed = run("apply --calib " + q(d / "known_pose.json") + " --data " + q(rec.counts) + " --out " +
-                           q(d / "mixed.csv"));
+  const CliRun mixed = run("apply --calib " + q(d / "known_pose.json") + " --data " + q(rec.counts) +
+                           " --out " + q(d / "mixed.csv"));
   EXPECT_EQ(mixed.code, 1);
   EXPECT_THAT(mixed.output, HasSubstr("maps readings in counts"));
   EXPECT_THAT(mixed.output, HasSubstr("--units counts"));
@@ -207,14 +210,15 @@ TEST(RealInputs, ApplyWithImuTkFileEqualsApplyWithJsonAndKeepsGyroColumns) {
                 .code,
             0);
   ASSERT_TRUE(fs::exists(d / "cal" / "known_pose.imu_tk.calib"));
-  const CliRun a = run("apply --calib " + q(d / "cal" / "known_pose.json") + " --data " + q(rec.imu) + " --out " +
-                       q(d / "json.csv"));
+  const CliRun a = run("apply --calib " + q(d / "cal" / "known_pose.json") + " --data " + q(rec.imu) +
+                       " --out " + q(d / "json.csv"));
   const CliRun b = run("apply --calib " + q(d / "cal" / "known_pose.imu_tk.calib") + " --data " + q(rec.imu) +
                        " --out " + q(d / "imutk.csv"));
   ASSERT_EQ(a.code, 0) << a.output;
   ASSERT_EQ(b.code, 0) << b.output;
   EXPECT_THAT(a.output, HasSubstr("gyro columns as in the input"));
-  const auto in = lines_of(slurp(rec.imu)), ja = lines_of(slurp(d / "json.csv")), jb = lines_of(slurp(d / "imutk.csv"));
+  const auto in = lines_of(slurp(rec.imu)), ja = lines_of(slurp(d / "json.csv")),
+             jb = lines_of(slurp(d / "imutk.csv"));
   ASSERT_EQ(in.size(), ja.size());
   ASSERT_EQ(in.size(), jb.size());
   EXPECT_EQ(ja[0], in[0]);  // the EuRoC header
@@ -229,7 +233,8 @@ TEST(RealInputs, ApplyWithImuTkFileEqualsApplyWithJsonAndKeepsGyroColumns) {
       gyro_differs += fa[i] != fi[i] || fb[i] != fi[i];  // the gyro text, character for character
       nonzero_gyro += std::stod(fi[i]) != 0.0;
     }
-    for (std::size_t i = 4; i < 7; ++i) worst = std::max(worst, std::abs(std::stod(fa[i]) - std::stod(fb[i])));
+    for (std::size_t i = 4; i < 7; ++i)
+      worst = std::max(worst, std::abs(std::stod(fa[i]) - std::stod(fb[i])));
   }
   EXPECT_EQ(gyro_differs, 0u);
   EXPECT_GT(nonzero_gyro, 100u);  // the simulated rates: a pass-through of zeros would not tell
@@ -247,7 +252,8 @@ TEST(RealInputs, ApplyWithImuTkFileEqualsApplyWithJsonAndKeepsGyroColumns) {
 TEST(RealInputs, NoPlotsWritesNoFigure) {
   const Recorded& rec = recorded();
   const fs::path d = out_dir("noplots");
-  const std::string args = "calibrate --data " + q(rec.imu) + " --schedule " + q(rec.schedule) + " --method known_pose";
+  const std::string args =
+      "calibrate --data " + q(rec.imu) + " --schedule " + q(rec.schedule) + " --method known_pose";
   ASSERT_EQ(run(args + " --out " + q(d / "with")).code, 0);
   ASSERT_EQ(run(args + " --no-plots --out " + q(d / "without")).code, 0);
   EXPECT_TRUE(fs::exists(d / "with" / "intervals.dat"));
@@ -328,7 +334,7 @@ TEST(RealInputs, BurstyTenMinuteStaticRecordGivesItsStaticInterval) {
   EXPECT_THAT(a.output, HasSubstr("re-timed to a uniform grid at their mean rate"));
   const json j = read_json(d / "allan" / "allan.json");
   EXPECT_NEAR(j["sample_rate_hz"].get<double>(), 100.0, 0.5);  // not the median step's 500 Hz
-  EXPECT_GT(j["samples"].get<int>(), 59000);                    // the whole record is one interval
+  EXPECT_GT(j["samples"].get<int>(), 59000);                   // the whole record is one interval
   EXPECT_EQ(j["timing"], "bursty_retimed");
   EXPECT_EQ(j["clock"]["clean"], false);
   EXPECT_NEAR(j["noise_density"][0].get<double>(), 0.02 / std::sqrt(100.0), 0.0004);
@@ -343,8 +349,10 @@ TEST(RealInputs, ByteOrderMarkAccepted) {
   const CliRun r = run("calibrate --data " + q(d / "imu.csv") + " --schedule " + q(rec.schedule) +
                        " --method known_pose --no-plots --out " + q(d / "cal"));
   ASSERT_EQ(r.code, 0) << r.output;
-  write(d / "case1.csv", "\xEF\xBB\xBFgx,gy,gz,x,y,z\r\n0,0,1,0,0,0.930700255\r\n0,0,-1,0,0,-1.081450567\r\n");
-  const CliRun t = run("calibrate --data " + q(d / "case1.csv") + " --units g --method two_point --out " + q(d / "t"));
+  write(d / "case1.csv",
+        "\xEF\xBB\xBFgx,gy,gz,x,y,z\r\n0,0,1,0,0,0.930700255\r\n0,0,-1,0,0,-1.081450567\r\n");
+  const CliRun t =
+      run("calibrate --data " + q(d / "case1.csv") + " --units g --method two_point --out " + q(d / "t"));
   ASSERT_EQ(t.code, 0) << t.output;
   EXPECT_NEAR(read_json(d / "t" / "two_point.json")["parameters"]["k"].get<double>(), 1.006075411, 1e-9);
 }
@@ -361,8 +369,9 @@ TEST(RealInputs, MessagesForDirectoryBinaryOverflowAndZeroSd) {
   write(d / "bin.csv", std::string("\x00\x01\x02\xff\xfe,1,2,3,4,5,6\n", 20));
   const CliRun bin = run("calibrate --data " + q(d / "bin.csv") + " --format euroc --out " + q(d / "o"));
   EXPECT_EQ(bin.code, 1);
-  EXPECT_THAT(bin.output, HasSubstr("bin.csv:1: field 1 (#timestamp [ns]) is not an integer nanosecond timestamp: "
-                                    "'\\x00\\x01\\x02\\xff\\xfe'"));
+  EXPECT_THAT(bin.output,
+              HasSubstr("bin.csv:1: field 1 (#timestamp [ns]) is not an integer nanosecond timestamp: "
+                        "'\\x00\\x01\\x02\\xff\\xfe'"));
   EXPECT_EQ(bin.output.find('\0'), std::string::npos);
   EXPECT_EQ(bin.output.find('\xff'), std::string::npos);
   const CliRun detect = run("calibrate --data " + q(d / "bin.csv") + " --out " + q(d / "o"));
@@ -373,8 +382,9 @@ TEST(RealInputs, MessagesForDirectoryBinaryOverflowAndZeroSd) {
   EXPECT_EQ(big.code, 1);
   EXPECT_THAT(big.output, HasSubstr("big.txt:2: field 3 (ay) is out of range: '1e308'"));
 
-  write(d / "sd0.csv", "gx,gy,gz,x,y,z,n,sd_x,sd_y,sd_z\n0,0,1,0,0,9.8,100,0.01,0.01,0.01\n"
-                       "0,0,-1,0,0,-9.8,100,0,0.01,0.01\n");
+  write(d / "sd0.csv",
+        "gx,gy,gz,x,y,z,n,sd_x,sd_y,sd_z\n0,0,1,0,0,9.8,100,0.01,0.01,0.01\n"
+        "0,0,-1,0,0,-9.8,100,0,0.01,0.01\n");
   const CliRun sd = run("calibrate --data " + q(d / "sd0.csv") + " --out " + q(d / "o"));
   EXPECT_EQ(sd.code, 1);
   EXPECT_THAT(sd.output, HasSubstr("sd0.csv:3: pose row 2: sd_x is 0"));

@@ -29,7 +29,8 @@ using ::testing::Not;
 namespace {
 
 fs::path dir_for(const std::string& name) {
-  const fs::path d = fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("real_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("real_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -51,7 +52,8 @@ std::string error_of(F&& f) {
 const std::string kHdr = std::string(kEurocHeader) + "\n";
 constexpr double kG = units::kStandardGravity_mps2;
 
-std::vector<std::int64_t> uniform_stamps(std::size_t n, std::int64_t step_ns = 10'000'000, std::int64_t t0 = 1'000'000'000) {
+std::vector<std::int64_t> uniform_stamps(std::size_t n, std::int64_t step_ns = 10'000'000,
+                                         std::int64_t t0 = 1'000'000'000) {
   std::vector<std::int64_t> t(n);
   for (std::size_t k = 0; k < n; ++k) t[k] = t0 + static_cast<std::int64_t>(k) * step_ns;
   return t;
@@ -75,7 +77,8 @@ std::vector<std::int64_t> bursty_stamps(std::size_t n, std::uint64_t seed = 1) {
 
 /// EuRoC text of a static triad at `up` poses (dwell_s each, 2 s linear moves between), white
 /// noise 0.02 m/s², at the given stamps (one per sample).
-std::string static_poses_csv(const std::vector<std::int64_t>& t, const std::vector<Vec3>& ups, double dwell_s) {
+std::string static_poses_csv(const std::vector<std::int64_t>& t, const std::vector<Vec3>& ups,
+                             double dwell_s) {
   model::RandomStream noise(3, 0, "noise");
   std::string s = kHdr;
   const auto n_dwell = static_cast<std::size_t>(dwell_s * 100), n_move = std::size_t{200};
@@ -155,7 +158,7 @@ TEST(ClockStats, JitterIsTheRobustSdOfTheSteps) {
 TEST(ClockStats, BurstyStampsUseTheMeanRate) {
   const ClockStats s = clock_stats(bursty_stamps(60000));
   EXPECT_NEAR(s.median_step_s, 0.002, 1e-12);  // the spacing inside a batch
-  EXPECT_NEAR(s.mean_rate_hz, 100.0, 0.5);      // what the sensor really does
+  EXPECT_NEAR(s.mean_rate_hz, 100.0, 0.5);     // what the sensor really does
   EXPECT_GT(s.burst_fraction, 0.8);
   EXPECT_TRUE(s.bursty());
   EXPECT_NEAR(s.sample_rate_hz(), s.mean_rate_hz, 0.0);
@@ -200,8 +203,10 @@ TEST(ClockRetime, RateOptionReplacesTheStampsEvenWhenTheyRepeat) {
   const fs::path d = dir_for("rate");
   // a logger that stamps in whole seconds: many repeats, and one step back
   const std::string p =
-      write(d, "dup.csv", kHdr + "5000000000,0,0,0,0,0,9.8\n5000000000,0,0,0,0,0,9.8\n5000000000,0,0,0,0,0,9.8\n"
-                                 "6000000000,0,0,0,0,0,9.8\n4000000000,0,0,0,0,0,9.8\n");
+      write(d, "dup.csv",
+            kHdr +
+                "5000000000,0,0,0,0,0,9.8\n5000000000,0,0,0,0,0,9.8\n5000000000,0,0,0,0,0,9.8\n"
+                "6000000000,0,0,0,0,0,9.8\n4000000000,0,0,0,0,0,9.8\n");
   EXPECT_THAT(error_of([&] { read_euroc(p); }), HasSubstr("dup.csv:3: timestamp 5000000000 ns is not after"));
   EXPECT_THAT(error_of([&] { read_euroc(p); }), HasSubstr("--rate HZ"));
   ReadOptions o;
@@ -210,12 +215,14 @@ TEST(ClockRetime, RateOptionReplacesTheStampsEvenWhenTheyRepeat) {
   ASSERT_EQ(r.readings.size(), 5u);
   EXPECT_EQ(r.timing, Timing::rate_option);
   EXPECT_EQ(r.readings.sample_rate_hz, 3.0);
-  const std::vector<std::int64_t> want = {5'000'000'000, 5'333'333'333, 5'666'666'667, 6'000'000'000, 6'333'333'333};
+  const std::vector<std::int64_t> want = {5'000'000'000, 5'333'333'333, 5'666'666'667, 6'000'000'000,
+                                          6'333'333'333};
   EXPECT_EQ(r.readings.t_ns, want);
   EXPECT_EQ(r.clock.duplicates, 2u);  // of the file's stamps
   EXPECT_EQ(r.clock.backwards, 1u);
   o.rate_hz = -1;
-  EXPECT_THAT(error_of([&] { read_recording(p, DataFormat::euroc, o); }), HasSubstr("expected a sample rate"));
+  EXPECT_THAT(error_of([&] { read_recording(p, DataFormat::euroc, o); }),
+              HasSubstr("expected a sample rate"));
   std::vector<std::int64_t> big = {9'000'000'000'000'000'000, 0, 0};
   EXPECT_THAT(error_of([&] { retime_uniform(big, 1e-9); }), HasSubstr("largest ns timestamp"));
 }
@@ -251,7 +258,8 @@ TEST(ClockRetime, BurstyStaticRecordYieldsItsStaticIntervals) {
 
 TEST(CountsUnits, RawNumbersKeptAndLabelled) {
   const fs::path d = dir_for("counts");
-  const std::string p = write(d, "c.csv", kHdr + "0,0.1,0.2,0.3,33012,32950,37070\n10000000,0,0,0,33013,32951,37071\n");
+  const std::string p =
+      write(d, "c.csv", kHdr + "0,0.1,0.2,0.3,33012,32950,37070\n10000000,0,0,0,33013,32951,37071\n");
   const InputUnits u = parse_input_units("counts");
   EXPECT_EQ(u.unit, ReadingsUnit::counts);
   EXPECT_EQ(u.scale, 1.0);
@@ -293,7 +301,8 @@ TEST(CountsUnits, ResultKalibrAndTableSayCounts) {
   EXPECT_THAT(y, HasSubstr("accelerometer_noise_density: 0.8  # counts/sqrt(Hz)"));  // 8 / sqrt(100)
   EXPECT_THAT(y, HasSubstr("  # counts (not a Kalibr key"));
   EXPECT_THAT(y, Not(HasSubstr("m/s^2/sqrt(Hz)")));
-  EXPECT_THAT(imu_tk_calibration(*e.linear, ReadingsUnit::counts, "known_pose"), HasSubstr("# readings_unit: counts"));
+  EXPECT_THAT(imu_tk_calibration(*e.linear, ReadingsUnit::counts, "known_pose"),
+              HasSubstr("# readings_unit: counts"));
 }
 
 TEST(KalibrFragment, NoNanForWhatWasNotEstimated) {
@@ -349,10 +358,11 @@ TEST(ImuTkCalibration, RoundTripAndImuTkLayout) {
 TEST(ImuTkCalibration, ReadsImuTksOwnFileAndRejectsOthers) {
   const fs::path d = dir_for("imutk_own");
   // what imu_tk's save writes (Eigen's stream format, 6 significant digits), no comments
-  const std::string p = write(d, "acc.calib",
-                              "        1  0.00930757 -0.00144413\n        0          1   0.0185458\n        0          0  "
-                              "        1\n\n  0.00240188           0           0\n          0  0.00239674           0\n   "
-                              "       0           0  0.00241349\n\n 33123.1\n 32960.4\n 33270.9\n\n");
+  const std::string p =
+      write(d, "acc.calib",
+            "        1  0.00930757 -0.00144413\n        0          1   0.0185458\n        0          0  "
+            "        1\n\n  0.00240188           0           0\n          0  0.00239674           0\n   "
+            "       0           0  0.00241349\n\n 33123.1\n 32960.4\n 33270.9\n\n");
   const CalibrationFile f = read_calibration(p);
   EXPECT_FALSE(f.unit_known);
   EXPECT_EQ(f.method, "imu_tk");
@@ -361,7 +371,8 @@ TEST(ImuTkCalibration, ReadsImuTksOwnFileAndRejectsOthers) {
   const std::string short_file = write(d, "short.calib", "1 0 0\n0 1 0\n");
   EXPECT_THAT(error_of([&] { read_calibration(short_file); }), HasSubstr("6 numbers, expected 21"));
   const std::string junk = write(d, "junk.calib", "1 0 0 x\n");
-  EXPECT_THAT(error_of([&] { read_calibration(junk); }), HasSubstr("junk.calib:1: not an imu_tk calibration: 'x'"));
+  EXPECT_THAT(error_of([&] { read_calibration(junk); }),
+              HasSubstr("junk.calib:1: not an imu_tk calibration: 'x'"));
   const std::string zero = write(d, "zero.calib", "1 0 0 0 1 0 0 0 1\n0 0 0 0 1 0 0 0 1\n0 0 0\n");
   EXPECT_THAT(error_of([&] { read_calibration(zero); }), HasSubstr("not invertible"));
 }
@@ -373,7 +384,8 @@ TEST(ByteOrderMark, AcceptedAtTheStartOfEveryDataFile) {
   const std::string bom = "\xEF\xBB\xBF";
   const auto e = read_euroc(write(d, "e.csv", bom + kHdr + "0,0,0,0,1,2,3\n10000000,0,0,0,1,2,3\n"));
   EXPECT_EQ(e.size(), 2u);
-  const auto e2 = read_euroc(write(d, "e2.csv", bom + "0,0,0,0,1,2,3\r\n10000000,0,0,0,1,2,3\r\n"));  // no header
+  const auto e2 =
+      read_euroc(write(d, "e2.csv", bom + "0,0,0,0,1,2,3\r\n10000000,0,0,0,1,2,3\r\n"));  // no header
   EXPECT_EQ(e2.t_ns[0], 0);
   EXPECT_EQ(read_imutk(write(d, "i.txt", bom + "0 1 2 3\n0.01 1 2 3\n")).size(), 2u);
   const std::string table = write(d, "t.csv", bom + "gx,gy,gz,x,y,z\n0,0,1,0,0,1\n");
@@ -384,8 +396,10 @@ TEST(ByteOrderMark, AcceptedAtTheStartOfEveryDataFile) {
   n.poses.push_back({Vec3(0, 0, 1), Quat::Identity(), 0, 10});
   EXPECT_EQ(read_schedule_csv(write(d, "s.csv", bom + schedule_csv(n))).size(), 1u);
   // only at the start: elsewhere it is a malformed field
-  EXPECT_THAT(error_of([&] { read_euroc(write(d, "mid.csv", kHdr + "0,0,0,0,1,2,3\n" + bom + "1,0,0,0,1,2,3\n")); }),
-              HasSubstr("mid.csv:3: field 1 (#timestamp [ns]) is not an integer nanosecond timestamp: '\\xef\\xbb\\xbf1'"));
+  EXPECT_THAT(
+      error_of([&] { read_euroc(write(d, "mid.csv", kHdr + "0,0,0,0,1,2,3\n" + bom + "1,0,0,0,1,2,3\n")); }),
+      HasSubstr(
+          "mid.csv:3: field 1 (#timestamp [ns]) is not an integer nanosecond timestamp: '\\xef\\xbb\\xbf1'"));
 }
 
 // ---- messages ----------------------------------------------------------------------------
@@ -405,7 +419,9 @@ TEST(ReaderMessages, ADirectoryIsCalledADirectory) {
 
 TEST(ReaderMessages, BinaryBytesAreEscapedAndTruncated) {
   const fs::path d = dir_for("binary");
-  std::string bytes = "\x7f" "ELF\x02\x01\x01";
+  std::string bytes =
+      "\x7f"
+      "ELF\x02\x01\x01";
   bytes += std::string("\x00\x00\x00\xff\xfe", 5) + std::string(200, 'A') + ",1,2,3,4,5,6\n";
   const std::string p = write(d, "bin.csv", bytes);
   for (const std::string& m : {error_of([&] { read_euroc(p); }), error_of([&] { detect_data_format(p); }),
@@ -415,12 +431,14 @@ TEST(ReaderMessages, BinaryBytesAreEscapedAndTruncated) {
     EXPECT_EQ(m.find('\xff'), std::string::npos) << m;
     EXPECT_LT(m.size(), 400u) << m;
   }
-  EXPECT_THAT(error_of([&] { read_euroc(p); }), HasSubstr("'\\x7fELF\\x02\\x01\\x01\\x00\\x00\\x00\\xff\\xfeAAAA"));
+  EXPECT_THAT(error_of([&] { read_euroc(p); }),
+              HasSubstr("'\\x7fELF\\x02\\x01\\x01\\x00\\x00\\x00\\xff\\xfeAAAA"));
   EXPECT_THAT(error_of([&] { read_euroc(p); }), HasSubstr("AAA...'"));
   EXPECT_THAT(error_of([&] { detect_data_format(p); }), HasSubstr("looks like a binary file"));
   // a line with no end in sight is not text
   const std::string longline = write(d, "long.csv", std::string((1u << 20) + 10, '7'));
-  EXPECT_THAT(error_of([&] { read_euroc(longline); }), HasSubstr("long.csv:1: line longer than 1048576 bytes"));
+  EXPECT_THAT(error_of([&] { read_euroc(longline); }),
+              HasSubstr("long.csv:1: line longer than 1048576 bytes"));
 }
 
 TEST(ReaderMessages, OverflowingSampleNamesFileLineAndField) {
@@ -428,7 +446,8 @@ TEST(ReaderMessages, OverflowingSampleNamesFileLineAndField) {
   const std::string p = write(d, "big.csv", kHdr + "0,0,0,0,1,2,3\n10000000,0,0,0,1,1e308,3\n");
   EXPECT_THAT(error_of([&] { read_euroc(p); }),
               HasSubstr("big.csv:3: field 6 (a_RS_S_y [m s^-2]) is out of range: '1e308'"));
-  EXPECT_THAT(error_of([&] { read_euroc(p, read_options_for("g")); }), HasSubstr("after the conversion to m/s^2"));
+  EXPECT_THAT(error_of([&] { read_euroc(p, read_options_for("g")); }),
+              HasSubstr("after the conversion to m/s^2"));
   const std::string q = write(d, "huge.txt", "0 1 2 3\n0.01 1 2 1e999\n");
   EXPECT_THAT(error_of([&] { read_imutk(q); }),
               HasSubstr("huge.txt:2: field 4 (az) is out of range (beyond the largest double): '1e999'"));

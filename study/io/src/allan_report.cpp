@@ -42,8 +42,9 @@ double record_duration_s(const model::Readings& r) {
 
 std::string allan_csv(const AllanAnalysis& a, ReadingsUnit unit) {
   const auto& c = a.curves;
-  std::string csv = unit == ReadingsUnit::counts ? "tau_s,adev_x_counts,adev_y_counts,adev_z_counts,rel_error\n"
-                                                 : "tau_s,adev_x_mps2,adev_y_mps2,adev_z_mps2,rel_error\n";
+  std::string csv = unit == ReadingsUnit::counts
+                        ? "tau_s,adev_x_counts,adev_y_counts,adev_z_counts,rel_error\n"
+                        : "tau_s,adev_x_mps2,adev_y_mps2,adev_z_mps2,rel_error\n";
   for (std::size_t k = 0; k < c[0].tau_s.size(); ++k)
     csv += fmt::format("{},{},{},{},{}\n", c[0].tau_s[k], c[0].adev[k], c[1].adev[k], c[2].adev[k],
                        c[0].rel_error[k]);

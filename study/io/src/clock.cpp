@@ -89,20 +89,21 @@ ClockStats clock_stats(const std::vector<std::int64_t>& t) {
 std::vector<std::string> ClockStats::warnings() const {
   std::vector<std::string> w;
   if (stamps < 2) return w;
-  if (duplicates > 0)
-    w.push_back(fmt::format("{} duplicate stamp(s) (equal to the one before)", duplicates));
+  if (duplicates > 0) w.push_back(fmt::format("{} duplicate stamp(s) (equal to the one before)", duplicates));
   if (backwards > 0) w.push_back(fmt::format("{} stamp(s) go back in time", backwards));
   if (bursty()) {
     w.push_back(fmt::format(
         "bursty stamps: {} of the steps are shorter than a quarter of the mean step (samples stamped in "
-        "batches, e.g. by the host): the mean rate {:.6g} Hz is the sample rate, not the median step's {:.6g} Hz",
+        "batches, e.g. by the host): the mean rate {:.6g} Hz is the sample rate, not the median step's "
+        "{:.6g} Hz",
         percent(burst_fraction), mean_rate_hz, median_rate_hz));
     return w;  // gaps and jitter are what bursts look like: one warning says it
   }
   const double steps = static_cast<double>(stamps - 1);
-  if (gaps > 0 && (static_cast<double>(gaps) > kMaxGapShare * steps || longest_gap_s > kMaxGapSteps * median_step_s))
-    w.push_back(fmt::format("{} gap(s) longer than {} median steps ({} of the steps), the longest {:.6g} s", gaps,
-                            kGapSteps, percent(static_cast<double>(gaps) / steps), longest_gap_s));
+  if (gaps > 0 &&
+      (static_cast<double>(gaps) > kMaxGapShare * steps || longest_gap_s > kMaxGapSteps * median_step_s))
+    w.push_back(fmt::format("{} gap(s) longer than {} median steps ({} of the steps), the longest {:.6g} s",
+                            gaps, kGapSteps, percent(static_cast<double>(gaps) / steps), longest_gap_s));
   if (median_step_s > 0 && jitter_s > kMaxJitterShare * median_step_s)
     w.push_back(fmt::format("jitter {:.3g} ms is {} of the median step {:.6g} ms", jitter_s * 1e3,
                             percent(jitter_s / median_step_s), median_step_s * 1e3));
@@ -141,8 +142,9 @@ void retime_uniform(std::vector<std::int64_t>& t, double rate_hz) {
   const long double step_ns = 1e9L / static_cast<long double>(rate_hz);
   const long double last = static_cast<long double>(t.size() - 1) * step_ns + static_cast<long double>(t[0]);
   if (last > static_cast<long double>(std::numeric_limits<std::int64_t>::max()) - 1.0L)
-    throw Error(fmt::format("rate {} Hz: {} samples from the first stamp {} ns run past the largest ns timestamp",
-                            rate_hz, t.size(), t[0]));
+    throw Error(
+        fmt::format("rate {} Hz: {} samples from the first stamp {} ns run past the largest ns timestamp",
+                    rate_hz, t.size(), t[0]));
   const std::int64_t t0 = t[0];
   for (std::size_t k = 0; k < t.size(); ++k)
     t[k] = t0 + static_cast<std::int64_t>(std::llround(static_cast<long double>(k) * step_ns));

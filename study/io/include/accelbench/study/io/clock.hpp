@@ -21,10 +21,9 @@
 // spacing inside a burst (e.g. 2 ms for a 100 Hz sensor delivered in batches).
 #include <cstddef>
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace accelbench::study {
 
