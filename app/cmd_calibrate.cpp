@@ -141,7 +141,7 @@ int run_calibrate(const CalibrateOptions& o) {
     truth = study::read_injected_yaml(inj_path);
 
   study::ensure_directory(o.out);
-  study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true};
+  study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true, {}};
   int ok = 0, failed_explicit = 0;
   if (res.outcomes.empty()) throw Error("no calibration method supports these data" + std::string(windows.empty() && format != study::DataFormat::table
                                                                                               ? " (no nominal poses: give --schedule)" : ""));
@@ -154,8 +154,13 @@ int run_calibrate(const CalibrateOptions& o) {
       if (e.linear) {
         study::write_file_atomic((fs::path(o.out) / study::kalibr_file_name(oc.method)).string(),
                                  study::kalibr_imu_yaml(e, src.sample_rate_hz, units.unit));
-        study::write_file_atomic((fs::path(o.out) / study::imu_tk_file_name(oc.method)).string(),
-                                 study::imu_tk_calibration(*e.linear, units.unit, oc.method));
+        try {
+          study::write_file_atomic((fs::path(o.out) / study::imu_tk_file_name(oc.method)).string(),
+                                   study::imu_tk_calibration(*e.linear, units.unit, oc.method));
+        } catch (const Error& ex) {  // a mounting that swaps axes has no imu_tk form: the rest stands
+          summary.no_imu_tk.push_back(oc.method);
+          fmt::print(stderr, "accelbench calibrate: no {}: {}\n", study::imu_tk_file_name(oc.method), ex.what());
+        }
       }
       fmt::print("\n{} -> {}\n", oc.method, jp);
       print_table(e, truth ? &*truth : nullptr, cfg.two_point_axis, units.unit);

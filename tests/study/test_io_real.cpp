@@ -355,6 +355,21 @@ TEST(ImuTkCalibration, RoundTripAndImuTkLayout) {
   }
 }
 
+TEST(ImuTkCalibration, AxesSwappedByTheMountingHaveNoImuTkForm) {
+  model::LinearCalibration c;
+  c.M << 0, 1, 0, -1, 0, 0, 0, 0, 1;  // sensor x along body y: M^-1 has zeros on its diagonal
+  EXPECT_THAT(error_of([&] { imu_tk_calibration(c, ReadingsUnit::mps2, "known_pose"); }),
+              HasSubstr("zero diagonal"));
+  const calib::Estimate e = linear_estimate(c.M, Vec3::Zero());
+  CalibrationRun run;
+  run.methods = {{"known_pose", &e, ""}, {"pose_refine", &e, ""}};
+  run.imu_tk_files = true;
+  run.no_imu_tk = {"known_pose"};
+  const nlohmann::json j = calibration_json(run);
+  EXPECT_FALSE(j["methods"][0].contains("imu_tk"));
+  EXPECT_EQ(j["methods"][1]["imu_tk"], "pose_refine.imu_tk.calib");
+}
+
 TEST(ImuTkCalibration, ReadsImuTksOwnFileAndRejectsOthers) {
   const fs::path d = dir_for("imutk_own");
   // what imu_tk's save writes (Eigen's stream format, 6 significant digits), no comments

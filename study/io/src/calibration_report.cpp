@@ -1,5 +1,7 @@
 #include "accelbench/study/io/calibration_report.hpp"
 
+#include <algorithm>
+
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -22,7 +24,8 @@ nlohmann::json calibration_json(const CalibrationRun& run) {
       e["result"] = result_file_name(m.method);
       if (m.estimate->linear) {
         e["kalibr"] = kalibr_file_name(m.method);
-        if (run.imu_tk_files) e["imu_tk"] = imu_tk_file_name(m.method);
+        if (run.imu_tk_files && std::find(run.no_imu_tk.begin(), run.no_imu_tk.end(), m.method) == run.no_imu_tk.end())
+          e["imu_tk"] = imu_tk_file_name(m.method);
       }
     } else {
       e["failure"] = m.failure;

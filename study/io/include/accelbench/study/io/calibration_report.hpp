@@ -44,7 +44,8 @@ struct CalibrationRun {
   std::string detect_failure;
   std::vector<MethodRun> methods;
   std::optional<ReadingsUnit> unit;  ///< what the readings were (written when set)
-  bool imu_tk_files = false;         ///< <method>.imu_tk.calib written beside each triad result
+  bool imu_tk_files = false;         ///< <method>.imu_tk.calib written beside each triad result...
+  std::vector<std::string> no_imu_tk;  ///< ...except these (M⁻¹ with a zero diagonal: axes swapped)
 };
 
 nlohmann::json calibration_json(const CalibrationRun& run);

@@ -72,6 +72,7 @@ std::string kalibr_imu_yaml(const calib::Estimate& estimate, double sample_rate_
 /// and T = M⁻¹ K⁻¹ (exact for any M⁻¹ with a non-zero diagonal), B = b. After the 21 numbers
 /// (all imu_tk's load reads) '#' comment lines name the method and the units, among them
 /// "# readings_unit: m/s^2|counts" (with counts K is in m/s² per count and B in counts).
+/// Error when M⁻¹ has a zero diagonal entry (a mounting that swaps axes: no unit-diagonal T).
 std::string imu_tk_calibration(const model::LinearCalibration& linear, ReadingsUnit unit,
                                const std::string& method);
 
