@@ -20,9 +20,10 @@ void register_regress(CLI::App& app, Runner& run) {
   sub->add_option("--threads", o->threads, "worker threads")->default_val(1);
   sub->add_option("--set", o->sets, "override a scenario key: key.path=value (repeatable)");
   sub->add_option("--out", o->out_dir, "where the studies write (default: a temporary directory)");
-  sub->add_flag("--allow-external", o->allow_external,
-                "let the scenario's external estimators (calibration.external) run their programs; without it a "
-                "scenario that names one is refused");
+  sub->add_flag(
+      "--allow-external", o->allow_external,
+      "let the scenario's external estimators (calibration.external) run their programs; without it a "
+      "scenario that names one is refused");
   sub->callback([&run, o] {
     run = [o]() -> int {
       study::InterruptGuard guard;

@@ -48,9 +48,10 @@ void register_run(CLI::App& app, Runner& run) {
   sub->add_option("--out", a->out, "output directory (trials.csv, summary.json, figures)");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no table");
-  sub->add_flag("--allow-external", a->allow_external,
-                "let the scenario's external estimators (calibration.external) run their programs; without it a "
-                "scenario that names one is refused (give it again with --resume)");
+  sub->add_flag(
+      "--allow-external", a->allow_external,
+      "let the scenario's external estimators (calibration.external) run their programs; without it a "
+      "scenario that names one is refused (give it again with --resume)");
   sub->add_option("--resume", a->resume,
                   "continue the interrupted study in DIR (scenario, seed, trials, shard and methods from "
                   "DIR/summary.json; the finished trials of DIR/trials.csv are kept)");
@@ -61,8 +62,9 @@ void register_run(CLI::App& app, Runner& run) {
       if (!a->resume.empty()) {
         if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() || !a->methods.empty() ||
             !a->out.empty())
-          throw Error("run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out from "
-                      "DIR/summary.json; give only --threads, --no-plots, --quiet, --allow-external with it");
+          throw Error(
+              "run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out "
+              "from DIR/summary.json; give only --threads, --no-plots, --quiet, --allow-external with it");
         const study::ResumePoint p = study::read_resume_point(a->resume);
         if (p.complete) {
           fmt::print("run --resume {}: the study there is complete; nothing to do\n", a->resume);
@@ -79,7 +81,8 @@ void register_run(CLI::App& app, Runner& run) {
         if (a->scenario.empty()) throw Error("run: a SCENARIO file is required (or --resume DIR)");
         if (a->out.empty()) throw Error("run: --out DIR is required");
         sc = study::load_scenario(a->scenario, a->sets);
-        study::require_external_consent(sc.calibration, a->methods, a->allow_external, "run");  // before any write
+        // Consent before anything is written.
+        study::require_external_consent(sc.calibration, a->methods, a->allow_external, "run");
         study::write_run_input(a->out, a->scenario, a->sets);
       }
       opt.trials = a->trials;
@@ -103,8 +106,9 @@ void register_run(CLI::App& app, Runner& run) {
                  a->threads == 1 ? "" : "s", r.summary_path, r.trials_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
       if (r.kept_trial_dirs > 0)
-        fmt::print("kept the scratch directories of {} failed external trial{} in {}/<method>/<trial>/ (log.txt)\n",
-                   r.kept_trial_dirs, r.kept_trial_dirs == 1 ? "" : "s", r.work_dir);
+        fmt::print(
+            "kept the scratch directories of {} failed external trial{} in {}/<method>/<trial>/ (log.txt)\n",
+            r.kept_trial_dirs, r.kept_trial_dirs == 1 ? "" : "s", r.work_dir);
       if (!r.complete) {
         fmt::print(stderr, "accelbench run: interrupted after {} trials; partial summary (\"complete\": false) written\n",
                    r.trials_done);

@@ -49,8 +49,11 @@ int run_simulate(const SimulateOptions& o) {
   // Readings over time, one panel per axis, the nominal dwell windows shaded.
   std::vector<std::pair<std::int64_t, std::int64_t>> dwells;
   for (const auto& w : simr.nominal.poses) dwells.emplace_back(w.dwell_start_ns, w.dwell_end_ns);
-  const auto fig = study::plot::readings_figure(
-      readings, study::gnuplot_enhanced_escape(sc.name) + ": readings, trial " + std::to_string(o.trial) + " (shaded: nominal dwell windows)", dwells);
+  const auto fig =
+      study::plot::readings_figure(readings,
+                                   study::gnuplot_enhanced_escape(sc.name) + ": readings, trial " +
+                                       std::to_string(o.trial) + " (shaded: nominal dwell windows)",
+                                   dwells);
   const study::plot::Result pr = study::plot::render(fig, path("readings"));
 
   fmt::print("simulated {} (trial {}, seed {}): {} poses, {} samples at {} Hz over {:.1f} s\n", sc.name, o.trial, sc.seed,

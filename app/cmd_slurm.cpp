@@ -103,7 +103,8 @@ void register_slurm(CLI::App& app, Runner& run) {
   sub->add_option("--accelbench", opt->exe, "accelbench binary the tasks run (default: this one)");
   sub->add_option("--job-name", opt->job_name, "Slurm job name (the merge job gets a -merge suffix)");
   sub->add_flag("--allow-external", opt->allow_external,
-                "let the scenario's external estimators (calibration.external) run their programs in every shard; without it a "
+                "let the scenario's external estimators (calibration.external) run their programs in every "
+                "shard; without it a "
                 "scenario that names one is refused");
   sub->add_flag("--submit", opt->submit, "submit the array and the dependent merge job; prints both job ids");
   sub->add_flag("--wait", opt->wait,

@@ -39,9 +39,10 @@ void register_sweep(CLI::App& app, Runner& run) {
                   "the same sweep without --shard then collects the points");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress");
-  sub->add_flag("--allow-external", a->allow_external,
-                "let the scenario's external estimators (calibration.external) run their programs; without it a "
-                "scenario that names one is refused");
+  sub->add_flag(
+      "--allow-external", a->allow_external,
+      "let the scenario's external estimators (calibration.external) run their programs; without it a "
+      "scenario that names one is refused");
   sub->callback([&run, a] {
     run = [a]() -> int {
       study::SweepOptions o;

@@ -36,7 +36,8 @@ CliRun cli(const std::string& args) {
 }
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("consent_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("consent_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -58,11 +59,12 @@ std::string quoted(const fs::path& p) {
 
 fs::path write_scenario(const fs::path& dir) {
   const fs::path p = dir / "ext.yaml";
-  std::ofstream(p) << "name: consent\nseed: 3\nschedule: {preset: dodecahedron_20, dwell_s: 3.0, transition_s: 1.0}\n"
-                      "sensor: {sample_rate_hz: 100, noise: {noise_density_ug_rthz: 1000}}\n"
-                      "calibration:\n  methods: [known_pose, external:mine]\n  external:\n"
-                      "    - {name: mine, command: \"my-calibrator --imu {readings} --out {out}\"}\n"
-                      "montecarlo: {trials: 2}\n";
+  std::ofstream(p)
+      << "name: consent\nseed: 3\nschedule: {preset: dodecahedron_20, dwell_s: 3.0, transition_s: 1.0}\n"
+         "sensor: {sample_rate_hz: 100, noise: {noise_density_ug_rthz: 1000}}\n"
+         "calibration:\n  methods: [known_pose, external:mine]\n  external:\n"
+         "    - {name: mine, command: \"my-calibrator --imu {readings} --out {out}\"}\n"
+         "montecarlo: {trials: 2}\n";
   return p;
 }
 
@@ -92,7 +94,8 @@ TEST(ExternalConsentCli, EveryStudyCommandRefusesWithoutTheFlag) {
   expect_refused(cli("slurm " + s + " --shards 2 --out '" + (d / "slurm").string() + "'"), "slurm");
   EXPECT_FALSE(fs::exists(d / "slurm"));
   // The external left out: nothing to consent to.
-  const auto r = cli("run " + s + " --method known_pose --trials 1 --no-plots --quiet --out '" + (d / "kp").string() + "'");
+  const auto r = cli("run " + s + " --method known_pose --trials 1 --no-plots --quiet --out '" +
+                     (d / "kp").string() + "'");
   EXPECT_EQ(r.code, 0) << r.output;
 }
 
@@ -102,8 +105,9 @@ TEST(ExternalConsentCli, SlurmPassesTheConsentToEveryShard) {
   const auto r = cli("slurm " + s + " --shards 2 --allow-external --out '" + (d / "study").string() + "'");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_THAT(read_text(d / "study" / "slurm" / "array.sbatch"), HasSubstr(" --allow-external "));
-  const auto plain = cli("slurm '" + std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/six_position.yaml' --shards 2 --out '" +
-                         (d / "plain").string() + "'");
+  const auto plain = cli("slurm '" + std::string(ACCELBENCH_SOURCE_DIR) +
+                         "/scenarios/six_position.yaml' --shards 2 --out '" + (d / "plain").string() + "'");
   ASSERT_EQ(plain.code, 0) << plain.output;
-  EXPECT_THAT(read_text(d / "plain" / "slurm" / "array.sbatch"), ::testing::Not(HasSubstr("--allow-external")));
+  EXPECT_THAT(read_text(d / "plain" / "slurm" / "array.sbatch"),
+              ::testing::Not(HasSubstr("--allow-external")));
 }

@@ -52,7 +52,11 @@ inline void check(bool ok, const std::string& what) {
 inline bool valid_utf8(std::string_view s) {
   for (std::size_t i = 0; i < s.size();) {
     const auto b = static_cast<unsigned char>(s[i]);
-    const std::size_t n = b < 0x80 ? 1 : (b & 0xE0) == 0xC0 ? 2 : (b & 0xF0) == 0xE0 ? 3 : (b & 0xF8) == 0xF0 ? 4 : 0;
+    const std::size_t n = b < 0x80             ? 1
+                          : (b & 0xE0) == 0xC0 ? 2
+                          : (b & 0xF0) == 0xE0 ? 3
+                          : (b & 0xF8) == 0xF0 ? 4
+                                               : 0;
     if (n == 0 || i + n > s.size()) return false;
     std::uint32_t cp = n == 1 ? b : n == 2 ? (b & 0x1F) : n == 3 ? (b & 0x0F) : (b & 0x07);
     for (std::size_t k = 1; k < n; ++k) {
@@ -90,10 +94,14 @@ inline std::string read_gnuplot_literal(std::string_view s, std::size_t& i) {
     }
     if (q == '"' && c == '\\' && i + 1 < s.size()) {
       const char e = s[i + 1];
-      if (e == '\\' || e == '"') v += e, ++i;
-      else if (e == 'n') v += '\n', ++i;
-      else if (e == 't') v += '\t', ++i;
-      else if (e == 'r') v += '\r', ++i;
+      if (e == '\\' || e == '"')
+        v += e, ++i;
+      else if (e == 'n')
+        v += '\n', ++i;
+      else if (e == 't')
+        v += '\t', ++i;
+      else if (e == 'r')
+        v += '\r', ++i;
       else if (e >= '0' && e <= '7') {
         const std::size_t digits = e == '0' ? 4 : 3;
         int value = 0;
@@ -122,8 +130,10 @@ inline std::string masked(std::string_view s, bool shell) {
     if (c == '#' && (!shell || line_start || out.empty() || out.back() == ' ')) {
       // The #SBATCH lines keep their option names (sbatch reads them); other comments go.
       const std::size_t end = s.find('\n', i);
-      const std::string_view line = s.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
-      out += line.rfind("#SBATCH --", 0) == 0 ? std::string(line.substr(0, line.find('='))) : std::string("#");
+      const std::string_view line =
+          s.substr(i, end == std::string_view::npos ? std::string_view::npos : end - i);
+      out +=
+          line.rfind("#SBATCH --", 0) == 0 ? std::string(line.substr(0, line.find('='))) : std::string("#");
       i = end == std::string_view::npos ? s.size() : end;
       line_start = false;
       continue;
@@ -177,7 +187,8 @@ inline void escape_enhanced(const std::string& text) {
       back += e[++i];
       continue;
     }
-    check(std::string_view("^_@&~{}").find(e[i]) == std::string_view::npos, "markup character left unescaped");
+    check(std::string_view("^_@&~{}").find(e[i]) == std::string_view::npos,
+          "markup character left unescaped");
     back += e[i];
   }
   check(back == text, "escaped text does not unescape to the text");
@@ -195,7 +206,8 @@ inline void scalar_yaml(const std::string& text) {
   check(y.find('\n') == std::string::npos, "YAML scalar holds a raw newline");
   try {
     check(YAML::Load("k: " + y + "\n")["k"].as<std::string>() == text, "YAML map value does not read back");
-    check(YAML::Load("- " + y + "\n- end\n")[0].as<std::string>() == text, "YAML block item does not read back");
+    check(YAML::Load("- " + y + "\n- end\n")[0].as<std::string>() == text,
+          "YAML block item does not read back");
     check(YAML::Load("[" + y + ", end]")[0].as<std::string>() == text, "YAML flow item does not read back");
   } catch (const YAML::Exception& ex) {
     throw std::logic_error(std::string("YAML scalar does not parse: ") + ex.what());
@@ -204,8 +216,8 @@ inline void scalar_yaml(const std::string& text) {
 
 inline void name_file(const std::string& text) {
   const auto safe_char = [](char c) {
-    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
-           c == '-';
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' ||
+           c == '_' || c == '-';
   };
   const auto one = [&](const std::string& t) {
     const std::string c = study::file_name_component(t);
@@ -330,8 +342,9 @@ inline void injected_and_slurm(const std::string& text) {
   }
   for (int which = 0; which < 3; ++which) {
     const auto script = [&](const study::SlurmStudy& s) {
-      return which == 0 ? study::slurm_array_script(s) : which == 1 ? study::slurm_merge_script(s)
-                                                                    : study::slurm_submit_script(s);
+      return which == 0   ? study::slurm_array_script(s)
+             : which == 1 ? study::slurm_merge_script(s)
+                          : study::slurm_submit_script(s);
     };
     const std::string h = script(hostile);
     check(masked(h, true) == masked(script(benign), true), "a value changed a Slurm script's structure");
@@ -349,14 +362,30 @@ inline void writers_one(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return;
   const std::string text(reinterpret_cast<const char*>(data + 1), size - 1);
   switch (data[0] % 8) {
-    case 0: writers::quote_gnuplot(text); break;
-    case 1: writers::escape_enhanced(text); break;
-    case 2: writers::scalar_yaml(text); break;
-    case 3: writers::name_file(text); break;
-    case 4: writers::comment(text); break;
-    case 5: writers::words(text); break;
-    case 6: writers::plot_script(text); break;
-    default: writers::injected_and_slurm(text); break;
+    case 0:
+      writers::quote_gnuplot(text);
+      break;
+    case 1:
+      writers::escape_enhanced(text);
+      break;
+    case 2:
+      writers::scalar_yaml(text);
+      break;
+    case 3:
+      writers::name_file(text);
+      break;
+    case 4:
+      writers::comment(text);
+      break;
+    case 5:
+      writers::words(text);
+      break;
+    case 6:
+      writers::plot_script(text);
+      break;
+    default:
+      writers::injected_and_slurm(text);
+      break;
   }
 }
 

@@ -81,7 +81,11 @@ inline std::vector<std::string> hostile_strings(const std::string& canary) {
 inline bool valid_utf8(const std::string& s) {
   for (std::size_t i = 0; i < s.size();) {
     const auto b = static_cast<unsigned char>(s[i]);
-    std::size_t n = b < 0x80 ? 1 : (b & 0xE0) == 0xC0 ? 2 : (b & 0xF0) == 0xE0 ? 3 : (b & 0xF8) == 0xF0 ? 4 : 0;
+    std::size_t n = b < 0x80             ? 1
+                    : (b & 0xE0) == 0xC0 ? 2
+                    : (b & 0xF0) == 0xE0 ? 3
+                    : (b & 0xF8) == 0xF0 ? 4
+                                         : 0;
     if (n == 0 || i + n > s.size()) return false;
     std::uint32_t cp = n == 1 ? b : n == 2 ? (b & 0x1F) : n == 3 ? (b & 0x0F) : (b & 0x07);
     for (std::size_t k = 1; k < n; ++k) {
@@ -132,8 +136,9 @@ inline std::vector<std::string> random_utf8_strings(std::size_t count, std::uint
       s += static_cast<char>(0x80 | (cp & 0x3F));
     }
   };
-  static const std::uint32_t picks[] = {0x0, 0x9, 0xA, 0xD, 0x1B, 0x22, 0x27, 0x5C, 0x7F, 0x85, 0x9F, 0xA0,
-                                        0x2028, 0x2029, 0xFEFF, 0xFFFE, 0xFFFF, 0xFFFD, 0x10FFFF, 0x1F600};
+  static const std::uint32_t picks[] = {0x0,    0x9,    0xA,    0xD,    0x1B,     0x22,   0x27,
+                                        0x5C,   0x7F,   0x85,   0x9F,   0xA0,     0x2028, 0x2029,
+                                        0xFEFF, 0xFFFE, 0xFFFF, 0xFFFD, 0x10FFFF, 0x1F600};
   std::vector<std::string> out;
   for (std::size_t k = 0; k < count; ++k) {
     std::string s;
@@ -141,10 +146,18 @@ inline std::vector<std::string> random_utf8_strings(std::size_t count, std::uint
     for (std::size_t i = 0; i < n; ++i) {
       std::uint32_t cp;
       switch (rng() % 4) {
-        case 0: cp = picks[rng() % (sizeof picks / sizeof picks[0])]; break;
-        case 1: cp = rng() % 0x80; break;
-        case 2: cp = rng() % 0x10000; break;
-        default: cp = rng() % 0x110000; break;
+        case 0:
+          cp = picks[rng() % (sizeof picks / sizeof picks[0])];
+          break;
+        case 1:
+          cp = rng() % 0x80;
+          break;
+        case 2:
+          cp = rng() % 0x10000;
+          break;
+        default:
+          cp = rng() % 0x110000;
+          break;
       }
       if (cp >= 0xD800 && cp <= 0xDFFF) cp = 0xE000;
       encode(cp, s);

@@ -9,10 +9,10 @@
 #include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
-#include <functional>
-#include <map>
 #include <filesystem>
 #include <fstream>
+#include <functional>
+#include <map>
 #include <set>
 #include <sstream>
 
@@ -65,8 +65,9 @@ SubprocessResult run(const std::vector<std::string>& argv, const std::string& di
   return run_subprocess(argv, o);
 }
 
-#define SKIP_WITHOUT_GNUPLOT() \
-  if (!plot::gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed: the real interpreter cannot be run"
+#define SKIP_WITHOUT_GNUPLOT()    \
+  if (!plot::gnuplot_available()) \
+  GTEST_SKIP() << "gnuplot is not installed: the real interpreter cannot be run"
 
 // ---- gnuplot string literals ------------------------------------------------------------------
 
@@ -149,7 +150,8 @@ TEST(GnuplotEnhancedEscape, RealGnuplotShowsTheTextLiterally) {
       }
       text += svg[i];
     }
-    for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{{"&lt;", "<"}, {"&gt;", ">"}})
+    for (const auto& [from, to] :
+         std::vector<std::pair<std::string, std::string>>{{"&lt;", "<"}, {"&gt;", ">"}})
       for (std::size_t p; (p = text.find(from)) != std::string::npos;) text.replace(p, from.size(), to);
     EXPECT_THAT(text, HasSubstr(texts[k])) << "title " << texts[k];
   }
@@ -286,7 +288,8 @@ TEST(YamlScalar, YamlCppReadsBackExactlyTheText) {
   for (const auto& s : all) {
     const std::string y = yaml_scalar(s);
     EXPECT_EQ(y.find('\n'), std::string::npos) << printable(s);
-    for (const std::string& doc : std::vector<std::string>{"k: " + y + "\n", "- " + y + "\n- end\n", "[" + y + ", end]\n", "{k: " + y + "}\n"}) {
+    for (const std::string& doc : std::vector<std::string>{"k: " + y + "\n", "- " + y + "\n- end\n",
+                                                           "[" + y + ", end]\n", "{k: " + y + "}\n"}) {
       try {
         const YAML::Node n = YAML::Load(doc);
         const YAML::Node v = n.IsMap() ? n["k"] : n[0];
@@ -388,10 +391,12 @@ TEST(CommentText, EveryInterpreterIgnoresTheWholeComment) {
     EXPECT_EQ(y.size(), 1u) << printable(s);
     EXPECT_EQ(y["k"].as<std::string>(), "v");
   }
-  EXPECT_EQ(comment_text("seed_3d_dodecahedron: readings, trial 4"), "seed_3d_dodecahedron: readings, trial 4");
+  EXPECT_EQ(comment_text("seed_3d_dodecahedron: readings, trial 4"),
+            "seed_3d_dodecahedron: readings, trial 4");
   SKIP_WITHOUT_GNUPLOT();
   std::string script;
-  for (const auto& s : hostile_strings(canary.string())) script += "# " + comment_text(s) + "\nprint 'after'\n";
+  for (const auto& s : hostile_strings(canary.string()))
+    script += "# " + comment_text(s) + "\nprint 'after'\n";
   write_text(d.path / "c.gp", script);
   const auto g = run({"gnuplot", (d.path / "c.gp").string()});
   std::string expected;
@@ -408,7 +413,7 @@ TEST(FileNameComponent, SafeSetNeverDotsAndDistinct) {
   for (const auto& s : test::random_byte_strings(3000, 5)) all.push_back(s);
   all.push_back(std::string(300, 'a'));
   all.push_back(std::string(300, 'a') + "b");
-  all.push_back("name-0123abcd");  // looks like a hashed one: hashed too
+  all.push_back("name-0123abcd");           // looks like a hashed one: hashed too
   std::map<std::string, std::string> seen;  // component -> text
   for (const auto& s : all) {
     const std::string c = file_name_component(s);
@@ -419,7 +424,8 @@ TEST(FileNameComponent, SafeSetNeverDotsAndDistinct) {
     EXPECT_NE(c.front(), '.') << printable(s);
     EXPECT_NE(c.front(), '-') << printable(s);
     for (char ch : c)
-      EXPECT_TRUE(std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-') << printable(c);
+      EXPECT_TRUE(std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' || ch == '_' || ch == '-')
+          << printable(c);
     const auto [it, fresh] = seen.emplace(c, s);
     if (!fresh) {
       EXPECT_EQ(it->second, s) << "two texts, one file name " << c;
@@ -450,8 +456,9 @@ TEST(SplitCommandWords, QuotesAndBackslashesAndNothingElse) {
   EXPECT_EQ(split_command_words("'$(x) `y` ; | & < > ( )'"), (V{"$(x) `y` ; | & < > ( )"}));
   EXPECT_EQ(split_command_words("--result={out} *.csv ~/x"), (V{"--result={out}", "*.csv", "~/x"}));
   EXPECT_EQ(split_command_words(" \t\n"), V{});
-  for (const std::string& bad : std::vector<std::string>{"a 'b", "a \"b", "a\\", "a; b", "a | b", "a && b", "a > f", "$(x)", "`x`", "a $HOME",
-                                "\"$x\"", "\"`x`\"", "(a)", std::string("a\0b", 3)})
+  for (const std::string& bad :
+       std::vector<std::string>{"a 'b", "a \"b", "a\\", "a; b", "a | b", "a && b", "a > f", "$(x)", "`x`",
+                                "a $HOME", "\"$x\"", "\"`x`\"", "(a)", std::string("a\0b", 3)})
     EXPECT_THROW(split_command_words(bad), Error) << printable(bad);
   try {
     split_command_words("prog {out} > log");
@@ -480,11 +487,11 @@ struct Stubs {
     fs::create_directories(dir);
     for (const char* name : {"sbatch", "scontrol"}) {
       const auto p = dir / name;
-      write_text(p, std::string("#!/bin/bash\n{ printf '%s' ") + name + "; printf ' [%s]' \"$@\"; echo; } >> " +
-                        shell_quote(log.string()) + "\n" +
-                        (std::string(name) == "sbatch" ? "echo \"$((500 + $(wc -l < " + shell_quote(log.string()) +
-                                                             ")));cl\"\n"
-                                                       : "echo \"JobId=$3 JobState=COMPLETED ExitCode=0:0\"\n"));
+      write_text(p, std::string("#!/bin/bash\n{ printf '%s' ") + name +
+                        "; printf ' [%s]' \"$@\"; echo; } >> " + shell_quote(log.string()) + "\n" +
+                        (std::string(name) == "sbatch"
+                             ? "echo \"$((500 + $(wc -l < " + shell_quote(log.string()) + ")));cl\"\n"
+                             : "echo \"JobId=$3 JobState=COMPLETED ExitCode=0:0\"\n"));
       fs::permissions(p, fs::perms::owner_all);
     }
   }
@@ -499,7 +506,8 @@ void expect_directives_first(const std::string& script, const std::string& which
   for (std::size_t i = 0; i < lines.size(); ++i)
     if (lines[i].rfind("#SBATCH ", 0) == 0) last = i;
   EXPECT_GT(last, 0u) << which;
-  for (std::size_t i = 1; i <= last; ++i) EXPECT_EQ(lines[i].front(), '#') << which << " line " << i << ": " << lines[i];
+  for (std::size_t i = 1; i <= last; ++i)
+    EXPECT_EQ(lines[i].front(), '#') << which << " line " << i << ": " << lines[i];
 }
 
 TEST(SlurmScripts, HostilePathsAndOverridesRunOnlyTheIntendedCommands) {
@@ -512,7 +520,8 @@ TEST(SlurmScripts, HostilePathsAndOverridesRunOnlyTheIntendedCommands) {
   const fs::path record = d.path / "args";
   SlurmStudy s;
   s.accelbench_exe = (bin_dir / "fake accelbench").string();
-  write_text(s.accelbench_exe, "#!/bin/bash\nprintf '%s\\n' \"$@\" >> " + shell_quote(record.string()) + "\n");
+  write_text(s.accelbench_exe,
+             "#!/bin/bash\nprintf '%s\\n' \"$@\" >> " + shell_quote(record.string()) + "\n");
   fs::permissions(s.accelbench_exe, fs::perms::owner_all);
   s.scenario_path = (bin_dir / ("scenario " + nasty + ".yaml")).string();
   s.out_dir = (d.path / "study").string();
@@ -527,16 +536,18 @@ TEST(SlurmScripts, HostilePathsAndOverridesRunOnlyTheIntendedCommands) {
   expect_directives_first(read_text(layout.array_script), "array.sbatch");
   expect_directives_first(read_text(layout.merge_script), "merge.sbatch");
 
-  const auto a = run({"env", "SLURM_ARRAY_TASK_ID=2", "SLURM_ARRAY_TASK_MIN=1", "SLURM_ARRAY_TASK_COUNT=2", "bash",
-                      layout.array_script});
+  const auto a = run({"env", "SLURM_ARRAY_TASK_ID=2", "SLURM_ARRAY_TASK_MIN=1", "SLURM_ARRAY_TASK_COUNT=2",
+                      "bash", layout.array_script});
   ASSERT_EQ(a.exit_code, 0) << a.err;
-  EXPECT_EQ(read_text(record), "run\n" + s.scenario_path + "\n--shard\nslurm\n--threads\n1\n--no-plots\n--allow-external\n--set\n" +
+  EXPECT_EQ(read_text(record), "run\n" + s.scenario_path +
+                                   "\n--shard\nslurm\n--threads\n1\n--no-plots\n--allow-external\n--set\n" +
                                    s.set_overrides[0] + "\n--set\n" + s.set_overrides[1] + "\n--out\n" +
                                    layout.shard_dir(2) + "\n");
   fs::remove(record);
   const auto m = run({"bash", layout.merge_script});
   ASSERT_EQ(m.exit_code, 0) << m.err;
-  EXPECT_EQ(read_text(record), "merge\n" + layout.shard_dir(1) + "\n" + layout.shard_dir(2) + "\n--out\n" + s.out_dir + "\n");
+  EXPECT_EQ(read_text(record),
+            "merge\n" + layout.shard_dir(1) + "\n" + layout.shard_dir(2) + "\n--out\n" + s.out_dir + "\n");
 
   // submit.sh and the library's own submission, with sbatch and scontrol stand-ins on PATH.
   Stubs stubs(d.path);
@@ -544,7 +555,8 @@ TEST(SlurmScripts, HostilePathsAndOverridesRunOnlyTheIntendedCommands) {
   const auto sub = run({"env", "PATH=" + path, "bash", layout.submit_script});
   ASSERT_EQ(sub.exit_code, 0) << sub.err;
   EXPECT_EQ(sub.out, "array job 501\nmerge job 502\n");
-  EXPECT_EQ(read_text(stubs.log), "sbatch [--parsable] [" + layout.array_script + "]\nsbatch [--parsable] [--dependency=afterok:501] [" +
+  EXPECT_EQ(read_text(stubs.log), "sbatch [--parsable] [" + layout.array_script +
+                                      "]\nsbatch [--parsable] [--dependency=afterok:501] [" +
                                       layout.merge_script + "]\n");
   fs::remove(stubs.log);
   const auto jobs = submit_slurm(layout, (stubs.dir / "sbatch").string());
@@ -553,7 +565,8 @@ TEST(SlurmScripts, HostilePathsAndOverridesRunOnlyTheIntendedCommands) {
   ASSERT_GE(calls.size(), 4u);
   EXPECT_EQ(calls[0], "sbatch [--parsable] [" + layout.array_script + "]");
   EXPECT_EQ(calls[1], "sbatch [--parsable] [--dependency=afterok:501] [" + layout.merge_script + "]");
-  for (std::size_t i = 2; i < calls.size(); ++i) EXPECT_THAT(calls[i], ::testing::MatchesRegex("scontrol \\[show\\] \\[job\\] \\[50[12]\\] \\[-o\\]"));
+  for (std::size_t i = 2; i < calls.size(); ++i)
+    EXPECT_THAT(calls[i], ::testing::MatchesRegex("scontrol \\[show\\] \\[job\\] \\[50[12]\\] \\[-o\\]"));
   EXPECT_FALSE(fs::exists(canary)) << "a path or override ran a command";
 }
 

@@ -91,19 +91,22 @@ TEST(ExternalConsent, ShellCommandsSayTheyRunThroughTheShell) {
 TEST(ExternalConsent, SweepAndRegressRefuseBeforeRunningAnything) {
   ScratchDir d("consent-scale");
   const fs::path scenario = d.path / "s.yaml";
-  std::ofstream(scenario) << scenario_text("sh " + kFixtures + "external_mean_bias.sh {readings} {schedule} {out}");
+  std::ofstream(scenario) << scenario_text("sh " + kFixtures +
+                                           "external_mean_bias.sh {readings} {schedule} {out}");
   SweepOptions so;
   so.scenario_path = scenario.string();
   so.axes = {parse_vary("sensor.noise.noise_density_ug_rthz=500:1000:2")};
   so.out_dir = (d.path / "sweep").string();
-  EXPECT_THAT(error_of([&] { run_sweep(so); }), HasSubstr("sweep: the scenario names external estimator programs"));
+  EXPECT_THAT(error_of([&] { run_sweep(so); }),
+              HasSubstr("sweep: the scenario names external estimator programs"));
   EXPECT_FALSE(fs::exists(so.out_dir));
   RegressOptions ro;
   ro.scenarios = {scenario.string()};
   ro.baseline_path = (d.path / "baseline.json").string();
   ro.update = true;
   ro.out_dir = (d.path / "regress").string();
-  EXPECT_THAT(error_of([&] { run_regress(ro); }), HasSubstr("regress: the scenario names external estimator programs"));
+  EXPECT_THAT(error_of([&] { run_regress(ro); }),
+              HasSubstr("regress: the scenario names external estimator programs"));
   EXPECT_FALSE(fs::exists(ro.out_dir));
   EXPECT_FALSE(fs::exists(ro.baseline_path));
 }
@@ -115,9 +118,15 @@ TEST(ExternalConsent, SweepAndRegressRefuseBeforeRunningAnything) {
 TEST(ExternalArgv, PlaceholderValuesAreWholeWordsNeverParsed) {
   ScratchDir d("argv");
   const fs::path canary = d.path / "CANARY";
-  const std::vector<std::string> values = {"a b", "it's", "$(touch " + canary.string() + ")",
-                                           "`touch " + canary.string() + "`", "x\ny; touch " + canary.string(),
-                                           "--opt=1", "", "%s %d \\", "*"};
+  const std::vector<std::string> values = {"a b",
+                                           "it's",
+                                           "$(touch " + canary.string() + ")",
+                                           "`touch " + canary.string() + "`",
+                                           "x\ny; touch " + canary.string(),
+                                           "--opt=1",
+                                           "",
+                                           "%s %d \\",
+                                           "*"};
   for (const bool shell : {false, true}) {
     for (const auto& v : values) {
       const ExternalEstimatorSpec spec{"p", "printf '[%s]\\n' {out} --result={out} {readings}", shell};
@@ -132,7 +141,8 @@ TEST(ExternalArgv, PlaceholderValuesAreWholeWordsNeverParsed) {
       o.timeout_s = 30;
       const auto r = run_subprocess(argv, o);
       EXPECT_EQ(r.exit_code, 0) << r.err;
-      EXPECT_EQ(r.out, "[" + v + "]\n[--result=" + v + "]\n[r]\n") << (shell ? "shell: " : "argv: ") << printable(v);
+      EXPECT_EQ(r.out, "[" + v + "]\n[--result=" + v + "]\n[r]\n")
+          << (shell ? "shell: " : "argv: ") << printable(v);
     }
   }
   EXPECT_FALSE(fs::exists(canary)) << "a placeholder value ran a command";
@@ -152,8 +162,9 @@ TEST(ExternalArgv, LoaderReadsShellAndRefusesShellSyntaxWithoutIt) {
       error_of([] { load_scenario_text(scenario_text("prog {readings} > {out}"), "s.yaml"); });
   EXPECT_THAT(msg, HasSubstr("calibration.external[0].command"));
   EXPECT_THAT(msg, HasSubstr("shell: true"));
-  EXPECT_THAT(error_of([] { load_scenario_text(scenario_text("prog 'unclosed {readings} {out}"), "s.yaml"); }),
-              HasSubstr("unclosed single quote"));
+  EXPECT_THAT(
+      error_of([] { load_scenario_text(scenario_text("prog 'unclosed {readings} {out}"), "s.yaml"); }),
+      HasSubstr("unclosed single quote"));
 }
 
 // ---- scratch directories ----------------------------------------------------------------------
@@ -202,7 +213,8 @@ TEST(ExternalStop, TheStopFlagStopsTheWholeGroupFromTheWaitLoop) {
   o.stop = &stop;
   o.stop_grace_s = 1.0;
   std::thread setter([&] {
-    for (int i = 0; i < 2000 && !fs::exists(pid_file); ++i) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    for (int i = 0; i < 2000 && !fs::exists(pid_file); ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
     stop = true;
   });

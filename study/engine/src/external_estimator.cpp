@@ -33,7 +33,8 @@ std::string substitute(const std::string& command, const std::string& text,
       continue;
     }
     const auto close = text.find('}', i);
-    if (close == std::string::npos) throw Error("external command '" + printable(command) + "': unclosed '{'");
+    if (close == std::string::npos)
+      throw Error("external command '" + printable(command) + "': unclosed '{'");
     const std::string key = text.substr(i + 1, close - i - 1);
     bool found = false;
     for (const auto& [k, v] : values)
@@ -108,9 +109,10 @@ void require_external_consent(const CalibrationConfig& calibration, const std::v
   if (lines.empty()) return;
   std::string list;
   for (const auto& l : lines) list += "\n  " + l;
-  throw Error(fmt::format("{}: the scenario names external estimator programs, which run only with your "
-                          "consent:{}\nRead the commands, then give --allow-external to run them",
-                          what, list));
+  throw Error(
+      fmt::format("{}: the scenario names external estimator programs, which run only with your "
+                  "consent:{}\nRead the commands, then give --allow-external to run them",
+                  what, list));
 }
 
 namespace {
@@ -295,7 +297,8 @@ class External final : public Estimator {
       reason = fmt::format("timeout: killed after {:g} s", timeout_s_);
     else if (po.signal)
       reason = fmt::format("crashed: killed by signal {} ({})", po.signal, strsignal(po.signal));
-    else if (spec_.shell && po.exit_code > 128 && po.exit_code < 128 + 65)  // the shell's 128 + N: its command died of signal N
+    else if (spec_.shell && po.exit_code > 128 &&
+             po.exit_code < 128 + 65)  // the shell's 128 + N: its command died of signal N
       reason = fmt::format("crashed: killed by signal {} ({}), exit status {}", po.exit_code - 128,
                            strsignal(po.exit_code - 128), po.exit_code);
     else if (po.exit_code != 0)
@@ -327,7 +330,8 @@ class External final : public Estimator {
 
 }  // namespace
 
-std::shared_ptr<const Estimator> make_external_estimator(const std::string& name, const ExternalEstimatorSpec& spec,
+std::shared_ptr<const Estimator> make_external_estimator(const std::string& name,
+                                                         const ExternalEstimatorSpec& spec,
                                                          double timeout_s) {
   if (!(timeout_s > 0)) throw Error(fmt::format("external estimator '{}': timeout {} s must be positive", name, timeout_s));
   // Validate the words and placeholders once, up front, so a typo fails the run and not every trial.

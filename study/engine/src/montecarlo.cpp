@@ -63,7 +63,8 @@ std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
   auto worker = [&] {
     std::unique_lock lk(mu);
     for (;;) {
-      cv_space.wait(lk, [&] { return next >= end || stopping() || halted || next < committed + window || error; });
+      cv_space.wait(
+          lk, [&] { return next >= end || stopping() || halted || next < committed + window || error; });
       if (next >= end || stopping() || halted || error) break;
       const std::uint64_t idx = next++;
       lk.unlock();
@@ -346,8 +347,17 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
     return out;
   }
   TrialBounds bounds(s, truth, readings, intervals, assoc);
-  const TrialContext ctx{readings, intervals, assoc, s.windows, s.truth.sim.nominal, s.scenario.rig.gravity_mps2,
-                         s.pose_sd_rad, s.seed, t, s.work_dir, s.stop};
+  const TrialContext ctx{readings,
+                         intervals,
+                         assoc,
+                         s.windows,
+                         s.truth.sim.nominal,
+                         s.scenario.rig.gravity_mps2,
+                         s.pose_sd_rad,
+                         s.seed,
+                         t,
+                         s.work_dir,
+                         s.stop};
   if (tilt) {
     for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
       const int k = assoc.interval_of_pose[p];
@@ -548,7 +558,8 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   for (const auto& method_dir : fs::directory_iterator(s.work_dir, ec)) {
     std::error_code ec2;
     std::size_t kept = 0;
-    for (auto it = fs::directory_iterator(method_dir.path(), ec2); !ec2 && it != fs::directory_iterator(); it.increment(ec2))
+    for (auto it = fs::directory_iterator(method_dir.path(), ec2); !ec2 && it != fs::directory_iterator();
+         it.increment(ec2))
       ++kept;
     res.kept_trial_dirs += kept;
     if (kept == 0) fs::remove(method_dir.path(), ec2);

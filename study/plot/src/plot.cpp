@@ -40,7 +40,8 @@ void check_syntax(const char* what, const std::string& s, bool quotes_allowed) {
 std::string plain_text(const std::string& markup) {
   std::string t;
   for (std::size_t i = 0; i < markup.size(); ++i) {
-    if (markup[i] == '\\' && i + 1 < markup.size() && std::string_view("^_@&~{}\\").find(markup[i + 1]) != std::string_view::npos)
+    if (markup[i] == '\\' && i + 1 < markup.size() &&
+        std::string_view("^_@&~{}\\").find(markup[i + 1]) != std::string_view::npos)
       ++i;
     t += markup[i];
   }
@@ -127,7 +128,8 @@ Script gnuplot_script(const Figure& figure, const std::string& stem) {
   int block = 0;
   const std::size_t n_panels = figure.panels.size();
   if (n_panels > 1)
-    body += fmt::format("set multiplot layout {},1{}\n", n_panels, figure.title.empty() ? "" : " title " + quote(figure.title));
+    body += fmt::format("set multiplot layout {},1{}\n", n_panels,
+                        figure.title.empty() ? "" : " title " + quote(figure.title));
   for (const Panel& p : figure.panels) {
     check_syntax("key position", p.key, false);
     body += "unset object\nunset logscale\nset grid\nset style fill solid 0.5 noborder\n";
@@ -149,8 +151,8 @@ Script gnuplot_script(const Figure& figure, const std::string& stem) {
         dat += num(0.5 * (b.edges[i] + b.edges[i + 1])) + " " + num(b.heights[i]) + " " + num(b.edges[i + 1] - b.edges[i]) + "\n";
       if (b.heights.empty()) dat += "NaN NaN NaN\n";
       dat += "\n\n";
-      items.push_back(fmt::format("{} index {} using 1:2:3 with boxes lc rgb {} title {}", quote(dat_name), block++, quote(h.color),
-                                  quote(h.title)));
+      items.push_back(fmt::format("{} index {} using 1:2:3 with boxes lc rgb {} title {}", quote(dat_name),
+                                  block++, quote(h.color), quote(h.title)));
     }
     for (const Series& s : p.series) {
       check_syntax("plot style", s.style, false);
@@ -214,13 +216,12 @@ Result render(const Figure& figure, const std::string& base) {
   // the file names.
   SubprocessOptions run_in_dir = kGnuplotLimits;
   run_in_dir.working_dir = dir.string();
-  const SubprocessResult run =
-      run_subprocess({"gnuplot", "-e",
-                      "png_out=" + quote(fs::path(png_tmp).filename().string()) +
-                          "; svg_out=" + quote(fs::path(svg_tmp).filename().string()) + "; png_term='" +
-                          png_terminal() + "'",
-                      "./" + gp_name},  // never taken for an option
-                     run_in_dir);
+  const SubprocessResult run = run_subprocess(
+      {"gnuplot", "-e",
+       "png_out=" + quote(fs::path(png_tmp).filename().string()) + "; svg_out=" +
+           quote(fs::path(svg_tmp).filename().string()) + "; png_term='" + png_terminal() + "'",
+       "./" + gp_name},  // never taken for an option
+      run_in_dir);
   const bool ok = run.started() && run.exit_code == 0;
   const std::string log = run.started() ? run.err : run.start_error;
   std::error_code ec;

@@ -13,7 +13,6 @@
 #include "accelbench/calib/parameters.hpp"
 #include "accelbench/study/sys/quote.hpp"
 
-
 namespace accelbench::study {
 
 namespace fs = std::filesystem;
@@ -131,7 +130,8 @@ std::vector<std::string> write_study_plots(const std::string& dir, const nlohman
     }
     panel.series.push_back(std::move(raw));
     for (std::size_t i = 0; i < tilt.methods.size(); ++i) {
-      plot::Series after{"after " + gnuplot_enhanced_escape(tilt.methods[i]), {}, {}, "linespoints", "", 1.0, ""};
+      plot::Series after{
+          "after " + gnuplot_enhanced_escape(tilt.methods[i]), {}, {}, "linespoints", "", 1.0, ""};
       for (const auto& r : tilt.rows)
         if (std::isfinite(r.after_deg[i])) {
           after.x.push_back(r.pose + 1);

@@ -146,7 +146,8 @@ RegressResult run_regress(const RegressOptions& o) {
       RegressResult r;
       r.ok = false;
       r.interrupted = true;
-      r.table = fmt::format("regress: interrupted in scenario '{}': nothing compared, no baseline written\n", key);
+      r.table =
+          fmt::format("regress: interrupted in scenario '{}': nothing compared, no baseline written\n", key);
       return r;
     }
     current[key] = baseline_entry(rr.summary);

@@ -125,9 +125,10 @@ namespace {
 void check_line_value(const std::string& field, const std::string& value) {
   for (char c : value)
     if (static_cast<unsigned char>(c) < 0x20 || c == 0x7F)
-      throw Error(fmt::format("slurm: {} '{}' contains a control character ({}), which cannot be written into a "
-                              "script line",
-                              field, printable(value), printable(std::string(1, c))));
+      throw Error(
+          fmt::format("slurm: {} '{}' contains a control character ({}), which cannot be written into a "
+                      "script line",
+                      field, printable(value), printable(std::string(1, c))));
 }
 
 // #SBATCH lines are read by sbatch itself, not a shell: no quoting is possible there, and

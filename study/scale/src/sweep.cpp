@@ -65,7 +65,8 @@ SweepResult run_sweep(const SweepOptions& o) {
   if (o.out_dir.empty()) throw Error("sweep: no output directory (--out)");
   const auto grid = make_grid(o.axes);
   // Consent before anything is written (each point's run_study checks again).
-  require_external_consent(load_scenario(o.scenario_path, o.sets).calibration, o.methods, o.allow_external, "sweep");
+  require_external_consent(load_scenario(o.scenario_path, o.sets).calibration, o.methods, o.allow_external,
+                           "sweep");
   SweepResult res;
   res.points = grid.size();
   fs::create_directories(o.out_dir);
@@ -159,8 +160,9 @@ SweepResult run_sweep(const SweepOptions& o) {
         plot::Figure fig;
         fig.width_px = 900;
         plot::Panel panel;
-        panel.title = fmt::format("{}: {} parameters{}", gnuplot_enhanced_escape(m), gnuplot_enhanced_escape(g),
-                                  others.empty() ? "" : " at " + gnuplot_enhanced_escape(others));
+        panel.title =
+            fmt::format("{}: {} parameters{}", gnuplot_enhanced_escape(m), gnuplot_enhanced_escape(g),
+                        others.empty() ? "" : " at " + gnuplot_enhanced_escape(others));
         panel.xlabel = gnuplot_enhanced_escape(ax.key);
         panel.ylabel = "RMSE (points), CRLB sd (dashed)";
         panel.logx = panel.logy = ax.log;

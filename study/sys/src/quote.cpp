@@ -45,7 +45,9 @@ CodePoint decode_utf8(std::string_view text, std::size_t i) {
 bool is_control(unsigned char c) { return c < 0x20 || c == 0x7F; }
 
 // Code points that end a line for some reader (YAML 1.1, terminals) or control one.
-bool is_c1_or_separator(std::uint32_t cp) { return (cp >= 0x80 && cp <= 0x9F) || cp == 0x2028 || cp == 0x2029; }
+bool is_c1_or_separator(std::uint32_t cp) {
+  return (cp >= 0x80 && cp <= 0x9F) || cp == 0x2028 || cp == 0x2029;
+}
 
 bool is_safe_file_char(char c) {
   return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || (c >= '0' && c <= '9') || c == '.' || c == '_' ||
@@ -137,7 +139,8 @@ std::string gnuplot_quote(std::string_view text) {
   bool plain = true;
   for (std::size_t i = 0; i < text.size() && plain;) {
     const CodePoint cp = decode_utf8(text, i);
-    if (cp.length == 0 || (cp.length == 1 && (is_control(static_cast<unsigned char>(text[i])) || text[i] == '\'')))
+    if (cp.length == 0 ||
+        (cp.length == 1 && (is_control(static_cast<unsigned char>(text[i])) || text[i] == '\'')))
       plain = false;
     i += cp.length == 0 ? 1 : cp.length;
   }
@@ -160,13 +163,20 @@ std::string gnuplot_quote(std::string_view text) {
     ++i;
     // Octal with a leading 0 reads exactly 4 digits: "\0001" then a digit is never one number.
     if (b == '\0') continue;
-    if (b == '\\') q += "\\\\";
-    else if (b == '"') q += "\\\"";
-    else if (b == '\n') q += "\\n";
-    else if (b == '\t') q += "\\t";
-    else if (b == '\r') q += "\\r";
-    else if (b == '`' || cp.length == 0 || is_control(b)) q += fmt::format("\\0{:03o}", b);
-    else q += static_cast<char>(b);
+    if (b == '\\')
+      q += "\\\\";
+    else if (b == '"')
+      q += "\\\"";
+    else if (b == '\n')
+      q += "\\n";
+    else if (b == '\t')
+      q += "\\t";
+    else if (b == '\r')
+      q += "\\r";
+    else if (b == '`' || cp.length == 0 || is_control(b))
+      q += fmt::format("\\0{:03o}", b);
+    else
+      q += static_cast<char>(b);
   }
   return q + "\"";
 }
@@ -174,14 +184,16 @@ std::string gnuplot_quote(std::string_view text) {
 std::string gnuplot_enhanced_escape(std::string_view text) {
   std::string out;
   for (char c : text) {
-    if (c == '^' || c == '_' || c == '@' || c == '&' || c == '~' || c == '{' || c == '}' || c == '\\') out += '\\';
+    if (c == '^' || c == '_' || c == '@' || c == '&' || c == '~' || c == '{' || c == '}' || c == '\\')
+      out += '\\';
     out += c;
   }
   return out;
 }
 
 std::string yaml_scalar(std::string_view text) {
-  static const std::vector<std::string_view> kResolved = {"y", "n", "yes", "no", "on", "off", "true", "false", "null"};
+  static const std::vector<std::string_view> kResolved = {"y",   "n",    "yes",   "no",  "on",
+                                                          "off", "true", "false", "null"};
   bool plain = !text.empty() && text.size() <= 1024;
   for (std::size_t i = 0; i < text.size() && plain; ++i) {
     const char c = text[i];
@@ -200,19 +212,29 @@ std::string yaml_scalar(std::string_view text) {
   for (std::size_t i = 0; i < text.size();) {
     const CodePoint cp = decode_utf8(text, i);
     if (cp.length == 0)
-      throw Error(fmt::format("'{}' is not valid UTF-8 (byte 0x{:02X} at offset {}): a YAML file holds Unicode "
-                              "text only",
-                              printable(text), static_cast<unsigned char>(text[i]), i));
+      throw Error(
+          fmt::format("'{}' is not valid UTF-8 (byte 0x{:02X} at offset {}): a YAML file holds Unicode "
+                      "text only",
+                      printable(text), static_cast<unsigned char>(text[i]), i));
     const std::uint32_t v = cp.value;
-    if (v == '\\') q += "\\\\";
-    else if (v == '"') q += "\\\"";
-    else if (v == 0) q += "\\0";
-    else if (v == '\t') q += "\\t";
-    else if (v == '\n') q += "\\n";
-    else if (v == '\r') q += "\\r";
-    else if (v < 0x20 || v == 0x7F) q += fmt::format("\\x{:02X}", v);
-    else if (is_c1_or_separator(v) || v == 0xFEFF || v == 0xFFFE || v == 0xFFFF) q += fmt::format("\\u{:04X}", v);
-    else q.append(text.substr(i, cp.length));
+    if (v == '\\')
+      q += "\\\\";
+    else if (v == '"')
+      q += "\\\"";
+    else if (v == 0)
+      q += "\\0";
+    else if (v == '\t')
+      q += "\\t";
+    else if (v == '\n')
+      q += "\\n";
+    else if (v == '\r')
+      q += "\\r";
+    else if (v < 0x20 || v == 0x7F)
+      q += fmt::format("\\x{:02X}", v);
+    else if (is_c1_or_separator(v) || v == 0xFEFF || v == 0xFFFE || v == 0xFFFF)
+      q += fmt::format("\\u{:04X}", v);
+    else
+      q.append(text.substr(i, cp.length));
     i += cp.length;
   }
   return q + "\"";
@@ -270,12 +292,18 @@ std::string printable(std::string_view text) {
       continue;
     }
     ++i;
-    if (b == '\\') out += "\\\\";
-    else if (b == '\n') out += "\\n";
-    else if (b == '\t') out += "\\t";
-    else if (b == '\r') out += "\\r";
-    else if (cp.length == 0 || is_control(b)) out += fmt::format("\\x{:02X}", b);
-    else out += static_cast<char>(b);
+    if (b == '\\')
+      out += "\\\\";
+    else if (b == '\n')
+      out += "\\n";
+    else if (b == '\t')
+      out += "\\t";
+    else if (b == '\r')
+      out += "\\r";
+    else if (cp.length == 0 || is_control(b))
+      out += fmt::format("\\x{:02X}", b);
+    else
+      out += static_cast<char>(b);
   }
   return out;
 }

@@ -84,8 +84,8 @@ calib::Estimate parse_external_result(const nlohmann::json& j, const std::string
 
 /// The Estimator (named name) that runs spec's program per trial. Throws Error for a timeout
 /// that is not positive or a command with an unknown placeholder or that cannot be split.
-std::shared_ptr<const Estimator> make_external_estimator(const std::string& name, const ExternalEstimatorSpec& spec,
-                                                         double timeout_s);
+std::shared_ptr<const Estimator> make_external_estimator(const std::string& name,
+                                                         const ExternalEstimatorSpec& spec, double timeout_s);
 
 /// The estimator for a method "external:NAME" from the scenario's calibration.external list
 /// (listed as NAME or as external:NAME); nullptr when the method does not start with

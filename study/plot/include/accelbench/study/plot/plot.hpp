@@ -31,7 +31,7 @@
 namespace accelbench::study::plot {
 
 struct Series {
-  std::string title;            ///< markup (see above)
+  std::string title;  ///< markup (see above)
   std::vector<double> x;
   std::vector<double> y;
   std::string style = "lines";  ///< gnuplot style: lines, points, linespoints, steps, impulses

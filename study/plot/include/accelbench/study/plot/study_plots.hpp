@@ -20,10 +20,11 @@ struct TiltTable {
   std::uint64_t trial = 0;
 };
 
-/// Writes DIR/hist_<method>_<group>.png/.svg (the name through file_name_component, sys/quote.hpp) (a panel per parameter: counts of the errors in
-/// fixed bins, the count the N(0, crlb_sd²) normal predicts) and DIR/tilt.png/.svg, through
-/// study/plot.hpp. Histograms stream trials.csv (memory flat in the trial count). Returns the
-/// figure paths written; without gnuplot only the data and scripts are written.
+/// Writes DIR/hist_<method>_<group>.png/.svg (a panel per parameter: counts of the errors in
+/// fixed bins, the count the N(0, crlb_sd²) normal predicts; the name through file_name_component,
+/// sys/quote.hpp) and DIR/tilt.png/.svg, through study/plot.hpp. Histograms stream trials.csv
+/// (memory flat in the trial count). Returns the figure paths written; without gnuplot only the
+/// data and scripts are written.
 std::vector<std::string> write_study_plots(const std::string& dir, const nlohmann::ordered_json& summary,
                                            const std::string& trials_csv, const TiltTable& tilt);
 

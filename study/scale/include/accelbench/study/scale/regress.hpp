@@ -34,7 +34,7 @@ struct RegressOptions {
   int threads = 1;
   std::string out_dir;                  ///< the studies' output (one subdirectory per scenario)
   const Registry* registry = nullptr;
-  bool allow_external = false;          ///< RunOptions::allow_external of every study (checked first)
+  bool allow_external = false;              ///< RunOptions::allow_external of every study (checked first)
   const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT): stop; nothing is compared or written
 };
 

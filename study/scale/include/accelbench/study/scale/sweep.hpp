@@ -27,7 +27,7 @@ struct SweepOptions {
   std::string out_dir;
   const Registry* registry = nullptr;
   const std::atomic<bool>* stop = nullptr;
-  bool allow_external = false;     ///< RunOptions::allow_external of every point (checked first)
+  bool allow_external = false;  ///< RunOptions::allow_external of every point (checked first)
   bool progress = false;
   bool plots = true;
   ShardSpec shard;                 ///< which block of grid points this process runs

@@ -59,11 +59,11 @@ struct SubprocessResult {
   /// Why nothing ran (the system's reason for posix_spawnp, or "pipe: <reason>"), e.g. argv[0]
   /// not found, working_dir or log_path not usable; empty when the child ran.
   std::string start_error;
-  bool timed_out = false;  ///< the time limit passed and the group was signalled
+  bool timed_out = false;    ///< the time limit passed and the group was signalled
   bool interrupted = false;  ///< the stop flag was set: the child was stopped or never started
-  int exit_code = -1;      ///< its exit status when it exited, else -1
-  int signal = 0;          ///< the signal that ended it, else 0
-  std::string out, err;    ///< captured stdout and stderr (empty with a log_path)
+  int exit_code = -1;        ///< its exit status when it exited, else -1
+  int signal = 0;            ///< the signal that ended it, else 0
+  std::string out, err;      ///< captured stdout and stderr (empty with a log_path)
   bool started() const { return start_error.empty(); }
 };
 
