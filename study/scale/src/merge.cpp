@@ -116,7 +116,8 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
   nlohmann::ordered_json shard_wall = nlohmann::ordered_json::array();
   {
     TrialsCsvWriter out(res.trials_path);
-    for (const auto& [i, s] : by_index) {
+    for (const auto& entry : by_index) {
+      const auto& s = entry.second;  // a plain reference: clang 14 cannot capture a structured binding
       const std::string csv = (fs::path(s->dir) / "trials.csv").string();
       std::uint64_t expect = s->begin;
       const std::uint64_t n = read_trials_csv(csv, [&](const TrialResult& t) {
