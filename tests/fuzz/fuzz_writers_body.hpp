@@ -283,15 +283,17 @@ inline study::plot::Figure figure_of(const std::string& text) {
 }
 
 inline void plot_script(const std::string& text) {
+  // An empty figure title leaves out the multiplot title: the harmless one is empty too.
   static const std::string benign = masked(study::plot::gnuplot_script(figure_of("x"), "x").gp, false);
+  static const std::string benign_empty = masked(study::plot::gnuplot_script(figure_of(""), "x").gp, false);
   std::string stem;
   for (char c : text) stem += c == '/' || c == '\0' ? '_' : c;
-  for (const std::string& t : {text, study::gnuplot_enhanced_escape(text)}) {
-    check(masked(study::plot::gnuplot_script(figure_of(t), "x").gp, false) == benign,
+  for (const std::string& t : {text, study::gnuplot_enhanced_escape(text)})
+    check(masked(study::plot::gnuplot_script(figure_of(t), "x").gp, false) ==
+              (t.empty() ? benign_empty : benign),
           "a figure text changed the script's structure");
-    check(masked(study::plot::gnuplot_script(figure_of("x"), stem).gp, false) == benign,
-          "a file stem changed the script's structure");
-  }
+  check(masked(study::plot::gnuplot_script(figure_of("x"), stem).gp, false) == benign,
+        "a file stem changed the script's structure");
 }
 
 inline void injected_and_slurm(const std::string& text) {

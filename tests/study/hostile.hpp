@@ -42,6 +42,7 @@ inline std::vector<std::string> hostile_strings(const std::string& canary) {
           "'; system('" + touch + "'); '",
           "\"; system(\"" + touch + "\"); \"",
           "`" + touch + "`",
+          "tab\t`" + touch + "`",
           "$(" + touch + ")",
           "${IFS}; " + touch + " #",
           "a\\\n" + touch,
