@@ -29,7 +29,8 @@ struct AllanOptions {
 constexpr const char* kAxis[3] = {"x", "y", "z"};
 
 // Per axis: the measured curve and the fitted terms' lines (model/allan.hpp) over its τ grid.
-study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::string& file_name, const std::string& u) {
+study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::string& file_name,
+                                 const std::string& u) {
   study::plot::Figure fig;
   fig.title = study::gnuplot_enhanced_escape(file_name) + ": Allan deviation and fitted N, B, K";
   const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
@@ -65,8 +66,8 @@ study::plot::Figure allan_figure(const study::AllanAnalysis& a, const std::strin
       line(fmt::format("B = {:.3g} {} (0.664 B)", *B, u), "#8e44ad",
            [&](double) { return model::flicker_floor_adev(*B); });
     if (const auto K = f.random_walk)
-      line(fmt::format("K = {:.3g} {}/sqrt(Hz)", *K, u == "m/s^2" ? std::string("m/s^3") : u + "/s"), "#d35400",
-           [&](double t) { return model::random_walk_adev(*K, t); });
+      line(fmt::format("K = {:.3g} {}/sqrt(Hz)", *K, u == "m/s^2" ? std::string("m/s^3") : u + "/s"),
+           "#d35400", [&](double t) { return model::random_walk_adev(*K, t); });
   }
   fig.height_px = 1100;
   return fig;
@@ -102,7 +103,9 @@ int run_allan(const AllanOptions& o) {
   const bool counts = unit == study::ReadingsUnit::counts;
   fmt::print("  {:<4} {:>22} {:>18} {:>22}\n", "axis", "N [" + u + "/sqrt(Hz)]", "B [" + u + "]",
              counts ? "K [counts/s/sqrt(Hz)]" : "K [m/s^3/sqrt(Hz)]");
-  const auto show = [](const std::optional<double>& v) { return v ? fmt::format("{:.4g}", *v) : std::string("not seen"); };
+  const auto show = [](const std::optional<double>& v) {
+    return v ? fmt::format("{:.4g}", *v) : std::string("not seen");
+  };
   for (std::size_t i = 0; i < 3; ++i) {
     const auto& f = a.fits[i];
     fmt::print("  {:<4} {:>22} {:>18} {:>22}\n", kAxis[i], show(f.white_noise_density),
@@ -117,11 +120,14 @@ int run_allan(const AllanOptions& o) {
 
 void register_allan(CLI::App& app, Runner& run) {
   auto o = std::make_shared<AllanOptions>();
-  auto* sub = app.add_subcommand("allan", "Allan deviation per axis with fitted white noise, bias instability and random walk");
-  sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk), ideally one long static record")->required();
+  auto* sub = app.add_subcommand(
+      "allan", "Allan deviation per axis with fitted white noise, bias instability and random walk");
+  sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk), ideally one long static record")
+      ->required();
   o->in.add_options(sub, true, true);
   sub->add_option("--out,-o", o->out, "output directory")->required();
-  sub->add_option("--points-per-octave", o->points_per_octave, "tau grid density (default 4)")->check(CLI::Range(1, 32));
+  sub->add_option("--points-per-octave", o->points_per_octave, "tau grid density (default 4)")
+      ->check(CLI::Range(1, 32));
   sub->add_flag("--longest-static", o->longest_static, "use only the longest static interval of the record");
   sub->callback([&run, o] { run = [o] { return run_allan(*o); }; });
 }

@@ -42,7 +42,8 @@ bool is_yaml(const std::string& p) {
   return ext == ".yaml" || ext == ".yml";
 }
 
-void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, int axis, study::ReadingsUnit unit) {
+void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, int axis,
+                 study::ReadingsUnit unit) {
   fmt::print("  {:<14} {:>16} {:>13} {:<14}{}\n", "parameter", "estimate", "std error", "unit",
              truth ? fmt::format(" {:>16} {:>8}", "injected", "z") : "");
   for (const study::ParameterRow& r : study::parameter_rows(e, truth, axis, unit)) {
@@ -58,8 +59,8 @@ void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, in
   for (const auto& n : e.notes) fmt::print("  note: {}\n", n);
 }
 
-void plot_intervals(const model::Readings& r, const std::vector<calib::StaticInterval>& iv, const std::string& base,
-                    const std::string& title, study::ReadingsUnit unit) {
+void plot_intervals(const model::Readings& r, const std::vector<calib::StaticInterval>& iv,
+                    const std::string& base, const std::string& title, study::ReadingsUnit unit) {
   std::vector<std::pair<std::int64_t, std::int64_t>> windows;
   for (const auto& s : iv) windows.emplace_back(s.start_ns, s.end_ns);
   auto fig = study::plot::readings_figure(r, title, windows, "#d5f5e3");
@@ -89,7 +90,8 @@ int run_calibrate(const CalibrateOptions& o) {
         c.methods = cfg.methods;
         return c;
       }();
-      windows = study::nominal_windows(sim::simulate(scenario->rig, scenario->schedule, scenario->seed).nominal);
+      windows =
+          study::nominal_windows(sim::simulate(scenario->rig, scenario->schedule, scenario->seed).nominal);
     } else {
       if (!o.sets.empty()) throw Error("--set needs a scenario (--schedule SCENARIO.yaml)");
       windows = study::read_schedule_csv(o.schedule);
@@ -117,7 +119,8 @@ int run_calibrate(const CalibrateOptions& o) {
     const study::PoseTable tab = study::read_pose_table(o.in.data, ropt, &rep);
     cfg.noise_from_residuals = !(tab.has_sd && tab.has_samples);
     res = study::run_pipeline_table(study::observations_of(tab), cfg);
-    fmt::print("{}: {} poses (pose table{})\n", o.in.data, tab.size(), cfg.noise_from_residuals ? ", noise from the residuals" : "");
+    fmt::print("{}: {} poses (pose table{})\n", o.in.data, tab.size(),
+               cfg.noise_from_residuals ? ", noise from the residuals" : "");
   } else {
     study::Recording rec = o.in.read_recording(true);
     rep = rec.report;
@@ -127,11 +130,13 @@ int run_calibrate(const CalibrateOptions& o) {
     readings = std::move(rec.readings);
     src.sample_rate_hz = readings.sample_rate_hz;
     res = study::run_pipeline(readings, windows.empty() ? nullptr : &windows, cfg);
-    fmt::print("{}: {} samples at {:.6g} Hz, {} static intervals{}\n", o.in.data, readings.size(), readings.sample_rate_hz,
-               res.intervals.size(), windows.empty() ? " (poses unknown)" : fmt::format(", {} nominal poses", windows.size()));
+    fmt::print("{}: {} samples at {:.6g} Hz, {} static intervals{}\n", o.in.data, readings.size(),
+               readings.sample_rate_hz, res.intervals.size(),
+               windows.empty() ? " (poses unknown)" : fmt::format(", {} nominal poses", windows.size()));
   }
   print_skipped(o.in.data, rep);
-  if (!res.detect_failure.empty()) fmt::print(stderr, "accelbench calibrate: static-interval detection failed: {}\n", res.detect_failure);
+  if (!res.detect_failure.empty())
+    fmt::print(stderr, "accelbench calibrate: static-interval detection failed: {}\n", res.detect_failure);
 
   // Injected truth, where known.
   std::optional<study::InjectedTruth> truth;
@@ -142,10 +147,14 @@ int run_calibrate(const CalibrateOptions& o) {
     truth = study::read_injected_yaml(inj_path);
 
   study::ensure_directory(o.out);
-  study::CalibrationRun summary{o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true, {}};
+  study::CalibrationRun summary{
+      o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true, {}};
   int ok = 0, failed_explicit = 0;
-  if (res.outcomes.empty()) throw Error("no calibration method supports these data" + std::string(windows.empty() && format != study::DataFormat::table
-                                                                                              ? " (no nominal poses: give --schedule)" : ""));
+  if (res.outcomes.empty())
+    throw Error("no calibration method supports these data" +
+                std::string(windows.empty() && format != study::DataFormat::table
+                                ? " (no nominal poses: give --schedule)"
+                                : ""));
   for (const auto& oc : res.outcomes) {
     summary.methods.push_back({oc.method, oc.ok() ? &*oc.estimate : nullptr, oc.failure});
     if (oc.ok()) {
@@ -160,7 +169,8 @@ int run_calibrate(const CalibrateOptions& o) {
                                    study::imu_tk_calibration(*e.linear, units.unit, oc.method));
         } catch (const Error& ex) {  // a mounting that swaps axes has no imu_tk form: the rest stands
           summary.no_imu_tk.push_back(oc.method);
-          fmt::print(stderr, "accelbench calibrate: no {}: {}\n", study::imu_tk_file_name(oc.method), ex.what());
+          fmt::print(stderr, "accelbench calibrate: no {}: {}\n", study::imu_tk_file_name(oc.method),
+                     ex.what());
         }
       }
       fmt::print("\n{} -> {}\n", oc.method, jp);
@@ -186,13 +196,20 @@ int run_calibrate(const CalibrateOptions& o) {
 
 void register_calibrate(CLI::App& app, Runner& run) {
   auto o = std::make_shared<CalibrateOptions>();
-  auto* sub = app.add_subcommand("calibrate", "calibrate from recorded or simulated data: result JSON, Kalibr fragment, table, plot");
-  sub->add_option("--data,-d", o->in.data, "readings (EuRoC imu0/data.csv, imu_tk text) or a pose table")->required();
+  auto* sub = app.add_subcommand(
+      "calibrate", "calibrate from recorded or simulated data: result JSON, Kalibr fragment, table, plot");
+  sub->add_option("--data,-d", o->in.data, "readings (EuRoC imu0/data.csv, imu_tk text) or a pose table")
+      ->required();
   o->in.add_options(sub, false, true);
-  sub->add_option("--method,-m", o->methods, "method(s) to run, or all (default all: every method the data support)");
-  sub->add_option("--schedule,-s", o->schedule, "nominal poses: schedule.csv (from simulate) or a scenario YAML");
-  sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")->expected(1)->take_all();
-  sub->add_option("--injected", o->injected, "injected.yaml to compare with (default: injected.yaml beside the data)");
+  sub->add_option("--method,-m", o->methods,
+                  "method(s) to run, or all (default all: every method the data support)");
+  sub->add_option("--schedule,-s", o->schedule,
+                  "nominal poses: schedule.csv (from simulate) or a scenario YAML");
+  sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")
+      ->expected(1)
+      ->take_all();
+  sub->add_option("--injected", o->injected,
+                  "injected.yaml to compare with (default: injected.yaml beside the data)");
   sub->add_option("--out,-o", o->out, "output directory")->required();
   sub->add_option("--gravity-mps2", o->gravity_mps2, "local gravity (default 9.80665 or the scenario's)");
   sub->add_option("--window-s", o->window_s, "detector window (default 0.5 or the scenario's)");

@@ -7,11 +7,11 @@
 
 #include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/sys/progress.hpp"
-#include "accelbench/study/scale/resume.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/scale/resume.hpp"
 #include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -37,14 +37,17 @@ void register_run(CLI::App& app, Runner& run) {
   auto* sub = app.add_subcommand("run", "Monte Carlo study of a scenario against the Cramér–Rao bound");
   auto a = std::make_shared<RunArgs>();
   sub->add_option("scenario", a->scenario, "scenario YAML file (not with --resume)");
-  sub->add_option("--trials", a->trials, "total trials of the study (default: the scenario's montecarlo.trials)");
+  sub->add_option("--trials", a->trials,
+                  "total trials of the study (default: the scenario's montecarlo.trials)");
   sub->add_option("--threads", a->threads, "worker threads (results do not depend on it)")->default_val(1);
   sub->add_option("--seed", a->seed, "seed (default: the scenario's)");
-  sub->add_option("--shard", a->shard,
-                  "run shard I/N of the trials (1-based, contiguous blocks), or 'slurm' for the job array's task");
+  sub->add_option(
+      "--shard", a->shard,
+      "run shard I/N of the trials (1-based, contiguous blocks), or 'slurm' for the job array's task");
   sub->add_option("--set", a->sets, "override a scenario key: key.path=value (repeatable)");
-  sub->add_option("--method", a->methods,
-                  "estimators to run (repeatable; default: the scenario's calibration.methods; external:NAME too)");
+  sub->add_option(
+      "--method", a->methods,
+      "estimators to run (repeatable; default: the scenario's calibration.methods; external:NAME too)");
   sub->add_option("--out", a->out, "output directory (trials.csv, summary.json, figures)");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no table");
@@ -60,8 +63,8 @@ void register_run(CLI::App& app, Runner& run) {
       study::RunOptions opt;
       study::Scenario sc;
       if (!a->resume.empty()) {
-        if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() || !a->methods.empty() ||
-            !a->out.empty())
+        if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() ||
+            !a->methods.empty() || !a->out.empty())
           throw Error(
               "run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out "
               "from DIR/summary.json; give only --threads, --no-plots, --quiet, --allow-external with it");
@@ -101,8 +104,8 @@ void register_run(CLI::App& app, Runner& run) {
         fmt::print("resumed {}: {} finished trials kept, {} run now\n", a->out, r.trials_resumed,
                    r.trials_done - r.trials_resumed);
       if (!a->quiet) fmt::print("{}", study::format_summary_table(r.summary));
-      fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done, r.wall_s,
-                 r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0, a->threads,
+      fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done,
+                 r.wall_s, r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0, a->threads,
                  a->threads == 1 ? "" : "s", r.summary_path, r.trials_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
       if (r.kept_trial_dirs > 0)
@@ -110,8 +113,10 @@ void register_run(CLI::App& app, Runner& run) {
             "kept the scratch directories of {} failed external trial{} in {}/<method>/<trial>/ (log.txt)\n",
             r.kept_trial_dirs, r.kept_trial_dirs == 1 ? "" : "s", r.work_dir);
       if (!r.complete) {
-        fmt::print(stderr, "accelbench run: interrupted after {} trials; partial summary (\"complete\": false) written\n",
-                   r.trials_done);
+        fmt::print(
+            stderr,
+            "accelbench run: interrupted after {} trials; partial summary (\"complete\": false) written\n",
+            r.trials_done);
         return kExitInterrupted;
       }
       return kExitOk;

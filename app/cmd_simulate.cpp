@@ -7,13 +7,13 @@
 #include <memory>
 
 #include "accelbench/study/engine/trial.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
-#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/scenario/draws.hpp"
 #include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -56,8 +56,8 @@ int run_simulate(const SimulateOptions& o) {
                                    dwells);
   const study::plot::Result pr = study::plot::render(fig, path("readings"));
 
-  fmt::print("simulated {} (trial {}, seed {}): {} poses, {} samples at {} Hz over {:.1f} s\n", sc.name, o.trial, sc.seed,
-             simr.nominal.poses.size(), readings.size(), readings.sample_rate_hz,
+  fmt::print("simulated {} (trial {}, seed {}): {} poses, {} samples at {} Hz over {:.1f} s\n", sc.name,
+             o.trial, sc.seed, simr.nominal.poses.size(), readings.size(), readings.sample_rate_hz,
              readings.size() ? units::ns_to_s(readings.t_ns.back() - readings.t_ns.front()) : 0.0);
   fmt::print("wrote {}/: imu.csv truth.csv injected.yaml schedule.csv scenario.json{}\n", o.out,
              pr.rendered ? " readings.png readings.svg" : "");
@@ -69,11 +69,14 @@ int run_simulate(const SimulateOptions& o) {
 
 void register_simulate(CLI::App& app, Runner& run) {
   auto opt = std::make_shared<SimulateOptions>();
-  auto* sub = app.add_subcommand("simulate", "simulate a scenario once: truth, readings, injected parameters, plot");
+  auto* sub =
+      app.add_subcommand("simulate", "simulate a scenario once: truth, readings, injected parameters, plot");
   sub->add_option("scenario", opt->scenario, "scenario file (YAML)")->required();
   sub->add_option("--out,-o", opt->out, "output directory")->required();
   sub->add_option("--trial", opt->trial, "trial index (the Monte Carlo draws and noise of that trial)");
-  sub->add_option("--set", opt->sets, "override a scenario key: key.path=value (repeatable)")->expected(1)->take_all();
+  sub->add_option("--set", opt->sets, "override a scenario key: key.path=value (repeatable)")
+      ->expected(1)
+      ->take_all();
   sub->callback([&run, opt] { run = [opt] { return run_simulate(*opt); }; });
 }
 

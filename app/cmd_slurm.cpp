@@ -41,7 +41,8 @@ std::string absolute(const std::string& path) {
 int run_slurm(const SlurmOptions& o) {
   namespace fs = std::filesystem;
   if (o.wait && !o.submit) throw Error("slurm: --wait needs --submit");
-  if (!fs::is_regular_file(o.scenario)) throw Error(fmt::format("slurm: scenario file '{}' not found", o.scenario));
+  if (!fs::is_regular_file(o.scenario))
+    throw Error(fmt::format("slurm: scenario file '{}' not found", o.scenario));
   // The shards run the scenario's programs on the cluster: consent here, passed on to them.
   study::require_external_consent(study::load_scenario(o.scenario, o.sets).calibration, {}, o.allow_external,
                                   "slurm");
@@ -66,8 +67,8 @@ int run_slurm(const SlurmOptions& o) {
   const auto layout = study::write_slurm_scripts(s);
   fmt::print("wrote {} ({} shards), {} and {}\n", layout.array_script, s.shards, layout.merge_script,
              layout.submit_script);
-  fmt::print("logs go to {}, shard results to {}/<i>, the merged study to {}\n", layout.logs_dir, layout.shards_dir,
-             s.out_dir);
+  fmt::print("logs go to {}, shard results to {}/<i>, the merged study to {}\n", layout.logs_dir,
+             layout.shards_dir, s.out_dir);
   if (!o.submit) {
     fmt::print("submit with: bash {}\n", layout.submit_script);
     return kExitOk;
@@ -91,10 +92,14 @@ void register_slurm(CLI::App& app, Runner& run) {
   auto opt = std::make_shared<SlurmOptions>();
   auto* sub = app.add_subcommand("slurm", "write (and submit) a Slurm job array for a sharded study");
   sub->add_option("scenario", opt->scenario, "scenario file")->required();
-  sub->add_option("--shards", opt->shards, "number of shards (array tasks)")->required()->check(CLI::PositiveNumber);
-  sub->add_option("--out", opt->out, "study directory: scripts, logs, shards and the merged result")->required();
+  sub->add_option("--shards", opt->shards, "number of shards (array tasks)")
+      ->required()
+      ->check(CLI::PositiveNumber);
+  sub->add_option("--out", opt->out, "study directory: scripts, logs, shards and the merged result")
+      ->required();
   sub->add_option("--partition", opt->partition, "Slurm partition (default: the cluster's default)");
-  sub->add_option("--time", opt->time_limit, "time limit per shard and for the merge (Slurm syntax, e.g. 1:00:00)");
+  sub->add_option("--time", opt->time_limit,
+                  "time limit per shard and for the merge (Slurm syntax, e.g. 1:00:00)");
   sub->add_option("--cpus-per-task", opt->cpus_per_task, "CPUs per shard, also its --threads")
       ->check(CLI::PositiveNumber);
   sub->add_option("--trials", opt->trials, "total trials, split over the shards (default: the scenario's)");
@@ -107,8 +112,9 @@ void register_slurm(CLI::App& app, Runner& run) {
                 "shard; without it a "
                 "scenario that names one is refused");
   sub->add_flag("--submit", opt->submit, "submit the array and the dependent merge job; prints both job ids");
-  sub->add_flag("--wait", opt->wait,
-                "with --submit: wait until the study settles; exit 0 when merged, 1 naming the failed shards");
+  sub->add_flag(
+      "--wait", opt->wait,
+      "with --submit: wait until the study settles; exit 0 when merged, 1 naming the failed shards");
   sub->add_option("--wait-timeout", opt->wait_timeout_s, "seconds --wait waits at most (default 3600)")
       ->check(CLI::PositiveNumber);
   sub->callback([&run, opt] { run = [opt] { return run_slurm(*opt); }; });

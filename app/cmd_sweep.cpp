@@ -3,10 +3,10 @@
 
 #include <memory>
 
-#include "accelbench/study/sys/progress.hpp"
 #include "accelbench/study/engine/shard.hpp"
 #include "accelbench/study/scale/slurm.hpp"
 #include "accelbench/study/scale/sweep.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -24,10 +24,12 @@ struct SweepArgs {
 }  // namespace
 
 void register_sweep(CLI::App& app, Runner& run) {
-  auto* sub = app.add_subcommand("sweep", "Monte Carlo over a grid of scenario values (RMSE and CRLB vs the swept key)");
+  auto* sub = app.add_subcommand(
+      "sweep", "Monte Carlo over a grid of scenario values (RMSE and CRLB vs the swept key)");
   auto a = std::make_shared<SweepArgs>();
   sub->add_option("scenario", a->scenario, "scenario YAML file")->required();
-  sub->add_option("--vary", a->vary, "key=START:STOP:STEPS[:log|:lin] (repeatable: a Cartesian grid)")->required();
+  sub->add_option("--vary", a->vary, "key=START:STOP:STEPS[:log|:lin] (repeatable: a Cartesian grid)")
+      ->required();
   sub->add_option("--trials", a->trials, "trials per grid point (default: the scenario's)");
   sub->add_option("--threads", a->threads, "worker threads")->default_val(1);
   sub->add_option("--seed", a->seed, "seed (default: the scenario's)");
@@ -68,9 +70,10 @@ void register_sweep(CLI::App& app, Runner& run) {
         return kExitInterrupted;
       }
       if (!r.complete)
-        fmt::print("sweep shard {}: {} of the grid's {} points are on disk; run the same sweep without --shard "
-                   "once every shard is done to collect them\n",
-                   o.shard.str(), r.points_done, r.points);
+        fmt::print(
+            "sweep shard {}: {} of the grid's {} points are on disk; run the same sweep without --shard "
+            "once every shard is done to collect them\n",
+            o.shard.str(), r.points_done, r.points);
       return kExitOk;
     };
   });

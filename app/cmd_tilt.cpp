@@ -47,7 +47,8 @@ int run_tilt(const TiltOptions& o) {
   const study::TiltReport rep = study::tilt_report(intervals, cal.linear, truth ? &*truth : nullptr);
 
   fmt::print("{} ({}) on {}: {} static intervals{}\n", o.calib, cal.method, o.in.data, intervals.size(),
-             truth ? ", truth from " + truth_path : std::string(" (no truth: give --truth truth.csv for tilt errors)"));
+             truth ? ", truth from " + truth_path
+                   : std::string(" (no truth: give --truth truth.csv for tilt errors)"));
   fmt::print("  {:>3} {:>9} {:>9} {:>10} {:>10} {:>10} {:>10}{}\n", "#", "start_s", "end_s", "roll_raw",
              "pitch_raw", "roll_cal", "pitch_cal",
              truth ? fmt::format(" {:>10} {:>10} {:>11} {:>11}", "roll_true", "pitch_true", "err_before",
@@ -65,10 +66,14 @@ int run_tilt(const TiltOptions& o) {
     fmt::print("tilt error rms over {} intervals: before calibration {:.4f} deg, after {:.4f} deg\n",
                rep.rows.size(), *rep.rms_before_deg, *rep.rms_after_deg);
   if (units.unit == study::ReadingsUnit::counts)
-    fmt::print("note: the raw roll and pitch are of the readings in counts, ADC offset included: only the calibrated "
-               "ones are tilts\n");
+    fmt::print(
+        "note: the raw roll and pitch are of the readings in counts, ADC offset included: only the "
+        "calibrated "
+        "ones are tilts\n");
   if (cal.method == "orientation_free")
-    fmt::print("note: orientation_free calibrates in the triad's own frame; its tilt is relative to that frame, not the body's\n");
+    fmt::print(
+        "note: orientation_free calibrates in the triad's own frame; its tilt is relative to that frame, not "
+        "the body's\n");
   if (!o.out.empty()) {
     study::ensure_directory(o.out);
     study::write_file_atomic((fs::path(o.out) / "tilt.csv").string(), study::tilt_csv(rep));
@@ -83,8 +88,11 @@ int run_tilt(const TiltOptions& o) {
 
 void register_tilt(CLI::App& app, Runner& run) {
   auto o = std::make_shared<TiltOptions>();
-  auto* sub = app.add_subcommand("tilt", "roll and pitch per static interval, tilt error before/after calibration when the truth is known");
-  sub->add_option("--calib,-c", o->calib, "result JSON of `accelbench calibrate` or an imu_tk calibration file")
+  auto* sub = app.add_subcommand(
+      "tilt",
+      "roll and pitch per static interval, tilt error before/after calibration when the truth is known");
+  sub->add_option("--calib,-c", o->calib,
+                  "result JSON of `accelbench calibrate` or an imu_tk calibration file")
       ->required();
   sub->add_option("--data,-d", o->in.data, "readings (EuRoC or imu_tk)")->required();
   o->in.add_options(sub, true, true);

@@ -1,9 +1,8 @@
 #pragma once
 // Each subcommand lives in its own cmd_<name>.cpp and registers itself on the parent app.
 // A registration binds the options and, when the subcommand is chosen, sets `run`.
-#include <functional>
-
 #include <CLI/CLI.hpp>
+#include <functional>
 
 namespace accelbench::app {
 

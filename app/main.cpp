@@ -18,7 +18,8 @@ Runner not_built(const char* name) {
 
 int main(int argc, char** argv) {
   using namespace accelbench::app;
-  CLI::App app{"accelbench: a test bench for accelerometer calibration (simulate, calibrate, study)", "accelbench"};
+  CLI::App app{"accelbench: a test bench for accelerometer calibration (simulate, calibrate, study)",
+               "accelbench"};
   app.set_version_flag("--version", std::string("accelbench ") + ACCELBENCH_VERSION);
   app.require_subcommand(0, 1);
   Runner run;

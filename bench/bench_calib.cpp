@@ -51,7 +51,8 @@ void BM_Estimator(benchmark::State& st, const std::string& method, bool known) {
   for (auto _ : st) benchmark::DoNotOptimize(estimate(method, in));
 }
 BENCHMARK_CAPTURE(BM_Estimator, known_pose, std::string("known_pose"), true)->Unit(benchmark::kMicrosecond);
-BENCHMARK_CAPTURE(BM_Estimator, orientation_free, std::string("orientation_free"), false)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_Estimator, orientation_free, std::string("orientation_free"), false)
+    ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_Estimator, pose_refine, std::string("pose_refine"), true)->Unit(benchmark::kMicrosecond);
 
 void BM_SmallSchedules(benchmark::State& st) {

@@ -85,7 +85,8 @@ BENCHMARK(BM_StreamConstruct);
 // Items = output samples (each 3 axes). decimated: the motion reduced once to the output
 // instants (decimate_for), as a Monte Carlo that reuses one trajectory can do.
 void forward(benchmark::State& st, const model::SensorParams& p, bool decimated = false) {
-  const model::MotionSeries m = decimated ? model::decimate_for(p, twenty_pose_motion()) : twenty_pose_motion();
+  const model::MotionSeries m =
+      decimated ? model::decimate_for(p, twenty_pose_motion()) : twenty_pose_motion();
   std::uint64_t trial = 0;
   std::size_t n = 0;
   for (auto _ : st) {

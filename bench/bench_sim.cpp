@@ -28,7 +28,8 @@ void run(benchmark::State& state, const RigConfig& rig, const ScheduleSpec& spec
     sim_s = static_cast<double>(r.nominal.duration_ns) * 1e-9;
   }
   state.counters["steps"] = static_cast<double>(steps);
-  state.counters["realtime_x"] = benchmark::Counter(sim_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
+  state.counters["realtime_x"] =
+      benchmark::Counter(sim_s * static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
 void BM_Dodecahedron20_Gimbal(benchmark::State& state) { run(state, RigConfig{}, dodecahedron()); }

@@ -12,7 +12,8 @@
 using namespace accelbench;
 
 static void BM_MonteCarloDodecahedron(benchmark::State& state) {
-  const auto sc = study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
+  const auto sc =
+      study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
   const auto out = std::filesystem::temp_directory_path() / "accelbench-bench-study";
   const int trials = 2000;
   double loop_s = 0, n = 0;
@@ -29,7 +30,12 @@ static void BM_MonteCarloDodecahedron(benchmark::State& state) {
   state.counters["trials_per_s"] = n / loop_s;  // the trial loop, without the one-off truth simulation
   std::filesystem::remove_all(out);
 }
-BENCHMARK(BM_MonteCarloDodecahedron)->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->Iterations(2)->UseRealTime();
+BENCHMARK(BM_MonteCarloDodecahedron)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(2)
+    ->UseRealTime();
 
 static void BM_CrlbOrientationFree20(benchmark::State& state) {
   model::LinearCalibration c;
@@ -37,7 +43,8 @@ static void BM_CrlbOrientationFree20(benchmark::State& state) {
   std::vector<study::CrlbInterval> ivs;
   for (int k = 0; k < 20; ++k) {
     const double a = 0.7 * k, b = 0.3 * k * k;
-    ivs.push_back({9.8 * Vec3(std::sin(a) * std::cos(b), std::sin(a) * std::sin(b), std::cos(a)), 460, Vec3::Constant(0.098)});
+    ivs.push_back({9.8 * Vec3(std::sin(a) * std::cos(b), std::sin(a) * std::sin(b), std::cos(a)), 460,
+                   Vec3::Constant(0.098)});
   }
   for (auto _ : state) benchmark::DoNotOptimize(study::crlb_orientation_free(c, ivs));
 }

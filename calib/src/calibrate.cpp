@@ -8,7 +8,7 @@
 namespace accelbench::calib {
 
 const std::vector<std::string>& method_names() {
-  static const std::vector<std::string> names = {"two_point",       "planar_four",     "known_pose",
+  static const std::vector<std::string> names = {"two_point",        "planar_four",     "known_pose",
                                                  "orientation_free", "ieee1293_tumble", "pose_refine"};
   return names;
 }
@@ -16,8 +16,8 @@ const std::vector<std::string>& method_names() {
 namespace {
 
 bool all_up(const CalibInput& in) {
-  return !in.poses.empty() &&
-         std::all_of(in.poses.begin(), in.poses.end(), [](const PoseObservation& p) { return p.up_B.has_value(); });
+  return !in.poses.empty() && std::all_of(in.poses.begin(), in.poses.end(),
+                                          [](const PoseObservation& p) { return p.up_B.has_value(); });
 }
 
 bool has_pose(const CalibInput& in, const Vec3& e) {
@@ -32,7 +32,8 @@ bool supports(const std::string& method, const CalibInput& in) {
   if (method == "two_point") {
     if (!all_up(in)) return in.poses.size() == 2;
     for (int a = 0; a < 3; ++a)
-      if ((in.axis < 0 || in.axis == a) && has_pose(in, Vec3::Unit(a)) && has_pose(in, -Vec3::Unit(a))) return true;
+      if ((in.axis < 0 || in.axis == a) && has_pose(in, Vec3::Unit(a)) && has_pose(in, -Vec3::Unit(a)))
+        return true;
     return false;
   }
   if (method == "planar_four") {
@@ -48,7 +49,8 @@ bool supports(const std::string& method, const CalibInput& in) {
     if (!all_up(in) || in.poses.size() < 3) return false;
     for (int a = 0; a < 3; ++a) {
       bool all = true;
-      for (const auto& p : in.poses) all = all && std::abs(p.up_B->dot(Vec3::Unit(a))) <= std::sin(in.direction_tolerance_rad);
+      for (const auto& p : in.poses)
+        all = all && std::abs(p.up_B->dot(Vec3::Unit(a))) <= std::sin(in.direction_tolerance_rad);
       if (all) return true;
     }
     return false;
@@ -66,13 +68,14 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
   throw Error("unknown calibration method '" + method + "'; known: " + detail::join(method_names()));
 }
 
-Association associate(const std::vector<StaticInterval>& intervals, const std::vector<NominalWindow>& windows) {
+Association associate(const std::vector<StaticInterval>& intervals,
+                      const std::vector<NominalWindow>& windows) {
   Association a;
   a.pose_of_interval.assign(intervals.size(), -1);
   a.interval_of_pose.assign(windows.size(), -1);
-  const bool timed = !windows.empty() && std::all_of(windows.begin(), windows.end(), [](const NominalWindow& w) {
-    return w.end_ns > w.start_ns;
-  });
+  const bool timed =
+      !windows.empty() && std::all_of(windows.begin(), windows.end(),
+                                      [](const NominalWindow& w) { return w.end_ns > w.start_ns; });
   if (timed) {
     std::vector<std::int64_t> best(windows.size(), 0);
     for (std::size_t i = 0; i < intervals.size(); ++i) {
@@ -89,7 +92,8 @@ Association associate(const std::vector<StaticInterval>& intervals, const std::v
       if (best_pose < 0) continue;
       const auto p = static_cast<std::size_t>(best_pose);
       if (a.interval_of_pose[p] < 0 || best_overlap > best[p]) {
-        if (a.interval_of_pose[p] >= 0) a.pose_of_interval[static_cast<std::size_t>(a.interval_of_pose[p])] = -1;
+        if (a.interval_of_pose[p] >= 0)
+          a.pose_of_interval[static_cast<std::size_t>(a.interval_of_pose[p])] = -1;
         a.interval_of_pose[p] = static_cast<int>(i);
         a.pose_of_interval[i] = best_pose;
         best[p] = best_overlap;

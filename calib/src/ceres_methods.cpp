@@ -31,7 +31,8 @@ struct TriangularResidual {
     return true;
   }
   static ceres::CostFunction* Create(const Vec3& m, const Vec3& sqrt_w, double g) {
-    return new ceres::AutoDiffCostFunction<TriangularResidual, 3, 6, 3, 3>(new TriangularResidual(m, sqrt_w, g));
+    return new ceres::AutoDiffCostFunction<TriangularResidual, 3, 6, 3, 3>(
+        new TriangularResidual(m, sqrt_w, g));
   }
   Vec3 m_, sqrt_w_;
   double g_;
@@ -43,7 +44,8 @@ struct LinearResidual {
   template <typename T>
   bool operator()(const T* M, const T* b, const T* u, T* r) const {
     for (int i = 0; i < 3; ++i)
-      r[i] = sqrt_w_(i) * (m_(i) - (g_ * (M[3 * i] * u[0] + M[3 * i + 1] * u[1] + M[3 * i + 2] * u[2]) + b[i]));
+      r[i] =
+          sqrt_w_(i) * (m_(i) - (g_ * (M[3 * i] * u[0] + M[3 * i + 1] * u[1] + M[3 * i + 2] * u[2]) + b[i]));
     return true;
   }
   static ceres::CostFunction* Create(const Vec3& m, const Vec3& sqrt_w, double g) {
@@ -88,8 +90,9 @@ void check_summary(const std::string& method, const ceres::Solver::Summary& s, c
   bool finite = std::isfinite(s.final_cost);
   for (int i = 0; i < n; ++i) finite = finite && std::isfinite(x[i]);
   if (s.termination_type != ceres::CONVERGENCE || !finite)
-    throw Error(method + ": the solve failed (" + std::string(ceres::TerminationTypeToString(s.termination_type)) +
-                ", " + std::to_string(s.iterations.size()) + " iterations): " + s.message +
+    throw Error(method + ": the solve failed (" +
+                std::string(ceres::TerminationTypeToString(s.termination_type)) + ", " +
+                std::to_string(s.iterations.size()) + " iterations): " + s.message +
                 (finite ? "" : "; non-finite cost or parameters"));
 }
 
@@ -121,7 +124,8 @@ void ellipsoid_fit(const std::vector<PoseObservation>& poses, double g, Mat3* U,
   for (Eigen::Index k = 0; k < K; ++k) {
     const Vec3 x = (poses[static_cast<std::size_t>(k)].mean_mps2 - c) / s;
     Eigen::Matrix<double, 10, 1> d;
-    d << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2), 2 * x(1) * x(2), x(0), x(1), x(2), 1.0;
+    d << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2), 2 * x(1) * x(2), x(0), x(1),
+        x(2), 1.0;
     DtD.selfadjointView<Eigen::Lower>().rankUpdate(d);
   }
   const Eigen::Matrix<double, 10, 10> DtD_full = DtD.selfadjointView<Eigen::Lower>();
@@ -135,8 +139,10 @@ void ellipsoid_fit(const std::vector<PoseObservation>& poses, double g, Mat3* U,
   const Mat3 An = A / r;
   Eigen::SelfAdjointEigenSolver<Mat3> es(An);
   if (!std::isfinite(r) || !(es.eigenvalues().minCoeff() > 0.0))
-    throw Error("orientation_free: the closed-form ellipsoid fit of the interval means is not an ellipsoid "
-                "(quadric eigenvalues " + fmt(Vec3(es.eigenvalues())) + "): the poses do not constrain the sensor model");
+    throw Error(
+        "orientation_free: the closed-form ellipsoid fit of the interval means is not an ellipsoid "
+        "(quadric eigenvalues " +
+        fmt(Vec3(es.eigenvalues())) + "): the poses do not constrain the sensor model");
   *b = c + s * bc;
   const Mat3 Q = An / (s * s);
   const Eigen::LLT<Mat3> llt(g * g * Q);  // g²Q = L Lᵀ, U⁻¹ = Lᵀ (upper)
@@ -176,10 +182,11 @@ Estimate orientation_free(const CalibInput& in) {
   const std::vector<std::string> names(inames.begin(), inames.end());
   const std::size_t distinct = distinct_directions(in.poses);
   if (distinct < 9)
-    throw Error(method + ": " + join(names) + " undetermined: only " + std::to_string(distinct) +
-                " distinct directions among " + std::to_string(K) +
-                " poses, and the 9 intrinsic parameters need at least 9 (each pose adds one equation once its "
-                "direction is unknown)");
+    throw Error(
+        method + ": " + join(names) + " undetermined: only " + std::to_string(distinct) +
+        " distinct directions among " + std::to_string(K) +
+        " poses, and the 9 intrinsic parameters need at least 9 (each pose adds one equation once its "
+        "direction is unknown)");
   const std::vector<Vec3> w = detail::weights(method, in);
 
   // Observability at the ideal sensor with the measured directions.
@@ -205,12 +212,14 @@ Estimate orientation_free(const CalibInput& in) {
         u[k] = (d - d.dot(n) * n).normalized();
       }
       lack = "the interval means lie in one plane (normal " + fmt(n) +
-             " in sensor axes): an ellipse, not an ellipsoid, so nothing is seen along the normal; add poses out of "
+             " in sensor axes): an ellipse, not an ellipsoid, so nothing is seen along the normal; add poses "
+             "out of "
              "that plane";
     }
   }
   {
-    const Eigen::Matrix<double, 9, 9> H = reduce_upper(detail::linear_information(Mat3::Identity(), u, w, g, true, 0.0));
+    const Eigen::Matrix<double, 9, 9> H =
+        reduce_upper(detail::linear_information(Mat3::Identity(), u, w, g, true, 0.0));
     // Name in intrinsic terms: at U = I, gains ↔ diagonal, angles ↔ off-diagonal entries.
     const std::vector<std::string> at_identity = {"gain0", "angle_xy", "angle_xz", "gain1", "angle_yz",
                                                   "gain2", "b0",       "b1",       "b2"};
@@ -233,8 +242,8 @@ Estimate orientation_free(const CalibInput& in) {
   for (std::size_t k = 0; k < K; ++k) {
     const Vec3 d = (Uinv * (in.poses[k].mean_mps2 - b)).normalized();
     uv[k] = {d(0), d(1), d(2)};
-    problem.AddResidualBlock(TriangularResidual::Create(in.poses[k].mean_mps2, w[k].cwiseSqrt(), g), nullptr, Uv, bv,
-                             uv[k].data());
+    problem.AddResidualBlock(TriangularResidual::Create(in.poses[k].mean_mps2, w[k].cwiseSqrt(), g), nullptr,
+                             Uv, bv, uv[k].data());
     problem.SetManifold(uv[k].data(), &sphere);
   }
   // The Schur ordering given, not searched for: directions first (eliminated), then U, b.
@@ -265,7 +274,9 @@ Estimate orientation_free(const CalibInput& in) {
   e.iterations = static_cast<int>(summary.iterations.size());
   Eigen::Matrix<double, 9, 9> C = H.ldlt().solve(Eigen::Matrix<double, 9, 9>::Identity());
   if (in.noise_from_residuals) {
-    if (e.dof <= 0) throw Error(method + ": noise_from_residuals with " + std::to_string(K) + " poses leaves no residual freedom (need at least 10)");
+    if (e.dof <= 0)
+      throw Error(method + ": noise_from_residuals with " + std::to_string(K) +
+                  " poses leaves no residual freedom (need at least 10)");
     C *= e.chi2 / e.dof;
     e.notes.push_back("noise estimated from the residuals (one variance for all axes)");
   }
@@ -281,7 +292,8 @@ Estimate orientation_free(const CalibInput& in) {
   e.linear_covariance = L;
   e.intrinsic = ParameterBlock{e.names, e.values, e.covariance};
   e.observability = detail::observability_of(Eigen::MatrixXd(e.covariance.inverse()), e.names);
-  e.notes.push_back("linear = canonical frame: M upper triangular (sensor z = body z, sensor y in the body yz plane)");
+  e.notes.push_back(
+      "linear = canonical frame: M upper triangular (sensor z = body z, sensor y in the body yz plane)");
   return e;
 }
 
@@ -290,10 +302,12 @@ Estimate pose_refine(const CalibInput& in) {
   const std::string method = "pose_refine";
   detail::check_input(method, in, true, 1);
   if (!(in.pose_sd_rad > 0.0) || !std::isfinite(in.pose_sd_rad))
-    throw Error(method + ": pose_sd_rad = " + fmt(in.pose_sd_rad) +
-                ", expected the table's positioning error (rms tilt angle, rad) > 0; with exact poses use known_pose. "
-                "Without this prior the rotation of the whole triad in the body (3 degrees of freedom of M) is "
-                "undetermined");
+    throw Error(
+        method + ": pose_sd_rad = " + fmt(in.pose_sd_rad) +
+        ", expected the table's positioning error (rms tilt angle, rad) > 0; with exact poses use "
+        "known_pose. "
+        "Without this prior the rotation of the whole triad in the body (3 degrees of freedom of M) is "
+        "undetermined");
   const double g = in.gravity_mps2;
   const std::size_t K = in.poses.size();
   const std::vector<Vec3> w = detail::weights(method, in);
@@ -328,8 +342,8 @@ Estimate pose_refine(const CalibInput& in) {
   ceres::SphereManifold<3> sphere;
   for (std::size_t k = 0; k < K; ++k) {
     uv[k] = {u[k](0), u[k](1), u[k](2)};
-    problem.AddResidualBlock(LinearResidual::Create(in.poses[k].mean_mps2, w[k].cwiseSqrt(), g), nullptr, Mv, bv,
-                             uv[k].data());
+    problem.AddResidualBlock(LinearResidual::Create(in.poses[k].mean_mps2, w[k].cwiseSqrt(), g), nullptr, Mv,
+                             bv, uv[k].data());
     problem.AddResidualBlock(DirectionPrior::Create(u[k], 1.0 / sd_tangent), nullptr, uv[k].data());
     problem.SetManifold(uv[k].data(), &sphere);
   }

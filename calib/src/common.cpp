@@ -33,8 +33,9 @@ std::vector<Vec3> weights(const std::string& method, const CalibInput& in) {
   for (std::size_t k = 0; k < in.poses.size(); ++k) {
     const PoseObservation& p = in.poses[k];
     if (!(p.samples >= 1.0) || !(p.sd_mps2.array() > 0.0).all())
-      throw Error(method + ": pose " + std::to_string(k) + " has samples = " + fmt(p.samples) + ", sd_mps2 = " +
-                  fmt(p.sd_mps2) + ": no noise information; give n and sd > 0, or set noise_from_residuals");
+      throw Error(method + ": pose " + std::to_string(k) + " has samples = " + fmt(p.samples) +
+                  ", sd_mps2 = " + fmt(p.sd_mps2) +
+                  ": no noise information; give n and sd > 0, or set noise_from_residuals");
     w[k] = (p.samples / p.sd_mps2.array().square()).matrix();
   }
   return w;
@@ -51,8 +52,10 @@ Observability observability_of(const Eigen::MatrixXd& information, const std::ve
   std::vector<bool> bad(static_cast<std::size_t>(p), false);
   std::vector<Eigen::Index> keep;
   for (Eigen::Index j = 0; j < p; ++j) {
-    if (!(d(j) > 1e-12 * dmax)) bad[static_cast<std::size_t>(j)] = true;
-    else keep.push_back(j);
+    if (!(d(j) > 1e-12 * dmax))
+      bad[static_cast<std::size_t>(j)] = true;
+    else
+      keep.push_back(j);
   }
   const auto q = static_cast<Eigen::Index>(keep.size());
   Eigen::MatrixXd scaled(q, q);
@@ -89,8 +92,9 @@ Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& u) {
   return B;
 }
 
-Eigen::Matrix<double, 12, 12> linear_information(const Mat3& M, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
-                                                 double g, bool free_directions, double prior_info) {
+Eigen::Matrix<double, 12, 12> linear_information(const Mat3& M, const std::vector<Vec3>& u,
+                                                 const std::vector<Vec3>& w, double g, bool free_directions,
+                                                 double prior_info) {
   // r = m − (g M u + b). Row i of J_θ is g uᵀ in columns 3i..3i+2 and 1 in column 9 + i, so
   // J_θᵀ W J_θ is written block by block; J_u = g M B(u) (3×2, B a tangent basis at u).
   Eigen::Matrix<double, 12, 12> H = Eigen::Matrix<double, 12, 12>::Zero();

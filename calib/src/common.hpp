@@ -1,10 +1,9 @@
 #pragma once
 // Shared pieces of the estimators: input checks, weights, observability from an information matrix.
+#include <Eigen/Dense>
 #include <cmath>
 #include <string>
 #include <vector>
-
-#include <Eigen/Dense>
 
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/model/text.hpp"
@@ -43,8 +42,9 @@ Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& u);
 /// with each u_k ∈ S² a nuisance (free_directions) carrying a prior of information prior_info
 /// per tangent direction (0 = no prior), marginalised by the Schur complement. With
 /// free_directions = false, the u_k are known (the known_pose information).
-Eigen::Matrix<double, 12, 12> linear_information(const Mat3& M, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
-                                                 double g, bool free_directions, double prior_info);
+Eigen::Matrix<double, 12, 12> linear_information(const Mat3& M, const std::vector<Vec3>& u,
+                                                 const std::vector<Vec3>& w, double g, bool free_directions,
+                                                 double prior_info);
 
 Estimate base_estimate(const std::string& method, const CalibInput& in);
 

@@ -57,12 +57,12 @@ double quantile_of(std::vector<double>& v, double q) {
   return v[static_cast<std::size_t>(k)];
 }
 
-
 /// Smallest non-zero change of axis i over the first n packed samples (∞ if none).
 double quantization_step(const double* y, std::size_t n, int i) {
   double q = std::numeric_limits<double>::infinity();
   for (std::size_t j = 1; j < n; ++j) {
-    const double d = std::abs(y[3 * j + static_cast<std::size_t>(i)] - y[3 * (j - 1) + static_cast<std::size_t>(i)]);
+    const double d =
+        std::abs(y[3 * j + static_cast<std::size_t>(i)] - y[3 * (j - 1) + static_cast<std::size_t>(i)]);
     if (d > 0.0) q = std::min(q, d);
   }
   return q;
@@ -116,12 +116,12 @@ void refine_edges(const double* y, const Vec3& sigma2, std::size_t w, std::size_
 
 /// The sub-sampled window variances and what the noise-floor iteration needs of them.
 struct FloorInput {
-  const std::array<std::vector<double>, 3>& var;        // per axis, every stride-th window
-  const std::vector<std::uint8_t>& gap;                 // window spans a timestamp gap
+  const std::array<std::vector<double>, 3>& var;            // per axis, every stride-th window
+  const std::vector<std::uint8_t>& gap;                     // window spans a timestamp gap
   const std::array<std::vector<std::uint8_t>, 3>& clipped;  // per axis (empty: never clipped)
-  double dof;                                           // w − 1
-  double threshold;                                     // on the statistic S
-  double q05_corr, q50_corr;                            // dof / χ²(dof) quantile at 0.05, 0.5
+  double dof;                                               // w − 1
+  double threshold;                                         // on the statistic S
+  double q05_corr, q50_corr;                                // dof / χ²(dof) quantile at 0.05, 0.5
 };
 
 /// Per-axis noise variance: χ²-corrected 5 % quantile as the first guess, then the median of
@@ -204,8 +204,10 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   if (!(config.window_s > 0.0)) bad("window_s", config.window_s, "> 0");
   if (!(config.min_interval_s >= 0.0)) bad("min_interval_s", config.min_interval_s, ">= 0");
   if (!(config.trim_s >= 0.0)) bad("trim_s", config.trim_s, ">= 0");
-  if (!(config.threshold_factor >= 0.0)) bad("threshold_factor", config.threshold_factor, ">= 0 (0 = automatic)");
-  if (!(config.false_alarm > 0.0 && config.false_alarm < 0.5)) bad("false_alarm", config.false_alarm, "in (0, 0.5)");
+  if (!(config.threshold_factor >= 0.0))
+    bad("threshold_factor", config.threshold_factor, ">= 0 (0 = automatic)");
+  if (!(config.false_alarm > 0.0 && config.false_alarm < 0.5))
+    bad("false_alarm", config.false_alarm, "in (0, 0.5)");
 
   const std::size_t n = readings.size();
   if (!readings.t_ns.empty() && readings.t_ns.size() != n) {
@@ -240,7 +242,8 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   }
   // Dead axis: constant over the whole record.
   for (int i = 0; i < 3; ++i) {
-    const Eigen::Map<const Eigen::ArrayXd, 0, Eigen::InnerStride<3>> axis(y + i, static_cast<Eigen::Index>(n));
+    const Eigen::Map<const Eigen::ArrayXd, 0, Eigen::InnerStride<3>> axis(y + i,
+                                                                          static_cast<Eigen::Index>(n));
     if (!(axis != axis[0]).any() && !config.allow_constant_axis) {
       std::ostringstream os;
       os << "detect_static: axis " << i << " reads the constant " << y[i] << " m/s^2 over all " << n
@@ -252,10 +255,12 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   // quantization step q (smallest non-zero change, q²/12): noise-free records. The exact q takes
   // a pass over the record; the smallest change among the first samples bounds it from above, and
   // when the floor estimate stays above that bound q cannot matter (see noise_floor).
-  const double scale = std::max(1e-3, Eigen::Map<const Eigen::ArrayXd>(y, static_cast<Eigen::Index>(3 * n)).abs().maxCoeff());
+  const double scale =
+      std::max(1e-3, Eigen::Map<const Eigen::ArrayXd>(y, static_cast<Eigen::Index>(3 * n)).abs().maxCoeff());
   const auto floor_with = [&](const Vec3& q) {
     Vec3 f;
-    for (int i = 0; i < 3; ++i) f(i) = std::max(std::pow(1e-7 * scale, 2), std::isfinite(q(i)) ? q(i) * q(i) / 12.0 : 0.0);
+    for (int i = 0; i < 3; ++i)
+      f(i) = std::max(std::pow(1e-7 * scale, 2), std::isfinite(q(i)) ? q(i) * q(i) / 12.0 : 0.0);
     return f;
   };
   Vec3 q_upper;
@@ -328,8 +333,8 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   const std::size_t ns = sub_gap.size();
   // clipped[i][s]: sub-window s holds a sample clipped on axis i (empty: no axis ever clipped).
   std::array<std::vector<std::uint8_t>, 3> clipped;
-  if (readings.saturated.size() == n &&
-      std::any_of(readings.saturated.begin(), readings.saturated.end(), [](std::uint8_t f) { return f != 0; })) {
+  if (readings.saturated.size() == n && std::any_of(readings.saturated.begin(), readings.saturated.end(),
+                                                    [](std::uint8_t f) { return f != 0; })) {
     for (int i = 0; i < 3; ++i) {
       std::vector<std::uint32_t> count(n + 1, 0);  // count[j]: clipped samples of axis i before j
       for (std::size_t j = 0; j < n; ++j) count[j + 1] = count[j] + ((readings.saturated[j] >> i) & 1u);
@@ -407,7 +412,8 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   // seen. A step Δ in mid-window raises the statistic by about (w/4) Σ Δ_i²/σ_i², so the
   // smallest visible step, along the quietest axis, is 2 σ_min √((thr − 3(w−1)) / w); turning a
   // triad moves its reading by at most twice the reading's magnitude (gravity).
-  if (report.intervals.size() == 1 && report.intervals[0].samples * 10 >= n * 9 && report.intervals[0].samples >= 8) {
+  if (report.intervals.size() == 1 && report.intervals[0].samples * 10 >= n * 9 &&
+      report.intervals[0].samples >= 8) {
     const StaticInterval& whole = report.intervals[0];
     double chi2 = 0.0;
     const std::size_t q = whole.samples / 4;
@@ -422,17 +428,20 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
     if (chi2 > stats::chi2_quantile(1.0 - 1e-9, 9.0)) {
       std::ostringstream os;
       os << "detect_static: no static interval can be found: at the estimated noise floor sd "
-         << fmt_vec(report.noise_sd_mps2) << " m/s^2 the whole record looks static, yet its mean moves between "
+         << fmt_vec(report.noise_sd_mps2)
+         << " m/s^2 the whole record looks static, yet its mean moves between "
          << "its quarters (chi2 = " << chi2 << " on 9 dof): the motion is hidden in the noise";
       throw Error(os.str());
     }
     if (smallest_step > largest_turn) {
       std::ostringstream os;
       os << "detect_static: no static interval can be found: the estimated noise floor sd "
-         << fmt_vec(report.noise_sd_mps2) << " m/s^2 hides any change of the reading smaller than " << smallest_step
-         << " m/s^2 in a " << config.window_s << " s window, and turning the sensor changes its reading of "
-         << whole.mean_mps2.norm() << " m/s^2 by at most " << largest_turn
-         << " m/s^2: the whole record looks static whether or not it moved (longer windows or less noise are needed)";
+         << fmt_vec(report.noise_sd_mps2) << " m/s^2 hides any change of the reading smaller than "
+         << smallest_step << " m/s^2 in a " << config.window_s
+         << " s window, and turning the sensor changes its reading of " << whole.mean_mps2.norm()
+         << " m/s^2 by at most " << largest_turn
+         << " m/s^2: the whole record looks static whether or not it moved (longer windows or less noise are "
+            "needed)";
       throw Error(os.str());
     }
   }
@@ -462,9 +471,11 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   if (report.intervals.empty()) {
     std::ostringstream os;
     os << "detect_static: no static interval found: " << n_static << " of " << nw << " windows (" << w
-       << " samples) fall below the threshold at the estimated noise floor sd " << fmt_vec(report.noise_sd_mps2)
-       << " m/s^2; the longest static run after trimming " << trim << " samples per end is " << longest
-       << " samples, shorter than min_interval_s = " << config.min_interval_s << " s (" << min_len << " samples)";
+       << " samples) fall below the threshold at the estimated noise floor sd "
+       << fmt_vec(report.noise_sd_mps2) << " m/s^2; the longest static run after trimming " << trim
+       << " samples per end is " << longest
+       << " samples, shorter than min_interval_s = " << config.min_interval_s << " s (" << min_len
+       << " samples)";
     throw Error(os.str());
   }
   return report;

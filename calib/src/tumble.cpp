@@ -10,9 +10,8 @@
 // the chosen θ) is aliased onto them. Parameters that depend on an unseen or aliased column are
 // refused by name. Inverting: K1 = (c1 − 3 c3)/g, K3 = 4 c3/(K1 g³), δ = s1/(K1 g),
 // Kjp = 2 s2/(K1 g²), and with Kpp = 0 (stated assumption) K2 = 2 c2/(K1 g²), K0 = c0 − c2.
-#include <functional>
-
 #include <Eigen/Dense>
+#include <functional>
 
 #include "common.hpp"
 
@@ -34,7 +33,8 @@ Estimate ieee1293_tumble(const CalibInput& in) {
     if (all) k_axis = a;
   }
   if (k_axis < 0)
-    throw Error(method + ": the poses are not one tumble plane about a body axis (no body axis is perpendicular "
+    throw Error(method +
+                ": the poses are not one tumble plane about a body axis (no body axis is perpendicular "
                 "to every up_B); K0..K3 and the cross terms are undetermined for this schedule");
   const std::vector<Vec3> w = detail::weights(method, in);
   if (in.noise_from_residuals) {
@@ -58,7 +58,8 @@ Estimate ieee1293_tumble(const CalibInput& in) {
     }
     const double mean = swm / sw;
     double rss = 0.0;
-    for (std::size_t k = 0; k < K; ++k) rss += w[k](k_axis) * std::pow(in.poses[k].mean_mps2(k_axis) - mean, 2);
+    for (std::size_t k = 0; k < K; ++k)
+      rss += w[k](k_axis) * std::pow(in.poses[k].mean_mps2(k_axis) - mean, 2);
     double var = 1.0 / sw;
     if (in.noise_from_residuals) var *= rss / static_cast<double>(K - 1);
     e.names.push_back("K0_" + sk);
@@ -67,8 +68,8 @@ Estimate ieee1293_tumble(const CalibInput& in) {
     c(0, 0) = var;
     cov_blocks.emplace_back(static_cast<int>(values.size()) - 1, c);
     for (const char* n : {"K1_", "K2_", "K3_"}) e.observability.undetermined.push_back(n + sk);
-    reasons.push_back("axis " + sk + " is the tumble axis: its input is zero at every pose, so only K0_" + sk +
-                      " is seen");
+    reasons.push_back("axis " + sk + " is the tumble axis: its input is zero at every pose, so only K0_" +
+                      sk + " is seen");
   }
 
   const char* col_name[6] = {"1", "cos θ", "sin θ", "cos 2θ", "sin 2θ", "cos 3θ"};
@@ -80,9 +81,10 @@ Estimate ieee1293_tumble(const CalibInput& in) {
     const std::string delta = "delta_" + sj + "_" + std::to_string(p);
     Eigen::MatrixXd X(static_cast<Eigen::Index>(K), 6);
     for (std::size_t k = 0; k < K; ++k) {
-      const double th = std::atan2(in.poses[k].up_B->dot(Vec3::Unit(p)), in.poses[k].up_B->dot(Vec3::Unit(j)));
-      X.row(static_cast<Eigen::Index>(k)) << 1, std::cos(th), std::sin(th), std::cos(2 * th), std::sin(2 * th),
-          std::cos(3 * th);
+      const double th =
+          std::atan2(in.poses[k].up_B->dot(Vec3::Unit(p)), in.poses[k].up_B->dot(Vec3::Unit(j)));
+      X.row(static_cast<Eigen::Index>(k)) << 1, std::cos(th), std::sin(th), std::cos(2 * th),
+          std::sin(2 * th), std::cos(3 * th);
     }
     // Which harmonics the pose set separates (Gram–Schmidt in order of priority).
     std::array<bool, 6> seen{};
@@ -108,13 +110,15 @@ Estimate ieee1293_tumble(const CalibInput& in) {
     }
     const auto nc = static_cast<Eigen::Index>(cols.size());
     if (static_cast<Eigen::Index>(K) <= nc && in.noise_from_residuals)
-      throw Error(method + ": noise_from_residuals with " + std::to_string(K) + " poses and " + std::to_string(nc) +
-                  " harmonics leaves no residual freedom");
+      throw Error(method + ": noise_from_residuals with " + std::to_string(K) + " poses and " +
+                  std::to_string(nc) + " harmonics leaves no residual freedom");
     Eigen::MatrixXd A(static_cast<Eigen::Index>(K), nc);
     Eigen::VectorXd y(static_cast<Eigen::Index>(K));
     for (std::size_t k = 0; k < K; ++k) {
       const double sw = std::sqrt(w[k](j));
-      for (Eigen::Index c = 0; c < nc; ++c) A(static_cast<Eigen::Index>(k), c) = sw * X(static_cast<Eigen::Index>(k), cols[static_cast<std::size_t>(c)]);
+      for (Eigen::Index c = 0; c < nc; ++c)
+        A(static_cast<Eigen::Index>(k), c) =
+            sw * X(static_cast<Eigen::Index>(k), cols[static_cast<std::size_t>(c)]);
       y(static_cast<Eigen::Index>(k)) = sw * in.poses[k].mean_mps2(j);
     }
     Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
@@ -127,7 +131,8 @@ Estimate ieee1293_tumble(const CalibInput& in) {
     dof_all += static_cast<int>(K) - static_cast<int>(nc);
     for (std::size_t k = 0; k < K; ++k) {
       double fit = 0.0;
-      for (Eigen::Index c = 0; c < nc; ++c) fit += X(static_cast<Eigen::Index>(k), cols[static_cast<std::size_t>(c)]) * coef(c);
+      for (Eigen::Index c = 0; c < nc; ++c)
+        fit += X(static_cast<Eigen::Index>(k), cols[static_cast<std::size_t>(c)]) * coef(c);
       rss_all += std::pow(in.poses[k].mean_mps2(j) - fit, 2);
     }
     auto position = [&](int c) {
@@ -148,7 +153,9 @@ Estimate ieee1293_tumble(const CalibInput& in) {
       pf.push_back([=](const Eigen::VectorXd& c) { return c_of(c, 0) - c_of(c, 3); });
     } else {
       e.observability.undetermined.push_back("K0_" + sj);
-      if (!kpp_known) reasons.push_back("axis " + sj + ": K0 and K2 share the constant harmonic with Kpp (no Kpp assumption)");
+      if (!kpp_known)
+        reasons.push_back("axis " + sj +
+                          ": K0 and K2 share the constant harmonic with Kpp (no Kpp assumption)");
     }
     if (k1) {
       pn.push_back("K1_" + sj);
@@ -201,12 +208,14 @@ Estimate ieee1293_tumble(const CalibInput& in) {
   }
   if (in.tumble_assume_kpp_zero)
     e.notes.push_back("Kpp assumed 0 (the device model has no Kpp term) to split K0 from K2 in one plane");
-  e.notes.push_back("tumble about body axis " + sk + "; delta_j_p = misalignment of axis j toward p (rad), "
+  e.notes.push_back("tumble about body axis " + sk +
+                    "; delta_j_p = misalignment of axis j toward p (rad), "
                     "K1 the scale on the input axis");
   if (values.size() <= 1) throw Error(method + ": nothing beyond K0 is determined: " + join(reasons));
   e.values = Eigen::Map<Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
   e.covariance = Eigen::MatrixXd::Zero(e.values.size(), e.values.size());
-  for (const auto& [first, block] : cov_blocks) e.covariance.block(first, first, block.rows(), block.cols()) = block;
+  for (const auto& [first, block] : cov_blocks)
+    e.covariance.block(first, first, block.rows(), block.cols()) = block;
   e.observability.ok = true;
   e.observability.reason = join(reasons);
   e.residual_rms_mps2 = std::sqrt(rss_all / static_cast<double>(2 * K));

@@ -174,8 +174,8 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
     throw Error("motion omega_B_radps has " + std::to_string(m.omega_B_radps.size()) + " samples: expected " +
                 std::to_string(n_phys) + " (as f_B_mps2) or none");
   if (has_alpha && m.alpha_B_radps2.size() != n_phys)
-    throw Error("motion alpha_B_radps2 has " + std::to_string(m.alpha_B_radps2.size()) + " samples: expected " +
-                std::to_string(n_phys) + " (as f_B_mps2) or none");
+    throw Error("motion alpha_B_radps2 has " + std::to_string(m.alpha_B_radps2.size()) +
+                " samples: expected " + std::to_string(n_phys) + " (as f_B_mps2) or none");
   if (!m.temperature_c.empty() && m.temperature_c.size() != n_phys)
     throw Error("motion temperature_c has " + std::to_string(m.temperature_c.size()) + " samples: expected " +
                 std::to_string(n_phys) + " (as f_B_mps2) or none");
@@ -196,13 +196,16 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
   const Stochastic& ns = p.noise;
   const bool noise_scaled = any(ns.noise_orientation_coeff) || any(ns.noise_temperature_coeff_per_K);
   std::vector<double> theta(n_an);
-  const auto t_s = [&](std::size_t j) { return units::ns_to_s(static_cast<std::int64_t>(phys_index(j)) * m.dt_ns); };
+  const auto t_s = [&](std::size_t j) {
+    return units::ns_to_s(static_cast<std::int64_t>(phys_index(j)) * m.dt_ns);
+  };
   if (!m.temperature_c.empty()) {
     for (std::size_t j = 0; j < n_an; ++j) theta[j] = m.temperature_c[phys_index(j)];
   } else if (p.temperature.kind == TemperatureProfile::Kind::constant) {
     std::fill(theta.begin(), theta.end(), p.temperature.start_c);
   } else if (p.temperature.kind == TemperatureProfile::Kind::ramp) {
-    for (std::size_t j = 0; j < n_an; ++j) theta[j] = p.temperature.start_c + p.temperature.ramp_c_per_s * t_s(j);
+    for (std::size_t j = 0; j < n_an; ++j)
+      theta[j] = p.temperature.start_c + p.temperature.ramp_c_per_s * t_s(j);
   } else {
     for (std::size_t j = 0; j < n_an; ++j) theta[j] = temperature_at(p.temperature, t_s(j));
   }
@@ -224,7 +227,8 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
     for (std::size_t j = 0; j < n_an; ++j) {
       const std::size_t k = phys_index(j);
       y[j] = det.output<double>(m.f_B_mps2[k], has_omega ? m.omega_B_radps[k] : zero,
-                                has_alpha ? m.alpha_B_radps2[k] : zero, theta[j], noise_scaled ? &u[j] : nullptr);
+                                has_alpha ? m.alpha_B_radps2[k] : zero, theta[j],
+                                noise_scaled ? &u[j] : nullptr);
     }
   }
 

@@ -14,7 +14,8 @@ AllanCurve allan_deviation(const double* y, std::size_t n, double rate_hz, int p
     throw Error("Allan deviation: sample rate " + std::to_string(rate_hz) + " Hz: expected > 0");
   if (n < 8) throw Error("Allan deviation: " + std::to_string(n) + " samples: expected at least 8");
   if (points_per_octave < 1)
-    throw Error("Allan deviation: points_per_octave " + std::to_string(points_per_octave) + ": expected >= 1");
+    throw Error("Allan deviation: points_per_octave " + std::to_string(points_per_octave) +
+                ": expected >= 1");
   // Cumulative sums of the mean-removed series: the mean cancels in the second difference,
   // removing it keeps S small and the differences exact to rounding.
   double mean = 0.0;
@@ -30,7 +31,8 @@ AllanCurve allan_deviation(const double* y, std::size_t n, double rate_hz, int p
   const std::size_t m_max = n / 4;
   std::size_t last = 0;
   for (int step = 0;; ++step) {
-    const std::size_t m = static_cast<std::size_t>(std::llround(std::exp2(static_cast<double>(step) / points_per_octave)));
+    const std::size_t m =
+        static_cast<std::size_t>(std::llround(std::exp2(static_cast<double>(step) / points_per_octave)));
     if (m > m_max) break;
     if (m == last) continue;
     last = m;
@@ -98,7 +100,8 @@ struct Point {
 // Weighted least squares of var_k ≈ Σ_j c_j basis_j(τ_k) with relative weights (the sd of an
 // Allan variance estimate is ≈ 2 rel σ²), coefficients kept ≥ 0 by dropping negative ones.
 // Returns the weighted residual sum of squares.
-double fit_basis(const std::vector<Point>& pts, std::vector<std::vector<double>>& basis, std::vector<double>& coef) {
+double fit_basis(const std::vector<Point>& pts, std::vector<std::vector<double>>& basis,
+                 std::vector<double>& coef) {
   const std::size_t J = basis.size();
   std::vector<bool> active(J, true);
   for (int pass = 0; pass < static_cast<int>(J) + 1; ++pass) {
@@ -210,7 +213,9 @@ NoiseFit fit_noise(const AllanCurve& c, double max_rel_error) {
   for (int round = 0; round < 3; ++round) {
     if (white)
       N2 = wlogmean(w_begin, w_end, [&](const Point& q) { return (q.var - F - K2 * q.tau / 3) * q.tau; });
-    if (rw) K2 = wlogmean(rw->first, rw->second, [&](const Point& q) { return (q.var - N2 / q.tau - F) * 3 / q.tau; });
+    if (rw)
+      K2 = wlogmean(rw->first, rw->second,
+                    [&](const Point& q) { return (q.var - N2 / q.tau - F) * 3 / q.tau; });
     if (floor_k) F = std::max(0.0, floor_var - N2 / floor_tau - K2 * floor_tau / 3);
   }
 

@@ -16,7 +16,8 @@ std::vector<Vec3> corrected_specific_force(const LinearCalibration& c, const std
 InverseModel::InverseModel(const Deterministic& d, int max_newton_steps)
     : model_(d), d_(d), M_inv_(model_.M().inverse()), max_steps_(max_newton_steps) {}
 
-Vec3 InverseModel::specific_force(const Vec3& y, double theta_c, const Vec3& omega_B, const Vec3& alpha_B) const {
+Vec3 InverseModel::specific_force(const Vec3& y, double theta_c, const Vec3& omega_B,
+                                  const Vec3& alpha_B) const {
   const double dtheta = theta_c - d_.theta0_c;
   // Linear start: remove bias and temperature bias, undo M.
   Vec3 f = M_inv_ * (y - model_.K0() - d_.TB_mps2_per_K * dtheta);

@@ -11,8 +11,8 @@ Eigen::Matrix<double, 9, 1> Intrinsic::vector() const {
 }
 
 const std::array<std::string, 9>& Intrinsic::names() {
-  static const std::array<std::string, 9> n = {"gain0",    "gain1",    "gain2", "angle_xy", "angle_xz",
-                                               "angle_yz", "b0",       "b1",    "b2"};
+  static const std::array<std::string, 9> n = {"gain0",    "gain1", "gain2", "angle_xy", "angle_xz",
+                                               "angle_yz", "b0",    "b1",    "b2"};
   return n;
 }
 

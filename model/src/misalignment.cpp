@@ -17,9 +17,10 @@ void require_proper(const Mat3& M, const char* what) {
     throw Error(std::string(what) + ": matrix M is singular or not finite (det " + num(d) +
                 "); expected a non-singular M");
   if (d < 0)
-    throw Error(std::string(what) + ": matrix M has det " + num(d) +
-                " < 0 (left-handed axes); expected a right-handed triad (det M > 0) for a decomposition into a"
-                " rotation");
+    throw Error(
+        std::string(what) + ": matrix M has det " + num(d) +
+        " < 0 (left-handed axes); expected a right-handed triad (det M > 0) for a decomposition into a"
+        " rotation");
 }
 
 // Modified Gram–Schmidt on the rows of M in the given order; returns the orthonormal rows

@@ -23,7 +23,8 @@ void require_finite(const char* name, double v) {
 
 void require_finite(const char* name, const Vec3& v) {
   for (int i = 0; i < 3; ++i)
-    if (!std::isfinite(v(i))) fail(std::string(name) + "[" + std::to_string(i) + "]", fmt_double(v(i)), "a finite number");
+    if (!std::isfinite(v(i)))
+      fail(std::string(name) + "[" + std::to_string(i) + "]", fmt_double(v(i)), "a finite number");
 }
 
 void require_nonnegative(const char* name, const Vec3& v) {
@@ -136,9 +137,11 @@ void SensorParams::validate(double physics_rate_hz) const {
                std::to_string(temperature.table_c.size()) + ")");
     for (std::size_t k = 0; k < temperature.table_t_s.size(); ++k) {
       if (!std::isfinite(temperature.table_t_s[k]))
-        fail("temperature.table_t_s[" + std::to_string(k) + "]", fmt_double(temperature.table_t_s[k]), "a finite time");
+        fail("temperature.table_t_s[" + std::to_string(k) + "]", fmt_double(temperature.table_t_s[k]),
+             "a finite time");
       if (!std::isfinite(temperature.table_c[k]))
-        fail("temperature.table_c[" + std::to_string(k) + "]", fmt_double(temperature.table_c[k]), "a finite temperature");
+        fail("temperature.table_c[" + std::to_string(k) + "]", fmt_double(temperature.table_c[k]),
+             "a finite temperature");
       if (k > 0 && !(temperature.table_t_s[k] > temperature.table_t_s[k - 1]))
         fail("temperature.table_t_s[" + std::to_string(k) + "]", fmt_double(temperature.table_t_s[k]),
              "strictly increasing times");

@@ -24,14 +24,16 @@ double wrap_pi(double a) { return a - kTwoPi * std::floor((a + kPi) / kTwoPi); }
 bool positive_finite(double x) { return std::isfinite(x) && x > 0.0; }
 
 void require_positive(double x, const std::string& field, const char* unit) {
-  if (!positive_finite(x)) throw Error(field + ": " + num(x) + " " + unit + ", expected a positive finite value");
+  if (!positive_finite(x))
+    throw Error(field + ": " + num(x) + " " + unit + ", expected a positive finite value");
 }
 
 std::int64_t duration_steps(double s, std::int64_t dt_ns, const std::string& field) {
   const double steps = s * 1e9 / static_cast<double>(dt_ns);
   const auto n = static_cast<std::int64_t>(std::llround(steps));
   if (n < 1)
-    throw Error(field + ": " + num(s) + " s is shorter than one physics step (" + std::to_string(dt_ns) + " ns)");
+    throw Error(field + ": " + num(s) + " s is shorter than one physics step (" + std::to_string(dt_ns) +
+                " ns)");
   return n;
 }
 
@@ -53,7 +55,9 @@ Joints unwrap_near(Joints j, const Joints& prev) {
   return j;
 }
 
-double travel(const Joints& a, const Joints& b) { return std::max(std::abs(a[0] - b[0]), std::abs(a[1] - b[1])); }
+double travel(const Joints& a, const Joints& b) {
+  return std::max(std::abs(a[0] - b[0]), std::abs(a[1] - b[1]));
+}
 
 // Gravity torque to hold the payload at attitude R (world), per gimbal joint and in total.
 struct HoldTorque {
@@ -70,8 +74,9 @@ void check_reachable(const RigConfig& rig, RigType type, const Mat3& R_WB, std::
   const double limit = rig.controller.torque_limit_Nm;
   const double friction = rig.controller.friction_Nm;
   auto fail = [&](const char* where, double need) {
-    throw Error("schedule pose " + std::to_string(pose) + ": unreachable for the " + rig.type + " rig: holding it needs " +
-                num(need) + " N·m" + where + " (payload gravity torque + joint friction), more than " +
+    throw Error("schedule pose " + std::to_string(pose) + ": unreachable for the " + rig.type +
+                " rig: holding it needs " + num(need) + " N·m" + where +
+                " (payload gravity torque + joint friction), more than " +
                 "rig.controller.torque_limit_Nm = " + num(limit));
   };
   if (type == RigType::gimbal) {
@@ -133,7 +138,8 @@ std::int64_t step_ns(const RigConfig& rig) {
 ProfileValue profile_at(Profile p, double t) {
   if (p == Profile::linear) return {t, 1.0, 0.0};
   const double t2 = t * t, t3 = t2 * t;
-  return {t3 * (10.0 - 15.0 * t + 6.0 * t2), 30.0 * t2 * (1.0 - 2.0 * t + t2), 60.0 * t * (1.0 - 3.0 * t + 2.0 * t2)};
+  return {t3 * (10.0 - 15.0 * t + 6.0 * t2), 30.0 * t2 * (1.0 - 2.0 * t + t2),
+          60.0 * t * (1.0 - 3.0 * t + 2.0 * t2)};
 }
 
 double profile_integral(Profile p, double t) {
@@ -221,7 +227,8 @@ Plan make_plan(const RigConfig& rig, const ScheduleSpec& spec, std::uint64_t see
   validate_spins(spec, poses.size());
 
   const std::int64_t rest_steps =
-      spec.initial_rest_s > 0.0 ? duration_steps(spec.initial_rest_s, plan.dt_ns, "schedule.initial_rest_s") : 0;
+      spec.initial_rest_s > 0.0 ? duration_steps(spec.initial_rest_s, plan.dt_ns, "schedule.initial_rest_s")
+                                : 0;
   const std::int64_t move_steps = duration_steps(spec.transition_s, plan.dt_ns, "schedule.transition_s");
 
   // Per-pose table error: a small rotation with E|δ|² = rms². The gimbal errs in its two joint
@@ -229,9 +236,9 @@ Plan make_plan(const RigConfig& rig, const ScheduleSpec& spec, std::uint64_t see
   model::RandomStream err_rng(seed, 0, "sim.positioning_error");
   const double err_rms_rad = spec.positioning_error_deg_rms * units::kDegToRad;
 
-  Joints nom_j{0.0, 0.0};           // nominal chain (headings, branches)
+  Joints nom_j{0.0, 0.0};  // nominal chain (headings, branches)
   Quat nom_q = Quat::Identity();
-  Joints cur_j{0.0, 0.0};           // where the reference currently is
+  Joints cur_j{0.0, 0.0};  // where the reference currently is
   Quat cur_q = Quat::Identity();
   std::int64_t t = 0;
 
@@ -254,9 +261,10 @@ Plan make_plan(const RigConfig& rig, const ScheduleSpec& spec, std::uint64_t see
         else if (std::abs(wrap_pi(*p.yaw_rad - kPi)) <= kYawTolerance)
           cand.push_back(sol[1]);
         else
-          throw Error("schedule.poses[" + std::to_string(i) + "].yaw_rad: " + num(*p.yaw_rad) +
-                      " rad is not reachable by the gimbal rig (outer axis world y, inner axis body x: yaw 0 or "
-                      "180 deg only); use rig type free");
+          throw Error(
+              "schedule.poses[" + std::to_string(i) + "].yaw_rad: " + num(*p.yaw_rad) +
+              " rad is not reachable by the gimbal rig (outer axis world y, inner axis body x: yaw 0 or "
+              "180 deg only); use rig type free");
       } else {
         cand = {sol[0], sol[1]};
       }
@@ -289,8 +297,9 @@ Plan make_plan(const RigConfig& rig, const ScheduleSpec& spec, std::uint64_t see
         d.x() = sigma * err_rng.normal();
         d.y() = sigma * err_rng.normal();
         d.z() = sigma * err_rng.normal();
-        tgt_q = (Quat(Eigen::AngleAxisd(d.norm(), d.norm() > 0 ? Vec3(d.normalized()) : Vec3::UnitZ())) * nom_q)
-                    .normalized();
+        tgt_q =
+            (Quat(Eigen::AngleAxisd(d.norm(), d.norm() > 0 ? Vec3(d.normalized()) : Vec3::UnitZ())) * nom_q)
+                .normalized();
       }
     }
     check_reachable(rig, plan.type, tgt_q.toRotationMatrix(), i);
@@ -326,9 +335,9 @@ Plan make_plan(const RigConfig& rig, const ScheduleSpec& spec, std::uint64_t see
       cur_q = tgt_q;
     }
 
-    const std::int64_t dwell_steps =
-        duration_steps(p.dwell_s.value_or(spec.dwell_s), plan.dt_ns,
-                       p.dwell_s ? "schedule.poses[" + std::to_string(i) + "].dwell_s" : std::string("schedule.dwell_s"));
+    const std::int64_t dwell_steps = duration_steps(
+        p.dwell_s.value_or(spec.dwell_s), plan.dt_ns,
+        p.dwell_s ? "schedule.poses[" + std::to_string(i) + "].dwell_s" : std::string("schedule.dwell_s"));
     Segment d;
     d.kind = SegmentKind::dwell;
     d.pose = static_cast<int>(i);
@@ -394,9 +403,10 @@ Plan make_plan(const RigConfig& rig, const ScheduleSpec& spec, std::uint64_t see
   // The truth is ~110 bytes per sample: refuse what would not fit rather than die allocating.
   constexpr std::int64_t kMaxSamples = 100'000'000;
   if (t > kMaxSamples)
-    throw Error("schedule: " + std::to_string(poses.size()) + " poses last " + num(static_cast<double>(t) * plan.dt_s) +
-                " s, " + std::to_string(t) + " samples at rig.physics_rate_hz = " + num(rig.physics_rate_hz) +
-                ", more than " + std::to_string(kMaxSamples) + "; shorten the dwells or transitions or use fewer poses");
+    throw Error("schedule: " + std::to_string(poses.size()) + " poses last " +
+                num(static_cast<double>(t) * plan.dt_s) + " s, " + std::to_string(t) +
+                " samples at rig.physics_rate_hz = " + num(rig.physics_rate_hz) + ", more than " +
+                std::to_string(kMaxSamples) + "; shorten the dwells or transitions or use fewer poses");
   plan.steps = t;
   plan.nominal.duration_ns = t * plan.dt_ns;
   plan.nominal.dt_ns = plan.dt_ns;
@@ -421,8 +431,9 @@ void validate(const RigConfig& rig) {
     throw Error("rig.controller.friction_Nm: " + num(c.friction_Nm) + " N·m, expected a finite value >= 0");
   // The discrete loop (explicit control, semi-implicit Euler) needs ω_n·dt well below 1.
   if (2.0 * units::kPi * c.bandwidth_hz * (2.0 * c.damping_ratio + 1.0) / rig.physics_rate_hz > 0.5)
-    throw Error("rig.controller.bandwidth_hz: " + num(c.bandwidth_hz) + " Hz is too high for rig.physics_rate_hz = " +
-                num(rig.physics_rate_hz) + " Hz (expected 2π·bandwidth·(2·damping + 1) <= 0.5·rate)");
+    throw Error("rig.controller.bandwidth_hz: " + num(c.bandwidth_hz) +
+                " Hz is too high for rig.physics_rate_hz = " + num(rig.physics_rate_hz) +
+                " Hz (expected 2π·bandwidth·(2·damping + 1) <= 0.5·rate)");
   auto body = [&](const PayloadConfig& p, const std::string& at) {
     positive(p.mass_kg, at + ".mass_kg", "kg");
     const Vec3& I = p.inertia_kgm2;

@@ -26,10 +26,10 @@ struct Reference {
 
 struct Segment {
   SegmentKind kind = SegmentKind::rest;
-  int pose = -1;                 ///< dwell: its pose; others -1
-  std::int64_t begin = 0;        ///< first step
-  std::int64_t end = 0;          ///< one past the last step
-  bool stationary = false;       ///< the reference is constant over the segment
+  int pose = -1;            ///< dwell: its pose; others -1
+  std::int64_t begin = 0;   ///< first step
+  std::int64_t end = 0;     ///< one past the last step
+  bool stationary = false;  ///< the reference is constant over the segment
   // Endpoints. gimbal: joints j0 -> j1; free: q0 -> q1 (move: shortest rotation).
   Joints j0{}, j1{};
   Quat q0 = Quat::Identity(), q1 = Quat::Identity();
@@ -47,10 +47,10 @@ struct Plan {
   Profile profile = Profile::minimum_jerk;
   std::int64_t dt_ns = 1'000'000;
   double dt_s = 1e-3;
-  std::int64_t steps = 0;        ///< trajectory samples
+  std::int64_t steps = 0;  ///< trajectory samples
   NominalSchedule nominal;
   std::vector<Segment> segments;
-  Joints home_joints{};          ///< gimbal: joints at step 0
+  Joints home_joints{};            ///< gimbal: joints at step 0
   Quat home_q = Quat::Identity();  ///< free: attitude at step 0
 
   Reference reference(const Segment& s, std::int64_t step) const;

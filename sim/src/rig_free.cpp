@@ -40,7 +40,8 @@ class FreeRig final : public RigDriver {
     const Quat& q0 = plan.home_q;
     const Vec3 com_W = q0 * rig.payload.com_offset_B_m;  // rotation point at the world origin
     btTransform start(btQuaternion(q0.x(), q0.y(), q0.z(), q0.w()), bt(com_W));
-    btRigidBody::btRigidBodyConstructionInfo info(rig.payload.mass_kg, nullptr, &shape_, bt(rig.payload.inertia_kgm2));
+    btRigidBody::btRigidBodyConstructionInfo info(rig.payload.mass_kg, nullptr, &shape_,
+                                                  bt(rig.payload.inertia_kgm2));
     info.m_startWorldTransform = start;
     info.m_linearDamping = 0.0;
     info.m_angularDamping = 0.0;
@@ -117,6 +118,8 @@ class FreeRig final : public RigDriver {
 
 }  // namespace
 
-std::unique_ptr<RigDriver> make_free(const RigConfig& rig, const Plan& plan) { return std::make_unique<FreeRig>(rig, plan); }
+std::unique_ptr<RigDriver> make_free(const RigConfig& rig, const Plan& plan) {
+  return std::make_unique<FreeRig>(rig, plan);
+}
 
 }  // namespace accelbench::sim::detail

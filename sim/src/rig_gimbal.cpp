@@ -11,12 +11,12 @@
 // body, to Bullet's own multibody sequence (link gravity forces → articulated-body accelerations
 // and velocities → positions → clear forces); the rig calls that sequence directly, which gives
 // bit-identical states (tested) at half the cost of the empty collision and solver passes.
-#include <btBulletDynamicsCommon.h>
 #include <BulletDynamics/Featherstone/btMultiBody.h>
 #include <BulletDynamics/Featherstone/btMultiBodyConstraintSolver.h>
 #include <BulletDynamics/Featherstone/btMultiBodyDynamicsWorld.h>
 #include <BulletDynamics/Featherstone/btMultiBodyJointMotor.h>
 #include <BulletDynamics/Featherstone/btMultiBodyLinkCollider.h>
+#include <btBulletDynamicsCommon.h>
 
 #include <cmath>
 
@@ -40,8 +40,8 @@ class GimbalRig final : public RigDriver {
     mb_ = std::make_unique<btMultiBody>(2, 0.0, btVector3(0, 0, 0), /*fixedBase=*/true, /*canSleep=*/false);
     mb_->setBaseWorldTransform(btTransform::getIdentity());
     const btQuaternion none = btQuaternion::getIdentity();
-    mb_->setupRevolute(0, rig.gimbal_frame.mass_kg, bt(rig.gimbal_frame.inertia_kgm2), -1, none, btVector3(0, 1, 0),
-                       btVector3(0, 0, 0), btVector3(0, 0, 0), true);
+    mb_->setupRevolute(0, rig.gimbal_frame.mass_kg, bt(rig.gimbal_frame.inertia_kgm2), -1, none,
+                       btVector3(0, 1, 0), btVector3(0, 0, 0), btVector3(0, 0, 0), true);
     mb_->setupRevolute(1, rig.payload.mass_kg, bt(rig.payload.inertia_kgm2), 0, none, btVector3(1, 0, 0),
                        btVector3(0, 0, 0), bt(rig.payload.com_offset_B_m), true);
     mb_->finalizeMultiDof();
@@ -70,7 +70,8 @@ class GimbalRig final : public RigDriver {
       btAlignedObjectArray<btVector3> origin;
       mb_->updateCollisionObjectWorldTransforms(w2l, origin);
       for (int j = 0; j < 2; ++j) {
-        friction_[j] = std::make_unique<btMultiBodyJointMotor>(mb_.get(), j, 0.0, rig.controller.friction_Nm * dt_);
+        friction_[j] =
+            std::make_unique<btMultiBodyJointMotor>(mb_.get(), j, 0.0, rig.controller.friction_Nm * dt_);
         world_.addMultiBodyConstraint(friction_[j].get());
       }
     }
@@ -133,8 +134,8 @@ class GimbalRig final : public RigDriver {
       const btVector3 g = world_.getGravity();
       mb_->addLinkForce(0, g * mb_->getLinkMass(0));
       mb_->addLinkForce(1, g * mb_->getLinkMass(1));
-      mb_->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt_, scratch_r_, scratch_v_, scratch_m_, false, false,
-                                                                false);
+      mb_->computeAccelerationsArticulatedBodyAlgorithmMultiDof(dt_, scratch_r_, scratch_v_, scratch_m_,
+                                                                false, false, false);
       mb_->stepPositionsMultiDof(dt_);
       mb_->clearForcesAndTorques();
     } else {

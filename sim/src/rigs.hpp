@@ -9,8 +9,8 @@ namespace accelbench::sim::detail {
 /// What the truth needs from Bullet after a step.
 struct RigState {
   Mat3 R_WB = Mat3::Identity();
-  Vec3 omega_W = Vec3::Zero();   ///< body angular velocity, world axes
-  Vec3 v_S_W = Vec3::Zero();     ///< velocity of the sensor point, world axes
+  Vec3 omega_W = Vec3::Zero();  ///< body angular velocity, world axes
+  Vec3 v_S_W = Vec3::Zero();    ///< velocity of the sensor point, world axes
 };
 
 class RigDriver {
@@ -41,7 +41,8 @@ inline constexpr int kCollisionPoolSize = 4;
 /// Inertia of the payload about the rotation point, body axes: I_c + m(|c|² I − c cᵀ).
 inline Mat3 inertia_about_pivot_B(const PayloadConfig& p) {
   const Vec3& c = p.com_offset_B_m;
-  return Mat3(p.inertia_kgm2.asDiagonal()) + p.mass_kg * (c.squaredNorm() * Mat3::Identity() - c * c.transpose());
+  return Mat3(p.inertia_kgm2.asDiagonal()) +
+         p.mass_kg * (c.squaredNorm() * Mat3::Identity() - c * c.transpose());
 }
 
 /// Controller gains per unit inertia. With integral action the closed loop has the poles of

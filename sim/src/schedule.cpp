@@ -27,18 +27,18 @@ std::vector<Vec3> six_position() {
 // table is these values rounded to 9 digits.
 std::vector<Vec3> dodecahedron_20() {
   const double phi = (1.0 + std::sqrt(5.0)) / 2.0;
-  const double a = 1.0 / std::sqrt(3.0);        // 0.577350269
-  const double b = 1.0 / 3.0;                   // 0.333333333
-  const double c = std::sqrt(5.0) / 3.0;        // 0.745355992
+  const double a = 1.0 / std::sqrt(3.0);          // 0.577350269
+  const double b = 1.0 / 3.0;                     // 0.333333333
+  const double c = std::sqrt(5.0) / 3.0;          // 0.745355992
   const double d = 1.0 / (std::sqrt(3.0) * phi);  // 0.35682209
-  const double e = phi * phi / 3.0;             // 0.872677996
-  const double f = phi / std::sqrt(3.0);        // 0.934172359
-  const double h = 1.0 / (3.0 * phi * phi);     // 0.127322004
-  const double t = 2.0 / 3.0;                   // 0.666666667
-  return {Vec3(0, 0, 1),   Vec3(a, b, c),   Vec3(d, e, b),    Vec3(-d, e, b),   Vec3(-a, b, c),
-          Vec3(-f, -h, b), Vec3(-f, h, -b), Vec3(-a, c, -b),  Vec3(0, t, -c),   Vec3(a, c, -b),
-          Vec3(f, h, -b),  Vec3(f, -h, b),  Vec3(a, -c, b),   Vec3(0, -t, c),   Vec3(-a, -c, b),
-          Vec3(-d, -e, -b), Vec3(-a, -b, -c), Vec3(0, 0, -1), Vec3(a, -b, -c),  Vec3(d, -e, -b)};
+  const double e = phi * phi / 3.0;               // 0.872677996
+  const double f = phi / std::sqrt(3.0);          // 0.934172359
+  const double h = 1.0 / (3.0 * phi * phi);       // 0.127322004
+  const double t = 2.0 / 3.0;                     // 0.666666667
+  return {Vec3(0, 0, 1),    Vec3(a, b, c),    Vec3(d, e, b),   Vec3(-d, e, b),  Vec3(-a, b, c),
+          Vec3(-f, -h, b),  Vec3(-f, h, -b),  Vec3(-a, c, -b), Vec3(0, t, -c),  Vec3(a, c, -b),
+          Vec3(f, h, -b),   Vec3(f, -h, b),   Vec3(a, -c, b),  Vec3(0, -t, c),  Vec3(-a, -c, b),
+          Vec3(-d, -e, -b), Vec3(-a, -b, -c), Vec3(0, 0, -1),  Vec3(a, -b, -c), Vec3(d, -e, -b)};
 }
 
 // Vertices (0, ±1, ±φ) and their cyclic permutations, normalised.
@@ -153,8 +153,8 @@ std::vector<Vec3> preset_directions(const ScheduleSpec& spec, std::uint64_t seed
 }  // namespace
 
 std::vector<std::string> preset_names() {
-  return {"flip_1d", "planar_4", "six_position", "dodecahedron_20", "icosahedron_12",
-          "tumble_N", "fibonacci_N", "random_N"};
+  return {"flip_1d",        "planar_4", "six_position", "dodecahedron_20",
+          "icosahedron_12", "tumble_N", "fibonacci_N",  "random_N"};
 }
 
 std::vector<PoseSpec> expand_poses(const ScheduleSpec& spec, std::uint64_t seed) {
@@ -216,8 +216,9 @@ PoseSpec pose_from_euler_zyx_deg(double yaw_deg, double pitch_deg, double roll_d
   if (!std::isfinite(yaw_deg) || !std::isfinite(pitch_deg) || !std::isfinite(roll_deg))
     throw Error("pose euler_zyx_deg: angles must be finite");
   const double k = units::kDegToRad;
-  const Quat q = Quat(Eigen::AngleAxisd(yaw_deg * k, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_deg * k, Vec3::UnitY()) *
-                      Eigen::AngleAxisd(roll_deg * k, Vec3::UnitX()));
+  const Quat q =
+      Quat(Eigen::AngleAxisd(yaw_deg * k, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch_deg * k, Vec3::UnitY()) *
+           Eigen::AngleAxisd(roll_deg * k, Vec3::UnitX()));
   return pose_from_quaternion(q);
 }
 

@@ -111,13 +111,15 @@ SimulationResult simulate_with(const RigConfig& rig, const ScheduleSpec& schedul
       const Vec3 a_S_W = (next.v_S_W - cur.v_S_W) / dt;
       const bool still = seg.stationary && cur.omega_W.norm() <= crit.omega_tol_radps &&
                          alpha_W.norm() <= crit.alpha_tol_radps2 && a_S_W.norm() <= crit.accel_tol_mps2;
-      emit(Quat(cur.R_WB).normalized(), RT * (a_S_W + minus_g_W), RT * cur.omega_W, RT * alpha_W, seg.pose, still);
+      emit(Quat(cur.R_WB).normalized(), RT * (a_S_W + minus_g_W), RT * cur.omega_W, RT * alpha_W, seg.pose,
+           still);
       static_run = still ? static_run + 1 : 0;
       cur = next;
       // Hold rule: still for confirm_steps, the controller at rest (no integrator drift), and
       // the reference stays put for the next step. Then Bullet need not be stepped.
       if (crit.skip_settled && seg.stationary && k + 1 < seg.end && static_run >= crit.confirm_steps &&
-          (!rig.controller.integral || err <= crit.error_tol_rad) && cur.omega_W.norm() <= crit.omega_tol_radps) {
+          (!rig.controller.integral || err <= crit.error_tol_rad) &&
+          cur.omega_W.norm() <= crit.omega_tol_radps) {
         driver->hold();
         cur = driver->state();
         held = true;
@@ -129,7 +131,8 @@ SimulationResult simulate_with(const RigConfig& rig, const ScheduleSpec& schedul
 
   result.reached_q_WB.reserve(plan.nominal.poses.size());
   for (const Segment& seg : plan.segments)
-    if (seg.kind == SegmentKind::dwell) result.reached_q_WB.push_back(tr.q_WB[static_cast<std::size_t>((seg.begin + seg.end) / 2)]);
+    if (seg.kind == SegmentKind::dwell)
+      result.reached_q_WB.push_back(tr.q_WB[static_cast<std::size_t>((seg.begin + seg.end) / 2)]);
   return result;
 }
 

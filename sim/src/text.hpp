@@ -1,8 +1,7 @@
 #pragma once
 // sim's messages quote numbers to 10 significant digits, formatted by model/text.hpp.
-#include <string>
-
 #include <Eigen/Core>
+#include <string>
 
 #include "accelbench/model/text.hpp"
 

@@ -12,9 +12,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
-
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -43,13 +42,16 @@ CliRun run(const std::string& args) {
 }
 
 fs::path out_dir(const std::string& name) {
-  const fs::path d = fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("cmd_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("cmd_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
 }
 
-std::string scenario(const std::string& name) { return (fs::path(ACCELBENCH_SOURCE_DIR) / "scenarios" / name).string(); }
+std::string scenario(const std::string& name) {
+  return (fs::path(ACCELBENCH_SOURCE_DIR) / "scenarios" / name).string();
+}
 
 void write(const fs::path& p, const std::string& text) {
   std::ofstream f(p);
@@ -80,10 +82,12 @@ TEST_P(ShippedScenario, SimulatesAndCalibratesWithAllMethods) {
   const fs::path d = out_dir("scn_" + fs::path(file).stem().string());
   const CliRun sim = run("simulate " + q(scenario(file)) + " --out " + q(d.string()));
   ASSERT_EQ(sim.code, 0) << sim.output;
-  for (const char* f : {"imu.csv", "truth.csv", "injected.yaml", "schedule.csv", "scenario.json", "readings.gp", "readings.dat"})
+  for (const char* f : {"imu.csv", "truth.csv", "injected.yaml", "schedule.csv", "scenario.json",
+                        "readings.gp", "readings.dat"})
     EXPECT_TRUE(fs::exists(d / f)) << f;
-  const CliRun cal = run("calibrate --data " + q((d / "imu.csv").string()) + " --schedule " + q((d / "schedule.csv").string()) +
-                      " --method all --out " + q((d / "calib").string()));
+  const CliRun cal =
+      run("calibrate --data " + q((d / "imu.csv").string()) + " --schedule " +
+          q((d / "schedule.csv").string()) + " --method all --out " + q((d / "calib").string()));
   ASSERT_EQ(cal.code, 0) << cal.output;
   const json summary = read_json(d / "calib" / "calibration.json");
   int ok = 0;
@@ -99,20 +103,25 @@ TEST_P(ShippedScenario, SimulatesAndCalibratesWithAllMethods) {
   }
 }
 
-INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(shipped_scenarios()), [](const auto& info) {
-  std::string n = fs::path(info.param).stem().string();
-  for (auto& c : n)
-    if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
-  return n;
-});
+INSTANTIATE_TEST_SUITE_P(Scenarios, ShippedScenario, ::testing::ValuesIn(shipped_scenarios()),
+                         [](const auto& info) {
+                           std::string n = fs::path(info.param).stem().string();
+                           for (auto& c : n)
+                             if (!std::isalnum(static_cast<unsigned char>(c))) c = '_';
+                           return n;
+                         });
 
 // ---- recovery on the default scenario ------------------------------------------------------------
 
 TEST(Commands, DodecahedronRecoversInjectedTwelveParametersWithinThreeSigma) {
   const fs::path d = out_dir("dodeca");
-  ASSERT_EQ(run("simulate " + q(scenario("seed_3d_dodecahedron.yaml")) + " --out " + q(d.string()) + " --trial 0").code, 0);
-  const CliRun cal = run("calibrate --data " + q((d / "imu.csv").string()) + " --schedule " + q((d / "schedule.csv").string()) +
-                      " --method known_pose --out " + q((d / "calib").string()));
+  ASSERT_EQ(
+      run("simulate " + q(scenario("seed_3d_dodecahedron.yaml")) + " --out " + q(d.string()) + " --trial 0")
+          .code,
+      0);
+  const CliRun cal =
+      run("calibrate --data " + q((d / "imu.csv").string()) + " --schedule " +
+          q((d / "schedule.csv").string()) + " --method known_pose --out " + q((d / "calib").string()));
   ASSERT_EQ(cal.code, 0) << cal.output;
   EXPECT_THAT(cal.output, HasSubstr("injected"));  // table compares with injected.yaml beside the data
   const json r = read_json(d / "calib" / "known_pose.json");
@@ -132,7 +141,8 @@ TEST(Commands, DodecahedronRecoversInjectedTwelveParametersWithinThreeSigma) {
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j) {
       const double est = r["parameters"]["M"][i][j], se = r["std_errors"]["M"][i][j], tru = M[i][j];
-      EXPECT_LT(std::abs(est - tru), 3 * se) << "M" << i << j << " est " << est << " truth " << tru << " se " << se;
+      EXPECT_LT(std::abs(est - tru), 3 * se)
+          << "M" << i << j << " est " << est << " truth " << tru << " se " << se;
     }
     const double est = r["parameters"]["bias"][i], se = r["std_errors"]["bias"][i], tru = b[i];
     EXPECT_LT(std::abs(est - tru), 3 * se) << "b" << i << " est " << est << " truth " << tru << " se " << se;
@@ -140,17 +150,18 @@ TEST(Commands, DodecahedronRecoversInjectedTwelveParametersWithinThreeSigma) {
   EXPECT_EQ(r["units"]["bias"], "m/s^2");
 
   // apply, tilt and allan on the same data
-  const CliRun ap = run("apply --calib " + q((d / "calib" / "known_pose.json").string()) + " --data " + q((d / "imu.csv").string()) +
-                     " --out " + q((d / "corrected.csv").string()));
+  const CliRun ap = run("apply --calib " + q((d / "calib" / "known_pose.json").string()) + " --data " +
+                        q((d / "imu.csv").string()) + " --out " + q((d / "corrected.csv").string()));
   ASSERT_EQ(ap.code, 0) << ap.output;
   EXPECT_TRUE(fs::exists(d / "corrected.csv"));
-  const CliRun tl = run("tilt --calib " + q((d / "calib" / "known_pose.json").string()) + " --data " + q((d / "imu.csv").string()) +
-                     " --out " + q((d / "tilt").string()));
+  const CliRun tl = run("tilt --calib " + q((d / "calib" / "known_pose.json").string()) + " --data " +
+                        q((d / "imu.csv").string()) + " --out " + q((d / "tilt").string()));
   ASSERT_EQ(tl.code, 0) << tl.output;
   const json tj = read_json(d / "tilt" / "tilt.json");
   ASSERT_TRUE(tj.contains("tilt_error_rms_after_deg")) << tl.output;
   EXPECT_LT(tj["tilt_error_rms_after_deg"].get<double>(), tj["tilt_error_rms_before_deg"].get<double>());
-  const CliRun al = run("allan --data " + q((d / "imu.csv").string()) + " --longest-static --out " + q((d / "allan").string()));
+  const CliRun al = run("allan --data " + q((d / "imu.csv").string()) + " --longest-static --out " +
+                        q((d / "allan").string()));
   ASSERT_EQ(al.code, 0) << al.output;
   const json aj = read_json(d / "allan" / "allan.json");
   EXPECT_EQ(aj["noise_density"].size(), 3u);
@@ -163,8 +174,8 @@ TEST(Commands, DodecahedronRecoversInjectedTwelveParametersWithinThreeSigma) {
 TEST(Commands, PaperCaseOneTableGivesItsKAndB) {
   const fs::path d = out_dir("case1");
   write(d / "case1.csv", "gx,gy,gz,x,y,z\n0,0,1,0,0,0.930700255\n0,0,-1,0,0,-1.081450567\n");
-  const CliRun r = run("calibrate --data " + q((d / "case1.csv").string()) + " --format table --units g --method two_point --out " +
-                    q((d / "out").string()));
+  const CliRun r = run("calibrate --data " + q((d / "case1.csv").string()) +
+                       " --format table --units g --method two_point --out " + q((d / "out").string()));
   ASSERT_EQ(r.code, 0) << r.output;
   const json j = read_json(d / "out" / "two_point.json");
   EXPECT_NEAR(j["parameters"]["k"].get<double>(), 1.006075411, 1e-9);
@@ -181,7 +192,8 @@ TEST(CommandsBadInput, ScenarioUnknownKey) {
   const CliRun r = run("simulate " + q((d / "s.yaml").string()) + " --out " + q((d / "o").string()));
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.output, HasSubstr("accelbench: error:"));
-  EXPECT_THAT(r.output, HasSubstr("unknown key 'dwel_s' at schedule (line 4, col 3); did you mean 'dwell_s'?"));
+  EXPECT_THAT(r.output,
+              HasSubstr("unknown key 'dwel_s' at schedule (line 4, col 3); did you mean 'dwell_s'?"));
 }
 
 TEST(CommandsBadInput, ScenarioWrongTypeAndRange) {
@@ -199,7 +211,8 @@ TEST(CommandsBadInput, ScenarioWrongTypeAndRange) {
 
 TEST(CommandsBadInput, UnknownOverrideKey) {
   const fs::path d = out_dir("bad_set");
-  const CliRun r = run("simulate " + q(scenario("six_position.yaml")) + " --out " + q(d.string()) + " --set sensor.noise.noise_densty_ug_rthz=5");
+  const CliRun r = run("simulate " + q(scenario("six_position.yaml")) + " --out " + q(d.string()) +
+                       " --set sensor.noise.noise_densty_ug_rthz=5");
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.output, HasSubstr("from --set 'sensor.noise.noise_densty_ug_rthz=5'"));
   EXPECT_THAT(r.output, HasSubstr("did you mean 'noise_density_ug_rthz'?"));
@@ -208,7 +221,8 @@ TEST(CommandsBadInput, UnknownOverrideKey) {
 TEST(CommandsBadInput, DataFileNonNumericWrongColumnsOrderNaN) {
   const fs::path d = out_dir("bad_data");
   const std::string hdr =
-      "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
+      "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m "
+      "s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]\n";
   const std::string ok = "0,0,0,0,0,0,9.8\n";
   const std::vector<std::pair<std::string, std::string>> cases = {
       {ok + "10000000,0,0,0,0,oops,9.8\n", "bad.csv:3: field 6 (a_RS_S_y [m s^-2]) is not a number: 'oops'"},
@@ -218,7 +232,8 @@ TEST(CommandsBadInput, DataFileNonNumericWrongColumnsOrderNaN) {
   };
   for (const auto& [body, msg] : cases) {
     write(d / "bad.csv", hdr + body);
-    const CliRun r = run("calibrate --data " + q((d / "bad.csv").string()) + " --format euroc --out " + q((d / "o").string()));
+    const CliRun r = run("calibrate --data " + q((d / "bad.csv").string()) + " --format euroc --out " +
+                         q((d / "o").string()));
     EXPECT_EQ(r.code, 1) << r.output;
     EXPECT_THAT(r.output, HasSubstr(msg));
   }
@@ -227,27 +242,31 @@ TEST(CommandsBadInput, DataFileNonNumericWrongColumnsOrderNaN) {
 TEST(CommandsBadInput, TableUnknownColumnAndSkipFlag) {
   const fs::path d = out_dir("bad_table");
   write(d / "t.csv", "gx,gy,gz,x,y,zz\n0,0,1,0,0,1\n");
-  const CliRun r = run("calibrate --data " + q((d / "t.csv").string()) + " --format table --out " + q((d / "o").string()));
+  const CliRun r =
+      run("calibrate --data " + q((d / "t.csv").string()) + " --format table --out " + q((d / "o").string()));
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.output, HasSubstr("t.csv:1: unknown column 'zz'"));
   // a bad row with --skip-bad-lines: skipped and counted, the rest calibrates
   write(d / "s.csv", "gx,gy,gz,x,y,z\n0,0,1,0,0,0.930700255\n0,0,1,0,0,x\n0,0,-1,0,0,-1.081450567\n");
-  const CliRun s = run("calibrate --data " + q((d / "s.csv").string()) + " --format table --units g --method two_point --skip-bad-lines --out " +
-                    q((d / "o2").string()));
+  const CliRun s =
+      run("calibrate --data " + q((d / "s.csv").string()) +
+          " --format table --units g --method two_point --skip-bad-lines --out " + q((d / "o2").string()));
   EXPECT_EQ(s.code, 0) << s.output;
   EXPECT_THAT(s.output, HasSubstr("skipped 1 malformed line"));
-  const CliRun n = run("calibrate --data " + q((d / "s.csv").string()) + " --format table --units g --method two_point --out " +
-                    q((d / "o3").string()));
+  const CliRun n = run("calibrate --data " + q((d / "s.csv").string()) +
+                       " --format table --units g --method two_point --out " + q((d / "o3").string()));
   EXPECT_EQ(n.code, 1);
   EXPECT_THAT(n.output, HasSubstr("s.csv:3: field 6 (z) is not a number: 'x'"));
 }
 
 TEST(CommandsBadInput, UnknownFormatAndMissingFile) {
   const fs::path d = out_dir("bad_misc");
-  const CliRun r = run("calibrate --data " + q((d / "none.csv").string()) + " --format eurok --out " + q((d / "o").string()));
+  const CliRun r = run("calibrate --data " + q((d / "none.csv").string()) + " --format eurok --out " +
+                       q((d / "o").string()));
   EXPECT_EQ(r.code, 1);
   EXPECT_THAT(r.output, HasSubstr("did you mean 'euroc'?"));
-  const CliRun m = run("calibrate --data " + q((d / "none.csv").string()) + " --format euroc --out " + q((d / "o").string()));
+  const CliRun m = run("calibrate --data " + q((d / "none.csv").string()) + " --format euroc --out " +
+                       q((d / "o").string()));
   EXPECT_EQ(m.code, 1);
   EXPECT_THAT(m.output, HasSubstr("none.csv"));
 }

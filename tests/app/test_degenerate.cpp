@@ -6,7 +6,6 @@
 // Monte Carlo (`run_study`) on a scenario whose noise hides the motion.
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
 #include <unistd.h>
 
 #include <cmath>
@@ -20,9 +19,9 @@
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
+#include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 
 using namespace accelbench;
@@ -66,7 +65,8 @@ Synth synth(const std::vector<Vec3>& ups, double dwell_s = 3.0, double move_s = 
   return s;
 }
 
-const std::vector<Vec3> kSix = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(), -Vec3::UnitZ()};
+const std::vector<Vec3> kSix = {Vec3::UnitX(),  -Vec3::UnitX(), Vec3::UnitY(),
+                                -Vec3::UnitY(), Vec3::UnitZ(),  -Vec3::UnitZ()};
 
 study::PipelineConfig config(std::vector<std::string> methods) {
   study::PipelineConfig c;
@@ -104,7 +104,8 @@ TEST(Degenerate, ControlSixPositionsCalibrate) {
 
 TEST(Degenerate, ScheduleOfOnePose) {
   const Synth s = synth({Vec3::UnitZ()}, 10.0);
-  const study::PipelineResult r = study::run_pipeline(s.readings, &s.windows, config({"known_pose", "orientation_free"}));
+  const study::PipelineResult r =
+      study::run_pipeline(s.readings, &s.windows, config({"known_pose", "orientation_free"}));
   for (const char* m : {"known_pose", "orientation_free"}) {
     SCOPED_TRACE(m);
     const auto& o = outcome(r, m);
@@ -116,7 +117,8 @@ TEST(Degenerate, ScheduleOfOnePose) {
 TEST(Degenerate, CoplanarPosesFor12ParameterModel) {
   // eight directions, all in the body xy plane: the response along z cannot be told from b_z
   std::vector<Vec3> ups;
-  for (int k = 0; k < 8; ++k) ups.emplace_back(std::cos(k * units::kPi / 4), std::sin(k * units::kPi / 4), 0.0);
+  for (int k = 0; k < 8; ++k)
+    ups.emplace_back(std::cos(k * units::kPi / 4), std::sin(k * units::kPi / 4), 0.0);
   const Synth s = synth(ups);
   const study::PipelineResult r = study::run_pipeline(s.readings, &s.windows, config({"known_pose"}));
   ASSERT_TRUE(r.detect_failure.empty()) << r.detect_failure;
@@ -144,7 +146,8 @@ TEST(Degenerate, ReadingsSaturatedInEveryPose) {
   Synth s = synth(kSix);
   const double range = 0.5 * kG;
   model::clip_to_range(s.readings, range);
-  const study::PipelineResult r = study::run_pipeline(s.readings, &s.windows, config({"known_pose", "orientation_free"}));
+  const study::PipelineResult r =
+      study::run_pipeline(s.readings, &s.windows, config({"known_pose", "orientation_free"}));
   EXPECT_THAT(r.detect_failure, HasSubstr("saturated"));
   for (const char* m : {"known_pose", "orientation_free"}) {
     SCOPED_TRACE(m);
@@ -156,7 +159,8 @@ TEST(Degenerate, ReadingsSaturatedInEveryPose) {
 
 TEST(Degenerate, DataFileOfOneLine) {
   const std::string header =
-      "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],"
+      "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m "
+      "s^-2],a_RS_S_y [m s^-2],"
       "a_RS_S_z [m s^-2]\n";
   // header only: no data
   const std::string only_header = write_temp("only_header.csv", header);
@@ -184,7 +188,8 @@ TEST(Degenerate, DataFileOfOneLine) {
 TEST(Degenerate, TimestampGapLongerThanADwell) {
   // six positions with 3 s dwells; the samples of the fourth dwell (and its moves) are missing
   Synth s = synth(kSix);
-  const std::int64_t gap_from = s.windows[3].start_ns - kStep_ns * 50, gap_to = s.windows[3].end_ns + kStep_ns * 50;
+  const std::int64_t gap_from = s.windows[3].start_ns - kStep_ns * 50,
+                     gap_to = s.windows[3].end_ns + kStep_ns * 50;
   model::Readings cut;
   cut.sample_rate_hz = s.readings.sample_rate_hz;
   for (std::size_t j = 0; j < s.readings.size(); ++j)
@@ -216,7 +221,7 @@ calibration:
   detector: {window_s: 0.5, min_interval_s: 1.0, trim_s: 0.2}
 montecarlo: {trials: 4}
 )",
-                                                      "drowned.yaml");
+                                                       "drowned.yaml");
   const fs::path out = fs::temp_directory_path() / ("accelbench_drowned_" + std::to_string(::getpid()));
   study::RunOptions opt;
   opt.out_dir = out.string();

@@ -9,10 +9,9 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/study/engine/trial.hpp"
@@ -26,7 +25,8 @@ namespace {
 const std::string kScenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
 
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::temp_directory_path() / ("accelbench_trial_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::temp_directory_path() / ("accelbench_trial_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   return d;
 }
@@ -65,7 +65,9 @@ TEST(Trial, SimulateWritesTheReadingsOfSimulateTrial) {
 
 TEST(Trial, RunRecordsTheEstimatesOfTheReadingsSimulateWrites) {
   const fs::path dir = fresh_dir("run");
-  ASSERT_EQ(cli("run '" + kScenario + "' --trials 1 --threads 1 --no-plots --quiet --out '" + (dir / "run").string() + "'"), 0);
+  ASSERT_EQ(cli("run '" + kScenario + "' --trials 1 --threads 1 --no-plots --quiet --out '" +
+                (dir / "run").string() + "'"),
+            0);
   ASSERT_EQ(cli("simulate '" + kScenario + "' --trial 0 --out '" + (dir / "sim").string() + "'"), 0);
   ASSERT_EQ(cli("calibrate --data '" + (dir / "sim" / "imu.csv").string() + "' --schedule '" + kScenario +
                 "' --method known_pose --out '" + (dir / "cal").string() + "'"),
@@ -83,7 +85,8 @@ TEST(Trial, RunRecordsTheEstimatesOfTheReadingsSimulateWrites) {
     std::getline(ss, status, ',');
     std::getline(ss, truth_v, ',');
     std::getline(ss, estimate, ',');
-    if (trial == "0" && method == "known_pose" && status == "ok") recorded[parameter] = std::strtod(estimate.c_str(), nullptr);
+    if (trial == "0" && method == "known_pose" && status == "ok")
+      recorded[parameter] = std::strtod(estimate.c_str(), nullptr);
   }
   ASSERT_EQ(recorded.size(), 12u);
 

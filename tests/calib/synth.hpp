@@ -20,9 +20,10 @@ inline const double kG = units::kStandardGravity_mps2;
 inline std::vector<Vec3> dodecahedron() {
   const double a = 0.577350269189626, b = 0.333333333333333, c = 0.745355992499930, d = 0.356822089773090,
                e = 0.872677996249965, f = 0.934172358962716, h = 0.127322003750035, q = 0.666666666666667;
-  std::vector<Vec3> v = {{0, 0, 1},   {a, b, c},   {d, e, b},   {-d, e, b},  {-a, b, c},  {-f, -h, b}, {-f, h, -b},
-                         {-a, c, -b}, {0, q, -c},  {a, c, -b},  {f, h, -b},  {f, -h, b},  {a, -c, b},  {0, -q, c},
-                         {-a, -c, b}, {-d, -e, -b}, {-a, -b, -c}, {0, 0, -1}, {a, -b, -c}, {d, -e, -b}};
+  std::vector<Vec3> v = {{0, 0, 1},    {a, b, c},    {d, e, b},   {-d, e, b},  {-a, b, c},
+                         {-f, -h, b},  {-f, h, -b},  {-a, c, -b}, {0, q, -c},  {a, c, -b},
+                         {f, h, -b},   {f, -h, b},   {a, -c, b},  {0, -q, c},  {-a, -c, b},
+                         {-d, -e, -b}, {-a, -b, -c}, {0, 0, -1},  {a, -b, -c}, {d, -e, -b}};
   for (auto& x : v) x.normalize();
   return v;
 }
@@ -57,8 +58,8 @@ struct SynthSpec {
   double rate_hz = 100.0;
   double dwell_s = 5.0;
   double transition_s = 2.0;
-  double rest_s = 2.0;          ///< initial rest at the first pose
-  model::Deterministic det;     ///< the sensor's deterministic part
+  double rest_s = 2.0;       ///< initial rest at the first pose
+  model::Deterministic det;  ///< the sensor's deterministic part
   Vec3 sigma_mps2 = Vec3::Zero();
   std::uint64_t seed = 1, trial = 0;
   double g = kG;
@@ -66,7 +67,7 @@ struct SynthSpec {
 
 struct Synth {
   model::Readings readings;
-  std::vector<NominalWindow> windows;       ///< the dwell windows (pose 0's includes no rest)
+  std::vector<NominalWindow> windows;  ///< the dwell windows (pose 0's includes no rest)
   std::vector<std::int64_t> static_begin_ns, static_end_ns;  ///< true static spans per pose
 };
 
@@ -125,7 +126,8 @@ inline Synth synthesize(const SynthSpec& spec) {
     } else {
       const double tau = static_cast<double>(tk - s.t0) / static_cast<double>(s.t1 - s.t0);
       const double mj = tau * tau * tau * (10 - 15 * tau + 6 * tau * tau);
-      up = slerp_dir(spec.up_B[static_cast<std::size_t>(s.from)], spec.up_B[static_cast<std::size_t>(s.to)], mj);
+      up = slerp_dir(spec.up_B[static_cast<std::size_t>(s.from)], spec.up_B[static_cast<std::size_t>(s.to)],
+                     mj);
     }
     const Vec3 f = spec.g * up;
     Vec3 y = sensor.output(f, Vec3::Zero().eval(), Vec3::Zero().eval(), 25.0);

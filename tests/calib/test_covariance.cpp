@@ -72,7 +72,8 @@ TEST(Covariance, OrientationFreeMarginalisesTheDirections) {
   // The directions here are U⁻¹(m − b) normalised, not the fitted ones: they differ at the noise
   // level (~1e-4 relative), which is the tolerance on the standard errors.
   for (int j = 0; j < 9; ++j)
-    EXPECT_NEAR(e.std_errors()(j), std::sqrt(expect(j, j)), 2e-3 * std::sqrt(expect(j, j))) << e.names[static_cast<std::size_t>(j)];
+    EXPECT_NEAR(e.std_errors()(j), std::sqrt(expect(j, j)), 2e-3 * std::sqrt(expect(j, j)))
+        << e.names[static_cast<std::size_t>(j)];
 }
 
 }  // namespace

@@ -9,8 +9,8 @@
 namespace accelbench::calib {
 namespace {
 
-using ::testing::HasSubstr;
 using test::kG;
+using ::testing::HasSubstr;
 
 struct Case {
   const char* name;
@@ -54,12 +54,14 @@ void expect_exact_dwells(const Case& c, std::uint64_t seed) {
     // The hardest case, 1 s dwells at 0.01 g with 2 s transitions, is held to 0.1 σ/√n (the
     // onset test leaves up to 0.07 there; a cost of < 0.5 % of efficiency).
     const bool hardest = c.sigma_g >= 1e-2 && c.transition_s >= 2.0 && c.dwell_s <= 1.0;
-    EXPECT_LE((mean - t.readings.y_mps2[mid]).cwiseAbs().maxCoeff(), std::max((hardest ? 0.1 : 0.05) * se, 1e-9))
+    EXPECT_LE((mean - t.readings.y_mps2[mid]).cwiseAbs().maxCoeff(),
+              std::max((hardest ? 0.1 : 0.05) * se, 1e-9))
         << "interval " << k;
     // ... covering most of the dwell.
     const double covered = static_cast<double>(std::min(iv.end_ns, s.windows[k].end_ns) -
                                                std::max(iv.start_ns, s.windows[k].start_ns));
-    EXPECT_GT(covered, 0.45 * static_cast<double>(s.windows[k].end_ns - s.windows[k].start_ns)) << "interval " << k;
+    EXPECT_GT(covered, 0.45 * static_cast<double>(s.windows[k].end_ns - s.windows[k].start_ns))
+        << "interval " << k;
   }
   if (c.sigma_g > 0) {
     // The noise floor estimate is the injected sd. Its relative SE: an sd from N samples has
@@ -79,7 +81,8 @@ TEST(DetectStatic, FindsExactlyTheDwells) {
     for (double dwell : {1.0, 5.0})
       for (double transition : {1.0, 2.0})
         for (double sigma_g : {1e-4, 1e-3, 1e-2})
-          for (std::uint64_t seed : {1u, 2u}) expect_exact_dwells({"preset", poses, dwell, transition, sigma_g}, seed);
+          for (std::uint64_t seed : {1u, 2u})
+            expect_exact_dwells({"preset", poses, dwell, transition, sigma_g}, seed);
 }
 
 TEST(DetectStatic, NoiseFreeRecord) {
@@ -198,7 +201,8 @@ TEST(DetectStatic, StepBetweenTwoPosesIsTwoIntervals) {
   for (std::size_t k = 0; k < 2; ++k) {
     const Vec3 f_truth = lin.forward(kG * spec.up_B[k]);
     // within 5 standard errors of the pose's true mean reading on every axis
-    EXPECT_LT((iv[k].mean_mps2 - f_truth).cwiseAbs().maxCoeff(), 5.0 * 1e-2 / std::sqrt(static_cast<double>(iv[k].samples)))
+    EXPECT_LT((iv[k].mean_mps2 - f_truth).cwiseAbs().maxCoeff(),
+              5.0 * 1e-2 / std::sqrt(static_cast<double>(iv[k].samples)))
         << "interval " << k;
     EXPECT_LT(iv[k].sd_mps2.maxCoeff(), 1.5e-2) << "interval " << k << " straddles the step";
   }

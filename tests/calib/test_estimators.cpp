@@ -101,10 +101,12 @@ TEST(NoiseFree, KnownPoseDodecahedron) {
   ASSERT_EQ(in.poses.size(), 20u);
   const Estimate e = estimate("known_pose", in);
   const auto truth = model::to_vector(model::linear_part(spec.det));
-  for (int j = 0; j < 12; ++j) expect_rel(e.values(j), truth(j), j < 9 ? 1.0 : 0.1, e.names[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < 12; ++j)
+    expect_rel(e.values(j), truth(j), j < 9 ? 1.0 : 0.1, e.names[static_cast<std::size_t>(j)]);
   ASSERT_TRUE(e.intrinsic.has_value());
   const auto ti = model::intrinsic_of(spec.det).vector();
-  for (int j = 0; j < 9; ++j) expect_rel(e.intrinsic->values(j), ti(j), 1.0, e.intrinsic->names[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < 9; ++j)
+    expect_rel(e.intrinsic->values(j), ti(j), 1.0, e.intrinsic->names[static_cast<std::size_t>(j)]);
   EXPECT_TRUE(e.observability.ok);
   // The dodecahedron is a spherical 2-design (Σu = 0, Σuuᵀ = (K/3) I) and the weights are
   // equal: the scaled information is the identity, the best-conditioned 12-parameter design.
@@ -117,9 +119,11 @@ TEST(NoiseFree, OrientationFreeIntrinsic) {
   spec.up_B = test::dodecahedron();
   const auto s = test::synthesize(spec);
   const Estimate e = estimate("orientation_free", input_from(s, false));
-  ASSERT_EQ(e.names, std::vector<std::string>(model::Intrinsic::names().begin(), model::Intrinsic::names().end()));
+  ASSERT_EQ(e.names,
+            std::vector<std::string>(model::Intrinsic::names().begin(), model::Intrinsic::names().end()));
   const auto ti = model::intrinsic_of(spec.det).vector();
-  for (int j = 0; j < 9; ++j) expect_rel(e.values(j), ti(j), j < 6 ? 1.0 : 0.1, e.names[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < 9; ++j)
+    expect_rel(e.values(j), ti(j), j < 6 ? 1.0 : 0.1, e.names[static_cast<std::size_t>(j)]);
   // The canonical M is upper triangular and has the same intrinsic set.
   ASSERT_TRUE(e.linear.has_value());
   EXPECT_EQ(e.linear->M(1, 0), 0.0);
@@ -136,7 +140,8 @@ TEST(NoiseFree, PoseRefineExactPoses) {
   in.pose_sd_rad = 1e-3;
   const Estimate e = estimate("pose_refine", in);
   const auto truth = model::to_vector(model::linear_part(spec.det));
-  for (int j = 0; j < 12; ++j) expect_rel(e.values(j), truth(j), j < 9 ? 1.0 : 0.1, e.names[static_cast<std::size_t>(j)]);
+  for (int j = 0; j < 12; ++j)
+    expect_rel(e.values(j), truth(j), j < 9 ? 1.0 : 0.1, e.names[static_cast<std::size_t>(j)]);
 }
 
 TEST(NoiseFree, TumbleNonlinearTerms) {
@@ -216,8 +221,10 @@ TEST(Table, KnownPoseEqualsIndependentLeastSquares) {
   const Eigen::MatrixXd C = N.inverse();
   const Estimate e = known_pose(in);
   for (int j = 0; j < 12; ++j) {
-    EXPECT_NEAR(e.values(j), theta(j), 1e-10 * std::max(1.0, std::abs(theta(j)))) << e.names[static_cast<std::size_t>(j)];
-    EXPECT_NEAR(e.std_errors()(j), std::sqrt(C(j, j)), 1e-10 * std::sqrt(C(j, j))) << e.names[static_cast<std::size_t>(j)];
+    EXPECT_NEAR(e.values(j), theta(j), 1e-10 * std::max(1.0, std::abs(theta(j))))
+        << e.names[static_cast<std::size_t>(j)];
+    EXPECT_NEAR(e.std_errors()(j), std::sqrt(C(j, j)), 1e-10 * std::sqrt(C(j, j)))
+        << e.names[static_cast<std::size_t>(j)];
   }
   // Without sd or n: unit weights, noise per axis from the residuals, σ̂² = RSS_i / (K − 4).
   CalibInput table = in;

@@ -8,10 +8,10 @@
 namespace accelbench::calib {
 namespace {
 
+using test::kG;
 using ::testing::AllOf;
 using ::testing::HasSubstr;
 using ::testing::Not;
-using test::kG;
 
 // A table of exact means (noise only for the covariance): sd 1 mg, n = 500.
 CalibInput table(const std::vector<Vec3>& dirs, bool with_up = true,
@@ -39,7 +39,8 @@ std::string error_of(const std::string& method, const CalibInput& in) {
 
 std::vector<Vec3> in_xy_plane(int n) {
   std::vector<Vec3> v;
-  for (int k = 0; k < n; ++k) v.emplace_back(std::cos(2 * units::kPi * k / n), std::sin(2 * units::kPi * k / n), 0);
+  for (int k = 0; k < n; ++k)
+    v.emplace_back(std::cos(2 * units::kPi * k / n), std::sin(2 * units::kPi * k / n), 0);
   return v;
 }
 
@@ -56,19 +57,21 @@ TEST(Observability, KnownPoseConeNamesColumnAndBias) {
   for (int k = 0; k < 8; ++k)
     v.emplace_back(std::cos(0.5) * std::cos(0.8 * k), std::cos(0.5) * std::sin(0.8 * k), std::sin(0.5));
   const std::string m = error_of("known_pose", table(v));
-  EXPECT_THAT(m, AllOf(HasSubstr("M02"), HasSubstr("M22"), HasSubstr("b0"), HasSubstr("b2"), HasSubstr("one plane")));
+  EXPECT_THAT(
+      m, AllOf(HasSubstr("M02"), HasSubstr("M22"), HasSubstr("b0"), HasSubstr("b2"), HasSubstr("one plane")));
 }
 
 TEST(Observability, KnownPoseFlipOnlySeesOneColumn) {
-  const std::string m = error_of("known_pose", table({Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitX(), -Vec3::UnitX()}));
+  const std::string m =
+      error_of("known_pose", table({Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitX(), -Vec3::UnitX()}));
   EXPECT_THAT(m, AllOf(HasSubstr("M01"), HasSubstr("M02"), HasSubstr("M21"), HasSubstr("one line")));
   EXPECT_THAT(m, Not(HasSubstr("M00,")));
 }
 
 TEST(Observability, OrientationFreeNeedsNineDirections) {
   const std::string m = error_of("orientation_free", table(test::six_position(), false));
-  EXPECT_THAT(m, AllOf(HasSubstr("gain0"), HasSubstr("angle_yz"), HasSubstr("b2"), HasSubstr("6 distinct directions"),
-                       HasSubstr("at least 9")));
+  EXPECT_THAT(m, AllOf(HasSubstr("gain0"), HasSubstr("angle_yz"), HasSubstr("b2"),
+                       HasSubstr("6 distinct directions"), HasSubstr("at least 9")));
   // Twelve poses but only six directions (each repeated) are still six.
   auto rep = test::six_position();
   const auto more = test::six_position();
@@ -79,7 +82,8 @@ TEST(Observability, OrientationFreeNeedsNineDirections) {
 TEST(Observability, OrientationFreeCoplanarNamesTheOutOfPlaneTerms) {
   // A sensor with its axes along the body: the plane of the means is the body xy plane, so
   // exactly the z-axis terms are missing.
-  const std::string m = error_of("orientation_free", table(in_xy_plane(12), false, model::LinearCalibration{}));
+  const std::string m =
+      error_of("orientation_free", table(in_xy_plane(12), false, model::LinearCalibration{}));
   EXPECT_THAT(m, AllOf(HasSubstr("gain2"), HasSubstr("angle_xz"), HasSubstr("angle_yz"), HasSubstr("b2"),
                        HasSubstr("one plane")));
   EXPECT_THAT(m, AllOf(Not(HasSubstr("gain0")), Not(HasSubstr("b0"))));
@@ -114,16 +118,18 @@ TEST(Observability, TumbleRefusesWhatNCannotSeparate) {
 TEST(Observability, PoseRefineNeedsThePositioningPrior) {
   const std::string m = error_of("pose_refine", table(test::dodecahedron()));
   EXPECT_THAT(m, AllOf(HasSubstr("pose_sd_rad"), HasSubstr("rotation of the whole triad")));
-  EXPECT_THAT(error_of("pose_refine", [] {
-                auto in = table(in_xy_plane(8));
-                in.pose_sd_rad = 1e-3;
-                return in;
-              }()),
+  EXPECT_THAT(error_of("pose_refine",
+                       [] {
+                         auto in = table(in_xy_plane(8));
+                         in.pose_sd_rad = 1e-3;
+                         return in;
+                       }()),
               HasSubstr("M22"));
 }
 
 TEST(Observability, PlanarFourNamesMissingPositions) {
-  const std::string m = error_of("planar_four", table({Vec3::UnitZ(), -Vec3::UnitZ(), Vec3::UnitX(), Vec3::UnitY()}));
+  const std::string m =
+      error_of("planar_four", table({Vec3::UnitZ(), -Vec3::UnitZ(), Vec3::UnitX(), Vec3::UnitY()}));
   EXPECT_THAT(m, AllOf(HasSubstr("-x"), HasSubstr("missing")));
 }
 
@@ -147,7 +153,8 @@ TEST(FailedSolve, ReportsTheSolverReason) {
     for (int i = 0; i < 3; ++i) p.mean_mps2(i) += 0.02 * rng.normal();
   in.max_iterations = 1;
   const std::string m = error_of("orientation_free", in);
-  EXPECT_THAT(m, AllOf(HasSubstr("the solve failed"), HasSubstr("NO_CONVERGENCE"), HasSubstr("Maximum number of iterations")));
+  EXPECT_THAT(m, AllOf(HasSubstr("the solve failed"), HasSubstr("NO_CONVERGENCE"),
+                       HasSubstr("Maximum number of iterations")));
   in.max_iterations = 100;
   EXPECT_EQ(error_of("orientation_free", in), "(no error)");
 }
@@ -156,7 +163,7 @@ TEST(Supports, MatchesTheSchedule) {
   const CalibInput dodeca = table(test::dodecahedron());
   EXPECT_TRUE(supports("known_pose", dodeca));
   EXPECT_TRUE(supports("orientation_free", dodeca));
-  EXPECT_TRUE(supports("two_point", dodeca));  // poses 1 and 18 are +z and -z: a flip pair
+  EXPECT_TRUE(supports("two_point", dodeca));     // poses 1 and 18 are +z and -z: a flip pair
   EXPECT_FALSE(supports("planar_four", dodeca));  // no second axis at +/-1 g
   EXPECT_FALSE(supports("ieee1293_tumble", dodeca));
   EXPECT_FALSE(supports("pose_refine", dodeca));

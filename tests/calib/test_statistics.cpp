@@ -13,8 +13,8 @@ using test::kG;
 
 // One trial's table: per pose n white-noise samples around the truth, reduced to mean and
 // population sd exactly as detect_static reduces an interval.
-CalibInput trial_table(const model::LinearCalibration& truth, const std::vector<Vec3>& dirs, double sigma, int n,
-                       std::uint64_t trial, bool with_up) {
+CalibInput trial_table(const model::LinearCalibration& truth, const std::vector<Vec3>& dirs, double sigma,
+                       int n, std::uint64_t trial, bool with_up) {
   CalibInput in;
   model::RandomStream rng(11, trial, "white");
   std::vector<double> buf(static_cast<std::size_t>(3 * n));
@@ -24,7 +24,8 @@ CalibInput trial_table(const model::LinearCalibration& truth, const std::vector<
     Vec3 sum = Vec3::Zero(), ss = Vec3::Zero();
     for (int k = 0; k < n; ++k) sum += Vec3(buf[3 * k], buf[3 * k + 1], buf[3 * k + 2]);
     const Vec3 mean_noise = sum / n;
-    for (int k = 0; k < n; ++k) ss += (Vec3(buf[3 * k], buf[3 * k + 1], buf[3 * k + 2]) - mean_noise).cwiseAbs2();
+    for (int k = 0; k < n; ++k)
+      ss += (Vec3(buf[3 * k], buf[3 * k + 1], buf[3 * k + 2]) - mean_noise).cwiseAbs2();
     PoseObservation p;
     p.mean_mps2 = f + mean_noise;
     p.sd_mps2 = (ss / n).cwiseSqrt();
@@ -47,7 +48,8 @@ void check_scatter(const std::string& method, bool with_up, const Eigen::VectorX
   Eigen::VectorXd se2 = Eigen::VectorXd::Zero(p);
   double nees = 0.0;
   for (int t = 0; t < T; ++t) {
-    const Estimate e = estimate(method, trial_table(lin, dirs, 2e-3 * kG, 200, static_cast<std::uint64_t>(t), with_up));
+    const Estimate e =
+        estimate(method, trial_table(lin, dirs, 2e-3 * kG, 200, static_cast<std::uint64_t>(t), with_up));
     const Eigen::VectorXd d = e.values - truth;
     err.row(t) = d.transpose();
     se2 += e.covariance.diagonal();

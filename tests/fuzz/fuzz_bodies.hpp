@@ -88,17 +88,27 @@ inline void readers_one(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return;
   const std::uint8_t mode = data[0];
   const std::string& path = file.write(reinterpret_cast<const char*>(data + 1), size - 1);
-  study::ReadOptions options = study::read_options_for((mode & 16) != 0 ? "counts" : (mode & 8) != 0 ? "g" : "mps2");
+  study::ReadOptions options = study::read_options_for((mode & 16) != 0  ? "counts"
+                                                       : (mode & 8) != 0 ? "g"
+                                                                         : "mps2");
   options.skip_bad_lines = (mode & 4) != 0;
   options.rate_hz = (mode & 32) != 0 ? 50.0 : 0.0;
   options.retime_bursty = options.keep_gyro = (mode & 64) != 0;
   try {
     study::DataFormat format = study::DataFormat::euroc;
     switch (mode & 3) {
-      case 0: format = study::DataFormat::euroc; break;
-      case 1: format = study::DataFormat::imutk; break;
-      case 2: format = study::DataFormat::table; break;
-      default: format = study::detect_data_format(path); break;
+      case 0:
+        format = study::DataFormat::euroc;
+        break;
+      case 1:
+        format = study::DataFormat::imutk;
+        break;
+      case 2:
+        format = study::DataFormat::table;
+        break;
+      default:
+        format = study::detect_data_format(path);
+        break;
     }
     study::ReadReport report;
     if (format == study::DataFormat::table) {
@@ -131,7 +141,8 @@ inline void readers_one(const std::uint8_t* data, std::size_t size) {
         throw std::logic_error("clock statistics inconsistent with the readings");
       (void)study::clock_json(c).dump();
     }
-    if (report.skipped > 0 && !options.skip_bad_lines) throw std::logic_error("lines skipped without skip_bad_lines");
+    if (report.skipped > 0 && !options.skip_bad_lines)
+      throw std::logic_error("lines skipped without skip_bad_lines");
   } catch (const Error&) {
   }
 }
@@ -153,7 +164,8 @@ inline void expressions_one(const std::uint8_t* data, std::size_t size) {
       case 1: {
         const study::VaryAxis axis = study::parse_vary(text);
         const std::vector<double> v = axis.values();
-        if (v.size() != static_cast<std::size_t>(axis.steps)) throw std::logic_error("values() size != steps");
+        if (v.size() != static_cast<std::size_t>(axis.steps))
+          throw std::logic_error("values() size != steps");
         for (double x : v)
           if (!std::isfinite(x)) throw std::logic_error("parse_vary gave a non-finite grid value");
         break;

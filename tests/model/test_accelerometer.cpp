@@ -1,5 +1,6 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdio>
@@ -7,8 +8,6 @@
 #include <functional>
 #include <string>
 #include <thread>
-
-#include <unistd.h>
 
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/model/linear.hpp"
@@ -323,7 +322,8 @@ TEST(Forward, LinearTruthIsWhatANoiseFreeLinearSensorReads) {
   const auto m = test_motion(1000);
   const auto r = model::simulate_readings(p, m, {4, 2});
   const model::LinearCalibration c = model::linear_truth(p, {4, 2}, 35.0);
-  for (std::size_t k = 0; k < r.size(); ++k) EXPECT_LT((r.y_mps2[k] - c.forward(m.f_B_mps2[10 * k])).norm(), 1e-13);
+  for (std::size_t k = 0; k < r.size(); ++k)
+    EXPECT_LT((r.y_mps2[k] - c.forward(m.f_B_mps2[10 * k])).norm(), 1e-13);
   EXPECT_LT((c.b_mps2 - p.det.K0_mps2 - model::turn_on_bias(p, {4, 2}) - Vec3(0.01, 0, 0)).norm(), 1e-15);
 }
 
@@ -498,7 +498,8 @@ TEST(ParallelDeterminism, SameTrialBitIdenticalAcrossThreads) {
 
 // Run by the test below in a child process of this same executable.
 TEST(Determinism, DISABLED_ChildPrintsTrialHash) {
-  if (!std::getenv("ACCELBENCH_DETERMINISM_CHILD")) GTEST_SKIP() << "only runs as the child of AcrossProcesses";
+  if (!std::getenv("ACCELBENCH_DETERMINISM_CHILD"))
+    GTEST_SKIP() << "only runs as the child of AcrossProcesses";
   std::printf("HASH %llu\n", static_cast<unsigned long long>(trial_hash(11, 5)));
 }
 
@@ -528,7 +529,8 @@ TEST(Deterministic, TemplatedOnTheScalar) {
   d.dK1_asym = Vec3(0, 0.01, 0);
   d.TSF_per_K = Vec3(1e-4, 0, 0);
   using V = Eigen::Matrix<long double, 3, 1>;
-  const V yl = model::deterministic_output<long double>(d, kF.cast<long double>(), V::Zero(), V::Zero(), 30.0L);
+  const V yl =
+      model::deterministic_output<long double>(d, kF.cast<long double>(), V::Zero(), V::Zero(), 30.0L);
   const Vec3 y = eval(d, kF, 30.0, Vec3::Zero(), Vec3::Zero());
   EXPECT_LT((yl.cast<double>() - y).norm(), 1e-14);
 }

@@ -14,7 +14,8 @@ using namespace accelbench::model;
 namespace {
 
 // Readings of a still sensor (zero specific force) with the given noise, axis 0 only.
-std::vector<double> noise_axis0(const Stochastic& noise, double rate_hz, double duration_s, std::uint64_t seed) {
+std::vector<double> noise_axis0(const Stochastic& noise, double rate_hz, double duration_s,
+                                std::uint64_t seed) {
   SensorParams p;
   p.noise = noise;
   p.acq.sample_rate_hz = rate_hz;
@@ -41,7 +42,9 @@ bool verbose() { return std::getenv("ACCELBENCH_ALLAN_VERBOSE") != nullptr; }
 void expect_within(const std::optional<double>& got, double truth, double rel, const char* what, double rate,
                    std::uint64_t seed) {
   ASSERT_TRUE(got.has_value()) << what << " not seen at " << rate << " Hz, seed " << seed;
-  if (verbose()) std::printf("%-8s %5.0f Hz seed %llu: rel error %+.4f\n", what, rate, (unsigned long long)seed, *got / truth - 1);
+  if (verbose())
+    std::printf("%-8s %5.0f Hz seed %llu: rel error %+.4f\n", what, rate, (unsigned long long)seed,
+                *got / truth - 1);
   EXPECT_NEAR(*got / truth, 1.0, rel) << what << " at " << rate << " Hz, seed " << seed;
 }
 

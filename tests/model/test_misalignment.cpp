@@ -49,7 +49,8 @@ TEST(Misalignment, MatlabPercentRoundTripAndMeaning) {
   EXPECT_DOUBLE_EQ(M(0, 1), 0.01);
   EXPECT_DOUBLE_EQ(M(1, 1), 1.01);
   EXPECT_LT(maxabs(matlab_percent_of(M) - P), 1e-12);
-  for (const Mat3& M2 : test_matrices()) EXPECT_LT(maxabs(matrix_of_matlab_percent(matlab_percent_of(M2)) - M2), 1e-15);
+  for (const Mat3& M2 : test_matrices())
+    EXPECT_LT(maxabs(matrix_of_matlab_percent(matlab_percent_of(M2)) - M2), 1e-15);
 }
 
 TEST(Misalignment, AxisAnglesRoundTripAndMeaning) {

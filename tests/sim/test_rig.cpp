@@ -74,12 +74,14 @@ TEST_P(BothRigs, SettledDwellReadsGravityOfTheReachedPose) {
   for (std::size_t k = 0; k < tr.size(); ++k) {
     const Vec3 a_S = tr.motion.f_B_mps2[k] - tr.q_WB[k].conjugate() * Vec3(0, 0, g);
     const bool still = tr.motion.omega_B_radps[k].norm() <= c.omega_tol_radps &&
-                       tr.motion.alpha_B_radps2[k].norm() <= c.alpha_tol_radps2 && a_S.norm() <= c.accel_tol_mps2;
+                       tr.motion.alpha_B_radps2[k].norm() <= c.alpha_tol_radps2 &&
+                       a_S.norm() <= c.accel_tol_mps2;
     if (tr.is_static[k]) {
       ASSERT_TRUE(still) << k;
     }
     if (tr.pose[k] < 0 && k >= index_of(r, r.nominal.poses[0].dwell_start_ns)) {
-      ASSERT_FALSE(tr.is_static[k]) << "static while moving at sample " << k;  // moves only after the first dwell
+      ASSERT_FALSE(tr.is_static[k]) << "static while moving at sample "
+                                    << k;  // moves only after the first dwell
     }
   }
 }
@@ -89,7 +91,8 @@ TEST_P(BothRigs, DefaultRigReachesTheNominalPoseWithinAMillidegree) {
   for (std::size_t i = 0; i < r.nominal.poses.size(); ++i) {
     const double err_deg = r.reached_q_WB[i].angularDistance(r.nominal.poses[i].q_WB) / kDeg;
     EXPECT_LT(err_deg, 1e-3) << "pose " << i;
-    const double up_err_deg = std::asin(std::min(1.0, up_of(r.reached_q_WB[i]).cross(r.nominal.poses[i].up_B).norm())) / kDeg;
+    const double up_err_deg =
+        std::asin(std::min(1.0, up_of(r.reached_q_WB[i]).cross(r.nominal.poses[i].up_B).norm())) / kDeg;
     EXPECT_LT(up_err_deg, 1e-3) << "pose " << i;
   }
 }
@@ -140,7 +143,8 @@ TEST_P(BothRigs, LeverArmTruthIsRigidBodyKinematics) {
   RigConfig rig = rig_of(GetParam());
   rig.lever_arm_B_m = Vec3(0.05, -0.03, 0.08);
   ScheduleSpec s;
-  s.poses = {pose_from_up(Vec3::UnitZ()), pose_from_up(Vec3(1, 1, 1).normalized()), pose_from_up(-Vec3::UnitY())};
+  s.poses = {pose_from_up(Vec3::UnitZ()), pose_from_up(Vec3(1, 1, 1).normalized()),
+             pose_from_up(-Vec3::UnitY())};
   s.dwell_s = 1.0;
   s.transition_s = 1.0;
   s.initial_rest_s = 0.2;
@@ -159,7 +163,8 @@ TEST_P(BothRigs, LeverArmTruthIsRigidBodyKinematics) {
   for (std::size_t k = 0; k + 1 < tr.size(); ++k) {
     const Vec3& w = tr.motion.omega_B_radps[k];
     const Vec3& a = tr.motion.alpha_B_radps2[k];
-    const Vec3 expect = tr.q_WB[k].conjugate() * Vec3(0, 0, rig.gravity_mps2) + a.cross(rB) + w.cross(w.cross(rB));
+    const Vec3 expect =
+        tr.q_WB[k].conjugate() * Vec3(0, 0, rig.gravity_mps2) + a.cross(rB) + w.cross(w.cross(rB));
     const double W = std::max(w.norm(), tr.motion.omega_B_radps[k + 1].norm());
     const double bound = 1.1 * dt * rB.norm() * (2.0 * a.norm() * W + 1.5 * W * W * W) + 1e-11;
     const double diff = (tr.motion.f_B_mps2[k] - expect).norm();
@@ -189,13 +194,15 @@ TEST_P(BothRigs, SpinTurnsAboutTheRequestedBodyAxis) {
   // Constant-rate part of the spin: [1.5 s, 2.5 s). Tracking error of the PID at constant rate
   // is small; 1 % of the rate separates a right from a wrong axis or sign by far.
   for (std::size_t k = 1700; k < 2400; ++k)
-    ASSERT_LT((r.truth.motion.omega_B_radps[k] - sp.rate_radps * sp.axis_B).norm(), 0.01 * sp.rate_radps) << k;
+    ASSERT_LT((r.truth.motion.omega_B_radps[k] - sp.rate_radps * sp.axis_B).norm(), 0.01 * sp.rate_radps)
+        << k;
 }
 
 TEST(Sim, FreeRigExecutesYawedPoses) {
   RigConfig rig = rig_of("free");
   ScheduleSpec s;
-  s.poses = {pose_from_euler_zyx_deg(0, 0, 0), pose_from_euler_zyx_deg(90, 20, -30), pose_from_euler_zyx_deg(-150, -45, 10)};
+  s.poses = {pose_from_euler_zyx_deg(0, 0, 0), pose_from_euler_zyx_deg(90, 20, -30),
+             pose_from_euler_zyx_deg(-150, -45, 10)};
   s.dwell_s = 1.5;
   s.transition_s = 1.0;
   s.initial_rest_s = 0.0;
@@ -214,10 +221,11 @@ bool same_bits(const std::vector<T>& a, const std::vector<T>& b) {
 bool identical(const SimulationResult& a, const SimulationResult& b) {
   const Trajectory &x = a.truth, &y = b.truth;
   return x.motion.t0_ns == y.motion.t0_ns && x.motion.dt_ns == y.motion.dt_ns &&
-         same_bits(x.motion.f_B_mps2, y.motion.f_B_mps2) && same_bits(x.motion.omega_B_radps, y.motion.omega_B_radps) &&
+         same_bits(x.motion.f_B_mps2, y.motion.f_B_mps2) &&
+         same_bits(x.motion.omega_B_radps, y.motion.omega_B_radps) &&
          same_bits(x.motion.alpha_B_radps2, y.motion.alpha_B_radps2) && same_bits(x.q_WB, y.q_WB) &&
-         same_bits(x.pose, y.pose) && same_bits(x.is_static, y.is_static) && same_bits(a.reached_q_WB, b.reached_q_WB) &&
-         a.physics_steps == b.physics_steps;
+         same_bits(x.pose, y.pose) && same_bits(x.is_static, y.is_static) &&
+         same_bits(a.reached_q_WB, b.reached_q_WB) && a.physics_steps == b.physics_steps;
 }
 
 TEST_P(BothRigs, SimulatingTwiceIsBitIdentical) {
@@ -250,7 +258,9 @@ TEST_P(BothRigs, HoldingMatchesSteppingThrough) {
   for (std::size_t k = 0; k < held.truth.size(); ++k) {
     if (!held.truth.is_static[k]) continue;
     ASSERT_LT(held.truth.q_WB[k].angularDistance(full.truth.q_WB[k]), tol_rad) << k;
-    ASSERT_LT((held.truth.motion.f_B_mps2[k] - full.truth.motion.f_B_mps2[k]).norm(), rig.gravity_mps2 * tol_rad + 1e-9) << k;
+    ASSERT_LT((held.truth.motion.f_B_mps2[k] - full.truth.motion.f_B_mps2[k]).norm(),
+              rig.gravity_mps2 * tol_rad + 1e-9)
+        << k;
     ++compared;
   }
   EXPECT_GT(compared, held.truth.size() * 4 / 10);
@@ -300,7 +310,8 @@ TEST(Sim, PayloadImbalanceSagsWithoutIntegralAction) {
   // Pose 1 (up_B = +x, pitch −90°): the COM offset lies horizontal, gravity torque m g c about
   // the outer joint; the PD stiffness is J ω² with J = I_yy + m c² + frame I_yy.
   const double w = 2 * units::kPi * rig.controller.bandwidth_hz;
-  const double J = rig.payload.inertia_kgm2.y() + rig.payload.mass_kg * 0.02 * 0.02 + rig.gimbal_frame.inertia_kgm2.y();
+  const double J =
+      rig.payload.inertia_kgm2.y() + rig.payload.mass_kg * 0.02 * 0.02 + rig.gimbal_frame.inertia_kgm2.y();
   const double sag = rig.payload.mass_kg * rig.gravity_mps2 * 0.02 / (J * w * w);
   const double err = r.reached_q_WB[1].angularDistance(r.nominal.poses[1].q_WB);
   EXPECT_NEAR(err, sag, 0.02 * sag);  // small-angle: sin(sag) vs sag, 1e-4 relative at 0.4°
@@ -371,7 +382,8 @@ TEST(Sim, TransitionProfiles) {
     const double expect = std::string(profile) == "linear" ? units::kPi : 15.0 / 8.0 * units::kPi;
     EXPECT_NEAR(r.truth.motion.omega_B_radps[mid].norm(), expect, 0.01 * expect) << profile;
     for (std::size_t i = 0; i < r.nominal.poses.size(); ++i)
-      EXPECT_LT(r.reached_q_WB[i].angularDistance(r.nominal.poses[i].q_WB) / kDeg, 1e-3) << profile << " " << i;
+      EXPECT_LT(r.reached_q_WB[i].angularDistance(r.nominal.poses[i].q_WB) / kDeg, 1e-3)
+          << profile << " " << i;
   }
 }
 

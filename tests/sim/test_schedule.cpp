@@ -51,7 +51,8 @@ TEST(Presets, DodecahedronIsThePaperTable) {
   const auto d = dirs("dodecahedron_20");
   ASSERT_EQ(d.size(), 20u);
   for (int i = 0; i < 20; ++i)
-    for (int j = 0; j < 3; ++j) EXPECT_NEAR(d[i][j], kPaperTable[i][j], 1e-9) << "position " << i + 1 << " axis " << j;
+    for (int j = 0; j < 3; ++j)
+      EXPECT_NEAR(d[i][j], kPaperTable[i][j], 1e-9) << "position " << i + 1 << " axis " << j;
 }
 
 TEST(Presets, DodecahedronIsRegular) {
@@ -67,9 +68,10 @@ TEST(Presets, DodecahedronIsRegular) {
 
 TEST(Presets, CountsAndUnitDirections) {
   const std::vector<std::pair<std::string, std::size_t>> cases = {
-      {"flip_1d", 2},      {"planar_4", 4},      {"six_position", 6}, {"dodecahedron_20", 20}, {"icosahedron_12", 12},
-      {"tumble_4", 4},     {"tumble_8", 8},      {"tumble_12", 12},   {"tumble_24", 24},       {"tumble_7", 7},
-      {"fibonacci_50", 50}, {"fibonacci_2", 2},  {"random_30", 30},   {"random_1", 1}};
+      {"flip_1d", 2},         {"planar_4", 4}, {"six_position", 6},  {"dodecahedron_20", 20},
+      {"icosahedron_12", 12}, {"tumble_4", 4}, {"tumble_8", 8},      {"tumble_12", 12},
+      {"tumble_24", 24},      {"tumble_7", 7}, {"fibonacci_50", 50}, {"fibonacci_2", 2},
+      {"random_30", 30},      {"random_1", 1}};
   for (const auto& [name, n] : cases) {
     const auto d = dirs(name);
     EXPECT_EQ(d.size(), n) << name;
@@ -184,8 +186,9 @@ TEST(Helpers, EulerZyxAndQuaternionRoundTrip) {
       for (double roll : {0.0, 10.0, 170.0, -95.0}) {
         const PoseSpec p = pose_from_euler_zyx_deg(yaw, pitch, roll);
         const double k = units::kDegToRad;
-        const Quat q = Quat(Eigen::AngleAxisd(yaw * k, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch * k, Vec3::UnitY()) *
-                            Eigen::AngleAxisd(roll * k, Vec3::UnitX()));
+        const Quat q =
+            Quat(Eigen::AngleAxisd(yaw * k, Vec3::UnitZ()) * Eigen::AngleAxisd(pitch * k, Vec3::UnitY()) *
+                 Eigen::AngleAxisd(roll * k, Vec3::UnitX()));
         EXPECT_LT(pose_attitude(p).angularDistance(q), 1e-12) << yaw << " " << pitch << " " << roll;
         EXPECT_LT((p.up_B - q.conjugate() * Vec3::UnitZ()).norm(), 1e-15);
         // f_B = R_WBᵀ (0,0,g): the ZYX closed form of the gravity direction.
@@ -202,7 +205,8 @@ TEST(Helpers, EulerZyxAndQuaternionRoundTrip) {
 
 TEST(Helpers, TiltAttitudeReachesEveryDirection) {
   for (const Vec3& u : dirs("fibonacci_200")) EXPECT_LT((up_of(tilt_attitude(u)) - u).norm(), 1e-15);
-  for (const Vec3& u : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 0, -1)}) EXPECT_LT((up_of(tilt_attitude(u)) - u).norm(), 1e-15);
+  for (const Vec3& u : {Vec3(1, 0, 0), Vec3(-1, 0, 0), Vec3(0, 0, -1)})
+    EXPECT_LT((up_of(tilt_attitude(u)) - u).norm(), 1e-15);
 }
 
 TEST(Plan, TimelineAndNominal) {
@@ -301,7 +305,8 @@ TEST(BadInput, Durations) {
   EXPECT_THAT(error_of(rig, s), HasSubstr("schedule.transition_s"));
   s = explicit_list();
   s.transition_s = 1e-5;  // shorter than a 1 ms step
-  EXPECT_THAT(error_of(rig, s), AllOf(HasSubstr("schedule.transition_s"), HasSubstr("shorter than one physics step")));
+  EXPECT_THAT(error_of(rig, s),
+              AllOf(HasSubstr("schedule.transition_s"), HasSubstr("shorter than one physics step")));
   s = explicit_list();
   s.initial_rest_s = -1.0;
   EXPECT_THAT(error_of(rig, s), HasSubstr("schedule.initial_rest_s"));
@@ -312,7 +317,8 @@ TEST(BadInput, ListsAndPresets) {
   ScheduleSpec s;
   EXPECT_THAT(error_of(rig, s), AllOf(HasSubstr("schedule.poses"), HasSubstr("empty")));
   s.preset = "octahedron_6";
-  EXPECT_THAT(error_of(rig, s), AllOf(HasSubstr("schedule.preset"), HasSubstr("octahedron_6"), HasSubstr("dodecahedron_20")));
+  EXPECT_THAT(error_of(rig, s),
+              AllOf(HasSubstr("schedule.preset"), HasSubstr("octahedron_6"), HasSubstr("dodecahedron_20")));
   s.preset = "tumble_x";
   EXPECT_THAT(error_of(rig, s), HasSubstr("schedule.preset"));
   s.preset = "tumble_1";
@@ -332,7 +338,8 @@ TEST(BadInput, PhysicsRateAndRig) {
   ScheduleSpec s = explicit_list();
   RigConfig rig;
   rig.physics_rate_hz = 300.0;  // 3333333.33 ns per step
-  EXPECT_THAT(error_of(rig, s), AllOf(HasSubstr("rig.physics_rate_hz"), HasSubstr("integer number of nanoseconds")));
+  EXPECT_THAT(error_of(rig, s),
+              AllOf(HasSubstr("rig.physics_rate_hz"), HasSubstr("integer number of nanoseconds")));
   rig.physics_rate_hz = 0.0;
   EXPECT_THAT(error_of(rig, s), HasSubstr("rig.physics_rate_hz"));
   rig = RigConfig{};

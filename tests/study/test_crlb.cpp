@@ -49,7 +49,8 @@ TEST(Crlb, KnownPoseSixPositionMatchesClosedForm) {
   ASSERT_TRUE(C.has_value());
   for (int i = 0; i < 3; ++i) {
     for (int j = 0; j < 3; ++j)
-      EXPECT_NEAR((*C)(3 * i + j, 3 * i + j), sigma[i] * sigma[i] / (2 * n * g * g), 1e-12 * sigma[i] * sigma[i]);
+      EXPECT_NEAR((*C)(3 * i + j, 3 * i + j), sigma[i] * sigma[i] / (2 * n * g * g),
+                  1e-12 * sigma[i] * sigma[i]);
     EXPECT_NEAR((*C)(9 + i, 9 + i), sigma[i] * sigma[i] / (6 * n), 1e-15);
   }
   for (int r = 0; r < 12; ++r) {
@@ -67,7 +68,8 @@ TEST(Crlb, KnownPoseTwoPointFlipOneAxis) {
   const Vec3 sigma = Vec3::Constant(0.01);
   EXPECT_FALSE(study::crlb_known_pose(intervals({Vec3::UnitX(), -Vec3::UnitX()}, 500, sigma)).has_value());
   // ... and identical poses repeated are no better than one pose: still singular.
-  EXPECT_FALSE(study::crlb_known_pose(intervals(std::vector<Vec3>(20, Vec3::UnitZ()), 500, sigma)).has_value());
+  EXPECT_FALSE(
+      study::crlb_known_pose(intervals(std::vector<Vec3>(20, Vec3::UnitZ()), 500, sigma)).has_value());
 }
 
 TEST(Crlb, KnownPoseMatchesWeightedLeastSquaresScatter) {
@@ -92,7 +94,8 @@ TEST(Crlb, KnownPoseMatchesWeightedLeastSquaresScatter) {
       for (std::size_t k = 0; k < dirs.size(); ++k) {
         const Vec3 f = ivs[k].f_B_mps2;
         A.row(static_cast<Eigen::Index>(k)) << f.transpose(), 1.0;
-        y[static_cast<Eigen::Index>(k)] = truth.M.row(i).dot(f) + truth.b_mps2[i] + sigma[i] / std::sqrt(n) * rng.normal();
+        y[static_cast<Eigen::Index>(k)] =
+            truth.M.row(i).dot(f) + truth.b_mps2[i] + sigma[i] / std::sqrt(n) * rng.normal();
       }
       // Equal weights within an axis: ordinary LS is the weighted LS here.
       const Eigen::Vector4d x = A.colPivHouseholderQr().solve(y);
@@ -143,7 +146,8 @@ TEST(Crlb, OrientationFreeTooFewPosesHasNoBound) {
   // 9 intrinsic + 2 per pose unknowns, 3 equations per pose: fewer than 9 poses cannot work.
   auto dirs = dodecahedron();
   dirs.resize(8);
-  EXPECT_FALSE(study::crlb_orientation_free(misaligned_truth(), intervals(dirs, 400, Vec3::Constant(0.1))).has_value());
+  EXPECT_FALSE(study::crlb_orientation_free(misaligned_truth(), intervals(dirs, 400, Vec3::Constant(0.1)))
+                   .has_value());
 }
 
 TEST(Crlb, OrientationFreeMatchesMaximumLikelihoodScatter) {
@@ -177,6 +181,7 @@ TEST(Crlb, OrientationFreeMatchesMaximumLikelihoodScatter) {
   }
   for (int p = 0; p < 9; ++p) {
     const double mse = err.col(p).squaredNorm() / N;
-    EXPECT_NEAR(mse / (*C)(p, p), 1.0, 4 * std::sqrt(2.0 / (N - 1))) << model::Intrinsic::names()[static_cast<std::size_t>(p)];
+    EXPECT_NEAR(mse / (*C)(p, p), 1.0, 4 * std::sqrt(2.0 / (N - 1)))
+        << model::Intrinsic::names()[static_cast<std::size_t>(p)];
   }
 }

@@ -11,8 +11,8 @@
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 
 namespace fs = std::filesystem;
 using namespace accelbench;
@@ -21,7 +21,8 @@ using ::testing::HasSubstr;
 
 namespace {
 fs::path fresh_dir(const std::string& name) {
-  const fs::path d = fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("io_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("io_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;

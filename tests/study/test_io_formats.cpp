@@ -8,11 +8,11 @@
 
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/misalignment.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"
 #include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 
 namespace fs = std::filesystem;
 using namespace accelbench;
@@ -21,7 +21,8 @@ using ::testing::HasSubstr;
 
 namespace {
 fs::path dir_for(const std::string& name) {
-  const fs::path d = fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("fmt_" + name + "_" + std::to_string(::getpid()));
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("fmt_" + name + "_" + std::to_string(::getpid()));
   fs::remove_all(d);
   fs::create_directories(d);
   return d;
@@ -77,15 +78,19 @@ TEST(EurocFormat, MalformedLinesNameFileLineAndField) {
   const fs::path d = dir_for("euroc_bad");
   const std::string ok = "0,0,0,0,1,2,3\n";
   const std::string p1 = write(d, "nonnum.csv", kHdr + ok + "10000000,0,0,0,1,abc,3\n");
-  EXPECT_THAT(error_of([&] { read_euroc(p1); }), HasSubstr("nonnum.csv:3: field 6 (a_RS_S_y [m s^-2]) is not a number: 'abc'"));
+  EXPECT_THAT(error_of([&] { read_euroc(p1); }),
+              HasSubstr("nonnum.csv:3: field 6 (a_RS_S_y [m s^-2]) is not a number: 'abc'"));
   const std::string p2 = write(d, "cols.csv", kHdr + ok + "10000000,0,0,0,1,2\n");
   EXPECT_THAT(error_of([&] { read_euroc(p2); }), HasSubstr("cols.csv:3: expected 7 comma-separated fields"));
   const std::string p3 = write(d, "order.csv", kHdr + "20000000,0,0,0,1,2,3\n10000000,0,0,0,1,2,3\n");
-  EXPECT_THAT(error_of([&] { read_euroc(p3); }), HasSubstr("order.csv:3: timestamp 10000000 ns is not after the previous one"));
+  EXPECT_THAT(error_of([&] { read_euroc(p3); }),
+              HasSubstr("order.csv:3: timestamp 10000000 ns is not after the previous one"));
   const std::string p4 = write(d, "nan.csv", kHdr + ok + "10000000,0,0,0,nan,2,3\n");
-  EXPECT_THAT(error_of([&] { read_euroc(p4); }), HasSubstr("nan.csv:3: field 5 (a_RS_S_x [m s^-2]) is not finite"));
+  EXPECT_THAT(error_of([&] { read_euroc(p4); }),
+              HasSubstr("nan.csv:3: field 5 (a_RS_S_x [m s^-2]) is not finite"));
   const std::string p5 = write(d, "ts.csv", kHdr + "1.5e9,0,0,0,1,2,3\n");
-  EXPECT_THAT(error_of([&] { read_euroc(p5); }), HasSubstr("ts.csv:2: field 1 (#timestamp [ns]) is not an integer"));
+  EXPECT_THAT(error_of([&] { read_euroc(p5); }),
+              HasSubstr("ts.csv:2: field 1 (#timestamp [ns]) is not an integer"));
   const std::string p6 = write(d, "empty.csv", kHdr);
   EXPECT_THAT(error_of([&] { read_euroc(p6); }), HasSubstr("no data rows"));
   EXPECT_THAT(error_of([&] { read_euroc((d / "missing.csv").string()); }), HasSubstr("missing.csv"));
@@ -93,7 +98,8 @@ TEST(EurocFormat, MalformedLinesNameFileLineAndField) {
 
 TEST(EurocFormat, SkipFlagCountsSkippedLines) {
   const fs::path d = dir_for("euroc_skip");
-  const std::string p = write(d, "s.csv", kHdr + "0,0,0,0,1,2,3\n5,0,0,0,x,2,3\n10,0,0,0,1,2\n0,0,0,0,1,2,3\n20,0,0,0,1,2,3\n");
+  const std::string p =
+      write(d, "s.csv", kHdr + "0,0,0,0,1,2,3\n5,0,0,0,x,2,3\n10,0,0,0,1,2\n0,0,0,0,1,2,3\n20,0,0,0,1,2,3\n");
   ReadOptions o;
   o.skip_bad_lines = true;
   ReadReport rep;
@@ -107,7 +113,8 @@ TEST(EurocFormat, SkipFlagCountsSkippedLines) {
 
 TEST(ImuTkFormat, SpacesCommasCommentsAndErrors) {
   const fs::path d = dir_for("imutk");
-  const std::string p = write(d, "a.txt", "# imu_tk\n0.00 0.1 0.2 9.8\n0.01,0.1,0.2,9.8\n% c\n0.02\t0.1  0.2 , 9.8\n");
+  const std::string p =
+      write(d, "a.txt", "# imu_tk\n0.00 0.1 0.2 9.8\n0.01,0.1,0.2,9.8\n% c\n0.02\t0.1  0.2 , 9.8\n");
   const auto r = read_imutk(p);
   ASSERT_EQ(r.size(), 3u);
   EXPECT_EQ(r.t_ns[1], 10'000'000);
@@ -118,13 +125,15 @@ TEST(ImuTkFormat, SpacesCommasCommentsAndErrors) {
   const std::string b2 = write(d, "b2.txt", "0 1 2 3\n0.01 1 zz 3\n");
   EXPECT_THAT(error_of([&] { read_imutk(b2); }), HasSubstr("b2.txt:2: field 3 (ay) is not a number: 'zz'"));
   const std::string b3 = write(d, "b3.txt", "0 1 2 3\n0 1 2 3\n");
-  EXPECT_THAT(error_of([&] { read_imutk(b3); }), HasSubstr("b3.txt:2: time 0 s is not after the previous one"));
+  EXPECT_THAT(error_of([&] { read_imutk(b3); }),
+              HasSubstr("b3.txt:2: time 0 s is not after the previous one"));
   EXPECT_THAT(error_of([&] { read_readings(p, DataFormat::table); }), HasSubstr("not a time series"));
 }
 
 TEST(PoseTableFormat, PaperCaseOneInG) {
   const fs::path d = dir_for("table");
-  const std::string p = write(d, "case1.csv", "gx,gy,gz,x,y,z\n0,0,1,0,0,0.930700255\n0,0,-1,0,0,-1.081450567\n");
+  const std::string p =
+      write(d, "case1.csv", "gx,gy,gz,x,y,z\n0,0,1,0,0,0.930700255\n0,0,-1,0,0,-1.081450567\n");
   ReadOptions o;
   o.unit_mps2 = units::kStandardGravity_mps2;
   const PoseTable t = read_pose_table(p, o);
@@ -152,7 +161,8 @@ TEST(PoseTableFormat, OptionalColumnsWhitespaceAndErrors) {
   const std::string b2 = write(d, "b2.csv", "gx,gy,x,y,z\n");
   EXPECT_THAT(error_of([&] { read_pose_table(b2); }), HasSubstr("lacks column 'gz'"));
   const std::string b3 = write(d, "b3.csv", "gx,gy,gz,x,y,z\n0,0,0.5,1,2,3\n");
-  EXPECT_THAT(error_of([&] { read_pose_table(b3); }), HasSubstr("b3.csv:2: gx,gy,gz = (0, 0, 0.5) is not a unit vector"));
+  EXPECT_THAT(error_of([&] { read_pose_table(b3); }),
+              HasSubstr("b3.csv:2: gx,gy,gz = (0, 0, 0.5) is not a unit vector"));
   const std::string b4 = write(d, "b4.csv", "gx,gy,gz,x,y,z\n0,0,1,1,2\n");
   EXPECT_THAT(error_of([&] { read_pose_table(b4); }), HasSubstr("b4.csv:2: expected 6 fields"));
   const std::string b5 = write(d, "b5.csv", "gx,gy,gz,x,y,z,n\n0,0,1,1,2,3,-4\n");
@@ -177,7 +187,8 @@ TEST(TruthFormat, HeaderExactAndRoundTrip) {
   tp.start_c = 20;
   tp.ramp_c_per_s = 1000.0;  // 1 °C per ms step
   const std::string text = truth_csv(t, tp);
-  EXPECT_EQ(text.substr(0, text.find('\n')), "t_ns,qw,qx,qy,qz,wx,wy,wz,alpha_x,alpha_y,alpha_z,f_x,f_y,f_z,temperature_c,pose,static");
+  EXPECT_EQ(text.substr(0, text.find('\n')),
+            "t_ns,qw,qx,qy,qz,wx,wy,wz,alpha_x,alpha_y,alpha_z,f_x,f_y,f_z,temperature_c,pose,static");
   const std::string p = write(d, "truth.csv", text);
   const TruthTable back = read_truth_csv(p);
   ASSERT_EQ(back.size(), 4u);
@@ -188,7 +199,8 @@ TEST(TruthFormat, HeaderExactAndRoundTrip) {
   EXPECT_TRUE(back.q_WB[3].isApprox(t.q_WB[3], 1e-15));
   EXPECT_EQ(back.nearest(2'400'000), 2u);
   EXPECT_NE(text.find(",23,-1,0\n"), std::string::npos) << text;  // ramp: 20 + 3 °C at the 4th row
-  const std::string bad = write(d, "bad.csv", text.substr(0, text.find('\n')) + "\n0,1,0,0,0,0,0,0,0,0,0,0,0,x,25,0,1\n");
+  const std::string bad =
+      write(d, "bad.csv", text.substr(0, text.find('\n')) + "\n0,1,0,0,0,0,0,0,0,0,0,0,0,x,25,0,1\n");
   EXPECT_THAT(error_of([&] { read_truth_csv(bad); }), HasSubstr("bad.csv:2: field f_z"));
 }
 

@@ -4,11 +4,11 @@
 #include <filesystem>
 #include <fstream>
 
-#include "accelbench/study/scale/merge.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/scale/merge.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;
@@ -78,7 +78,8 @@ TEST_F(MergeRefusals, DifferentSeeds) {
 }
 
 TEST_F(MergeRefusals, DifferentScenarios) {
-  const auto e = merge_error({shard("a1", 1, 2), shard("noisy2", 2, 2, {"sensor.noise.noise_density_ug_rthz=2000"})});
+  const auto e =
+      merge_error({shard("a1", 1, 2), shard("noisy2", 2, 2, {"sensor.noise.noise_density_ug_rthz=2000"})});
   EXPECT_TRUE(has(e, "different scenarios")) << e;
   EXPECT_TRUE(has(e, "noise")) << e;
   EXPECT_TRUE(has(e, "noisy2")) << e;

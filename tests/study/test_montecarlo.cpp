@@ -12,12 +12,12 @@
 #include <thread>
 
 #include "accelbench/calib/calibrate.hpp"
-#include "accelbench/study/scale/merge.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/registry.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/shard.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/scale/merge.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;
@@ -72,7 +72,8 @@ TEST(Shard, ParsesAndSplitsContiguously) {
     prev = sh.end(10);
   }
   EXPECT_EQ(prev, 10u);
-  for (const char* bad : {"", "3", "0/4", "5/4", "1/0", "a/b", "1/4x", " 1/4", "-1/4", "1//4", "1/99999999999"})
+  for (const char* bad :
+       {"", "3", "0/4", "5/4", "1/0", "a/b", "1/4x", " 1/4", "-1/4", "1//4", "1/99999999999"})
     EXPECT_THROW(study::parse_shard(bad), Error) << bad;
 }
 
@@ -86,7 +87,8 @@ TEST(ParallelMonteCarlo, RunOrderedCommitsInTrialOrderWhateverTheFinishOrder) {
     r.trial = t;
     return r;
   };
-  const auto n = study::run_ordered(5, 405, 4, trial, [&](study::TrialResult&& r) { seen.push_back(r.trial); }, nullptr);
+  const auto n = study::run_ordered(
+      5, 405, 4, trial, [&](study::TrialResult&& r) { seen.push_back(r.trial); }, nullptr);
   ASSERT_EQ(n, 400u);
   for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 5 + i);
 }
@@ -101,8 +103,9 @@ TEST(ParallelMonteCarlo, RunOrderedStopLeavesACommittedPrefix) {
     r.trial = t;
     return r;
   };
-  const auto n = study::run_ordered(0, 100000, 3, trial, [&](study::TrialResult&& r) { seen.push_back(r.trial); }, &stop);
-  EXPECT_GE(n, 51u);   // trial 50 and everything before it were taken, so they finish
+  const auto n = study::run_ordered(
+      0, 100000, 3, trial, [&](study::TrialResult&& r) { seen.push_back(r.trial); }, &stop);
+  EXPECT_GE(n, 51u);  // trial 50 and everything before it were taken, so they finish
   EXPECT_LT(n, 1000u);
   ASSERT_EQ(seen.size(), n);
   for (std::size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], i);
@@ -131,7 +134,8 @@ TEST(ParallelMonteCarlo, FourShardsMergedEqualOneRun) {
   }
   const auto m = study::merge_shards(dirs, (root / "merged").string());
   EXPECT_EQ(m.trials, 30u);
-  EXPECT_EQ(without_timing_text(root / "single" / "summary.json"), without_timing_text(root / "merged" / "summary.json"));
+  EXPECT_EQ(without_timing_text(root / "single" / "summary.json"),
+            without_timing_text(root / "merged" / "summary.json"));
   EXPECT_EQ(slurp(root / "single" / "trials.csv"), slurp(root / "merged" / "trials.csv"));
 }
 
@@ -215,7 +219,8 @@ TEST(MonteCarloAccuracy, DodecahedronMeetsEfficiencyAndCoverage) {
   const auto r = run(sc, d, N, 2);
   ASSERT_TRUE(r.complete);
   const double se_eff = 1.0 / std::sqrt(2.0 * N), se_cov = std::sqrt(0.95 * 0.05 / N);
-  for (const auto& [method, limit] : {std::pair<std::string, double>{"known_pose", 1.05}, {"orientation_free", 1.10}}) {
+  for (const auto& [method, limit] :
+       {std::pair<std::string, double>{"known_pose", 1.05}, {"orientation_free", 1.10}}) {
     const auto& m = r.summary["methods"][method];
     EXPECT_EQ(m["failures"], 0) << method;
     ASSERT_FALSE(m["parameters"].empty()) << method;

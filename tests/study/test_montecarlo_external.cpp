@@ -17,10 +17,11 @@ const std::string kTests = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/shell/fi
 
 TEST(ParallelMonteCarloExternal, ProgramsRunPerTrialAndFailuresAreCountedWithReasons) {
   auto sc = study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
-  sc.calibration.external = {{"mean_bias", "sh " + kTests + "external_mean_bias.sh {readings} {schedule} {out}"},
-                             {"crash", "sh " + kTests + "external_crash.sh"},
-                             {"hang", "sh " + kTests + "external_hang.sh"},
-                             {"garbage", "sh " + kTests + "external_garbage.sh {out}"}};
+  sc.calibration.external = {
+      {"mean_bias", "sh " + kTests + "external_mean_bias.sh {readings} {schedule} {out}"},
+      {"crash", "sh " + kTests + "external_crash.sh"},
+      {"hang", "sh " + kTests + "external_hang.sh"},
+      {"garbage", "sh " + kTests + "external_garbage.sh {out}"}};
   sc.calibration.external_timeout_s = 1.0;
   const fs::path out = fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "external";
   fs::remove_all(out);
@@ -41,7 +42,8 @@ TEST(ParallelMonteCarloExternal, ProgramsRunPerTrialAndFailuresAreCountedWithRea
     ASSERT_TRUE(mb["parameters"].contains(p)) << mb.dump();
     // The pose-average is unbiased for the dodecahedron; with 4 trials only check that the
     // error is within a generous 6 reported standard errors (a wrong sign or unit would not be).
-    const double err = mb["parameters"][p]["rmse"].get<double>(), se = mb["parameters"][p]["se_rms"].get<double>();
+    const double err = mb["parameters"][p]["rmse"].get<double>(),
+                 se = mb["parameters"][p]["se_rms"].get<double>();
     EXPECT_LT(err, 6 * se) << p;
     EXPECT_TRUE(mb["parameters"][p]["crlb_sd"].is_number());
   }
@@ -54,7 +56,8 @@ TEST(ParallelMonteCarloExternal, ProgramsRunPerTrialAndFailuresAreCountedWithRea
   EXPECT_EQ(m["external:hang"]["failures"], 4);
   EXPECT_NE(reason("external:hang").find("timeout"), std::string::npos) << reason("external:hang");
   EXPECT_EQ(m["external:garbage"]["failures"], 4);
-  EXPECT_NE(reason("external:garbage").find("unreadable output"), std::string::npos) << reason("external:garbage");
+  EXPECT_NE(reason("external:garbage").find("unreadable output"), std::string::npos)
+      << reason("external:garbage");
 }
 
 TEST(MonteCarloExternal, PlaceholdersAndResultForms) {
@@ -71,13 +74,15 @@ TEST(MonteCarloExternal, PlaceholdersAndResultForms) {
   EXPECT_DOUBLE_EQ(e.values[10], 0.2);
   EXPECT_DOUBLE_EQ(e.std_errors()[11], 0.03);
   // The intrinsic block only (angles in degrees there, radians inside).
-  j = nlohmann::json::parse(R"({"intrinsic": {"gain": [1,1,1], "axis_angles_deg": {"xy": 90, "xz": 90, "yz": 89},
+  j = nlohmann::json::parse(
+      R"({"intrinsic": {"gain": [1,1,1], "axis_angles_deg": {"xy": 90, "xz": 90, "yz": 89},
                                  "bias": [0,0,0]}})");
   e = study::parse_external_result(j, "x");
   ASSERT_EQ(e.names.size(), 9u);
   EXPECT_NEAR(e.values[e.index("angle_yz")], 89 * units::kDegToRad, 1e-15);
   EXPECT_TRUE(std::isnan(e.std_errors()[0]));
   EXPECT_THROW(study::parse_external_result(nlohmann::json::parse(R"({"foo": 1})"), "x"), Error);
-  EXPECT_THROW(study::parse_external_result(nlohmann::json::parse(R"({"parameters": {"M": [1,2], "bias": [1,2,3]}})"), "x"),
+  EXPECT_THROW(study::parse_external_result(
+                   nlohmann::json::parse(R"({"parameters": {"M": [1,2], "bias": [1,2,3]}})"), "x"),
                Error);
 }

@@ -17,11 +17,12 @@ namespace {
 
 // The paper's 20 dodecahedron directions (source-paper.md, case 3).
 std::vector<Vec3> dodecahedron() {
-  const double a = 0.577350269, b = 0.333333333, c = 0.745355992, d = 0.35682209, e = 0.872677996, f = 0.934172359,
-               h = 0.127322004, k = 0.666666667;
-  std::vector<Vec3> v = {{0, 0, 1},   {a, b, c},   {d, e, b},   {-d, e, b},   {-a, b, c},   {-f, -h, b},  {-f, h, -b},
-                         {-a, c, -b}, {0, k, -c},  {a, c, -b},  {f, h, -b},   {f, -h, b},   {a, -c, b},   {0, -k, c},
-                         {-a, -c, b}, {-d, -e, -b}, {-a, -b, -c}, {0, 0, -1}, {a, -b, -c}, {d, -e, -b}};
+  const double a = 0.577350269, b = 0.333333333, c = 0.745355992, d = 0.35682209, e = 0.872677996,
+               f = 0.934172359, h = 0.127322004, k = 0.666666667;
+  std::vector<Vec3> v = {{0, 0, 1},    {a, b, c},    {d, e, b},   {-d, e, b},  {-a, b, c},
+                         {-f, -h, b},  {-f, h, -b},  {-a, c, -b}, {0, k, -c},  {a, c, -b},
+                         {f, h, -b},   {f, -h, b},   {a, -c, b},  {0, -k, c},  {-a, -c, b},
+                         {-d, -e, -b}, {-a, -b, -c}, {0, 0, -1},  {a, -b, -c}, {d, -e, -b}};
   for (auto& x : v) x.normalize();
   return v;
 }
@@ -53,7 +54,9 @@ Synthetic make(const std::vector<Vec3>& dirs, double sigma_mps2, std::uint64_t t
       for (int i = 1; i <= move; ++i) {
         const double u = double(i) / move;
         // a wobbling path: the motion is plainly not static
-        Vec3 up = ((1 - u) * dirs[p - 1] + u * dirs[p] + 0.3 * std::sin(u * units::kPi) * Vec3(0.3, -0.5, 0.4)).normalized();
+        Vec3 up =
+            ((1 - u) * dirs[p - 1] + u * dirs[p] + 0.3 * std::sin(u * units::kPi) * Vec3(0.3, -0.5, 0.4))
+                .normalized();
         push(up);
       }
     calib::NominalWindow w;
@@ -84,12 +87,16 @@ TEST(Pipeline, KnownPoseAndOrientationFreeOnTwentyPoses) {
   // each of the 12 within 4 standard errors of the truth (seeded; P(all 12 within 4σ) > 0.999)
   const Eigen::VectorXd truth = model::to_vector(s.truth);
   const Eigen::VectorXd se = kp->estimate->std_errors();
-  for (int i = 0; i < 12; ++i) EXPECT_LT(std::abs(kp->estimate->values(i) - truth(i)), 4 * se(i)) << kp->estimate->names[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 12; ++i)
+    EXPECT_LT(std::abs(kp->estimate->values(i) - truth(i)), 4 * se(i))
+        << kp->estimate->names[static_cast<std::size_t>(i)];
   const MethodOutcome* of = r.find("orientation_free");
   ASSERT_TRUE(of && of->ok()) << (of ? of->failure : "missing");
   const Eigen::Matrix<double, 9, 1> ti = model::intrinsic_of(s.truth).vector();
   const Eigen::VectorXd ose = of->estimate->std_errors();
-  for (int i = 0; i < 9; ++i) EXPECT_LT(std::abs(of->estimate->values(i) - ti(i)), 4 * ose(i)) << of->estimate->names[static_cast<std::size_t>(i)];
+  for (int i = 0; i < 9; ++i)
+    EXPECT_LT(std::abs(of->estimate->values(i) - ti(i)), 4 * ose(i))
+        << of->estimate->names[static_cast<std::size_t>(i)];
 }
 
 TEST(Pipeline, AllRunsWhatTheDataSupportAndFailuresDoNotStopOthers) {

@@ -5,8 +5,8 @@
 #include <filesystem>
 
 #include "accelbench/calib/calibrate.hpp"
-#include "accelbench/study/scale/regress.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/scale/regress.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;

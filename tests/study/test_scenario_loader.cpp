@@ -136,8 +136,10 @@ schedule:
   EXPECT_TRUE(s.schedule.poses[1].up_B.isApprox(Vec3(0, 0, -1)));
   EXPECT_NEAR(*s.schedule.poses[1].yaw_rad, units::kPi / 6, 1e-15);
   // roll 90°: body y points down, so gravity reaction (up) in body axes is +y
-  EXPECT_TRUE(s.schedule.poses[2].up_B.isApprox(Vec3(0, 1, 0), 1e-12)) << s.schedule.poses[2].up_B.transpose();
-  EXPECT_TRUE(s.schedule.poses[3].up_B.isApprox(Vec3(0, 1, 0), 1e-12)) << s.schedule.poses[3].up_B.transpose();
+  EXPECT_TRUE(s.schedule.poses[2].up_B.isApprox(Vec3(0, 1, 0), 1e-12))
+      << s.schedule.poses[2].up_B.transpose();
+  EXPECT_TRUE(s.schedule.poses[3].up_B.isApprox(Vec3(0, 1, 0), 1e-12))
+      << s.schedule.poses[3].up_B.transpose();
   ASSERT_EQ(s.schedule.spins.size(), 1u);
   EXPECT_NEAR(s.schedule.spins[0].rate_radps, units::kPi / 2, 1e-15);
 }
@@ -176,7 +178,8 @@ TEST(ScenarioLoaderErrors, WrongType) {
 TEST(ScenarioLoaderErrors, MissingRequiredKeys) {
   EXPECT_THAT(error_of("schedule: {preset: six_position}\n"), HasSubstr("missing required key 'name'"));
   EXPECT_THAT(error_of("name: x\n"), HasSubstr("missing required key 'schedule'"));
-  EXPECT_THAT(error_of("name: x\nschedule: {dwell_s: 3}\n"), HasSubstr("schedule (line 2, col 11): missing required key: preset"));
+  EXPECT_THAT(error_of("name: x\nschedule: {dwell_s: 3}\n"),
+              HasSubstr("schedule (line 2, col 11): missing required key: preset"));
   EXPECT_THAT(error_of("name: x\nschedule: {poses: [{}]}\n"), HasSubstr("schedule.poses[0]"));
 }
 
@@ -184,18 +187,21 @@ TEST(ScenarioLoaderErrors, OutOfRange) {
   const std::string e = error_of(std::string(kMinimal) + "sensor:\n  sample_rate_hz: -5\n");
   EXPECT_THAT(e, HasSubstr("sensor.sample_rate_hz (line 5, col 19)"));
   EXPECT_THAT(e, HasSubstr("value -5 out of range: expected > 0"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor: {drop_probability: 0.7}\n"), HasSubstr("sensor.drop_probability"));
+  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor: {drop_probability: 0.7}\n"),
+              HasSubstr("sensor.drop_probability"));
   EXPECT_THAT(error_of(std::string(kMinimal) + "sensor: {noise: {noise_density_ug_rthz: [1, -2, 3]}}\n"),
               HasSubstr("sensor.noise.noise_density_ug_rthz[1]"));
   // The simulator's own limits, refused at load time with the key and line rather than later.
   EXPECT_THAT(error_of("name: x\nschedule: {preset: six_position, positioning_error_deg: 20}\n"),
               HasSubstr("schedule.positioning_error_deg (line 2"));
-  EXPECT_THAT(error_of("name: x\nschedule:\n  preset: six_position\n  spins: [{after_pose: 0, rate_dps: 90, duration_s: 2, ramp_s: 0}]\n"),
+  EXPECT_THAT(error_of("name: x\nschedule:\n  preset: six_position\n  spins: [{after_pose: 0, rate_dps: 90, "
+                       "duration_s: 2, ramp_s: 0}]\n"),
               HasSubstr("ramp_s"));
 }
 
 TEST(ScenarioLoaderErrors, UnknownValues) {
-  EXPECT_THAT(error_of("name: x\nschedule: {preset: dodecahedron_2O}\n"), HasSubstr("did you mean 'dodecahedron_20'?"));
+  EXPECT_THAT(error_of("name: x\nschedule: {preset: dodecahedron_2O}\n"),
+              HasSubstr("did you mean 'dodecahedron_20'?"));
   EXPECT_THAT(error_of(std::string(kMinimal) + "calibration: {methods: [known_pose, orientation_fre]}\n"),
               HasSubstr("calibration.methods[1] (line 4"));
   EXPECT_THAT(error_of(std::string(kMinimal) + "calibration: {methods: [known_pose, orientation_fre]}\n"),
@@ -205,17 +211,22 @@ TEST(ScenarioLoaderErrors, UnknownValues) {
 TEST(ScenarioLoaderErrors, Contradictions) {
   EXPECT_THAT(error_of("name: x\nschedule: {preset: six_position, dwell_s: 0.6}\n"),
               HasSubstr("schedule.dwell_s = 0.6 s is shorter than the detector needs"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor: {sample_rate_hz: 300}\n"), HasSubstr("must divide rig.physics_rate_hz"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor:\n  misalignment_deg: [0, 0, 0, 0, 0, 0]\n  M: [[1,0,0],[0,1,0],[0,0,1]]\n"),
+  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor: {sample_rate_hz: 300}\n"),
+              HasSubstr("must divide rig.physics_rate_hz"));
+  EXPECT_THAT(error_of(std::string(kMinimal) +
+                       "sensor:\n  misalignment_deg: [0, 0, 0, 0, 0, 0]\n  M: [[1,0,0],[0,1,0],[0,0,1]]\n"),
               HasSubstr("two misalignment forms at once"));
   EXPECT_THAT(error_of(std::string(kMinimal) + "sensor:\n  noise: {bias_instability_ug: 10}\n"),
               HasSubstr("needs bias_instability_tau_s"));
-  EXPECT_THAT(error_of("name: x\nschedule: {preset: six_position, poses: [{up: [0,0,1]}]}\n"), HasSubstr("not both"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "mounting: {rotvec_deg: [0,0,1], rpy_deg: [0,0,1]}\n"), HasSubstr("not both"));
+  EXPECT_THAT(error_of("name: x\nschedule: {preset: six_position, poses: [{up: [0,0,1]}]}\n"),
+              HasSubstr("not both"));
+  EXPECT_THAT(error_of(std::string(kMinimal) + "mounting: {rotvec_deg: [0,0,1], rpy_deg: [0,0,1]}\n"),
+              HasSubstr("not both"));
 }
 
 TEST(ScenarioLoaderErrors, SingularMatrixCaughtByParamsValidate) {
-  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor:\n  M: [[1,0,0],[1,0,0],[0,0,1]]\n"), HasSubstr("non-singular"));
+  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor:\n  M: [[1,0,0],[1,0,0],[0,0,1]]\n"),
+              HasSubstr("non-singular"));
 }
 
 TEST(ScenarioLoaderErrors, DuplicateKeyAndBadYaml) {
@@ -223,16 +234,14 @@ TEST(ScenarioLoaderErrors, DuplicateKeyAndBadYaml) {
   EXPECT_THAT(error_of("name: [unclosed\n"), HasSubstr("not valid YAML (line"));
 }
 
-TEST(ScenarioLoaderErrors, MissingFile) {
-  EXPECT_THROW(load_scenario("/nonexistent/x.yaml"), Error);
-}
+TEST(ScenarioLoaderErrors, MissingFile) { EXPECT_THROW(load_scenario("/nonexistent/x.yaml"), Error); }
 
 // ---- --set ---------------------------------------------------------------------------------------
 
 TEST(ScenarioOverrides, SetsScalarsListsAndCreatesSections) {
   const Scenario s = load_scenario_text(kMinimal, "s.yaml",
-                                        {"sensor.bias_mg=[1,2,3]", "sensor.noise.noise_density_ug_rthz=200", "schedule.dwell_s=2.5",
-                                         "seed=42", "sensor.bias_mg[1]=7"});
+                                        {"sensor.bias_mg=[1,2,3]", "sensor.noise.noise_density_ug_rthz=200",
+                                         "schedule.dwell_s=2.5", "seed=42", "sensor.bias_mg[1]=7"});
   EXPECT_NEAR(s.sensor.det.K0_mps2(0), 1e-3 * units::kStandardGravity_mps2, 1e-15);
   EXPECT_NEAR(s.sensor.det.K0_mps2(1), 7e-3 * units::kStandardGravity_mps2, 1e-15);
   EXPECT_NEAR(s.sensor.noise.noise_density_mps2_rthz(2), 200e-6 * units::kStandardGravity_mps2, 1e-18);
@@ -243,21 +252,24 @@ TEST(ScenarioOverrides, SetsScalarsListsAndCreatesSections) {
 }
 
 TEST(ScenarioOverrides, IndexIntoScalarWidensIt) {
-  const Scenario s = load_scenario_text(std::string(kMinimal) + "sensor: {bias_mg: 4}\n", "s.yaml", {"sensor.bias_mg[2]=9"});
+  const Scenario s =
+      load_scenario_text(std::string(kMinimal) + "sensor: {bias_mg: 4}\n", "s.yaml", {"sensor.bias_mg[2]=9"});
   EXPECT_NEAR(s.sensor.det.K0_mps2(0) / units::kMilliG_mps2, 4.0, 1e-12);
   EXPECT_NEAR(s.sensor.det.K0_mps2(2) / units::kMilliG_mps2, 9.0, 1e-12);
 }
 
 TEST(ScenarioOverrides, UnknownKeyNamesTheOverride) {
   const std::string e = error_of(kMinimal, {"sensor.noise.noise_densty_ug_rthz=3"});
-  EXPECT_THAT(e, HasSubstr("unknown key 'noise_densty_ug_rthz' at sensor.noise (from --set 'sensor.noise.noise_densty_ug_rthz=3')"));
+  EXPECT_THAT(e, HasSubstr("unknown key 'noise_densty_ug_rthz' at sensor.noise (from --set "
+                           "'sensor.noise.noise_densty_ug_rthz=3')"));
   EXPECT_THAT(e, HasSubstr("did you mean 'noise_density_ug_rthz'?"));
   const std::string e2 = error_of(kMinimal, {"schedule.dwell_s=abc"});
   EXPECT_THAT(e2, HasSubstr("schedule.dwell_s (from --set 'schedule.dwell_s=abc'): expected a number"));
 }
 
 TEST(ScenarioOverrides, ParserRejectsMalformedExpressions) {
-  for (const char* bad : {"", "=3", "sensor", "sensor.=1", ".a=1", "a..b=1", "a[=1", "a[x]=1", "a[1=1", "1a=2", "a b=1", "[0]=1"}) {
+  for (const char* bad : {"", "=3", "sensor", "sensor.=1", ".a=1", "a..b=1", "a[=1", "a[x]=1", "a[1=1",
+                          "1a=2", "a b=1", "[0]=1"}) {
     EXPECT_THROW(parse_set_override(bad), Error) << bad;
   }
   const SetOverride o = parse_set_override("schedule.poses[12].up=[0,0,1]");
@@ -282,7 +294,8 @@ TEST(EditDistance, Basics) {
 // ---- Monte Carlo draws ----------------------------------------------------------------------------
 
 TEST(ScenarioDraws, NormalUniformFixedPerAxis) {
-  const Scenario s = load_scenario_text(std::string(kMinimal) + R"(sensor: {bias_mg: [1, 2, 3], scale_ppm: [100, 200, 300]}
+  const Scenario s =
+      load_scenario_text(std::string(kMinimal) + R"(sensor: {bias_mg: [1, 2, 3], scale_ppm: [100, 200, 300]}
 montecarlo:
   trials: 10
   draw:
@@ -290,13 +303,14 @@ montecarlo:
     sensor.scale_ppm[1]: {dist: uniform, low: -1000, high: 1000}
     sensor.misalignment_deg[3]: {dist: fixed, value: 2}
 )",
-                                        "s.yaml");
+                         "s.yaml");
   ASSERT_EQ(s.montecarlo.draws.size(), 5u);
   EXPECT_EQ(s.montecarlo.draws[1].key, "sensor.bias_mg[1]");
   EXPECT_DOUBLE_EQ(s.montecarlo.draws[1].a, 10e-3 * units::kStandardGravity_mps2);
   EXPECT_DOUBLE_EQ(s.montecarlo.draws[1].b, 5e-3 * units::kStandardGravity_mps2);
-  const model::SensorParams p3a = sensor_for_trial(s, 3), p3b = sensor_for_trial(s, 3), p4 = sensor_for_trial(s, 4);
-  EXPECT_EQ(p3a.det.K0_mps2, p3b.det.K0_mps2);      // same trial, same draw
+  const model::SensorParams p3a = sensor_for_trial(s, 3), p3b = sensor_for_trial(s, 3),
+                            p4 = sensor_for_trial(s, 4);
+  EXPECT_EQ(p3a.det.K0_mps2, p3b.det.K0_mps2);       // same trial, same draw
   EXPECT_NE(p3a.det.K0_mps2(0), p4.det.K0_mps2(0));  // another trial, another draw
   Vec3 sc;
   Eigen::Matrix<double, 6, 1> ang;
@@ -310,8 +324,10 @@ montecarlo:
 
 TEST(ScenarioDraws, DrawSampleMomentsMatchTheDistribution) {
   // 2000 trials of N(10 mg, 5 mg): the sample mean's sd is 5/√2000 = 0.11 mg; 4σ = 0.45 mg.
-  const Scenario s = load_scenario_text(std::string(kMinimal) + "montecarlo:\n  draw:\n    sensor.bias_mg[0]: {dist: normal, mean: 10, sd: 5}\n",
-                                        "s.yaml");
+  const Scenario s =
+      load_scenario_text(std::string(kMinimal) +
+                             "montecarlo:\n  draw:\n    sensor.bias_mg[0]: {dist: normal, mean: 10, sd: 5}\n",
+                         "s.yaml");
   double sum = 0, sum2 = 0;
   const int n = 2000;
   for (int t = 0; t < n; ++t) {
@@ -326,12 +342,17 @@ TEST(ScenarioDraws, DrawSampleMomentsMatchTheDistribution) {
 }
 
 TEST(ScenarioDraws, BadDrawsAreErrors) {
-  EXPECT_THAT(error_of(std::string(kMinimal) + "montecarlo: {draw: {sensor.bias_mgg: {dist: normal, mean: 0, sd: 1}}}\n"),
+  EXPECT_THAT(error_of(std::string(kMinimal) +
+                       "montecarlo: {draw: {sensor.bias_mgg: {dist: normal, mean: 0, sd: 1}}}\n"),
               HasSubstr("did you mean 'sensor.bias_mg'?"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "montecarlo: {draw: {sensor.bias_mg: {dist: normal, mean: 0}}}\n"), HasSubstr("needs 'sd'"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "montecarlo:\n  draw:\n    sensor.bias_mg[3]: {dist: fixed, value: 1}\n"),
+  EXPECT_THAT(
+      error_of(std::string(kMinimal) + "montecarlo: {draw: {sensor.bias_mg: {dist: normal, mean: 0}}}\n"),
+      HasSubstr("needs 'sd'"));
+  EXPECT_THAT(error_of(std::string(kMinimal) +
+                       "montecarlo:\n  draw:\n    sensor.bias_mg[3]: {dist: fixed, value: 1}\n"),
               HasSubstr("out of range"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "montecarlo: {draw: {sensor.bias_mg: {dist: uniform, low: 2, high: 1}}}\n"),
+  EXPECT_THAT(error_of(std::string(kMinimal) +
+                       "montecarlo: {draw: {sensor.bias_mg: {dist: uniform, low: 2, high: 1}}}\n"),
               HasSubstr("must be >= low"));
 }
 
@@ -351,20 +372,28 @@ TEST(ShippedScenarios, AllLoadAndDescribeThemselves) {
 }
 
 TEST(ScenarioLoader, OtherMisalignmentConventionsAgreeWithTheModel) {
-  const Scenario m = load_scenario_text(std::string(kMinimal) + "sensor:\n  misalignment_matlab_pct: [[101, 2, 0], [0, 99, 1], [0.5, 0, 100]]\n",
-                                        "s.yaml");
+  const Scenario m =
+      load_scenario_text(std::string(kMinimal) +
+                             "sensor:\n  misalignment_matlab_pct: [[101, 2, 0], [0, 99, 1], [0.5, 0, 100]]\n",
+                         "s.yaml");
   EXPECT_NEAR(m.sensor.det.M_dev(0, 1), 0.02, 1e-15);
   EXPECT_NEAR(m.sensor.det.M_dev(1, 1), -0.01, 1e-15);
-  const Scenario t = load_scenario_text(std::string(kMinimal) + "sensor:\n  imutk: {mis_yz: 0.01, mis_zy: -0.02, mis_zx: 0.005, scale: [1.01, 0.98, 1.0]}\n",
-                                        "s.yaml");
+  const Scenario t = load_scenario_text(
+      std::string(kMinimal) +
+          "sensor:\n  imutk: {mis_yz: 0.01, mis_zy: -0.02, mis_zx: 0.005, scale: [1.01, 0.98, 1.0]}\n",
+      "s.yaml");
   // imu_tk: calibrated = T K raw, so M_S = (T K)^-1
   Mat3 T;
   T << 1, -0.01, -0.02, 0, 1, -0.005, 0, 0, 1;
   const Mat3 K = Vec3(1.01, 0.98, 1.0).asDiagonal();
   EXPECT_TRUE((Mat3::Identity() + t.sensor.det.M_dev).isApprox((T * K).inverse(), 1e-14));
-  const Scenario k = load_scenario_text(std::string(kMinimal) + "sensor:\n  kalibr_M: [[1.01, 0, 0], [0.02, 0.99, 0], [0.01, -0.03, 1.0]]\n", "s.yaml");
+  const Scenario k = load_scenario_text(
+      std::string(kMinimal) + "sensor:\n  kalibr_M: [[1.01, 0, 0], [0.02, 0.99, 0], [0.01, -0.03, 1.0]]\n",
+      "s.yaml");
   EXPECT_NEAR(k.sensor.det.M_dev(2, 1), -0.03, 1e-15);
-  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor:\n  kalibr_M: [[1, 0.1, 0], [0, 1, 0], [0, 0, 1]]\n"), HasSubstr("lower-triangular"));
-  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor:\n  scale_ppm: 5\n  kalibr_M: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"),
+  EXPECT_THAT(error_of(std::string(kMinimal) + "sensor:\n  kalibr_M: [[1, 0.1, 0], [0, 1, 0], [0, 0, 1]]\n"),
+              HasSubstr("lower-triangular"));
+  EXPECT_THAT(error_of(std::string(kMinimal) +
+                       "sensor:\n  scale_ppm: 5\n  kalibr_M: [[1, 0, 0], [0, 1, 0], [0, 0, 1]]\n"),
               HasSubstr("already holds the scale"));
 }

@@ -248,19 +248,22 @@ TEST(SlurmScripts, ScriptsRunTheRightCommandsUnderBash) {
   TempDir dir;
   const auto record = (dir.path / "args").string();
   auto s = example_study((dir.path / "study").string());
-  s.accelbench_exe = dir.file("fake accelbench", "#!/bin/bash\nprintf '%s\\n' \"$@\" > " + shell_quote(record) + "\n",
-                              true);
+  s.accelbench_exe =
+      dir.file("fake accelbench", "#!/bin/bash\nprintf '%s\\n' \"$@\" > " + shell_quote(record) + "\n", true);
   const auto layout = write_slurm_scripts(s);
-  for (const auto& d : {layout.logs_dir, layout.shards_dir, layout.slurm_dir}) EXPECT_TRUE(fs::is_directory(d));
+  for (const auto& d : {layout.logs_dir, layout.shards_dir, layout.slurm_dir})
+    EXPECT_TRUE(fs::is_directory(d));
   EXPECT_NE(fs::status(layout.submit_script).permissions() & fs::perms::owner_exec, fs::perms::none);
 
-  const auto r = run_command({"env", "SLURM_ARRAY_TASK_ID=3", "SLURM_ARRAY_TASK_MIN=1", "SLURM_ARRAY_TASK_COUNT=4",
-                              "bash", layout.array_script},
+  const auto r = run_command({"env", "SLURM_ARRAY_TASK_ID=3", "SLURM_ARRAY_TASK_MIN=1",
+                              "SLURM_ARRAY_TASK_COUNT=4", "bash", layout.array_script},
                              10.0);
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_EQ(read_text(record), "run\n/data/it's a scenario.yaml\n--shard\nslurm\n--threads\n1\n--no-plots\n--trials\n200\n--seed\n7\n"
-                               "--set\nsensor.noise_density_ug_rthz=80\n--set\nmontecarlo.trials=5\n--out\n" +
-                                   layout.shard_dir(3) + "\n");
+  EXPECT_EQ(
+      read_text(record),
+      "run\n/data/it's a scenario.yaml\n--shard\nslurm\n--threads\n1\n--no-plots\n--trials\n200\n--seed\n7\n"
+      "--set\nsensor.noise_density_ug_rthz=80\n--set\nmontecarlo.trials=5\n--out\n" +
+          layout.shard_dir(3) + "\n");
 
   const auto m = run_command({"bash", layout.merge_script}, 10.0);
   ASSERT_EQ(m.exit_code, 0) << m.err;
@@ -294,7 +297,8 @@ TEST(SlurmCommands, MissingProgramIsAnError) {
 TEST(SlurmCommands, SbatchParsableOutput) {
   EXPECT_EQ(parse_sbatch_job_id("1234\n"), "1234");
   EXPECT_EQ(parse_sbatch_job_id("1234;cluster\n"), "1234");
-  EXPECT_THAT(error_of([] { parse_sbatch_job_id("Submitted batch job 5\n"); }), HasSubstr("expected a job id"));
+  EXPECT_THAT(error_of([] { parse_sbatch_job_id("Submitted batch job 5\n"); }),
+              HasSubstr("expected a job id"));
   EXPECT_THAT(error_of([] { parse_sbatch_job_id(""); }), HasSubstr("expected a job id"));
 }
 
@@ -337,16 +341,18 @@ struct FakeSlurm {
     sbatch_log = (dir.path / "sbatch.log").string();
     const auto counter = (dir.path / "n").string();
     sbatch = dir.file("sbatch",
-                      "#!/bin/bash\necho \"$*\" >> " + shell_quote(sbatch_log) + "\nn=$(cat " + shell_quote(counter) +
-                          " 2>/dev/null || echo 500)\necho $((n + 1)) > " + shell_quote(counter) + "\necho \"$n;cl\"\n",
+                      "#!/bin/bash\necho \"$*\" >> " + shell_quote(sbatch_log) + "\nn=$(cat " +
+                          shell_quote(counter) + " 2>/dev/null || echo 500)\necho $((n + 1)) > " +
+                          shell_quote(counter) + "\necho \"$n;cl\"\n",
                       true);
     dir.file("array.txt", array_records);
     dir.file("merge.txt", merge_records);
-    scontrol = dir.file("scontrol",
-                        "#!/bin/bash\ncase \"$3\" in 500) cat " + shell_quote((dir.path / "array.txt").string()) +
-                            ";; 501) cat " + shell_quote((dir.path / "merge.txt").string()) +
-                            ";; *) echo 'slurm_load_jobs error: Invalid job id specified' >&2; exit 1;; esac\n",
-                        true);
+    scontrol =
+        dir.file("scontrol",
+                 "#!/bin/bash\ncase \"$3\" in 500) cat " + shell_quote((dir.path / "array.txt").string()) +
+                     ";; 501) cat " + shell_quote((dir.path / "merge.txt").string()) +
+                     ";; *) echo 'slurm_load_jobs error: Invalid job id specified' >&2; exit 1;; esac\n",
+                 true);
   }
 };
 
@@ -356,8 +362,9 @@ TEST(SlurmSubmit, MergeDependsOnTheArray) {
   const auto jobs = submit_slurm(layout, fake.sbatch);
   EXPECT_EQ(jobs.array_job_id, "500");
   EXPECT_EQ(jobs.merge_job_id, "501");
-  EXPECT_EQ(read_text(fake.sbatch_log), "--parsable /scratch/study/slurm/array.sbatch\n"
-                                        "--parsable --dependency=afterok:500 /scratch/study/slurm/merge.sbatch\n");
+  EXPECT_EQ(read_text(fake.sbatch_log),
+            "--parsable /scratch/study/slurm/array.sbatch\n"
+            "--parsable --dependency=afterok:500 /scratch/study/slurm/merge.sbatch\n");
 }
 
 TEST(SlurmSubmit, WaitNamesTheFailedShardsAndTheirLogs) {
@@ -385,7 +392,9 @@ TEST(SlurmSubmit, WaitReportsAMergedStudy) {
 TEST(SlurmSubmit, WaitGivesUpAfterItsTimeout) {
   FakeSlurm fake("JobId=6 ArrayJobId=6 ArrayTaskId=1 JobState=RUNNING Reason=None ExitCode=0:0\n",
                  "JobId=7 JobState=PENDING Reason=Dependency ExitCode=0:0\n");
-  const auto msg = error_of([&] { wait_slurm({"500", "501"}, slurm_layout("/s"), 0.3, 0.05, fake.scontrol); });
+  const auto msg = error_of([&] {
+    wait_slurm({"500", "501"}, slurm_layout("/s"), 0.3, 0.05, fake.scontrol);
+  });
   EXPECT_THAT(msg, HasSubstr("is not done"));
   EXPECT_THAT(msg, HasSubstr("scancel 500 501"));
 }

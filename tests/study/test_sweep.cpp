@@ -25,7 +25,8 @@ TEST(SweepGrid, ParsesLinearAndLogAxes) {
   a = study::parse_vary("schedule.dwell_s=1:5:5");
   EXPECT_FALSE(a.log);
   EXPECT_EQ(a.values(), (std::vector<double>{1, 2, 3, 4, 5}));
-  EXPECT_EQ(study::parse_vary("sensor.bias_mg[1]=-1e-3:+2.5e-3:2:lin").values(), (std::vector<double>{-1e-3, 2.5e-3}));
+  EXPECT_EQ(study::parse_vary("sensor.bias_mg[1]=-1e-3:+2.5e-3:2:lin").values(),
+            (std::vector<double>{-1e-3, 2.5e-3}));
   EXPECT_EQ(study::parse_vary("a=3:3:1").values(), (std::vector<double>{3}));
 }
 
@@ -110,7 +111,8 @@ TEST(Sweep, NoiseSweepScalesTheBoundAndWritesCsvAndFigures) {
     EXPECT_GT(v[1] / v[0], 3.6) << k;
   }
   if (!r.plots.empty()) {
-    for (const char* f : {"sweep_known_pose_bias.png", "sweep_known_pose_misalignment.svg", "sweep_orientation_free_angle.png"})
+    for (const char* f : {"sweep_known_pose_bias.png", "sweep_known_pose_misalignment.svg",
+                          "sweep_orientation_free_angle.png"})
       EXPECT_TRUE(fs::exists(out / f)) << f;
   }
 }
@@ -147,7 +149,7 @@ TEST(Sweep, ShardedPointsCollectToTheSingleProcessSweep) {
   EXPECT_EQ(second.points_done, 2u);
   o.shard = study::parse_shard("1/2");
   const auto first = study::run_sweep(o);
-  EXPECT_EQ(first.points_reused, 2u);     // shard 2's points are found on disk
+  EXPECT_EQ(first.points_reused, 2u);  // shard 2's points are found on disk
   EXPECT_TRUE(first.complete);
 
   o.shard = study::ShardSpec{};

@@ -35,8 +35,8 @@ std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& info) {
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
   const double lmin = es.eigenvalues().minCoeff(), lmax = es.eigenvalues().maxCoeff();
   if (!(lmin > 1e-12 * lmax)) return std::nullopt;
-  const Eigen::MatrixXd inv_scaled = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() *
-                                     es.eigenvectors().transpose();
+  const Eigen::MatrixXd inv_scaled =
+      es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
   return Eigen::MatrixXd(s.asDiagonal() * inv_scaled * s.asDiagonal());
 }
 
@@ -90,10 +90,10 @@ std::optional<Eigen::MatrixXd> crlb_orientation_free(const model::LinearCalibrat
     const Vec3 t2 = u.cross(t1);
     Eigen::Matrix<double, 3, 11> J = Eigen::Matrix<double, 3, 11>::Zero();
     const Vec3 Tv = T * v;
-    for (int i = 0; i < 3; ++i) J(i, i) = Tv[i];                                   // gains
-    for (int j = 0; j < 3; ++j) J.col(3 + j) = k.asDiagonal() * (dT[j] * v);     // angles
-    J.block<3, 3>(0, 6) = Mat3::Identity();                                        // biases
-    J.col(9) = KT * t1 * vn;                                                       // direction
+    for (int i = 0; i < 3; ++i) J(i, i) = Tv[i];                              // gains
+    for (int j = 0; j < 3; ++j) J.col(3 + j) = k.asDiagonal() * (dT[j] * v);  // angles
+    J.block<3, 3>(0, 6) = Mat3::Identity();                                   // biases
+    J.col(9) = KT * t1 * vn;                                                  // direction
     J.col(10) = KT * t2 * vn;
     Eigen::Vector3d w;
     for (int i = 0; i < 3; ++i) {
@@ -117,8 +117,9 @@ Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, 
   Vec3 s;
   for (int i = 0; i < 3; ++i) {
     const double base = sensor.noise.noise_density_mps2_rthz[i] * std::sqrt(sensor.acq.sample_rate_hz);
-    const double factor = 1.0 + sensor.noise.noise_orientation_coeff[i] * std::abs(u[i]) / gravity_mps2 +
-                          sensor.noise.noise_temperature_coeff_per_K[i] * (temperature_c - sensor.det.theta0_c);
+    const double factor =
+        1.0 + sensor.noise.noise_orientation_coeff[i] * std::abs(u[i]) / gravity_mps2 +
+        sensor.noise.noise_temperature_coeff_per_K[i] * (temperature_c - sensor.det.theta0_c);
     s[i] = base * factor;
   }
   return s;
@@ -131,8 +132,10 @@ std::vector<std::string> crlb_caveats(const model::SensorParams& s) {
   if (any(s.noise.random_walk_mps3_rthz)) c.push_back("bias random walk (coloured noise)");
   if (s.acq.antialias_order > 0) c.push_back("anti-alias filter (correlated samples)");
   if (s.acq.resolution_mps2 > 0.0) c.push_back("quantization");
-  if (s.noise.spike_rate_hz > 0.0 && s.noise.spike_size_mps2 > 0.0) c.push_back("spikes (non-Gaussian noise)");
-  if (s.acq.timestamp_jitter_s > 0.0 || s.acq.drop_probability > 0.0) c.push_back("timing jitter or dropped samples");
+  if (s.noise.spike_rate_hz > 0.0 && s.noise.spike_size_mps2 > 0.0)
+    c.push_back("spikes (non-Gaussian noise)");
+  if (s.acq.timestamp_jitter_s > 0.0 || s.acq.drop_probability > 0.0)
+    c.push_back("timing jitter or dropped samples");
   const auto& d = s.det;
   if (any(d.dK1_asym) || any(d.K2_per_mps2) || any(d.K3_per_mps2sq) || any(d.Kip_per_mps2) ||
       any(d.Kio_per_mps2) || any(d.TB_mps2_per_K) || any(d.TSF_per_K))

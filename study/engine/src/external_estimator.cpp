@@ -122,8 +122,8 @@ double num(const nlohmann::json& j, const std::string& what) {
   return j.get<double>();
 }
 
-void add(calib::Estimate& e, std::vector<double>& vals, std::vector<double>& ses, const std::string& name, double v,
-         double se) {
+void add(calib::Estimate& e, std::vector<double>& vals, std::vector<double>& ses, const std::string& name,
+         double v, double se) {
   e.names.push_back(name);
   vals.push_back(v);
   ses.push_back(se);
@@ -149,7 +149,9 @@ calib::Estimate parse_external_result(const nlohmann::json& j, const std::string
       return &(*cur)[key];
     }
   };
-  const auto value_of = [](const nlohmann::json* cur) { return cur && cur->is_number() ? cur->get<double>() : kNaN; };
+  const auto value_of = [](const nlohmann::json* cur) {
+    return cur && cur->is_number() ? cur->get<double>() : kNaN;
+  };
   const auto se_at = [&](const nlohmann::json* s0, const auto& k1, const auto& k2) {
     return value_of(step(step(s0, k1), k2));
   };
@@ -166,27 +168,29 @@ calib::Estimate parse_external_result(const nlohmann::json& j, const std::string
         throw Error("result: parameters.M is not a 3×3 array");
       for (int c = 0; c < 3; ++c)
         add(e, vals, ses, fmt::format("M{}{}", r, c),
-            num(M[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)], fmt::format("parameters.M[{}][{}]", r, c)),
+            num(M[static_cast<std::size_t>(r)][static_cast<std::size_t>(c)],
+                fmt::format("parameters.M[{}][{}]", r, c)),
             se_at(SM, r, c));
     }
     for (int i = 0; i < 3; ++i)
-      add(e, vals, ses, fmt::format("b{}", i), num(b[static_cast<std::size_t>(i)], fmt::format("parameters.bias[{}]", i)),
-          se_at1(Sb, i));
-  } else if (j.contains("intrinsic") && j["intrinsic"].is_object() && !(P && P->is_object() && !P->empty() &&
-                                                                          (*P).begin().value().is_number())) {
+      add(e, vals, ses, fmt::format("b{}", i),
+          num(b[static_cast<std::size_t>(i)], fmt::format("parameters.bias[{}]", i)), se_at1(Sb, i));
+  } else if (j.contains("intrinsic") && j["intrinsic"].is_object() &&
+             !(P && P->is_object() && !P->empty() && (*P).begin().value().is_number())) {
     const auto& I = j["intrinsic"];
     const nlohmann::json* SI = j.contains("intrinsic_std_errors") ? &j["intrinsic_std_errors"] : nullptr;
     if (!I.contains("gain") || !I.contains("bias") || !I.contains("axis_angles_deg"))
       throw Error("result: intrinsic needs gain, axis_angles_deg and bias");
     for (int i = 0; i < 3; ++i)
-      add(e, vals, ses, fmt::format("gain{}", i), num(I["gain"].at(static_cast<std::size_t>(i)), "intrinsic.gain"),
-          se_at(SI, "gain", i));
+      add(e, vals, ses, fmt::format("gain{}", i),
+          num(I["gain"].at(static_cast<std::size_t>(i)), "intrinsic.gain"), se_at(SI, "gain", i));
     for (const char* a : {"xy", "xz", "yz"})
-      add(e, vals, ses, std::string("angle_") + a, num(I["axis_angles_deg"].at(a), "intrinsic.axis_angles_deg") * units::kDegToRad,
+      add(e, vals, ses, std::string("angle_") + a,
+          num(I["axis_angles_deg"].at(a), "intrinsic.axis_angles_deg") * units::kDegToRad,
           se_at(SI, "axis_angles_deg", a) * units::kDegToRad);
     for (int i = 0; i < 3; ++i)
-      add(e, vals, ses, fmt::format("b{}", i), num(I["bias"].at(static_cast<std::size_t>(i)), "intrinsic.bias"),
-          se_at(SI, "bias", i));
+      add(e, vals, ses, fmt::format("b{}", i),
+          num(I["bias"].at(static_cast<std::size_t>(i)), "intrinsic.bias"), se_at(SI, "bias", i));
   } else if (P && P->is_object() && !P->empty()) {
     for (const auto& [k, v] : P->items()) {
       double se = kNaN;
@@ -333,7 +337,8 @@ class External final : public Estimator {
 std::shared_ptr<const Estimator> make_external_estimator(const std::string& name,
                                                          const ExternalEstimatorSpec& spec,
                                                          double timeout_s) {
-  if (!(timeout_s > 0)) throw Error(fmt::format("external estimator '{}': timeout {} s must be positive", name, timeout_s));
+  if (!(timeout_s > 0))
+    throw Error(fmt::format("external estimator '{}': timeout {} s must be positive", name, timeout_s));
   // Validate the words and placeholders once, up front, so a typo fails the run and not every trial.
   external_argv(spec, blank_values());
   return std::make_shared<External>(name, spec, timeout_s);

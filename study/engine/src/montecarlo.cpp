@@ -1,5 +1,4 @@
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/io/trials_csv.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -21,13 +20,14 @@
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/external_estimator.hpp"
-#include "accelbench/study/engine/trial.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
-#include "accelbench/study/plot/study_plots.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
-#include "accelbench/study/sys/progress.hpp"
-#include "accelbench/study/scenario/draws.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/engine/trial.hpp"
+#include "accelbench/study/io/trials_csv.hpp"
+#include "accelbench/study/plot/study_plots.hpp"
+#include "accelbench/study/scenario/draws.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -150,7 +150,7 @@ struct Study {
   std::vector<std::shared_ptr<const Estimator>> estimators;
   std::vector<bool> builtin;  // run through study::run_pipeline (the path `calibrate` takes)
   PipelineConfig pipeline;    // its methods: the built-in ones
-  StudyTruth truth;  // simulated once (engine/trial.hpp)
+  StudyTruth truth;           // simulated once (engine/trial.hpp)
   std::vector<calib::NominalWindow> windows;
   std::vector<Vec3> f_prefix;  // f_prefix[i] = Σ_{j<i} f_B[j]
   std::vector<std::string> caveats;
@@ -263,7 +263,8 @@ MethodResult compare(const calib::Estimate& e, const Estimator& est, TrialBounds
   for (std::size_t i = 0; i < e.names.size(); ++i) {
     ParamResult p;
     p.name = e.names[i];
-    p.estimate = i < static_cast<std::size_t>(e.values.size()) ? e.values[static_cast<Eigen::Index>(i)] : kNaN;
+    p.estimate =
+        i < static_cast<std::size_t>(e.values.size()) ? e.values[static_cast<Eigen::Index>(i)] : kNaN;
     if (have_cov) {
       const double v = e.covariance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
       p.std_error = v >= 0 ? std::sqrt(v) : kNaN;
@@ -286,7 +287,8 @@ MethodResult compare(const calib::Estimate& e, const Estimator& est, TrialBounds
     Eigen::VectorXd d(n);
     for (Eigen::Index a = 0; a < n; ++a) {
       d[a] = m.params[static_cast<std::size_t>(err_idx[static_cast<std::size_t>(a)])].error;
-      for (Eigen::Index b = 0; b < n; ++b) C(a, b) = e.covariance(err_idx[static_cast<std::size_t>(a)], err_idx[static_cast<std::size_t>(b)]);
+      for (Eigen::Index b = 0; b < n; ++b)
+        C(a, b) = e.covariance(err_idx[static_cast<std::size_t>(a)], err_idx[static_cast<std::size_t>(b)]);
     }
     Eigen::LDLT<Eigen::MatrixXd> ldlt(C);
     if (ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all())
@@ -387,8 +389,10 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
       out.methods.push_back(compare(e, est, bounds));
       if (tilt && e.linear && est.known_poses()) {
         for (auto& row : *tilt) {
-          const auto& iv = intervals[static_cast<std::size_t>(assoc.interval_of_pose[static_cast<std::size_t>(row.pose)])];
-          row.after_deg[mi] = angle_deg(e.linear->correct(iv.mean_mps2), truth_mean_f(s, iv.start_ns, iv.end_ns));
+          const auto& iv =
+              intervals[static_cast<std::size_t>(assoc.interval_of_pose[static_cast<std::size_t>(row.pose)])];
+          row.after_deg[mi] =
+              angle_deg(e.linear->correct(iv.mean_mps2), truth_mean_f(s, iv.start_ns, iv.end_ns));
         }
       }
     } catch (const Interrupted&) {
@@ -409,7 +413,8 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
 
 RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   if (opt.out_dir.empty()) throw Error("run: no output directory (--out)");
-  if (opt.threads < 1 || opt.threads > 1024) throw Error(fmt::format("run: --threads {} out of range 1..1024", opt.threads));
+  if (opt.threads < 1 || opt.threads > 1024)
+    throw Error(fmt::format("run: --threads {} out of range 1..1024", opt.threads));
   Study s;
   s.scenario = scenario_in;
   s.seed = opt.seed.value_or(scenario_in.seed);
@@ -458,7 +463,8 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.f_prefix.resize(f.size() + 1);
   s.f_prefix[0].setZero();
   for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
-  for (const auto& p : s.truth.sim.nominal.poses) s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  for (const auto& p : s.truth.sim.nominal.poses)
+    s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const std::uint64_t begin = opt.shard.begin(s.trials_total), end = opt.shard.end(s.trials_total);
@@ -486,7 +492,9 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   std::vector<TiltRow> tilt;
   auto last_partial = std::chrono::steady_clock::now();
   std::uint64_t done = resumed;
-  const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  const auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
 
   const auto trial_fn = [&](std::uint64_t t) {
     TrialResult r = run_trial(s, t, t == begin ? &tilt : nullptr);
@@ -538,9 +546,10 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.complete = res.complete;
   info.trials_done = done;
   info.wall_s = res.wall_s;
-  info.timing = {{"simulate_truth_s", sim_s},
-                 {"trial_loop_s", loop_s},
-                 {"trial_loop_trials_per_second", loop_s > 0 ? static_cast<double>(done - resumed) / loop_s : 0.0}};
+  info.timing = {
+      {"simulate_truth_s", sim_s},
+      {"trial_loop_s", loop_s},
+      {"trial_loop_trials_per_second", loop_s > 0 ? static_cast<double>(done - resumed) / loop_s : 0.0}};
   res.summary = build_summary(acc, info);
   write_file_atomic(summary_path, res.summary.dump(2) + "\n");
   res.summary_path = summary_path;

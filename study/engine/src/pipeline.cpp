@@ -42,8 +42,8 @@ std::string gap_failure(const model::Readings& r, const std::vector<calib::Nomin
         std::ostringstream os;
         os << "readings: a timestamp gap of " << (static_cast<double>(b) - static_cast<double>(a)) * 1e-9
            << " s between samples " << j - 1 << " and " << j << " (t = " << a * 1e-9 << " s to " << b * 1e-9
-           << " s), longer than a dwell (" << dwell_ns * 1e-9 << " s): pose " << k << " (dwell " << w.start_ns * 1e-9
-           << " s to " << w.end_ns * 1e-9 << " s) was not recorded";
+           << " s), longer than a dwell (" << dwell_ns * 1e-9 << " s): pose " << k << " (dwell "
+           << w.start_ns * 1e-9 << " s to " << w.end_ns * 1e-9 << " s) was not recorded";
         return os.str();
       }
     }
@@ -68,12 +68,15 @@ void base(calib::CalibInput& in, const PipelineConfig& c) {
   in.pose_sd_rad = c.pose_sd_rad;
 }
 
-void run_methods(const Inputs& inputs, const model::Readings* readings, const PipelineConfig& c, PipelineResult& res) {
+void run_methods(const Inputs& inputs, const model::Readings* readings, const PipelineConfig& c,
+                 PipelineResult& res) {
   std::vector<std::string> methods;
   for (const auto& m : c.methods) {
     if (m == "all") {
       for (const auto& b : calib::method_names())
-        if (std::find(methods.begin(), methods.end(), b) == methods.end() && calib::supports(b, inputs.for_method(b))) methods.push_back(b);
+        if (std::find(methods.begin(), methods.end(), b) == methods.end() &&
+            calib::supports(b, inputs.for_method(b)))
+          methods.push_back(b);
     } else if (std::find(methods.begin(), methods.end(), m) == methods.end()) {
       methods.push_back(m);
     }
@@ -86,8 +89,10 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
       if (!res.detect_failure.empty()) {
         o.failure = "static-interval detection failed: " + res.detect_failure;
       } else if (m.rfind("external:", 0) == 0) {
-        if (!c.external) o.failure = m + ": external estimators run only inside a study (accelbench run)";
-        else o.estimate = c.external(m, inputs.for_method(m), readings);
+        if (!c.external)
+          o.failure = m + ": external estimators run only inside a study (accelbench run)";
+        else
+          o.estimate = c.external(m, inputs.for_method(m), readings);
       } else {
         o.estimate = calib::estimate(m, inputs.for_method(m));
       }
@@ -101,7 +106,8 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
 
 }  // namespace
 
-PipelineResult run_pipeline(const model::Readings& readings, const std::vector<calib::NominalWindow>* windows, const PipelineConfig& c) {
+PipelineResult run_pipeline(const model::Readings& readings, const std::vector<calib::NominalWindow>* windows,
+                            const PipelineConfig& c) {
   PipelineResult res;
   Inputs in;
   base(in.with_poses, c);
@@ -134,7 +140,8 @@ PipelineResult run_pipeline_table(const std::vector<calib::PoseObservation>& pos
   base(in.with_poses, c);
   base(in.without_poses, c);
   in.with_poses.poses = poses;
-  in.have_poses = std::all_of(poses.begin(), poses.end(), [](const calib::PoseObservation& p) { return p.up_B.has_value(); });
+  in.have_poses = std::all_of(poses.begin(), poses.end(),
+                              [](const calib::PoseObservation& p) { return p.up_B.has_value(); });
   in.without_poses.poses = poses;
   for (auto& p : in.without_poses.poses) p.up_B.reset();
   run_methods(in, nullptr, c, res);

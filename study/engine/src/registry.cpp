@@ -12,7 +12,9 @@ class Builtin final : public Estimator {
   explicit Builtin(std::string name) : name_(std::move(name)) {}
   std::string name() const override { return name_; }
   bool known_poses() const override { return name_ != "orientation_free"; }
-  calib::Estimate estimate(const calib::CalibInput& input) const override { return calib::estimate(name_, input); }
+  calib::Estimate estimate(const calib::CalibInput& input) const override {
+    return calib::estimate(name_, input);
+  }
 
  private:
   std::string name_;
@@ -26,7 +28,8 @@ std::shared_ptr<const Estimator> builtin_estimator(const std::string& method) {
     if (m == method) return std::make_shared<Builtin>(method);
   std::string list;
   for (const auto& m : known) list += (list.empty() ? "" : ", ") + m;
-  throw Error("unknown method '" + method + "' (known: " + list + ", external:NAME, or a registered estimator)");
+  throw Error("unknown method '" + method + "' (known: " + list +
+              ", external:NAME, or a registered estimator)");
 }
 
 void Registry::add(std::shared_ptr<const Estimator> estimator) {

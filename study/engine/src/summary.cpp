@@ -46,8 +46,8 @@ MethodStats& SummaryAccumulator::method(const std::string& name) {
 
 void SummaryAccumulator::add(const TrialResult& t) {
   if (trials_ > 0 && t.trial <= last_trial_)
-    throw Error(fmt::format("summary: trial {} added after trial {} (trials must come in increasing order)", t.trial,
-                            last_trial_));
+    throw Error(fmt::format("summary: trial {} added after trial {} (trials must come in increasing order)",
+                            t.trial, last_trial_));
   last_trial_ = t.trial;
   ++trials_;
   for (const auto& r : t.methods) {
@@ -102,7 +102,8 @@ nlohmann::ordered_json SummaryAccumulator::methods_json() const {
       p["rmse"] = json_number(rmse);
       p["crlb_sd"] = json_number(crlb);
       p["efficiency"] = json_number(crlb > 0 ? rmse / crlb : kNaN);
-      p["coverage95"] = json_number(s.se_n ? static_cast<double>(s.covered) / static_cast<double>(s.se_n) : kNaN);
+      p["coverage95"] =
+          json_number(s.se_n ? static_cast<double>(s.covered) / static_cast<double>(s.se_n) : kNaN);
       p["se_rms"] = json_number(s.se_n ? std::sqrt(s.se_sq_sum / static_cast<double>(s.se_n)) : kNaN);
       pj[name] = p;
     }

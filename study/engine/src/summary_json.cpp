@@ -43,8 +43,9 @@ nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInf
   crlb["is_bound"] = info.caveats.empty();
   crlb["caveats"] = info.caveats;
   if (!info.caveats.empty())
-    crlb["note"] = "the scenario's noise is not white Gaussian (or the sensor has terms outside the linear "
-                   "model): crlb_sd is the white-noise figure, not a bound, and efficiency may be below 1";
+    crlb["note"] =
+        "the scenario's noise is not white Gaussian (or the sensor has terms outside the linear "
+        "model): crlb_sd is the white-noise figure, not a bound, and efficiency may be below 1";
   j["crlb"] = crlb;
   j["scenario"] = info.resolved;
   j["timing"] = info.timing;

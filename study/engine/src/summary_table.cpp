@@ -19,16 +19,18 @@ std::string format_summary_table(const nlohmann::ordered_json& s) {
   if (s.contains("crlb") && !s["crlb"].value("is_bound", true))
     out += "note: coloured or non-Gaussian noise: the white-noise CRLB below is not a bound\n";
   for (const auto& [m, mj] : s.at("methods").items()) {
-    out += fmt::format("\n{}: {} failures of {} trials, mean NEES {} (dof {})\n", m, mj.value("failures", 0ull),
-                       mj.value("trials", 0ull), g(num(mj, "nees_mean")), mj.value("nees_dof", 0ull));
+    out +=
+        fmt::format("\n{}: {} failures of {} trials, mean NEES {} (dof {})\n", m, mj.value("failures", 0ull),
+                    mj.value("trials", 0ull), g(num(mj, "nees_mean")), mj.value("nees_dof", 0ull));
     for (const auto& [reason, count] : mj.at("failure_reasons").items())
       out += fmt::format("  failed {}×: {}\n", count.get<std::uint64_t>(), reason);
-    out += fmt::format("  {:<10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7} {:>7}\n", "parameter", "truth", "bias", "sd",
-                       "rmse", "crlb_sd", "eff", "cov95");
+    out += fmt::format("  {:<10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7} {:>7}\n", "parameter", "truth",
+                       "bias", "sd", "rmse", "crlb_sd", "eff", "cov95");
     for (const auto& [p, pj] : mj.at("parameters").items())
-      out += fmt::format("  {:<10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7} {:>7}\n", p, g(num(pj, "truth_mean")),
-                         g(num(pj, "mean_error")), g(num(pj, "sd_error")), g(num(pj, "rmse")), g(num(pj, "crlb_sd")),
-                         f3(num(pj, "efficiency")), f3(num(pj, "coverage95")));
+      out += fmt::format("  {:<10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7} {:>7}\n", p,
+                         g(num(pj, "truth_mean")), g(num(pj, "mean_error")), g(num(pj, "sd_error")),
+                         g(num(pj, "rmse")), g(num(pj, "crlb_sd")), f3(num(pj, "efficiency")),
+                         f3(num(pj, "coverage95")));
   }
   return out;
 }

@@ -25,7 +25,8 @@ TrialData simulate_trial(const Scenario& scenario, const StudyTruth& truth, std:
   const bool same_sampling = !truth.sensor_motion.f_B_mps2.empty() &&
                              d.params.acq.sample_rate_hz == base.sample_rate_hz &&
                              d.params.acq.antialias_order == base.antialias_order;
-  d.readings = model::simulate_readings(d.params, same_sampling ? truth.sensor_motion : truth.sim.truth.motion, d.key);
+  d.readings =
+      model::simulate_readings(d.params, same_sampling ? truth.sensor_motion : truth.sim.truth.motion, d.key);
   return d;
 }
 

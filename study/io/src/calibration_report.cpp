@@ -10,7 +10,9 @@ namespace accelbench::study {
 
 std::string result_file_name(const std::string& method) { return file_name_component(method) + ".json"; }
 std::string kalibr_file_name(const std::string& method) { return file_name_component(method) + ".imu.yaml"; }
-std::string imu_tk_file_name(const std::string& method) { return file_name_component(method) + ".imu_tk.calib"; }
+std::string imu_tk_file_name(const std::string& method) {
+  return file_name_component(method) + ".imu_tk.calib";
+}
 
 nlohmann::json calibration_json(const CalibrationRun& run) {
   nlohmann::json j = {{"accelbench_version", version()},
@@ -26,7 +28,8 @@ nlohmann::json calibration_json(const CalibrationRun& run) {
       e["result"] = result_file_name(m.method);
       if (m.estimate->linear) {
         e["kalibr"] = kalibr_file_name(m.method);
-        if (run.imu_tk_files && std::find(run.no_imu_tk.begin(), run.no_imu_tk.end(), m.method) == run.no_imu_tk.end())
+        if (run.imu_tk_files &&
+            std::find(run.no_imu_tk.begin(), run.no_imu_tk.end(), m.method) == run.no_imu_tk.end())
           e["imu_tk"] = imu_tk_file_name(m.method);
       }
     } else {

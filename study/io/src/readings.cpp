@@ -29,14 +29,17 @@ std::string field_name(std::size_t col, std::string_view name) {
 double number_field(const LineReader& in, std::size_t col, std::string_view name, std::string_view field) {
   double v = 0;
   switch (detail::parse_number(field, v)) {
-    case NumberStatus::ok: return v;
-    case NumberStatus::empty: throw BadLine{where(in) + ": " + field_name(col, name) + " is empty"};
+    case NumberStatus::ok:
+      return v;
+    case NumberStatus::empty:
+      throw BadLine{where(in) + ": " + field_name(col, name) + " is empty"};
     case NumberStatus::overflow:
-      throw BadLine{where(in) + ": " + field_name(col, name) + " is out of range (beyond the largest double): '" +
-                    excerpt(field) + "'"};
+      throw BadLine{where(in) + ": " + field_name(col, name) +
+                    " is out of range (beyond the largest double): '" + excerpt(field) + "'"};
     case NumberStatus::not_finite:
       throw BadLine{where(in) + ": " + field_name(col, name) + " is not finite: '" + excerpt(field) + "'"};
-    case NumberStatus::not_a_number: break;
+    case NumberStatus::not_a_number:
+      break;
   }
   throw BadLine{where(in) + ": " + field_name(col, name) + " is not a number: '" + excerpt(field) + "'"};
 }
@@ -54,7 +57,8 @@ double reading_field(const LineReader& in, std::size_t col, std::string_view nam
   return v;
 }
 
-std::int64_t timestamp_field(const LineReader& in, std::size_t col, std::string_view name, std::string_view field) {
+std::int64_t timestamp_field(const LineReader& in, std::size_t col, std::string_view name,
+                             std::string_view field) {
   std::int64_t v = 0;
   if (detail::parse_integer(field, v) == NumberStatus::ok) return v;
   throw BadLine{where(in) + ": " + field_name(col, name) + " is not an integer nanosecond timestamp: '" +
@@ -67,9 +71,9 @@ void note_skip(ReadReport& rep, const std::string& msg) {
 }
 
 // string_view: passed per field, no strlen per call
-constexpr std::string_view kEurocNames[7] = {"#timestamp [ns]",     "w_RS_S_x [rad s^-1]", "w_RS_S_y [rad s^-1]",
-                                             "w_RS_S_z [rad s^-1]", "a_RS_S_x [m s^-2]",   "a_RS_S_y [m s^-2]",
-                                             "a_RS_S_z [m s^-2]"};
+constexpr std::string_view kEurocNames[7] = {
+    "#timestamp [ns]",   "w_RS_S_x [rad s^-1]", "w_RS_S_y [rad s^-1]", "w_RS_S_z [rad s^-1]",
+    "a_RS_S_x [m s^-2]", "a_RS_S_y [m s^-2]",   "a_RS_S_z [m s^-2]"};
 constexpr std::string_view kImuTkNames[4] = {"t [s]", "ax", "ay", "az"};
 constexpr const char* kRateHint = " (--rate HZ replaces the file's stamps by index/rate)";
 
@@ -82,11 +86,13 @@ void euroc_row(const LineReader& in, const std::vector<std::string_view>& f, con
                Recording& rec, std::size_t& prev_line) {
   if (f.size() != 7)
     throw BadLine{where(in) + ": expected 7 comma-separated fields (EuRoC imu0/data.csv: " +
-                  "#timestamp [ns],w_RS_S_x..z [rad s^-1],a_RS_S_x..z [m s^-2]), got " + std::to_string(f.size())};
+                  "#timestamp [ns],w_RS_S_x..z [rad s^-1],a_RS_S_x..z [m s^-2]), got " +
+                  std::to_string(f.size())};
   model::Readings& r = rec.readings;
   const std::int64_t t = timestamp_field(in, 0, kEurocNames[0], f[0]);
   Vec3 w, a;
-  for (std::size_t i = 0; i < 3; ++i) w(static_cast<Eigen::Index>(i)) = number_field(in, 1 + i, kEurocNames[1 + i], f[1 + i]);
+  for (std::size_t i = 0; i < 3; ++i)
+    w(static_cast<Eigen::Index>(i)) = number_field(in, 1 + i, kEurocNames[1 + i], f[1 + i]);
   for (std::size_t i = 0; i < 3; ++i)
     a(static_cast<Eigen::Index>(i)) = reading_field(in, 4 + i, kEurocNames[4 + i], f[4 + i], opt);
   if (!r.t_ns.empty() && t <= r.t_ns.back() && !(opt.rate_hz > 0))
@@ -133,9 +139,12 @@ DataFormat parse_data_format(const std::string& name) {
 
 const char* to_string(DataFormat f) {
   switch (f) {
-    case DataFormat::euroc: return "euroc";
-    case DataFormat::imutk: return "imutk";
-    case DataFormat::table: return "table";
+    case DataFormat::euroc:
+      return "euroc";
+    case DataFormat::imutk:
+      return "imutk";
+    case DataFormat::table:
+      return "table";
   }
   return "?";
 }
@@ -173,9 +182,12 @@ ReadOptions read_options_for(const std::string& units, bool skip_bad_lines) {
 
 const char* to_string(Timing t) {
   switch (t) {
-    case Timing::file: return "file";
-    case Timing::rate_option: return "rate_option";
-    case Timing::bursty_retimed: return "bursty_retimed";
+    case Timing::file:
+      return "file";
+    case Timing::rate_option:
+      return "rate_option";
+    case Timing::bursty_retimed:
+      return "bursty_retimed";
   }
   return "?";
 }
@@ -205,7 +217,9 @@ DataFormat detect_data_format(const std::string& path) {
 
 Recording read_recording(const std::string& path, DataFormat format, const ReadOptions& opt) {
   if (format == DataFormat::table)
-    throw Error(path + ": a pose table holds interval means, not a time series (this command needs euroc or imutk data)");
+    throw Error(
+        path +
+        ": a pose table holds interval means, not a time series (this command needs euroc or imutk data)");
   if (opt.rate_hz != 0.0 && !(opt.rate_hz > 0.0 && opt.rate_hz <= 1e9))
     throw Error(fmt::format("--rate {} Hz: expected a sample rate in (0, 1e9] Hz", opt.rate_hz));
   Recording rec;
@@ -249,8 +263,8 @@ Recording read_recording(const std::string& path, DataFormat format, const ReadO
   }
   if (r.size() == 0)
     throw Error(path + ": no data rows" +
-                (rep.skipped > 0 ? " (" + std::to_string(rep.skipped) + " malformed line(s) skipped; first: " +
-                                       rep.first_skipped.front() + ")"
+                (rep.skipped > 0 ? " (" + std::to_string(rep.skipped) +
+                                       " malformed line(s) skipped; first: " + rep.first_skipped.front() + ")"
                                  : std::string()));
   rec.clock = clock_stats(r.t_ns);
   if (opt.rate_hz > 0) {
@@ -268,7 +282,8 @@ Recording read_recording(const std::string& path, DataFormat format, const ReadO
 }
 
 namespace {
-model::Readings readings_of(const std::string& path, DataFormat format, const ReadOptions& opt, ReadReport* report) {
+model::Readings readings_of(const std::string& path, DataFormat format, const ReadOptions& opt,
+                            ReadReport* report) {
   if (report) *report = ReadReport{};
   Recording rec = read_recording(path, format, opt);
   if (report) *report = std::move(rec.report);
@@ -284,7 +299,8 @@ model::Readings read_imutk(const std::string& path, const ReadOptions& opt, Read
   return readings_of(path, DataFormat::imutk, opt, report);
 }
 
-model::Readings read_readings(const std::string& path, DataFormat format, const ReadOptions& options, ReadReport* report) {
+model::Readings read_readings(const std::string& path, DataFormat format, const ReadOptions& options,
+                              ReadReport* report) {
   return readings_of(path, format, options, report);
 }
 
@@ -297,7 +313,8 @@ PoseTable read_pose_table(const std::string& path, const ReadOptions& opt, ReadR
   std::vector<std::string> header;
   bool commas = false;
   std::size_t header_line = 0;
-  static const std::vector<std::string> known = {"gx", "gy", "gz", "x", "y", "z", "n", "sd_x", "sd_y", "sd_z"};
+  static const std::vector<std::string> known = {"gx", "gy", "gz",   "x",    "y",
+                                                 "z",  "n",  "sd_x", "sd_y", "sd_z"};
   std::vector<int> col_of(known.size(), -1);
   std::vector<std::string_view> f;
   std::string_view line;
@@ -324,7 +341,8 @@ PoseTable read_pose_table(const std::string& path, const ReadOptions& opt, ReadR
       }
       for (std::size_t k = 0; k < 6; ++k)
         if (col_of[k] < 0)
-          throw Error(where(in) + ": the pose table header lacks column '" + known[k] + "' (required: gx,gy,gz,x,y,z)");
+          throw Error(where(in) + ": the pose table header lacks column '" + known[k] +
+                      "' (required: gx,gy,gz,x,y,z)");
       const int n_sd = int(col_of[7] >= 0) + int(col_of[8] >= 0) + int(col_of[9] >= 0);
       if (n_sd != 0 && n_sd != 3) throw Error(where(in) + ": give all of sd_x,sd_y,sd_z or none");
       tab.has_samples = col_of[6] >= 0;
@@ -335,8 +353,9 @@ PoseTable read_pose_table(const std::string& path, const ReadOptions& opt, ReadR
     try {
       detail::split_fields(t, commas, f);
       if (f.size() != header.size())
-        throw BadLine{where(in) + ": expected " + std::to_string(header.size()) + " fields (as the header at line " +
-                      std::to_string(header_line) + "), got " + std::to_string(f.size())};
+        throw BadLine{where(in) + ": expected " + std::to_string(header.size()) +
+                      " fields (as the header at line " + std::to_string(header_line) + "), got " +
+                      std::to_string(f.size())};
       const auto col = [&](std::size_t k) { return static_cast<std::size_t>(col_of[k]); };
       const auto get = [&](std::size_t k) { return number_field(in, col(k), known[k], f[col(k)]); };
       const auto reading = [&](std::size_t k) { return reading_field(in, col(k), known[k], f[col(k)], opt); };
@@ -350,7 +369,8 @@ PoseTable read_pose_table(const std::string& path, const ReadOptions& opt, ReadR
       if (tab.has_samples) {
         n = get(6);
         if (!(n >= 1) || n != std::floor(n))
-          throw BadLine{where(in) + ": field n must be a positive whole sample count, got '" + excerpt(f[col(6)]) + "'"};
+          throw BadLine{where(in) + ": field n must be a positive whole sample count, got '" +
+                        excerpt(f[col(6)]) + "'"};
       }
       Vec3 sd = Vec3::Zero();
       if (tab.has_sd) {
@@ -360,9 +380,10 @@ PoseTable read_pose_table(const std::string& path, const ReadOptions& opt, ReadR
           if (s < 0) throw BadLine{where(in) + ": field " + known[7 + i] + " is negative"};
           // The weights are n / sd²: a zero sd claims an exact mean.
           if (s == 0)
-            throw BadLine{where(in) + ": pose row " + std::to_string(tab.size() + 1) + ": " + known[7 + i] +
-                          " is 0: a standard deviation must be > 0 (the pose is weighted by n/sd^2); give the "
-                          "samples' sd, or leave out the sd_* columns to estimate the noise from the residuals"};
+            throw BadLine{
+                where(in) + ": pose row " + std::to_string(tab.size() + 1) + ": " + known[7 + i] +
+                " is 0: a standard deviation must be > 0 (the pose is weighted by n/sd^2); give the "
+                "samples' sd, or leave out the sd_* columns to estimate the noise from the residuals"};
         }
       }
       tab.up_B.push_back(g.normalized());
@@ -375,7 +396,8 @@ PoseTable read_pose_table(const std::string& path, const ReadOptions& opt, ReadR
       note_skip(rep, b.message);
     }
   }
-  if (header.empty()) throw Error(path + ": empty pose table (expected a header gx,gy,gz,x,y,z and one row per pose)");
+  if (header.empty())
+    throw Error(path + ": empty pose table (expected a header gx,gy,gz,x,y,z and one row per pose)");
   if (tab.size() == 0) throw Error(path + ": the pose table has a header but no rows");
   return tab;
 }

@@ -44,13 +44,17 @@ json intrinsic_shape(const std::vector<std::string>& names, const Eigen::VectorX
   };
   const double d = units::kRadToDeg;
   return {{"gain", {at("gain0"), at("gain1"), at("gain2")}},
-          {"axis_angles_deg", {{"xy", at("angle_xy") * d}, {"xz", at("angle_xz") * d}, {"yz", at("angle_yz") * d}}},
+          {"axis_angles_deg",
+           {{"xy", at("angle_xy") * d}, {"xz", at("angle_xz") * d}, {"yz", at("angle_yz") * d}}},
           {"bias", {at("b0"), at("b1"), at("b2")}}};
 }
 
 std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(".nan"); }
 std::string yvec(const Vec3& v) { return "[" + num(v(0)) + ", " + num(v(1)) + ", " + num(v(2)) + "]"; }
-std::string ymat(const Mat3& M) { return "[" + yvec(M.row(0).transpose()) + ", " + yvec(M.row(1).transpose()) + ", " + yvec(M.row(2).transpose()) + "]"; }
+std::string ymat(const Mat3& M) {
+  return "[" + yvec(M.row(0).transpose()) + ", " + yvec(M.row(1).transpose()) + ", " +
+         yvec(M.row(2).transpose()) + "]";
+}
 
 }  // namespace
 
@@ -75,23 +79,26 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
   j["accelbench_version"] = version();
   const bool counts = src.unit == ReadingsUnit::counts;
   const std::string ru = unit_label(src.unit);
-  j["units"] = {{"readings", ru},
-                {"bias", ru},
-                {"M", counts ? "counts/(m/s^2)" : "dimensionless"},
-                {"gain", counts ? "counts/(m/s^2)" : "dimensionless"},
-                {"axis_angles_deg", "deg"},
-                {"angles", "rad (in values and covariance)"},
-                {"residual_rms", ru},
-                {"intervals", ru + " (mean, sd)"},
-                {"covariance", counts ? "products of the parameters' units (parameter_units), order as covariance.order"
-                                      : "SI products of the parameters' units (m/s^2, rad, dimensionless), order as "
-                                        "covariance.order"}};
+  j["units"] = {
+      {"readings", ru},
+      {"bias", ru},
+      {"M", counts ? "counts/(m/s^2)" : "dimensionless"},
+      {"gain", counts ? "counts/(m/s^2)" : "dimensionless"},
+      {"axis_angles_deg", "deg"},
+      {"angles", "rad (in values and covariance)"},
+      {"residual_rms", ru},
+      {"intervals", ru + " (mean, sd)"},
+      {"covariance", counts ? "products of the parameters' units (parameter_units), order as covariance.order"
+                            : "SI products of the parameters' units (m/s^2, rad, dimensionless), order as "
+                              "covariance.order"}};
   json punits = json::object();
   for (const auto& n : e.names) punits[n] = parameter_unit_in(n, src.unit);
   j["parameter_units"] = punits;
-  j["model"] = std::string("y = M f + b: y raw readings (sensor axes), f specific force in body axes, M rows = axes "
-               "(scale x misalignment x mounting), b bias; correction f = M^-1 (y - b). Intrinsic: gain_i = |row_i(M)|, "
-               "angle_ij = acos(r_i . r_j) between the rows' directions") +
+  j["model"] = std::string(
+                   "y = M f + b: y raw readings (sensor axes), f specific force in body axes, M rows = axes "
+                   "(scale x misalignment x mounting), b bias; correction f = M^-1 (y - b). Intrinsic: "
+                   "gain_i = |row_i(M)|, "
+                   "angle_ij = acos(r_i . r_j) between the rows' directions") +
                (counts ? "; y in counts (raw), f in m/s^2: M in counts per m/s^2, b in counts" : "");
   const Eigen::VectorXd se = std_errors_of(e);
   const auto& ln = model::linear_names();
@@ -108,7 +115,8 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
       }
     params["M"] = mat_json(M);
     errs["M"] = mat_json(Ms);
-    params["bias"] = {val(e.values, e.index("b0")), val(e.values, e.index("b1")), val(e.values, e.index("b2"))};
+    params["bias"] = {val(e.values, e.index("b0")), val(e.values, e.index("b1")),
+                      val(e.values, e.index("b2"))};
     errs["bias"] = {val(se, e.index("b0")), val(se, e.index("b1")), val(se, e.index("b2"))};
   } else if (has_all(e, intr)) {
     params = intrinsic_shape(e.names, e.values);
@@ -123,12 +131,15 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
   j["std_errors"] = errs;
   // flat form of the same, in the estimator's own order (what summaries and regressions use)
   json flat = json::object();
-  for (std::size_t i = 0; i < e.names.size(); ++i) flat[e.names[i]] = {{"value", val(e.values, static_cast<int>(i))}, {"std_error", val(se, static_cast<int>(i))}};
+  for (std::size_t i = 0; i < e.names.size(); ++i)
+    flat[e.names[i]] = {{"value", val(e.values, static_cast<int>(i))},
+                        {"std_error", val(se, static_cast<int>(i))}};
   j["values"] = flat;
   if (e.intrinsic) {
-    const Eigen::VectorXd ise = e.intrinsic->covariance.rows() == e.intrinsic->values.size()
-                                    ? Eigen::VectorXd(e.intrinsic->covariance.diagonal().cwiseMax(0.0).cwiseSqrt())
-                                    : Eigen::VectorXd::Constant(e.intrinsic->values.size(), std::nan(""));
+    const Eigen::VectorXd ise =
+        e.intrinsic->covariance.rows() == e.intrinsic->values.size()
+            ? Eigen::VectorXd(e.intrinsic->covariance.diagonal().cwiseMax(0.0).cwiseSqrt())
+            : Eigen::VectorXd::Constant(e.intrinsic->values.size(), std::nan(""));
     j["intrinsic"] = intrinsic_shape(e.intrinsic->names, e.intrinsic->values);
     j["intrinsic_std_errors"] = intrinsic_shape(e.intrinsic->names, ise);
   } else if (e.linear && has_all(e, lin) && e.covariance.rows() == 12) {
@@ -136,10 +147,12 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
     Eigen::MatrixXd C(12, 12);
     for (int a = 0; a < 12; ++a)
       for (int b = 0; b < 12; ++b)
-        C(a, b) = e.covariance(e.index(lin[static_cast<std::size_t>(a)]), e.index(lin[static_cast<std::size_t>(b)]));
+        C(a, b) = e.covariance(e.index(lin[static_cast<std::size_t>(a)]),
+                               e.index(lin[static_cast<std::size_t>(b)]));
     const calib::ParameterBlock ib = calib::intrinsic_block(*e.linear, C);
     j["intrinsic"] = intrinsic_shape(ib.names, ib.values);
-    j["intrinsic_std_errors"] = intrinsic_shape(ib.names, Eigen::VectorXd(ib.covariance.diagonal().cwiseMax(0.0).cwiseSqrt()));
+    j["intrinsic_std_errors"] =
+        intrinsic_shape(ib.names, Eigen::VectorXd(ib.covariance.diagonal().cwiseMax(0.0).cwiseSqrt()));
   } else if (has_all(e, intr)) {
     j["intrinsic"] = params;
     j["intrinsic_std_errors"] = errs;
@@ -154,12 +167,16 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
   if (e.linear) {
     j["linear"] = {{"M", mat_json(e.linear->M)}, {"bias", vec_json(e.linear->b_mps2)}};
     if (e.method == "orientation_free")
-      j["linear"]["frame"] = "the triad's own frame (z along sensor z, y in the sensor y-z plane), not the body frame";
+      j["linear"]["frame"] =
+          "the triad's own frame (z along sensor z, y in the sensor y-z plane), not the body frame";
   }
   json iv = json::array();
   for (const auto& s : e.intervals)
-    iv.push_back({{"start_s", units::ns_to_s(s.start_ns)}, {"end_s", units::ns_to_s(s.end_ns)}, {"samples", s.samples},
-                  {"mean", vec_json(s.mean_mps2)}, {"sd", vec_json(s.sd_mps2)}});
+    iv.push_back({{"start_s", units::ns_to_s(s.start_ns)},
+                  {"end_s", units::ns_to_s(s.end_ns)},
+                  {"samples", s.samples},
+                  {"mean", vec_json(s.mean_mps2)},
+                  {"sd", vec_json(s.sd_mps2)}});
   j["intervals"] = iv;
   j["residual_rms"] = e.residual_rms_mps2;
   j["chi2"] = e.chi2;
@@ -184,25 +201,30 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
 }
 
 std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz, ReadingsUnit unit) {
-  if (!e.linear) throw Error("method " + e.method + " calibrates single axes: no triad matrix for a Kalibr imu.yaml");
+  if (!e.linear)
+    throw Error("method " + e.method + " calibrates single axes: no triad matrix for a Kalibr imu.yaml");
   const model::KalibrForm k = model::kalibr_of(e.linear->M);
   const bool counts = unit == ReadingsUnit::counts;
   const std::string ru = unit_label(unit);
   std::string s;
   s += "# Kalibr-style IMU parameters (accelerometer part), accelbench " + version() + ", method " +
        comment_text(e.method) + "\n";
-  s += "# Kalibr's scale-misalignment model: y = M C_i_b f + b, here M = accelerometers.M (lower-triangular),\n";
+  s += "# Kalibr's scale-misalignment model: y = M C_i_b f + b, here M = accelerometers.M "
+       "(lower-triangular),\n";
   if (counts) {
-    s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. Readings y in counts (raw):\n";
+    s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. Readings y in counts "
+         "(raw):\n";
     s += "# M in counts per m/s^2, bias in counts, noise density in counts/sqrt(Hz). Kalibr itself expects\n";
     s += "# m/s^2: correct the readings first (accelbench apply) or divide by the scale.\n";
   } else {
     s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. SI units.\n";
   }
-  if (e.method == "orientation_free") s += "# orientation_free: C_i_b is the triad's own frame, not a body mounting.\n";
+  if (e.method == "orientation_free")
+    s += "# orientation_free: C_i_b is the triad's own frame, not a body mounting.\n";
   // Keys not estimated are left out (not .nan, not 0): Kalibr stops and asks for a missing key,
   // while a 0 random walk or noise density would be taken as measured.
-  s += "# Not estimated, so left out: accelerometer_random_walk (a static calibration does not see it; measure\n";
+  s += "# Not estimated, so left out: accelerometer_random_walk (a static calibration does not see it; "
+       "measure\n";
   s += "# it with `accelbench allan` on a long static record)";
   double nd = std::nan("");
   if (rate_hz > 0 && !e.intervals.empty()) {
@@ -221,15 +243,18 @@ std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz, ReadingsUn
   s += "  rostopic: /imu0\n";
   if (rate_hz > 0) s += "  update_rate: " + num(rate_hz) + "\n";
   if (std::isfinite(nd))
-    s += "  accelerometer_noise_density: " + num(nd) + "  # " + ru + "/sqrt(Hz), from the static intervals' sd (white noise)\n";
+    s += "  accelerometer_noise_density: " + num(nd) + "  # " + ru +
+         "/sqrt(Hz), from the static intervals' sd (white noise)\n";
   s += "  accelerometers:\n";
   s += "    M: " + ymat(k.M_k) + (counts ? "  # counts per m/s^2\n" : "\n");
   s += "    C_i_b: " + ymat(k.C_i_b) + "\n";
-  s += "    bias: " + yvec(e.linear->b_mps2) + "  # " + ru + " (not a Kalibr key: Kalibr estimates biases online)\n";
+  s += "    bias: " + yvec(e.linear->b_mps2) + "  # " + ru +
+       " (not a Kalibr key: Kalibr estimates biases online)\n";
   return s;
 }
 
-std::string imu_tk_calibration(const model::LinearCalibration& c, ReadingsUnit unit, const std::string& method) {
+std::string imu_tk_calibration(const model::LinearCalibration& c, ReadingsUnit unit,
+                               const std::string& method) {
   const Mat3 A = c.M.inverse();  // imu_tk's T K
   for (int i = 0; i < 3; ++i)
     if (!(A(i, i) != 0.0) || !std::isfinite(A(i, i)))
@@ -247,8 +272,10 @@ std::string imu_tk_calibration(const model::LinearCalibration& c, ReadingsUnit u
   std::string s = rows(T) + "\n" + rows(K) + "\n";
   for (int i = 0; i < 3; ++i) s += fmt::format("{}\n", c.b_mps2(i));
   s += "\n";
-  s += "# imu_tk CalibratedTriad (accelbench " + version() + ", method " + method + "): X' = T K (X - B) with\n";
-  s += "# T the misalignment, K the scale and B the bias above (imu_tk's load reads those 21 numbers only).\n";
+  s += "# imu_tk CalibratedTriad (accelbench " + version() + ", method " + method +
+       "): X' = T K (X - B) with\n";
+  s +=
+      "# T the misalignment, K the scale and B the bias above (imu_tk's load reads those 21 numbers only).\n";
   s += counts ? "# Readings X in counts, X' in m/s^2: K in m/s^2 per count, B in counts.\n"
               : "# Readings X and X' in m/s^2: K dimensionless, B in m/s^2.\n";
   s += std::string("# readings_unit: ") + unit_label(unit) + "\n";
@@ -335,10 +362,11 @@ CalibrationFile read_result_json(const std::string& path) {
   try {
     f.json = json::parse(detail::read_small_file(path));
   } catch (const json::parse_error& ex) {
-    throw Error(path + ": not a valid JSON result file (byte " + std::to_string(ex.byte) + "): " +
-                detail::excerpt(ex.what(), 200));  // the parser quotes what it read: escaped
+    throw Error(path + ": not a valid JSON result file (byte " + std::to_string(ex.byte) +
+                "): " + detail::excerpt(ex.what(), 200));  // the parser quotes what it read: escaped
   }
-  if (!f.json.is_object() || !f.json.contains("method")) throw Error(path + ": not an accelbench result file (no \"method\" key)");
+  if (!f.json.is_object() || !f.json.contains("method"))
+    throw Error(path + ": not an accelbench result file (no \"method\" key)");
   f.method = f.json["method"].is_string() ? f.json["method"].get<std::string>() : "";
   f.format = "accelbench";
   if (f.json.contains("units") && f.json["units"].is_object() && f.json["units"].contains("readings") &&
@@ -350,11 +378,15 @@ CalibrationFile read_result_json(const std::string& path) {
     }
   }
   if (!f.json.contains("linear"))
-    throw Error(path + ": method '" + f.method + "' gives no triad correction (no \"linear\" key): use known_pose, pose_refine or orientation_free");
+    throw Error(
+        path + ": method '" + f.method +
+        "' gives no triad correction (no \"linear\" key): use known_pose, pose_refine or orientation_free");
   try {
     const json& l = f.json["linear"];
     for (int r = 0; r < 3; ++r) {
-      for (int c = 0; c < 3; ++c) f.linear.M(r, c) = l.at("M").at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
+      for (int c = 0; c < 3; ++c)
+        f.linear.M(r, c) =
+            l.at("M").at(static_cast<std::size_t>(r)).at(static_cast<std::size_t>(c)).get<double>();
       f.linear.b_mps2(r) = l.at("bias").at(static_cast<std::size_t>(r)).get<double>();
     }
   } catch (const json::exception& ex) {
@@ -365,7 +397,8 @@ CalibrationFile read_result_json(const std::string& path) {
   return f;
 }
 
-std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, const Vec3& turn_on, std::uint64_t trial) {
+std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, const Vec3& turn_on,
+                          std::uint64_t trial) {
   const model::LinearCalibration lin0 = model::linear_part(p.det);
   model::LinearCalibration lin = lin0;
   lin.b_mps2 += turn_on;
@@ -385,7 +418,8 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
   s += "seed: " + std::to_string(sc.seed) + "\n";
   s += "trial: " + std::to_string(trial) + "\n";
   s += "gravity_mps2: " + num(sc.rig.gravity_mps2) + "\n";
-  s += "convention: \"y = M f_B + b; M = (I + M_dev) C_SB, C_SB = exp([C_SB_rotvec_rad]x); b = K0 + turn_on_bias\"\n";
+  s += "convention: \"y = M f_B + b; M = (I + M_dev) C_SB, C_SB = exp([C_SB_rotvec_rad]x); b = K0 + "
+       "turn_on_bias\"\n";
   s += "linear:\n";
   s += "  M: " + ymat(lin.M) + "\n";
   s += "  bias_mps2: " + yvec(lin.b_mps2) + "\n";
@@ -408,7 +442,8 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
   s += "  TB_mps2_per_K: " + yvec(d.TB_mps2_per_K) + "\n";
   s += "  TSF_per_K: " + yvec(d.TSF_per_K) + "\n";
   s += "  theta0_c: " + num(d.theta0_c) + "\n";
-  s += "  size_effect_r_B_m: [" + yvec(d.size_effect_r_B_m[0]) + ", " + yvec(d.size_effect_r_B_m[1]) + ", " + yvec(d.size_effect_r_B_m[2]) + "]\n";
+  s += "  size_effect_r_B_m: [" + yvec(d.size_effect_r_B_m[0]) + ", " + yvec(d.size_effect_r_B_m[1]) + ", " +
+       yvec(d.size_effect_r_B_m[2]) + "]\n";
   const auto& n = p.noise;
   s += "noise:\n";
   s += "  noise_density_mps2_rthz: " + yvec(n.noise_density_mps2_rthz) + "\n";
@@ -434,7 +469,9 @@ InjectedTruth read_injected_yaml(const std::string& path) {
   InjectedTruth t;
   try {
     const YAML::Node y = YAML::Load(detail::read_small_file(path));
-    auto v3 = [](const YAML::Node& n) { return Vec3(n[0].as<double>(), n[1].as<double>(), n[2].as<double>()); };
+    auto v3 = [](const YAML::Node& n) {
+      return Vec3(n[0].as<double>(), n[1].as<double>(), n[2].as<double>());
+    };
     t.scenario = y["scenario"].as<std::string>();
     t.seed = y["seed"].as<std::uint64_t>();
     t.trial = y["trial"].as<std::uint64_t>();
@@ -452,7 +489,8 @@ InjectedTruth read_injected_yaml(const std::string& path) {
   return t;
 }
 
-std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const calib::Estimate& e, int axis) {
+std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const calib::Estimate& e,
+                                                   int axis) {
   const Mat3& M = t.linear.M;
   const Vec3& b = t.linear.b_mps2;
   if (axis < 0)
@@ -461,20 +499,29 @@ std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const
       static const std::regex re("^axis ([0-2])\\b.*");
       if (std::regex_match(note, m, re)) axis = std::stoi(m[1].str());
     }
-  const auto letter = [](char c) { return c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : (c >= '0' && c <= '2') ? c - '0' : -1; };
+  const auto letter = [](char c) {
+    return c == 'x' ? 0 : c == 'y' ? 1 : c == 'z' ? 2 : (c >= '0' && c <= '2') ? c - '0' : -1;
+  };
   std::vector<std::optional<double>> out;
   for (const auto& n : e.names) {
     std::optional<double> v;
     std::smatch m;
     static const std::regex re_M("^M([0-2])([0-2])$"), re_b("^b([0-2])$"), re_gain("^gain([0-2])$"),
         re_kb("^(k|b|alpha)_([xyz])$"), re_K("^(K0|K1|K2|K3|Kip|Kio)_([xyz0-2])$");
-    if (std::regex_match(n, m, re_M)) v = M(std::stoi(m[1].str()), std::stoi(m[2].str()));
-    else if (std::regex_match(n, m, re_b)) v = b(std::stoi(m[1].str()));
-    else if (std::regex_match(n, m, re_gain)) v = t.intrinsic.gain(std::stoi(m[1].str()));
-    else if (n == "angle_xy") v = t.intrinsic.angle_xy_rad;
-    else if (n == "angle_xz") v = t.intrinsic.angle_xz_rad;
-    else if (n == "angle_yz") v = t.intrinsic.angle_yz_rad;
-    else if ((n == "k" || n == "b") && axis >= 0) v = n == "k" ? M(axis, axis) : b(axis);
+    if (std::regex_match(n, m, re_M))
+      v = M(std::stoi(m[1].str()), std::stoi(m[2].str()));
+    else if (std::regex_match(n, m, re_b))
+      v = b(std::stoi(m[1].str()));
+    else if (std::regex_match(n, m, re_gain))
+      v = t.intrinsic.gain(std::stoi(m[1].str()));
+    else if (n == "angle_xy")
+      v = t.intrinsic.angle_xy_rad;
+    else if (n == "angle_xz")
+      v = t.intrinsic.angle_xz_rad;
+    else if (n == "angle_yz")
+      v = t.intrinsic.angle_yz_rad;
+    else if ((n == "k" || n == "b") && axis >= 0)
+      v = n == "k" ? M(axis, axis) : b(axis);
     else if (std::regex_match(n, m, re_kb)) {
       // planar_four: axis i with its plane partner j (the other named axis of the estimate)
       const int i = letter(m[2].str()[0]);
@@ -482,19 +529,28 @@ std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const
       for (const auto& o : e.names)
         if (o.size() == 3 && o.rfind("k_", 0) == 0 && letter(o[2]) != i) j = letter(o[2]);
       const std::string what = m[1].str();
-      if (what == "b") v = b(i);
-      else if (j >= 0 && what == "k") v = std::hypot(M(i, i), M(i, j));
-      else if (j >= 0) v = std::atan2(M(i, j), M(i, i));
+      if (what == "b")
+        v = b(i);
+      else if (j >= 0 && what == "k")
+        v = std::hypot(M(i, i), M(i, j));
+      else if (j >= 0)
+        v = std::atan2(M(i, j), M(i, i));
     } else if (std::regex_match(n, m, re_K)) {
       const int i = letter(m[2].str()[0]);
       const std::string what = m[1].str();
       const double K1 = M.row(i).norm();
-      if (what == "K0") v = b(i);
-      else if (what == "K1") v = K1;
-      else if (what == "K2") v = t.K2_per_mps2(i);
-      else if (what == "K3") v = t.K3_per_mps2sq(i);
-      else if (what == "Kip") v = t.Kip_per_mps2(i);
-      else if (what == "Kio") v = t.Kio_per_mps2(i);
+      if (what == "K0")
+        v = b(i);
+      else if (what == "K1")
+        v = K1;
+      else if (what == "K2")
+        v = t.K2_per_mps2(i);
+      else if (what == "K3")
+        v = t.K3_per_mps2sq(i);
+      else if (what == "Kip")
+        v = t.Kip_per_mps2(i);
+      else if (what == "Kio")
+        v = t.Kio_per_mps2(i);
     }
     out.push_back(v);
   }

@@ -1,8 +1,7 @@
 #include "accelbench/study/io/trials_csv.hpp"
 
-#include <unistd.h>
-
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -130,12 +129,14 @@ double parse_num(const std::string& s, const std::string& where) {
 
 }  // namespace
 
-std::uint64_t read_trials_csv(const std::string& path, const std::function<void(const TrialResult&)>& on_trial) {
+std::uint64_t read_trials_csv(const std::string& path,
+                              const std::function<void(const TrialResult&)>& on_trial) {
   std::ifstream in(path);
   if (!in) throw Error("cannot read '" + path + "'");
   std::string line;
   if (!std::getline(in, line) || line != kTrialsCsvHeader)
-    throw Error("'" + path + "' line 1: not a trials.csv header (expected '" + std::string(kTrialsCsvHeader) + "')");
+    throw Error("'" + path + "' line 1: not a trials.csv header (expected '" + std::string(kTrialsCsvHeader) +
+                "')");
   std::uint64_t lineno = 1, count = 0;
   TrialResult cur;
   bool have = false;
@@ -147,7 +148,8 @@ std::uint64_t read_trials_csv(const std::string& path, const std::function<void(
     if (f.size() != 11) throw Error(fmt::format("{}: {} fields, expected 11", where, f.size()));
     char* end = nullptr;
     const std::uint64_t trial = std::strtoull(f[0].c_str(), &end, 10);
-    if (f[0].empty() || end != f[0].c_str() + f[0].size()) throw Error(where + ": trial '" + f[0] + "' is not an index");
+    if (f[0].empty() || end != f[0].c_str() + f[0].size())
+      throw Error(where + ": trial '" + f[0] + "' is not an index");
     if (have && trial != cur.trial) {
       if (trial < cur.trial) throw Error(fmt::format("{}: trial {} after trial {}", where, trial, cur.trial));
       on_trial(cur);
@@ -192,14 +194,13 @@ std::uint64_t read_trials_csv(const std::string& path, const std::function<void(
   return count;
 }
 
-
 std::uint64_t truncate_to_whole_trials(const std::string& trials_path, std::uint64_t trial_begin) {
   std::ifstream in(trials_path, std::ios::binary);
   std::string line;
   bool have_header = false;
-  std::uint64_t keep = 0;          // byte offset to cut at
-  std::uint64_t offset = 0;        // of the current line
-  std::uint64_t block_start = 0;   // offset of the first row of the current trial
+  std::uint64_t keep = 0;         // byte offset to cut at
+  std::uint64_t offset = 0;       // of the current line
+  std::uint64_t block_start = 0;  // offset of the first row of the current trial
   bool in_block = false;
   std::uint64_t current = 0, whole = 0;
   std::size_t line_no = 0;
@@ -225,13 +226,14 @@ std::uint64_t truncate_to_whole_trials(const std::string& trials_path, std::uint
       id = std::stoull(line.substr(0, comma), &used);
       if (comma == std::string::npos || used != comma) throw std::invalid_argument("id");
     } catch (const std::exception&) {
-      throw Error(trials_path + ":" + std::to_string(line_no) + ": malformed row (no trial index): '" + line.substr(0, 80) + "'");
+      throw Error(trials_path + ":" + std::to_string(line_no) + ": malformed row (no trial index): '" +
+                  line.substr(0, 80) + "'");
     }
     if (!in_block || id != current) {
       const std::uint64_t expect = trial_begin + (in_block ? whole + 1 : 0);
       if (id != expect)
-        throw Error(trials_path + ":" + std::to_string(line_no) + ": trial " + std::to_string(id) + " where " +
-                    std::to_string(expect) + " was expected (rows of one study, in trial order)");
+        throw Error(trials_path + ":" + std::to_string(line_no) + ": trial " + std::to_string(id) +
+                    " where " + std::to_string(expect) + " was expected (rows of one study, in trial order)");
       if (in_block) ++whole;  // the previous trial is followed by another: it is whole
       in_block = true;
       current = id;

@@ -1,8 +1,7 @@
 #include "accelbench/study/io/writers.hpp"
 
-#include <fmt/format.h>
-
 #include <fcntl.h>
+#include <fmt/format.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -27,7 +26,8 @@ double field_double(const std::string& path, std::size_t line, const std::string
                 detail::excerpt(s) + "'");
   return v;
 }
-std::int64_t field_int(const std::string& path, std::size_t line, const std::string& name, std::string_view s) {
+std::int64_t field_int(const std::string& path, std::size_t line, const std::string& name,
+                       std::string_view s) {
   std::int64_t v = 0;
   if (detail::parse_integer(s, v) != detail::NumberStatus::ok)
     throw Error(path + ":" + std::to_string(line) + ": field " + name + " is not an integer: '" +
@@ -57,8 +57,8 @@ void read_csv_with_header(const std::string& path, const std::string& header, F&
       continue;
     }
     if (f.size() != want.size())
-      throw Error(path + ":" + std::to_string(n) + ": expected " + std::to_string(want.size()) + " fields, got " +
-                  std::to_string(f.size()));
+      throw Error(path + ":" + std::to_string(n) + ": expected " + std::to_string(want.size()) +
+                  " fields, got " + std::to_string(f.size()));
     row(n, f, want);
   }
   if (!have_header) throw Error(path + ": empty file (expected the header '" + header + "')");
@@ -127,19 +127,22 @@ class StreamedFile {
 }  // namespace
 
 std::string euroc_csv(const model::Readings& r, const std::vector<Vec3>* omega) {
-  if (omega && omega->size() != r.size()) throw Error("euroc_csv: gyro column count differs from the readings");
+  if (omega && omega->size() != r.size())
+    throw Error("euroc_csv: gyro column count differs from the readings");
   std::string s = std::string(kEurocHeader) + "\n";
   s.reserve(s.size() + r.size() * 110);
   for (std::size_t k = 0; k < r.size(); ++k) {
     const Vec3 w = omega ? (*omega)[k] : Vec3::Zero();
     const Vec3& a = r.y_mps2[k];
-    s += fmt::format("{},{},{},{},{},{},{}\n", r.t_ns[k], num(w(0)), num(w(1)), num(w(2)), num(a(0)), num(a(1)), num(a(2)));
+    s += fmt::format("{},{},{},{},{},{},{}\n", r.t_ns[k], num(w(0)), num(w(1)), num(w(2)), num(a(0)),
+                     num(a(1)), num(a(2)));
   }
   return s;
 }
 
 void write_euroc_file(const std::string& path, const model::Readings& r, const std::vector<Vec3>* omega) {
-  if (omega && omega->size() != r.size()) throw Error("write_euroc_file: gyro column count differs from the readings");
+  if (omega && omega->size() != r.size())
+    throw Error("write_euroc_file: gyro column count differs from the readings");
   StreamedFile out(path);
   auto& b = out.buffer();
   fmt::format_to(std::back_inserter(b), "{}\n", kEurocHeader);
@@ -147,7 +150,8 @@ void write_euroc_file(const std::string& path, const model::Readings& r, const s
     const Vec3 w = omega ? (*omega)[k] : Vec3::Zero();
     const Vec3& a = r.y_mps2[k];
     // {} is the shortest text that reads back to the same double, as num() in euroc_csv
-    fmt::format_to(std::back_inserter(b), "{},{},{},{},{},{},{}\n", r.t_ns[k], w(0), w(1), w(2), a(0), a(1), a(2));
+    fmt::format_to(std::back_inserter(b), "{},{},{},{},{},{},{}\n", r.t_ns[k], w(0), w(1), w(2), a(0), a(1),
+                   a(2));
     out.maybe_flush();
   }
   out.commit();
@@ -170,19 +174,21 @@ std::vector<Vec3> ideal_rate_at_samples(const model::Readings& r, const sim::Tra
 std::string truth_csv(const sim::Trajectory& t, const model::TemperatureProfile& temperature) {
   const auto& m = t.motion;
   const std::size_t n = m.size();
-  if (t.q_WB.size() != n || t.pose.size() != n || t.is_static.size() != n || m.omega_B_radps.size() != n || m.alpha_B_radps2.size() != n)
+  if (t.q_WB.size() != n || t.pose.size() != n || t.is_static.size() != n || m.omega_B_radps.size() != n ||
+      m.alpha_B_radps2.size() != n)
     throw Error("truth_csv: trajectory columns have different lengths");
   std::string s = std::string(kTruthHeader) + "\n";
   s.reserve(s.size() + n * 260);
   for (std::size_t k = 0; k < n; ++k) {
     const std::int64_t t_ns = m.t0_ns + static_cast<std::int64_t>(k) * m.dt_ns;
-    const double theta = m.temperature_c.size() == n ? m.temperature_c[k]
-                                                     : model::temperature_at(temperature, units::ns_to_s(t_ns - m.t0_ns));
+    const double theta = m.temperature_c.size() == n
+                             ? m.temperature_c[k]
+                             : model::temperature_at(temperature, units::ns_to_s(t_ns - m.t0_ns));
     const Quat& q = t.q_WB[k];
     const Vec3 &w = m.omega_B_radps[k], &a = m.alpha_B_radps2[k], &f = m.f_B_mps2[k];
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t_ns, num(q.w()), num(q.x()), num(q.y()), num(q.z()), num(w(0)),
-                     num(w(1)), num(w(2)), num(a(0)), num(a(1)), num(a(2)), num(f(0)), num(f(1)), num(f(2)), num(theta), t.pose[k],
-                     int(t.is_static[k] != 0));
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t_ns, num(q.w()), num(q.x()),
+                     num(q.y()), num(q.z()), num(w(0)), num(w(1)), num(w(2)), num(a(0)), num(a(1)), num(a(2)),
+                     num(f(0)), num(f(1)), num(f(2)), num(theta), t.pose[k], int(t.is_static[k] != 0));
   }
   return s;
 }
@@ -197,18 +203,23 @@ std::size_t TruthTable::nearest(std::int64_t t) const {
 
 TruthTable read_truth_csv(const std::string& path) {
   TruthTable tt;
-  read_csv_with_header(path, kTruthHeader, [&](std::size_t line, const std::vector<std::string_view>& f, const std::vector<std::string>& names) {
-    const std::int64_t t = field_int(path, line, names[0], f[0]);
-    if (!tt.t_ns.empty() && t <= tt.t_ns.back())
-      throw Error(path + ":" + std::to_string(line) + ": field t_ns: timestamps must increase (" + detail::excerpt(f[0]) + " after " + std::to_string(tt.t_ns.back()) + ")");
-    double v[13];
-    for (int i = 0; i < 13; ++i) v[i] = field_double(path, line, names[static_cast<std::size_t>(1 + i)], f[static_cast<std::size_t>(1 + i)]);
-    tt.t_ns.push_back(t);
-    tt.q_WB.push_back(Quat(v[0], v[1], v[2], v[3]).normalized());
-    tt.f_B_mps2.push_back(Vec3(v[10], v[11], v[12]));
-    tt.pose.push_back(static_cast<int>(field_int(path, line, names[15], f[15])));
-    tt.is_static.push_back(static_cast<std::uint8_t>(field_int(path, line, names[16], f[16]) != 0));
-  });
+  read_csv_with_header(
+      path, kTruthHeader,
+      [&](std::size_t line, const std::vector<std::string_view>& f, const std::vector<std::string>& names) {
+        const std::int64_t t = field_int(path, line, names[0], f[0]);
+        if (!tt.t_ns.empty() && t <= tt.t_ns.back())
+          throw Error(path + ":" + std::to_string(line) + ": field t_ns: timestamps must increase (" +
+                      detail::excerpt(f[0]) + " after " + std::to_string(tt.t_ns.back()) + ")");
+        double v[13];
+        for (int i = 0; i < 13; ++i)
+          v[i] = field_double(path, line, names[static_cast<std::size_t>(1 + i)],
+                              f[static_cast<std::size_t>(1 + i)]);
+        tt.t_ns.push_back(t);
+        tt.q_WB.push_back(Quat(v[0], v[1], v[2], v[3]).normalized());
+        tt.f_B_mps2.push_back(Vec3(v[10], v[11], v[12]));
+        tt.pose.push_back(static_cast<int>(field_int(path, line, names[15], f[15])));
+        tt.is_static.push_back(static_cast<std::uint8_t>(field_int(path, line, names[16], f[16]) != 0));
+      });
   if (tt.size() == 0) throw Error(path + ": no truth rows");
   return tt;
 }
@@ -217,25 +228,31 @@ std::string schedule_csv(const sim::NominalSchedule& nominal) {
   std::string s = std::string(kScheduleHeader) + "\n";
   for (std::size_t k = 0; k < nominal.poses.size(); ++k) {
     const auto& p = nominal.poses[k];
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", k, num(p.up_B(0)), num(p.up_B(1)), num(p.up_B(2)), num(p.q_WB.w()), num(p.q_WB.x()),
-                     num(p.q_WB.y()), num(p.q_WB.z()), p.dwell_start_ns, p.dwell_end_ns);
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", k, num(p.up_B(0)), num(p.up_B(1)), num(p.up_B(2)),
+                     num(p.q_WB.w()), num(p.q_WB.x()), num(p.q_WB.y()), num(p.q_WB.z()), p.dwell_start_ns,
+                     p.dwell_end_ns);
   }
   return s;
 }
 
 std::vector<calib::NominalWindow> read_schedule_csv(const std::string& path) {
   std::vector<calib::NominalWindow> w;
-  read_csv_with_header(path, kScheduleHeader, [&](std::size_t line, const std::vector<std::string_view>& f, const std::vector<std::string>& names) {
-    calib::NominalWindow nw;
-    nw.up_B = Vec3(field_double(path, line, names[1], f[1]), field_double(path, line, names[2], f[2]), field_double(path, line, names[3], f[3]));
-    if (std::abs(nw.up_B.norm() - 1.0) > 0.01)
-      throw Error(path + ":" + std::to_string(line) + ": fields up_x,up_y,up_z: not a unit vector (norm " + num(nw.up_B.norm()) + ")");
-    nw.up_B.normalize();
-    nw.start_ns = field_int(path, line, names[8], f[8]);
-    nw.end_ns = field_int(path, line, names[9], f[9]);
-    if (nw.end_ns < nw.start_ns) throw Error(path + ":" + std::to_string(line) + ": field dwell_end_ns is before dwell_start_ns");
-    w.push_back(nw);
-  });
+  read_csv_with_header(
+      path, kScheduleHeader,
+      [&](std::size_t line, const std::vector<std::string_view>& f, const std::vector<std::string>& names) {
+        calib::NominalWindow nw;
+        nw.up_B = Vec3(field_double(path, line, names[1], f[1]), field_double(path, line, names[2], f[2]),
+                       field_double(path, line, names[3], f[3]));
+        if (std::abs(nw.up_B.norm() - 1.0) > 0.01)
+          throw Error(path + ":" + std::to_string(line) +
+                      ": fields up_x,up_y,up_z: not a unit vector (norm " + num(nw.up_B.norm()) + ")");
+        nw.up_B.normalize();
+        nw.start_ns = field_int(path, line, names[8], f[8]);
+        nw.end_ns = field_int(path, line, names[9], f[9]);
+        if (nw.end_ns < nw.start_ns)
+          throw Error(path + ":" + std::to_string(line) + ": field dwell_end_ns is before dwell_start_ns");
+        w.push_back(nw);
+      });
   if (w.empty()) throw Error(path + ": the schedule has no poses");
   return w;
 }

@@ -138,17 +138,21 @@ Script gnuplot_script(const Figure& figure, const std::string& stem) {
     body += p.key == "off" ? std::string("set key off\n") : "set key " + p.key + "\n";
     if (p.logx) body += "set logscale x\n";
     if (p.logy) body += "set logscale y\n";
-    body += p.xrange ? fmt::format("set xrange [{}:{}]\n", num(p.xrange->first), num(p.xrange->second)) : std::string("set xrange [*:*]\n");
-    body += p.yrange ? fmt::format("set yrange [{}:{}]\n", num(p.yrange->first), num(p.yrange->second)) : std::string("set yrange [*:*]\n");
+    body += p.xrange ? fmt::format("set xrange [{}:{}]\n", num(p.xrange->first), num(p.xrange->second))
+                     : std::string("set xrange [*:*]\n");
+    body += p.yrange ? fmt::format("set yrange [{}:{}]\n", num(p.yrange->first), num(p.yrange->second))
+                     : std::string("set yrange [*:*]\n");
     int obj = 1;
     for (const Shade& s : p.shades)
-      body += fmt::format("set object {} rect from {}, graph 0 to {}, graph 1 behind fc rgb {} fs solid 0.6 noborder\n", obj++, num(s.x0),
-                          num(s.x1), quote(s.color));
+      body += fmt::format(
+          "set object {} rect from {}, graph 0 to {}, graph 1 behind fc rgb {} fs solid 0.6 noborder\n",
+          obj++, num(s.x0), num(s.x1), quote(s.color));
     std::vector<std::string> items;
     for (const Histogram& h : p.histograms) {
       const Bins b = bin(h);
       for (std::size_t i = 0; i < b.heights.size(); ++i)
-        dat += num(0.5 * (b.edges[i] + b.edges[i + 1])) + " " + num(b.heights[i]) + " " + num(b.edges[i + 1] - b.edges[i]) + "\n";
+        dat += num(0.5 * (b.edges[i] + b.edges[i + 1])) + " " + num(b.heights[i]) + " " +
+               num(b.edges[i + 1] - b.edges[i]) + "\n";
       if (b.heights.empty()) dat += "NaN NaN NaN\n";
       dat += "\n\n";
       items.push_back(fmt::format("{} index {} using 1:2:3 with boxes lc rgb {} title {}", quote(dat_name),
@@ -178,7 +182,8 @@ Script gnuplot_script(const Figure& figure, const std::string& stem) {
   }
   if (n_panels > 1) body += "unset multiplot\n";
 
-  const int height = figure.height_px > 0 ? figure.height_px : 420 * static_cast<int>(std::max<std::size_t>(1, n_panels));
+  const int height =
+      figure.height_px > 0 ? figure.height_px : 420 * static_cast<int>(std::max<std::size_t>(1, n_panels));
   std::string script = "# " + comment_text(figure.title.empty() ? stem : plain_text(figure.title)) + "\n";
   script += "# data: " + comment_text(dat_name) + " (one block per data set, addressed by index)\n";
   script += fmt::format("if (!exists('png_out')) png_out = {}\n", quote(stem + ".png"));
@@ -207,10 +212,12 @@ Result render(const Figure& figure, const std::string& base) {
 
   if (!gnuplot_available()) {
     res.message = "gnuplot not found on PATH: wrote " + gp_path + " and " + dat_path +
-                  " but no PNG/SVG (install gnuplot and run `gnuplot " + gp_name + "` in " + dir.string() + ")";
+                  " but no PNG/SVG (install gnuplot and run `gnuplot " + gp_name + "` in " + dir.string() +
+                  ")";
     return res;
   }
-  const std::string png_final = (dir / (stem + ".png")).string(), svg_final = (dir / (stem + ".svg")).string();
+  const std::string png_final = (dir / (stem + ".png")).string(),
+                    svg_final = (dir / (stem + ".svg")).string();
   const std::string png_tmp = temp_path_for(png_final), svg_tmp = temp_path_for(svg_final);
   // gnuplot runs in dir (the script names its files relative to it), by argv: no shell sees
   // the file names.

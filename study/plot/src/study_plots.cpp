@@ -7,10 +7,10 @@
 #include <fstream>
 #include <map>
 
-#include "accelbench/model/types.hpp"
-#include "accelbench/study/plot/plot.hpp"
-#include "accelbench/study/io/trials_csv.hpp"
 #include "accelbench/calib/parameters.hpp"
+#include "accelbench/model/types.hpp"
+#include "accelbench/study/io/trials_csv.hpp"
+#include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/sys/quote.hpp"
 
 namespace accelbench::study {
@@ -118,7 +118,8 @@ std::vector<std::string> write_study_plots(const std::string& dir, const nlohman
     plot::Figure f;
     f.width_px = 900;
     plot::Panel panel;
-    panel.title = fmt::format("tilt error per pose, trial {}: raw readings and after calibration", tilt.trial);
+    panel.title =
+        fmt::format("tilt error per pose, trial {}: raw readings and after calibration", tilt.trial);
     panel.xlabel = "pose";
     panel.ylabel = "tilt error (deg)";
     panel.logy = true;

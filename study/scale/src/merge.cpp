@@ -1,5 +1,4 @@
 #include "accelbench/study/scale/merge.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 
 #include <fmt/format.h>
 
@@ -10,6 +9,7 @@
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/engine/summary.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 
 namespace accelbench::study {
 
@@ -46,8 +46,11 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
     s.dir = d;
     s.summary = read_summary(sp.string());
     const auto& j = s.summary;
-    for (const char* k : {"complete", "seed", "trials", "trials_requested", "accelbench_version", "scenario", "methods"})
-      if (!j.contains(k)) throw Error(fmt::format("merge: {} has no '{}' (not a summary.json of accelbench run)", sp.string(), k));
+    for (const char* k :
+         {"complete", "seed", "trials", "trials_requested", "accelbench_version", "scenario", "methods"})
+      if (!j.contains(k))
+        throw Error(
+            fmt::format("merge: {} has no '{}' (not a summary.json of accelbench run)", sp.string(), k));
     if (j.contains("shard")) {
       s.index = j["shard"].at("index").get<int>();
       s.count = j["shard"].at("count").get<int>();
@@ -56,9 +59,10 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
     s.begin = j.contains("shard") ? j["shard"].at("trial_begin").get<std::uint64_t>() : 0;
     s.end = j.contains("shard") ? j["shard"].at("trial_end").get<std::uint64_t>() : req;
     if (!j["complete"].get<bool>())
-      failed.push_back(fmt::format("{}: incomplete ({} of {} trials; it failed or was interrupted)", s.label(),
-                                   j["trials"].get<std::uint64_t>(), s.end - s.begin));
-    if (!fs::exists(fs::path(d) / "trials.csv")) failed.push_back(fmt::format("{}: no trials.csv", s.label()));
+      failed.push_back(fmt::format("{}: incomplete ({} of {} trials; it failed or was interrupted)",
+                                   s.label(), j["trials"].get<std::uint64_t>(), s.end - s.begin));
+    if (!fs::exists(fs::path(d) / "trials.csv"))
+      failed.push_back(fmt::format("{}: no trials.csv", s.label()));
     shards.push_back(std::move(s));
   }
   if (!failed.empty()) {
@@ -68,10 +72,11 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
   }
   const Shard& ref = shards.front();
   for (const auto& s : shards) {
-    const auto differ = [&](const char* what, const nlohmann::ordered_json& a, const nlohmann::ordered_json& b) {
+    const auto differ = [&](const char* what, const nlohmann::ordered_json& a,
+                            const nlohmann::ordered_json& b) {
       if (a != b)
-        throw Error(fmt::format("merge: {} and {} have different {}: {} vs {}", ref.label(), s.label(), what, show(a),
-                                show(b)));
+        throw Error(fmt::format("merge: {} and {} have different {}: {} vs {}", ref.label(), s.label(), what,
+                                show(a), show(b)));
     };
     differ("accelbench versions", ref.summary["accelbench_version"], s.summary["accelbench_version"]);
     differ("seeds", ref.summary["seed"], s.summary["seed"]);
@@ -82,18 +87,19 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
       const auto& b = s.summary["scenario"];
       const auto diff = nlohmann::json::diff(nlohmann::json(a), nlohmann::json(b));
       if (!diff.empty()) key = diff[0].value("path", "?");
-      throw Error(fmt::format("merge: {} and {} are of different scenarios (first difference at {})", ref.label(),
-                              s.label(), key));
+      throw Error(fmt::format("merge: {} and {} are of different scenarios (first difference at {})",
+                              ref.label(), s.label(), key));
     }
     if (s.count != ref.count)
-      throw Error(fmt::format("merge: {} and {} have different shard counts ({} vs {})", ref.label(), s.label(),
-                              ref.count, s.count));
+      throw Error(fmt::format("merge: {} and {} have different shard counts ({} vs {})", ref.label(),
+                              s.label(), ref.count, s.count));
   }
   std::map<int, const Shard*> by_index;
   for (const auto& s : shards) {
     auto [it, fresh] = by_index.emplace(s.index, &s);
     if (!fresh)
-      throw Error(fmt::format("merge: shard {}/{} given twice: {} and {}", s.index, s.count, it->second->dir, s.dir));
+      throw Error(
+          fmt::format("merge: shard {}/{} given twice: {} and {}", s.index, s.count, it->second->dir, s.dir));
   }
   std::string missing;
   for (int i = 1; i <= ref.count; ++i)
@@ -122,8 +128,8 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
       std::uint64_t expect = s->begin;
       const std::uint64_t n = read_trials_csv(csv, [&](const TrialResult& t) {
         if (t.trial != expect)
-          throw Error(fmt::format("merge: {} trials.csv has trial {} where trial {} was expected", s->label(), t.trial,
-                                  expect));
+          throw Error(fmt::format("merge: {} trials.csv has trial {} where trial {} was expected", s->label(),
+                                  t.trial, expect));
         ++expect;
         out.write(t);
         acc.add(t);

@@ -1,5 +1,4 @@
 #include "accelbench/study/scale/regress.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 
 #include <fmt/format.h>
 
@@ -10,8 +9,9 @@
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
@@ -44,8 +44,8 @@ nlohmann::ordered_json baseline_entry(const nlohmann::ordered_json& s) {
   return e;
 }
 
-RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline, const nlohmann::ordered_json& current,
-                                    double sigma) {
+RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline,
+                                    const nlohmann::ordered_json& current, double sigma) {
   RegressResult r;
   r.current = current;
   const auto& bs = baseline.at("scenarios");
@@ -59,10 +59,11 @@ RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline, cons
     const auto& base = bs[sc];
     const double N = base.at("trials").get<double>();
     if (cur.at("trials") != base.at("trials") || cur.at("seed") != base.at("seed"))
-      throw Error(fmt::format("regress: scenario '{}' ran {} trials with seed {}, the baseline has {} trials, seed {} "
-                              "(run with the baseline's, or --update)",
-                              sc, cur.at("trials").dump(), cur.at("seed").dump(), base.at("trials").dump(),
-                              base.at("seed").dump()));
+      throw Error(fmt::format(
+          "regress: scenario '{}' ran {} trials with seed {}, the baseline has {} trials, seed {} "
+          "(run with the baseline's, or --update)",
+          sc, cur.at("trials").dump(), cur.at("seed").dump(), base.at("trials").dump(),
+          base.at("seed").dump()));
     for (const auto& [m, bm] : base.at("methods").items()) {
       if (!cur.at("methods").contains(m)) {
         r.worse.push_back({sc, m, "", "method missing", 0, 0, 0});
@@ -89,22 +90,24 @@ RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline, cons
         const double b0 = num(bp, "mean_error"), b = num(cp, "mean_error"), sd0 = num(bp, "sd_error");
         if (std::isfinite(b0) && std::isfinite(sd0)) {
           const double allowed = std::abs(b0) + sigma * sd0 / std::sqrt(std::max(n_ok, 1.0));
-          if (!(std::abs(b) <= allowed)) r.worse.push_back({sc, m, pn, "|bias|", std::abs(b0), std::abs(b), allowed});
+          if (!(std::abs(b) <= allowed))
+            r.worse.push_back({sc, m, pn, "|bias|", std::abs(b0), std::abs(b), allowed});
         }
       }
     }
   }
   r.ok = r.worse.empty();
   if (r.ok) {
-    r.table = fmt::format("regress: {} parameter(s) compared, nothing worse than {} sampling SE\n", compared, sigma);
-  } else {
-    r.table = fmt::format("regress: {} figure(s) worse than the baseline by more than {} sampling SE:\n", r.worse.size(),
+    r.table = fmt::format("regress: {} parameter(s) compared, nothing worse than {} sampling SE\n", compared,
                           sigma);
-    r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12} {:>12} {:>12}\n", "scenario", "method", "parameter",
-                           "metric", "baseline", "current", "allowed");
+  } else {
+    r.table = fmt::format("regress: {} figure(s) worse than the baseline by more than {} sampling SE:\n",
+                          r.worse.size(), sigma);
+    r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12} {:>12} {:>12}\n", "scenario", "method",
+                           "parameter", "metric", "baseline", "current", "allowed");
     for (const auto& w : r.worse)
-      r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12.5g} {:>12.5g} {:>12.5g}\n", w.scenario, w.method,
-                             w.parameter, w.metric, w.baseline, w.current, w.allowed);
+      r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12.5g} {:>12.5g} {:>12.5g}\n", w.scenario,
+                             w.method, w.parameter, w.metric, w.baseline, w.current, w.allowed);
   }
   return r;
 }
@@ -116,11 +119,13 @@ RegressResult run_regress(const RegressOptions& o) {
   const bool have_baseline = fs::exists(o.baseline_path);
   if (have_baseline) {
     baseline = read_summary(o.baseline_path);
-    if (!baseline.contains("scenarios")) throw Error("regress: '" + o.baseline_path + "' has no 'scenarios' (not a baseline)");
+    if (!baseline.contains("scenarios"))
+      throw Error("regress: '" + o.baseline_path + "' has no 'scenarios' (not a baseline)");
   } else if (!o.update) {
     throw Error("regress: baseline '" + o.baseline_path + "' does not exist (create it with --update)");
   }
-  const std::string out = o.out_dir.empty() ? (fs::temp_directory_path() / "accelbench-regress").string() : o.out_dir;
+  const std::string out =
+      o.out_dir.empty() ? (fs::temp_directory_path() / "accelbench-regress").string() : o.out_dir;
   nlohmann::ordered_json current = nlohmann::ordered_json::object();
   // Consent for every study before any runs.
   for (const auto& path : o.scenarios)
@@ -156,17 +161,20 @@ RegressResult run_regress(const RegressOptions& o) {
     nlohmann::ordered_json b;
     b["accelbench_regression_baseline"] = 1;
     b["accelbench_version"] = version();
-    b["rule"] = "worse when rmse > rmse0 (1 + sigma/sqrt(2N)), |bias| > |bias0| + sigma sd0/sqrt(N), "
-                "failures > f0 + sigma sqrt(N p (1-p)) with p = max(f0,1)/N";
+    b["rule"] =
+        "worse when rmse > rmse0 (1 + sigma/sqrt(2N)), |bias| > |bias0| + sigma sd0/sqrt(N), "
+        "failures > f0 + sigma sqrt(N p (1-p)) with p = max(f0,1)/N";
     b["scenarios"] = current;
     if (have_baseline)  // keep scenarios this run did not touch
       for (const auto& [k, v] : baseline["scenarios"].items())
         if (!b["scenarios"].contains(k)) b["scenarios"][k] = v;
-    if (fs::path(o.baseline_path).has_parent_path()) fs::create_directories(fs::path(o.baseline_path).parent_path());
+    if (fs::path(o.baseline_path).has_parent_path())
+      fs::create_directories(fs::path(o.baseline_path).parent_path());
     write_file_atomic(o.baseline_path, b.dump(2) + "\n");
     RegressResult r;
     r.current = current;
-    r.table = fmt::format("regress: baseline written to {} ({} scenario(s))\n", o.baseline_path, current.size());
+    r.table =
+        fmt::format("regress: baseline written to {} ({} scenario(s))\n", o.baseline_path, current.size());
     return r;
   }
   return compare_with_baseline(baseline, current, o.sigma);

@@ -8,10 +8,10 @@
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 
 namespace accelbench::study {
 
@@ -20,10 +20,13 @@ namespace fs = std::filesystem;
 ResumePoint read_resume_point(const std::string& dir) {
   const std::string path = (fs::path(dir) / "summary.json").string();
   if (!fs::exists(path))
-    throw Error("--resume " + dir + ": no summary.json there (the directory of an interrupted `accelbench run --out DIR` is expected)");
+    throw Error(
+        "--resume " + dir +
+        ": no summary.json there (the directory of an interrupted `accelbench run --out DIR` is expected)");
   const nlohmann::ordered_json s = read_summary(path);
   const auto need = [&](const char* key) -> const nlohmann::ordered_json& {
-    if (!s.is_object() || !s.contains(key)) throw Error("--resume: '" + path + "' has no key '" + key + "'; not a run summary");
+    if (!s.is_object() || !s.contains(key))
+      throw Error("--resume: '" + path + "' has no key '" + key + "'; not a run summary");
     return s[key];
   };
   ResumePoint p;
@@ -69,7 +72,8 @@ ResumePoint read_resume_point(const std::string& dir) {
   return p;
 }
 
-void write_run_input(const std::string& dir, const std::string& scenario_path, const std::vector<std::string>& sets) {
+void write_run_input(const std::string& dir, const std::string& scenario_path,
+                     const std::vector<std::string>& sets) {
   nlohmann::json j;
   j["scenario_path"] = scenario_path;
   j["scenario_text"] = read_file(scenario_path);
@@ -77,6 +81,5 @@ void write_run_input(const std::string& dir, const std::string& scenario_path, c
   fs::create_directories(dir);
   write_file_atomic((fs::path(dir) / "run_input.json").string(), j.dump(1) + "\n");
 }
-
 
 }  // namespace accelbench::study

@@ -56,18 +56,21 @@ ShardSpec shard_from_slurm_env(const EnvLookup& env) {
   if (!id_text) {
     const auto job = env("SLURM_JOB_ID");
     if (job)
-      throw Error(fmt::format("{}: SLURM_ARRAY_TASK_ID is not set: Slurm job {} is not an array job "
-                              "(submit it with sbatch --array=1-N, or give --shard I/N)",
-                              what, *job));
-    throw Error(fmt::format("{}: SLURM_ARRAY_TASK_ID is not set: not running inside a Slurm job array "
-                            "(submit with sbatch --array=1-N, or give --shard I/N)",
-                            what));
+      throw Error(
+          fmt::format("{}: SLURM_ARRAY_TASK_ID is not set: Slurm job {} is not an array job "
+                      "(submit it with sbatch --array=1-N, or give --shard I/N)",
+                      what, *job));
+    throw Error(
+        fmt::format("{}: SLURM_ARRAY_TASK_ID is not set: not running inside a Slurm job array "
+                    "(submit with sbatch --array=1-N, or give --shard I/N)",
+                    what));
   }
   const auto get_int = [&](const char* name, const std::optional<std::string>& text) {
     if (!text)
-      throw Error(fmt::format("{}: {} is not set although SLURM_ARRAY_TASK_ID={} is (Slurm sets "
-                              "SLURM_ARRAY_TASK_ID, _COUNT and _MIN in every array task)",
-                              what, name, *id_text));
+      throw Error(
+          fmt::format("{}: {} is not set although SLURM_ARRAY_TASK_ID={} is (Slurm sets "
+                      "SLURM_ARRAY_TASK_ID, _COUNT and _MIN in every array task)",
+                      what, name, *id_text));
     const auto v = parse_count(*text);
     if (!v) throw Error(fmt::format("{}: {}='{}' is not a non-negative integer", what, name, *text));
     return *v;
@@ -80,15 +83,17 @@ ShardSpec shard_from_slurm_env(const EnvLookup& env) {
   if (const auto max_text = env("SLURM_ARRAY_TASK_MAX")) {
     const int max = get_int("SLURM_ARRAY_TASK_MAX", max_text);
     if (max != last)
-      throw Error(fmt::format("{}: the array is not contiguous: SLURM_ARRAY_TASK_MIN={} SLURM_ARRAY_TASK_MAX={} "
-                              "but SLURM_ARRAY_TASK_COUNT={} (a stepped or listed --array such as 1-9:2 or "
-                              "1,5,7 leaves a task unable to tell its shard; use --array=A-B)",
-                              what, min, max, count));
+      throw Error(
+          fmt::format("{}: the array is not contiguous: SLURM_ARRAY_TASK_MIN={} SLURM_ARRAY_TASK_MAX={} "
+                      "but SLURM_ARRAY_TASK_COUNT={} (a stepped or listed --array such as 1-9:2 or "
+                      "1,5,7 leaves a task unable to tell its shard; use --array=A-B)",
+                      what, min, max, count));
   }
   if (id < min || id > last)
-    throw Error(fmt::format("{}: SLURM_ARRAY_TASK_ID={} is outside the array {}-{} "
-                            "(SLURM_ARRAY_TASK_MIN={}, SLURM_ARRAY_TASK_COUNT={})",
-                            what, id, min, last, min, count));
+    throw Error(
+        fmt::format("{}: SLURM_ARRAY_TASK_ID={} is outside the array {}-{} "
+                    "(SLURM_ARRAY_TASK_MIN={}, SLURM_ARRAY_TASK_COUNT={})",
+                    what, id, min, last, min, count));
   ShardSpec s;
   s.index = id - min + 1;
   s.count = count;
@@ -137,9 +142,10 @@ void check_directive_value(const std::string& field, const std::string& value) {
   check_line_value(field, value);
   for (char c : value) {
     if (c == ' ' || c == '\t' || c == '\n' || c == '\r' || c == '%' || c == '"' || c == '\'' || c == '\\')
-      throw Error(fmt::format("slurm: {} '{}' contains '{}', which cannot be written into an #SBATCH line "
-                              "(expected no whitespace, quotes, backslash or '%')",
-                              field, value, c == '\n' ? std::string("\\n") : std::string(1, c)));
+      throw Error(
+          fmt::format("slurm: {} '{}' contains '{}', which cannot be written into an #SBATCH line "
+                      "(expected no whitespace, quotes, backslash or '%')",
+                      field, value, c == '\n' ? std::string("\\n") : std::string(1, c)));
   }
 }
 
@@ -177,16 +183,19 @@ void validate(const SlurmStudy& s) {
   if (s.cpus_per_task < 1 || s.cpus_per_task > 4096)
     throw Error(fmt::format("slurm: --cpus-per-task {} (expected 1 to 4096)", s.cpus_per_task));
   if (s.trials && *s.trials < s.shards)
-    throw Error(fmt::format("slurm: --trials {} is fewer than --shards {} (every shard needs at least one trial)",
-                            *s.trials, s.shards));
+    throw Error(
+        fmt::format("slurm: --trials {} is fewer than --shards {} (every shard needs at least one trial)",
+                    *s.trials, s.shards));
   if (!s.partition.empty()) check_directive_value("--partition", s.partition);
   if (!s.time_limit.empty()) {
     // sbatch --time: MM, MM:SS, HH:MM:SS, D-HH, D-HH:MM, D-HH:MM:SS, or UNLIMITED/INFINITE.
-    static const std::regex kTime(R"(^(\d+|\d+:\d+|\d+:\d+:\d+|\d+-\d+|\d+-\d+:\d+|\d+-\d+:\d+:\d+|UNLIMITED|INFINITE)$)");
+    static const std::regex kTime(
+        R"(^(\d+|\d+:\d+|\d+:\d+:\d+|\d+-\d+|\d+-\d+:\d+|\d+-\d+:\d+:\d+|UNLIMITED|INFINITE)$)");
     if (!std::regex_match(s.time_limit, kTime))
-      throw Error(fmt::format("slurm: --time '{}' is not a Slurm time limit (expected MM, MM:SS, HH:MM:SS, "
-                              "D-HH, D-HH:MM or D-HH:MM:SS)",
-                              s.time_limit));
+      throw Error(
+          fmt::format("slurm: --time '{}' is not a Slurm time limit (expected MM, MM:SS, HH:MM:SS, "
+                      "D-HH, D-HH:MM or D-HH:MM:SS)",
+                      s.time_limit));
   }
   if (s.job_name.empty()) throw Error("slurm: the job name is empty");
   check_directive_value("job name", s.job_name);
@@ -204,11 +213,13 @@ std::string slurm_array_script(const SlurmStudy& s) {
   t += fmt::format("#SBATCH --cpus-per-task={}\n", s.cpus_per_task);
   if (!s.time_limit.empty()) t += fmt::format("#SBATCH --time={}\n", s.time_limit);
   t += "set -euo pipefail\n";
-  t += "# --shard slurm takes the shard from SLURM_ARRAY_TASK_ID/_MIN/_COUNT; the task id names its directory.\n";
+  t += "# --shard slurm takes the shard from SLURM_ARRAY_TASK_ID/_MIN/_COUNT; the task id names its "
+       "directory.\n";
   t += "# No figures per shard: they would show a fraction of the trials; merge the study and plot that.\n";
-  t += fmt::format("exec {} run {} --shard slurm --threads {} --no-plots{} --out {}/\"$SLURM_ARRAY_TASK_ID\"\n",
-                   shell_quote(s.accelbench_exe), shell_quote(s.scenario_path), s.cpus_per_task, run_arguments(s),
-                   shell_quote(l.shards_dir));
+  t += fmt::format(
+      "exec {} run {} --shard slurm --threads {} --no-plots{} --out {}/\"$SLURM_ARRAY_TASK_ID\"\n",
+      shell_quote(s.accelbench_exe), shell_quote(s.scenario_path), s.cpus_per_task, run_arguments(s),
+      shell_quote(l.shards_dir));
   return t;
 }
 
@@ -226,21 +237,25 @@ std::string slurm_merge_script(const SlurmStudy& s) {
   if (!s.time_limit.empty()) t += fmt::format("#SBATCH --time={}\n", s.time_limit);
   t += "set -euo pipefail\n";
   t += "shards=()\n";
-  t += fmt::format("for ((i = 1; i <= {}; i++)); do shards+=({}/\"$i\"); done\n", s.shards, shell_quote(l.shards_dir));
-  t += fmt::format("exec {} merge \"${{shards[@]}}\" --out {}\n", shell_quote(s.accelbench_exe), shell_quote(s.out_dir));
+  t += fmt::format("for ((i = 1; i <= {}; i++)); do shards+=({}/\"$i\"); done\n", s.shards,
+                   shell_quote(l.shards_dir));
+  t += fmt::format("exec {} merge \"${{shards[@]}}\" --out {}\n", shell_quote(s.accelbench_exe),
+                   shell_quote(s.out_dir));
   return t;
 }
 
 std::string slurm_submit_script(const SlurmStudy& s) {
   const auto l = slurm_layout(s.out_dir);
   std::string t = "#!/bin/bash\n";
-  t += fmt::format("# Written by `accelbench slurm` (accelbench {}): submits the shard array and the merge job\n",
-                   version());
+  t += fmt::format(
+      "# Written by `accelbench slurm` (accelbench {}): submits the shard array and the merge job\n",
+      version());
   t += "# that runs only when every shard succeeded. Prints both job ids.\n";
   t += "set -euo pipefail\n";
   t += fmt::format("array=$(sbatch --parsable {})\n", shell_quote(l.array_script));
   t += "array=${array%%;*}\n";
-  t += fmt::format("merge=$(sbatch --parsable --dependency=afterok:\"$array\" {})\n", shell_quote(l.merge_script));
+  t += fmt::format("merge=$(sbatch --parsable --dependency=afterok:\"$array\" {})\n",
+                   shell_quote(l.merge_script));
   t += "echo \"array job $array\"\necho \"merge job ${merge%%;*}\"\n";
   return t;
 }
@@ -300,7 +315,8 @@ std::string parse_sbatch_job_id(const std::string& output) {
   if (semi != std::string::npos) line = line.substr(0, semi);
   while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
   if (line.empty() || !parse_count(line))
-    throw Error(fmt::format("sbatch --parsable printed '{}' (expected a job id, e.g. 1234 or 1234;cluster)", output));
+    throw Error(
+        fmt::format("sbatch --parsable printed '{}' (expected a job id, e.g. 1234 or 1234;cluster)", output));
   return line;
 }
 
@@ -321,14 +337,15 @@ std::string submit_one(const std::vector<std::string>& argv) {
 SlurmSubmission submit_slurm(const SlurmLayout& layout, const std::string& sbatch) {
   SlurmSubmission s;
   s.array_job_id = submit_one({sbatch, "--parsable", layout.array_script});
-  s.merge_job_id = submit_one({sbatch, "--parsable", "--dependency=afterok:" + s.array_job_id, layout.merge_script});
+  s.merge_job_id =
+      submit_one({sbatch, "--parsable", "--dependency=afterok:" + s.array_job_id, layout.merge_script});
   return s;
 }
 
 bool SlurmJobRecord::finished() const {
-  static const std::set<std::string> kActive = {"PENDING",    "RUNNING",   "COMPLETING", "CONFIGURING", "SUSPENDED",
-                                                "REQUEUED",   "REQUEUE_FED", "REQUEUE_HOLD", "RESIZING", "SIGNALING",
-                                                "STAGE_OUT",  "STOPPED",   "RESV_DEL_HOLD"};
+  static const std::set<std::string> kActive = {
+      "PENDING",      "RUNNING",  "COMPLETING", "CONFIGURING", "SUSPENDED", "REQUEUED",     "REQUEUE_FED",
+      "REQUEUE_HOLD", "RESIZING", "SIGNALING",  "STAGE_OUT",   "STOPPED",   "RESV_DEL_HOLD"};
   return !state.empty() && kActive.count(state) == 0;
 }
 
@@ -380,15 +397,16 @@ std::vector<SlurmJobRecord> show_job(const std::string& scontrol, const std::str
   const auto r = run_command({scontrol, "show", "job", id, "-o"}, 30.0);
   if (r.timed_out) throw Error(fmt::format("'{} show job {}' did not answer within 30 s", scontrol, id));
   if (r.exit_code != 0)
-    throw Error(fmt::format("'{} show job {} -o' failed (exit {}): {} (a finished job is forgotten after "
-                            "MinJobAge seconds)",
-                            scontrol, id, r.exit_code, r.err.empty() ? r.out : r.err));
+    throw Error(
+        fmt::format("'{} show job {} -o' failed (exit {}): {} (a finished job is forgotten after "
+                    "MinJobAge seconds)",
+                    scontrol, id, r.exit_code, r.err.empty() ? r.out : r.err));
   return parse_scontrol_jobs(r.out);
 }
 }  // namespace
 
-SlurmOutcome wait_slurm(const SlurmSubmission& jobs, const SlurmLayout& layout, double timeout_s, double poll_s,
-                        const std::string& scontrol) {
+SlurmOutcome wait_slurm(const SlurmSubmission& jobs, const SlurmLayout& layout, double timeout_s,
+                        double poll_s, const std::string& scontrol) {
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   SlurmOutcome o;
   for (;;) {
@@ -406,10 +424,11 @@ SlurmOutcome wait_slurm(const SlurmSubmission& jobs, const SlurmLayout& layout, 
     }
     if ((merge_done || merge_never) && !shards_active) break;
     if (std::chrono::steady_clock::now() >= deadline)
-      throw Error(fmt::format("slurm: waited {:.0f} s and the study is not done (merge job {} {}; array job {} "
-                              "has tasks pending or running); they keep running: scancel {} {} to stop them",
-                              timeout_s, jobs.merge_job_id, o.merge_state, jobs.array_job_id, jobs.array_job_id,
-                              jobs.merge_job_id));
+      throw Error(
+          fmt::format("slurm: waited {:.0f} s and the study is not done (merge job {} {}; array job {} "
+                      "has tasks pending or running); they keep running: scancel {} {} to stop them",
+                      timeout_s, jobs.merge_job_id, o.merge_state, jobs.array_job_id, jobs.array_job_id,
+                      jobs.merge_job_id));
     std::this_thread::sleep_for(std::chrono::duration<double>(poll_s));
   }
 
@@ -418,16 +437,18 @@ SlurmOutcome wait_slurm(const SlurmSubmission& jobs, const SlurmLayout& layout, 
     if (t.state == "COMPLETED" && t.exit_code == 0) continue;
     const auto index = parse_count(t.array_task_id);
     if (index) o.failed_shards.push_back(*index);
-    failed += fmt::format("\n  shard {} (job {}): {} exit {}{}{}", t.array_task_id, t.job_id, t.state, t.exit_code,
-                          t.exit_signal ? fmt::format(" signal {}", t.exit_signal) : std::string(),
-                          index ? fmt::format(", log {}", layout.shard_log(*index, true)) : std::string());
+    failed +=
+        fmt::format("\n  shard {} (job {}): {} exit {}{}{}", t.array_task_id, t.job_id, t.state, t.exit_code,
+                    t.exit_signal ? fmt::format(" signal {}", t.exit_signal) : std::string(),
+                    index ? fmt::format(", log {}", layout.shard_log(*index, true)) : std::string());
   }
   if (o.merged) {
     o.message = fmt::format("merge job {} completed; shard array {} all completed", jobs.merge_job_id,
                             jobs.array_job_id);
   } else if (!failed.empty()) {
-    o.message = fmt::format("{} of {} shards failed, so merge job {} did not run ({}):{}", o.failed_shards.size(),
-                            o.shards.size(), jobs.merge_job_id, o.merge_state, failed);
+    o.message =
+        fmt::format("{} of {} shards failed, so merge job {} did not run ({}):{}", o.failed_shards.size(),
+                    o.shards.size(), jobs.merge_job_id, o.merge_state, failed);
   } else {
     o.message = fmt::format("every shard of array {} completed but merge job {} ended {}; see {}",
                             jobs.array_job_id, jobs.merge_job_id, o.merge_state, layout.merge_log(true));

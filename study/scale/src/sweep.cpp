@@ -1,5 +1,4 @@
 #include "accelbench/study/scale/sweep.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
 
 #include <fmt/format.h>
 
@@ -13,10 +12,11 @@
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/plot/plot.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
@@ -73,13 +73,16 @@ SweepResult run_sweep(const SweepOptions& o) {
   res.csv_path = (fs::path(o.out_dir) / "sweep.csv").string();
   std::string csv = "point";
   for (const auto& a : o.axes) csv += "," + a.key;
-  csv += ",method,parameter,group,trials,failures,truth_mean,mean_error,sd_error,rmse,crlb_sd,efficiency,coverage95\n";
+  csv +=
+      ",method,parameter,group,trials,failures,truth_mean,mean_error,sd_error,rmse,crlb_sd,efficiency,"
+      "coverage95\n";
   // rows[method][group] -> per point, per parameter (rmse, crlb)
   struct Cell {
     std::vector<double> x;
     std::map<std::string, std::vector<std::pair<double, double>>> series;  // param -> per point
   };
-  std::map<std::string, std::map<std::string, std::map<std::string, Cell>>> plots;  // others-key -> method -> group
+  std::map<std::string, std::map<std::string, std::map<std::string, Cell>>>
+      plots;  // others-key -> method -> group
   std::vector<std::string> method_order;
   const std::size_t shard_begin = o.shard.begin(grid.size()), shard_end = o.shard.end(grid.size());
   res.points_in_shard = shard_end - shard_begin;
@@ -103,35 +106,38 @@ SweepResult run_sweep(const SweepOptions& o) {
     } else if (!mine) {
       continue;  // another shard's point, not on disk (yet)
     } else {
-    RunOptions ro;
-    ro.trials = o.trials;
-    ro.threads = o.threads;
-    ro.seed = o.seed;
-    ro.methods = o.methods;
-    ro.registry = o.registry;
-    ro.stop = o.stop;
-    ro.allow_external = o.allow_external;
-    ro.plots = false;
-    ro.progress = o.progress;
-    ro.out_dir = point_dir;
-    if (o.progress) fmt::print(stderr, "point {}/{}: {}\n", k + 1, grid.size(), fmt::join(pt.overrides(o.axes), " "));
-    rr = run_study(sc, ro);
-    if (!rr.complete) {
-      interrupted = true;
-      break;
-    }
+      RunOptions ro;
+      ro.trials = o.trials;
+      ro.threads = o.threads;
+      ro.seed = o.seed;
+      ro.methods = o.methods;
+      ro.registry = o.registry;
+      ro.stop = o.stop;
+      ro.allow_external = o.allow_external;
+      ro.plots = false;
+      ro.progress = o.progress;
+      ro.out_dir = point_dir;
+      if (o.progress)
+        fmt::print(stderr, "point {}/{}: {}\n", k + 1, grid.size(), fmt::join(pt.overrides(o.axes), " "));
+      rr = run_study(sc, ro);
+      if (!rr.complete) {
+        interrupted = true;
+        break;
+      }
     }
     std::string others;
     for (std::size_t i = 1; i < o.axes.size(); ++i)
       others += fmt::format("{}{}={}", others.empty() ? "" : ",", o.axes[i].key, pt.values[i]);
     for (const auto& [m, mj] : rr.summary.at("methods").items()) {
-      if (std::find(method_order.begin(), method_order.end(), m) == method_order.end()) method_order.push_back(m);
+      if (std::find(method_order.begin(), method_order.end(), m) == method_order.end())
+        method_order.push_back(m);
       for (const auto& [p, pj] : mj.at("parameters").items()) {
         csv += fmt::format("{}", k);
         for (double v : pt.values) csv += "," + format_double(v);
-        csv += fmt::format(",{},{},{},{},{}", m, p, calib::parameter_group(p), mj.at("trials").get<std::uint64_t>(),
-                           mj.at("failures").get<std::uint64_t>());
-        for (const char* key : {"truth_mean", "mean_error", "sd_error", "rmse", "crlb_sd", "efficiency", "coverage95"})
+        csv += fmt::format(",{},{},{},{},{}", m, p, calib::parameter_group(p),
+                           mj.at("trials").get<std::uint64_t>(), mj.at("failures").get<std::uint64_t>());
+        for (const char* key :
+             {"truth_mean", "mean_error", "sd_error", "rmse", "crlb_sd", "efficiency", "coverage95"})
           csv += "," + format_double(num(pj, key));
         csv += "\n";
         Cell& c = plots[others][m][calib::parameter_group(p)];

@@ -14,7 +14,8 @@ const std::vector<Drawable>& drawables() {
     auto add3 = [&](const std::string& key, double to_si, std::function<Vec3&(model::SensorParams&)> get) {
       v.push_back({key, 3, to_si, [get](model::SensorParams& p, int i, double x) { get(p)(i) = x; }});
     };
-    add3("sensor.bias_mg", units::kMilliG_mps2, [](model::SensorParams& p) -> Vec3& { return p.det.K0_mps2; });
+    add3("sensor.bias_mg", units::kMilliG_mps2,
+         [](model::SensorParams& p) -> Vec3& { return p.det.K0_mps2; });
     // Scale and angles live together in M_dev: take it apart, set one, put it back.
     v.push_back({"sensor.scale_ppm", 3, 1e-6, [](model::SensorParams& p, int i, double x) {
                    Vec3 s;
@@ -32,17 +33,23 @@ const std::vector<Drawable>& drawables() {
                  }});
     add3("sensor.asymmetry_ppm", 1e-6, [](model::SensorParams& p) -> Vec3& { return p.det.dK1_asym; });
     add3("sensor.k2_ug_per_g2", 1e-6 / g0, [](model::SensorParams& p) -> Vec3& { return p.det.K2_per_mps2; });
-    add3("sensor.k3_ug_per_g3", 1e-6 / (g0 * g0), [](model::SensorParams& p) -> Vec3& { return p.det.K3_per_mps2sq; });
-    add3("sensor.kip_ug_per_g2", 1e-6 / g0, [](model::SensorParams& p) -> Vec3& { return p.det.Kip_per_mps2; });
-    add3("sensor.kio_ug_per_g2", 1e-6 / g0, [](model::SensorParams& p) -> Vec3& { return p.det.Kio_per_mps2; });
-    add3("sensor.tb_mg_per_c", units::kMilliG_mps2, [](model::SensorParams& p) -> Vec3& { return p.det.TB_mps2_per_K; });
+    add3("sensor.k3_ug_per_g3", 1e-6 / (g0 * g0),
+         [](model::SensorParams& p) -> Vec3& { return p.det.K3_per_mps2sq; });
+    add3("sensor.kip_ug_per_g2", 1e-6 / g0,
+         [](model::SensorParams& p) -> Vec3& { return p.det.Kip_per_mps2; });
+    add3("sensor.kio_ug_per_g2", 1e-6 / g0,
+         [](model::SensorParams& p) -> Vec3& { return p.det.Kio_per_mps2; });
+    add3("sensor.tb_mg_per_c", units::kMilliG_mps2,
+         [](model::SensorParams& p) -> Vec3& { return p.det.TB_mps2_per_K; });
     add3("sensor.tsf_ppm_per_c", 1e-6, [](model::SensorParams& p) -> Vec3& { return p.det.TSF_per_K; });
-    add3("mounting.rotvec_deg", units::kDegToRad, [](model::SensorParams& p) -> Vec3& { return p.det.C_SB_rotvec_rad; });
+    add3("mounting.rotvec_deg", units::kDegToRad,
+         [](model::SensorParams& p) -> Vec3& { return p.det.C_SB_rotvec_rad; });
     add3("sensor.noise.noise_density_ug_rthz", units::kMicroG_mps2,
          [](model::SensorParams& p) -> Vec3& { return p.noise.noise_density_mps2_rthz; });
     add3("sensor.noise.random_walk_ug_per_s_rthz", units::kMicroG_mps2,
          [](model::SensorParams& p) -> Vec3& { return p.noise.random_walk_mps3_rthz; });
-    add3("sensor.noise.turn_on_bias_mg", units::kMilliG_mps2, [](model::SensorParams& p) -> Vec3& { return p.noise.turn_on_bias_sd_mps2; });
+    add3("sensor.noise.turn_on_bias_mg", units::kMilliG_mps2,
+         [](model::SensorParams& p) -> Vec3& { return p.noise.turn_on_bias_sd_mps2; });
     return v;
   }();
   return d;

@@ -29,8 +29,9 @@ SetOverride parse_set_override(std::string_view expression) {
   SetOverride out;
   out.expression = std::string(expression);
   const auto fail = [&](std::size_t pos, const std::string& what) -> void {
-    throw Error("--set '" + out.expression + "': " + what + " at character " + std::to_string(pos + 1) +
-                " (expected key.path=value, keys [A-Za-z_][A-Za-z0-9_]* joined by '.', optional [N] indices)");
+    throw Error(
+        "--set '" + out.expression + "': " + what + " at character " + std::to_string(pos + 1) +
+        " (expected key.path=value, keys [A-Za-z_][A-Za-z0-9_]* joined by '.', optional [N] indices)");
   };
   const std::size_t eq = expression.find('=');
   if (eq == std::string_view::npos) fail(expression.size(), "no '='");
@@ -42,7 +43,8 @@ SetOverride parse_set_override(std::string_view expression) {
   while (i < lhs.size()) {
     const char c = lhs[i];
     if (need_key) {
-      if (!(std::isalpha(static_cast<unsigned char>(c)) || c == '_')) fail(i, std::string("unexpected '") + c + "'");
+      if (!(std::isalpha(static_cast<unsigned char>(c)) || c == '_'))
+        fail(i, std::string("unexpected '") + c + "'");
       std::size_t j = i;
       while (j < lhs.size() && (std::isalnum(static_cast<unsigned char>(lhs[j])) || lhs[j] == '_')) ++j;
       out.elements.push_back({std::string(lhs.substr(i, j - i)), 0});
@@ -55,7 +57,8 @@ SetOverride parse_set_override(std::string_view expression) {
     } else if (c == '[') {
       std::size_t j = i + 1;
       std::size_t value = 0;
-      if (j >= lhs.size() || !std::isdigit(static_cast<unsigned char>(lhs[j]))) fail(j, "index expected after '['");
+      if (j >= lhs.size() || !std::isdigit(static_cast<unsigned char>(lhs[j])))
+        fail(j, "index expected after '['");
       while (j < lhs.size() && std::isdigit(static_cast<unsigned char>(lhs[j]))) {
         if (value > 1'000'000) fail(j, "index too large");
         value = value * 10 + static_cast<std::size_t>(lhs[j] - '0');
@@ -81,7 +84,8 @@ void apply_override(YAML::Node root, const SetOverride& o) {
   } catch (const YAML::Exception& e) {
     throw Error("--set '" + o.expression + "': the value is not valid YAML: " + e.msg);
   }
-  if (!value.IsDefined() || value.IsNull()) throw Error("--set '" + o.expression + "': missing value after '='");
+  if (!value.IsDefined() || value.IsNull())
+    throw Error("--set '" + o.expression + "': missing value after '='");
   YAML::Node cur = root;
   std::vector<KeyPathElement> done;
   for (std::size_t i = 0; i < o.elements.size(); ++i) {
@@ -90,13 +94,15 @@ void apply_override(YAML::Node root, const SetOverride& o) {
     const std::string here = key_path_string(done);
     if (!e.is_index()) {
       if (!(cur.IsMap() || cur.IsNull() || !cur.IsDefined()))
-        throw Error("--set '" + o.expression + "': '" + here + "' is " + schema::scalar_text(cur) + ", not a map, so it has no key '" + e.key + "'");
+        throw Error("--set '" + o.expression + "': '" + here + "' is " + schema::scalar_text(cur) +
+                    ", not a map, so it has no key '" + e.key + "'");
       if (last) {
         cur[e.key] = value;
       } else {
         YAML::Node next = cur[e.key];
         if (!next.IsDefined() || next.IsNull()) {
-          cur[e.key] = YAML::Node(o.elements[i + 1].is_index() ? YAML::NodeType::Sequence : YAML::NodeType::Map);
+          cur[e.key] =
+              YAML::Node(o.elements[i + 1].is_index() ? YAML::NodeType::Sequence : YAML::NodeType::Map);
           next = cur[e.key];
         }
         cur.reset(next);
@@ -114,10 +120,12 @@ void apply_override(YAML::Node root, const SetOverride& o) {
         for (int k = 0; k < 3; ++k) seq.push_back(s);
         cur = seq;  // assigns in place (cur refers to the map entry)
       }
-      if (!cur.IsSequence()) throw Error("--set '" + o.expression + "': '" + here + "' is " + schema::scalar_text(cur) + ", not a list");
+      if (!cur.IsSequence())
+        throw Error("--set '" + o.expression + "': '" + here + "' is " + schema::scalar_text(cur) +
+                    ", not a list");
       if (e.index >= cur.size())
-        throw Error("--set '" + o.expression + "': index " + std::to_string(e.index) + " out of range, '" + here + "' has " +
-                    std::to_string(cur.size()) + " elements");
+        throw Error("--set '" + o.expression + "': index " + std::to_string(e.index) + " out of range, '" +
+                    here + "' has " + std::to_string(cur.size()) + " elements");
       if (last) {
         cur[e.index] = value;
       } else {

@@ -20,11 +20,13 @@ namespace {
 using namespace schema;
 using namespace sections;
 
-Scenario load_from_node(YAML::Node root, const std::string& source, const std::vector<std::string>& set_overrides) {
+Scenario load_from_node(YAML::Node root, const std::string& source,
+                        const std::vector<std::string>& set_overrides) {
   LoadContext ctx;
   ctx.file = source;
   if (!root.IsDefined() || root.IsNull()) root = YAML::Node(YAML::NodeType::Map);
-  if (!root.IsMap()) throw Error(source + ": expected a scenario (a map of keys at the top level), got " + scalar_text(root));
+  if (!root.IsMap())
+    throw Error(source + ": expected a scenario (a map of keys at the top level), got " + scalar_text(root));
   for (const auto& expr : set_overrides) {
     const SetOverride o = parse_set_override(expr);
     apply_override(root, o);
@@ -35,7 +37,8 @@ Scenario load_from_node(YAML::Node root, const std::string& source, const std::v
   sc.source_file = source;
   json out = json::object();
   MapReader top(ctx, root, "", out);
-  if (!top.has("name")) throw Error(source + ": missing required key 'name' (a short identifier of the scenario)");
+  if (!top.has("name"))
+    throw Error(source + ": missing required key 'name' (a short identifier of the scenario)");
   sc.name = top.string("name", "");
   if (sc.name.empty()) top.fail("name", "expected a non-empty name");
   sc.description = top.string("description", "");
@@ -59,18 +62,20 @@ Scenario load_from_node(YAML::Node root, const std::string& source, const std::v
 
 }  // namespace
 
-Scenario load_scenario_text(const std::string& yaml_text, const std::string& source_name, const std::vector<std::string>& set_overrides) {
+Scenario load_scenario_text(const std::string& yaml_text, const std::string& source_name,
+                            const std::vector<std::string>& set_overrides) {
   YAML::Node root;
   try {
     root = YAML::Load(yaml_text);
   } catch (const YAML::Exception& e) {
-    throw Error(source_name + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + ", col " + std::to_string(e.mark.column + 1) +
-                "): " + e.msg);
+    throw Error(source_name + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + ", col " +
+                std::to_string(e.mark.column + 1) + "): " + e.msg);
   }
   try {
     return load_from_node(root, source_name, set_overrides);
   } catch (const YAML::Exception& e) {
-    throw Error(source_name + ": (line " + std::to_string(e.mark.line + 1) + ", col " + std::to_string(e.mark.column + 1) + "): " + e.msg);
+    throw Error(source_name + ": (line " + std::to_string(e.mark.line + 1) + ", col " +
+                std::to_string(e.mark.column + 1) + "): " + e.msg);
   }
 }
 

@@ -9,7 +9,7 @@
 namespace accelbench::study {
 
 const std::vector<std::string>& known_method_names() {
-  static const std::vector<std::string> names = {"two_point", "planar_four", "known_pose",
+  static const std::vector<std::string> names = {"two_point",        "planar_four",     "known_pose",
                                                  "orientation_free", "ieee1293_tumble", "pose_refine"};
   return names;
 }
@@ -18,7 +18,8 @@ namespace sections {
 
 using namespace schema;
 
-void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out, CalibrationConfig& c, const sim::ScheduleSpec& s) {
+void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out, CalibrationConfig& c,
+                      const sim::ScheduleSpec& s) {
   MapReader r(ctx, node, "calibration", out);
   // external first, so methods may name them
   c.external.clear();
@@ -30,12 +31,15 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
       je.push_back(json::object());
       MapReader e(ctx, ext[i], "calibration.external[" + std::to_string(i) + "]", je.back());
       if (!e.has("name")) e.fail_here("missing required key 'name'");
-      if (!e.has("command")) e.fail_here("missing required key 'command' (with {readings} {schedule} {out} placeholders)");
+      if (!e.has("command"))
+        e.fail_here("missing required key 'command' (with {readings} {schedule} {out} placeholders)");
       const std::string name = e.string("name", "");
       const std::string cmd = e.string("command", "");
       const bool shell = e.boolean("shell", false);
-      if (cmd.find("{out}") == std::string::npos) e.fail("command", "the command must contain the {out} placeholder (where it writes its result JSON)");
-      if (cmd.find("{readings}") == std::string::npos) e.fail("command", "the command must contain the {readings} placeholder");
+      if (cmd.find("{out}") == std::string::npos)
+        e.fail("command", "the command must contain the {out} placeholder (where it writes its result JSON)");
+      if (cmd.find("{readings}") == std::string::npos)
+        e.fail("command", "the command must contain the {readings} placeholder");
       if (!shell) {
         // Run by argv: a command that is not a list of words fails here, not in every trial.
         std::string why;
@@ -58,10 +62,13 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
   if (r.has("methods")) {
     const YAML::Node m = r.node("methods");
     std::vector<std::string> names;
-    if (m.IsScalar()) names.push_back(m.Scalar());
+    if (m.IsScalar())
+      names.push_back(m.Scalar());
     else if (m.IsSequence() && m.size() > 0) {
       for (std::size_t i = 0; i < m.size(); ++i) {
-        if (!m[i].IsScalar()) ctx.fail("calibration.methods[" + std::to_string(i) + "]", m[i], "expected a method name, got " + scalar_text(m[i]));
+        if (!m[i].IsScalar())
+          ctx.fail("calibration.methods[" + std::to_string(i) + "]", m[i],
+                   "expected a method name, got " + scalar_text(m[i]));
         names.push_back(m[i].Scalar());
       }
     } else
@@ -78,7 +85,8 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
         std::string list;
         for (const auto& v : valid) list += (list.empty() ? "" : ", ") + v;
         ctx.fail("calibration.methods" + (m.IsSequence() ? "[" + std::to_string(i) + "]" : std::string()), ni,
-                 "unknown method '" + n + "': expected one of " + list + (near.empty() ? "" : "; did you mean '" + near + "'?"));
+                 "unknown method '" + n + "': expected one of " + list +
+                     (near.empty() ? "" : "; did you mean '" + near + "'?"));
       }
       if (std::find(c.methods.begin(), c.methods.end(), n) != c.methods.end())
         ctx.fail("calibration.methods", ni, "method '" + n + "' listed twice");
@@ -96,10 +104,12 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
     double dwell = s.dwell_s;
     std::string which = "schedule.dwell_s";
     for (std::size_t k = 0; k < s.poses.size(); ++k)
-      if (s.poses[k].dwell_s && *s.poses[k].dwell_s < dwell) dwell = *s.poses[k].dwell_s, which = "schedule.poses[" + std::to_string(k) + "].dwell_s";
+      if (s.poses[k].dwell_s && *s.poses[k].dwell_s < dwell)
+        dwell = *s.poses[k].dwell_s, which = "schedule.poses[" + std::to_string(k) + "].dwell_s";
     if (dwell < need)
       d.fail(c.detector.window_s >= c.detector.min_interval_s ? "window_s" : "min_interval_s",
-             which + " = " + fmt_num(dwell) + " s is shorter than the detector needs: max(window_s, min_interval_s) + 2 trim_s = " +
+             which + " = " + fmt_num(dwell) +
+                 " s is shorter than the detector needs: max(window_s, min_interval_s) + 2 trim_s = " +
                  fmt_num(need) + " s (lengthen the dwell or shrink the detector)");
     d.finish();
   }

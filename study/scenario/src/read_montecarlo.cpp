@@ -23,20 +23,25 @@ void read_montecarlo(const LoadContext& ctx, const YAML::Node& node, json& out, 
       const std::string k = kv.first.as<std::string>();
       const std::string path = "montecarlo.draw." + k;
       std::smatch m;
-      if (!std::regex_match(k, m, re)) ctx.fail(path, kv.first, "expected a scenario key like sensor.bias_mg or sensor.bias_mg[1]");
+      if (!std::regex_match(k, m, re))
+        ctx.fail(path, kv.first, "expected a scenario key like sensor.bias_mg or sensor.bias_mg[1]");
       const std::string base = m[1].str();
       const Drawable* dr = find_drawable(base);
       if (!dr) {
         const std::string near = nearest_key(base, keys);
         std::string list;
         for (const auto& x : keys) list += (list.empty() ? "" : ", ") + x;
-        ctx.fail(path, kv.first, "key '" + base + "' cannot be drawn per trial: expected one of " + list +
-                                     (near.empty() ? "" : "; did you mean '" + near + "'?"));
+        ctx.fail(path, kv.first,
+                 "key '" + base + "' cannot be drawn per trial: expected one of " + list +
+                     (near.empty() ? "" : "; did you mean '" + near + "'?"));
       }
       int axis_lo = 0, axis_hi = dr->dims;
       if (m[3].matched) {
         const int a = std::stoi(m[3].str());
-        if (a >= dr->dims) ctx.fail(path, kv.first, "index " + std::to_string(a) + " out of range: " + base + " has " + std::to_string(dr->dims) + " values");
+        if (a >= dr->dims)
+          ctx.fail(path, kv.first,
+                   "index " + std::to_string(a) + " out of range: " + base + " has " +
+                       std::to_string(dr->dims) + " values");
         axis_lo = a, axis_hi = a + 1;
       }
       MapReader spec(ctx, kv.second, path, jd[k]);
@@ -49,9 +54,11 @@ void read_montecarlo(const LoadContext& ctx, const YAML::Node& node, json& out, 
         const YAML::Node n = kv.second[key];
         std::vector<double> v;
         const int n_ax = axis_hi - axis_lo;
-        if (n.IsScalar()) v.assign(static_cast<std::size_t>(n_ax), parse_number(ctx, path + "." + key, n, rg));
-        else v = spec.parse_list(path + "." + key, n, static_cast<std::size_t>(n_ax), rg,
-                                 n_ax == 1 ? "a number" : "a number or one value per axis");
+        if (n.IsScalar())
+          v.assign(static_cast<std::size_t>(n_ax), parse_number(ctx, path + "." + key, n, rg));
+        else
+          v = spec.parse_list(path + "." + key, n, static_cast<std::size_t>(n_ax), rg,
+                              n_ax == 1 ? "a number" : "a number or one value per axis");
         spec.out()[key] = v;
         return v;
       };
@@ -61,21 +68,25 @@ void read_montecarlo(const LoadContext& ctx, const YAML::Node& node, json& out, 
         a = per("value", Range::any());
         b.assign(a.size(), 0.0);
         for (const char* bad : {"mean", "sd", "low", "high"})
-          if (spec.has(bad)) spec.fail(bad, std::string("'") + bad + "' does not go with dist: fixed (use value)");
+          if (spec.has(bad))
+            spec.fail(bad, std::string("'") + bad + "' does not go with dist: fixed (use value)");
       } else if (dist == "normal") {
         kind = ParamDraw::Kind::normal;
         a = per("mean", Range::any());
         b = per("sd", Range::nonneg());
         for (const char* bad : {"value", "low", "high"})
-          if (spec.has(bad)) spec.fail(bad, std::string("'") + bad + "' does not go with dist: normal (use mean, sd)");
+          if (spec.has(bad))
+            spec.fail(bad, std::string("'") + bad + "' does not go with dist: normal (use mean, sd)");
       } else {
         kind = ParamDraw::Kind::uniform;
         a = per("low", Range::any());
         b = per("high", Range::any());
         for (std::size_t i = 0; i < a.size(); ++i)
-          if (!(b[i] >= a[i])) spec.fail("high", "high (" + fmt_num(b[i]) + ") must be >= low (" + fmt_num(a[i]) + ")");
+          if (!(b[i] >= a[i]))
+            spec.fail("high", "high (" + fmt_num(b[i]) + ") must be >= low (" + fmt_num(a[i]) + ")");
         for (const char* bad : {"value", "mean", "sd"})
-          if (spec.has(bad)) spec.fail(bad, std::string("'") + bad + "' does not go with dist: uniform (use low, high)");
+          if (spec.has(bad))
+            spec.fail(bad, std::string("'") + bad + "' does not go with dist: uniform (use low, high)");
       }
       spec.finish();
       for (int ax = axis_lo; ax < axis_hi; ++ax) {

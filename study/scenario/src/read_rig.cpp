@@ -19,7 +19,8 @@ void read_rig(const LoadContext& ctx, const YAML::Node& node, json& out, sim::Ri
     rig.controller.integral = c.boolean("integral", true);
     rig.controller.gravity_feedforward = c.boolean("gravity_feedforward", true);
     if (rig.controller.bandwidth_hz >= rig.physics_rate_hz / 10.0)
-      c.fail("bandwidth_hz", "controller bandwidth " + fmt_num(rig.controller.bandwidth_hz) + " Hz must be below a tenth of rig.physics_rate_hz (" +
+      c.fail("bandwidth_hz", "controller bandwidth " + fmt_num(rig.controller.bandwidth_hz) +
+                                 " Hz must be below a tenth of rig.physics_rate_hz (" +
                                  fmt_num(rig.physics_rate_hz) + " Hz) for a stable discrete controller");
     c.finish();
   }
@@ -33,7 +34,8 @@ void read_rig(const LoadContext& ctx, const YAML::Node& node, json& out, sim::Ri
   r.finish();
 }
 
-void read_mounting(const LoadContext& ctx, const YAML::Node& node, json& out, sim::RigConfig& rig, model::Deterministic& det) {
+void read_mounting(const LoadContext& ctx, const YAML::Node& node, json& out, sim::RigConfig& rig,
+                   model::Deterministic& det) {
   MapReader r(ctx, node, "mounting", out);
   rig.lever_arm_B_m = r.vec3("lever_arm_m", Vec3::Zero());
   const bool rv = r.has("rotvec_deg"), rpy = r.has("rpy_deg");

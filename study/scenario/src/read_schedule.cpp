@@ -30,8 +30,9 @@ sim::PoseSpec read_pose(const LoadContext& ctx, const YAML::Node& node, const st
   const int forms = int(r.has("up")) + int(r.has("euler_zyx_deg")) + int(r.has("quaternion"));
   r.declare({"up", "euler_zyx_deg", "quaternion", "yaw_deg", "dwell_s"});
   if (forms != 1)
-    r.fail_here(forms == 0 ? "a pose needs one of up (gravity direction in body axes), euler_zyx_deg or quaternion"
-                           : "a pose takes exactly one of up, euler_zyx_deg, quaternion");
+    r.fail_here(forms == 0
+                    ? "a pose needs one of up (gravity direction in body axes), euler_zyx_deg or quaternion"
+                    : "a pose takes exactly one of up, euler_zyx_deg, quaternion");
   sim::PoseSpec p;
   if (r.has("up")) {
     const Vec3 up = r.vec3("up", Vec3::UnitZ());
@@ -40,7 +41,8 @@ sim::PoseSpec read_pose(const LoadContext& ctx, const YAML::Node& node, const st
     p.up_B = up.normalized();
     if (r.has("yaw_deg")) p.yaw_rad = r.number("yaw_deg", 0.0) * units::kDegToRad;
   } else {
-    if (r.has("yaw_deg")) r.fail("yaw_deg", "yaw_deg only goes with up (euler_zyx_deg and quaternion carry their own yaw)");
+    if (r.has("yaw_deg"))
+      r.fail("yaw_deg", "yaw_deg only goes with up (euler_zyx_deg and quaternion carry their own yaw)");
     Mat3 R_WB;
     if (r.has("euler_zyx_deg")) {
       const Vec3 e = r.vec3("euler_zyx_deg", Vec3::Zero()) * units::kDegToRad;  // yaw, pitch, roll
@@ -48,7 +50,8 @@ sim::PoseSpec read_pose(const LoadContext& ctx, const YAML::Node& node, const st
     } else {
       const auto q = r.list("quaternion", 4, Range::any(), "a quaternion [w, x, y, z] (q_WB)");
       Quat qq(q[0], q[1], q[2], q[3]);
-      if (std::abs(qq.norm() - 1.0) > 0.01) r.fail("quaternion", "expected a unit quaternion, got norm " + fmt_num(qq.norm()));
+      if (std::abs(qq.norm() - 1.0) > 0.01)
+        r.fail("quaternion", "expected a unit quaternion, got norm " + fmt_num(qq.norm()));
       out["quaternion"] = q;
       R_WB = qq.normalized().toRotationMatrix();
     }
@@ -68,22 +71,26 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
   MapReader r(ctx, node, "schedule", out);
   const bool has_preset = r.has("preset"), has_poses = r.has("poses");
   if (has_preset && has_poses) r.fail("poses", "give either preset or poses, not both");
-  if (!has_preset && !has_poses) r.fail_here("missing required key: preset (e.g. dodecahedron_20) or poses (an explicit list)");
+  if (!has_preset && !has_poses)
+    r.fail_here("missing required key: preset (e.g. dodecahedron_20) or poses (an explicit list)");
   int n_poses = 0;
   if (has_preset) {
     s.preset = r.string("preset", "");
     n_poses = preset_pose_count(s.preset);
     if (n_poses < 0) {
-      const std::vector<std::string> names = {"flip_1d", "planar_4", "six_position", "dodecahedron_20", "icosahedron_12",
-                                              "tumble_N", "fibonacci_N", "random_N"};
+      const std::vector<std::string> names = {"flip_1d",        "planar_4", "six_position", "dodecahedron_20",
+                                              "icosahedron_12", "tumble_N", "fibonacci_N",  "random_N"};
       const std::string near = nearest_key(s.preset, names);
-      r.fail("preset", "unknown preset '" + s.preset + "': expected one of flip_1d, planar_4, six_position, dodecahedron_20, "
-                       "icosahedron_12, tumble_N, fibonacci_N, random_N (N a count)" + (near.empty() ? "" : "; did you mean '" + near + "'?"));
+      r.fail("preset", "unknown preset '" + s.preset +
+                           "': expected one of flip_1d, planar_4, six_position, dodecahedron_20, "
+                           "icosahedron_12, tumble_N, fibonacci_N, random_N (N a count)" +
+                           (near.empty() ? "" : "; did you mean '" + near + "'?"));
     }
     if (n_poses < 1) r.fail("preset", "a preset needs at least 1 pose");
   } else {
     const YAML::Node poses = r.node("poses");
-    if (!poses.IsSequence() || poses.size() == 0) r.fail("poses", "expected a non-empty list of poses, got " + scalar_text(poses));
+    if (!poses.IsSequence() || poses.size() == 0)
+      r.fail("poses", "expected a non-empty list of poses, got " + scalar_text(poses));
     json& jp = r.out()["poses"] = json::array();
     for (std::size_t i = 0; i < poses.size(); ++i) {
       jp.push_back(json::object());
@@ -95,7 +102,8 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
   s.transition_s = r.number("transition_s", 2.0, Range::positive());
   s.profile = r.string("profile", "minimum_jerk", {"minimum_jerk", "linear"});
   s.initial_rest_s = r.number("initial_rest_s", 2.0, Range::nonneg());
-  s.positioning_error_deg_rms = r.number("positioning_error_deg", 0.0, Range::closed(0.0, 10.0));  // as sim::plan
+  s.positioning_error_deg_rms =
+      r.number("positioning_error_deg", 0.0, Range::closed(0.0, 10.0));  // as sim::plan
   {
     const Vec3 ax = r.vec3("tumble_axis", Vec3::UnitY());
     if (ax.norm() < 1e-9) r.fail("tumble_axis", "expected a non-zero axis");
@@ -109,7 +117,8 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
       js.push_back(json::object());
       MapReader sp(ctx, spins[i], "schedule.spins[" + std::to_string(i) + "]", js.back());
       sim::SpinSegment seg;
-      if (!sp.has("after_pose")) sp.fail_here("missing required key 'after_pose' (index of the pose the spin follows)");
+      if (!sp.has("after_pose"))
+        sp.fail_here("missing required key 'after_pose' (index of the pose the spin follows)");
       seg.after_pose = static_cast<std::size_t>(sp.integer("after_pose", 0, 0, n_poses - 1));
       const Vec3 ax = sp.vec3("axis", Vec3::UnitZ());
       if (ax.norm() < 1e-9) sp.fail("axis", "expected a non-zero axis");
@@ -130,7 +139,8 @@ void read_schedule(const LoadContext& ctx, const YAML::Node& node, json& out, si
   try {
     (void)sim::expand_poses(s, 1);
   } catch (const Error& e) {
-    ctx.fail(has_preset ? "schedule.preset" : "schedule.poses", has_preset ? node["preset"] : node["poses"], e.what());
+    ctx.fail(has_preset ? "schedule.preset" : "schedule.poses", has_preset ? node["preset"] : node["poses"],
+             e.what());
   }
 }
 

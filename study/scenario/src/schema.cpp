@@ -33,7 +33,8 @@ std::string LoadContext::where(const std::string& path, const YAML::Node& node) 
       return "(from --set '" + expr + "')";
   }
   if (node.IsDefined() && !node.Mark().is_null())
-    return "(line " + std::to_string(node.Mark().line + 1) + ", col " + std::to_string(node.Mark().column + 1) + ")";
+    return "(line " + std::to_string(node.Mark().line + 1) + ", col " +
+           std::to_string(node.Mark().column + 1) + ")";
   return "";
 }
 
@@ -50,7 +51,9 @@ std::string scalar_text(const YAML::Node& n) {
   return "an undefined value";
 }
 
-std::string join_path(const std::string& base, const std::string& key) { return base.empty() ? key : base + "." + key; }
+std::string join_path(const std::string& base, const std::string& key) {
+  return base.empty() ? key : base + "." + key;
+}
 
 double parse_number(const LoadContext& ctx, const std::string& path, const YAML::Node& n, const Range& r) {
   if (!n.IsScalar()) ctx.fail(path, n, "expected a number, got " + scalar_text(n));
@@ -62,11 +65,14 @@ double parse_number(const LoadContext& ctx, const std::string& path, const YAML:
   bool ok = !s.empty() && end == s.c_str() + s.size();
   if (!ok) {
     // YAML spellings of infinity
-    if (s == ".inf" || s == ".Inf" || s == "+.inf") v = kInf, ok = true;
-    else if (s == "-.inf" || s == "-.Inf") v = -kInf, ok = true;
+    if (s == ".inf" || s == ".Inf" || s == "+.inf")
+      v = kInf, ok = true;
+    else if (s == "-.inf" || s == "-.Inf")
+      v = -kInf, ok = true;
   }
   if (!ok) ctx.fail(path, n, "expected a number, got " + scalar_text(n));
-  if (!std::isfinite(v) && !(r.hi == kInf && v == kInf)) ctx.fail(path, n, "expected a finite number, got " + scalar_text(n));
+  if (!std::isfinite(v) && !(r.hi == kInf && v == kInf))
+    ctx.fail(path, n, "expected a finite number, got " + scalar_text(n));
   if (!r.contains(v)) ctx.fail(path, n, "value " + fmt_num(v) + " out of range: expected " + r.text());
   return v;
 }
@@ -75,7 +81,9 @@ MapReader::MapReader(const LoadContext& ctx, const YAML::Node& node, std::string
     : ctx_(ctx), node_(node), path_(std::move(path)), out_(out) {
   if (!out_.is_object()) out_ = json::object();
   if (!node_.IsDefined() || node_.IsNull()) return;
-  if (!node_.IsMap()) ctx_.fail(path_.empty() ? "(top level)" : path_, node_, "expected a map of keys, got " + scalar_text(node_));
+  if (!node_.IsMap())
+    ctx_.fail(path_.empty() ? "(top level)" : path_, node_,
+              "expected a map of keys, got " + scalar_text(node_));
   std::set<std::string> seen;
   for (const auto& kv : node_) {
     const std::string k = kv.first.as<std::string>();
@@ -119,11 +127,13 @@ long long MapReader::integer(const std::string& key, long long def, long long lo
   if (has(key)) {
     const YAML::Node n = node_[key];
     const double d = parse_number(ctx_, sub(key), n, Range::any());
-    if (d != std::floor(d) || std::abs(d) > 9e15) ctx_.fail(sub(key), n, "expected an integer, got " + scalar_text(n));
+    if (d != std::floor(d) || std::abs(d) > 9e15)
+      ctx_.fail(sub(key), n, "expected an integer, got " + scalar_text(n));
     v = static_cast<long long>(d);
     if (v < lo || v > hi)
-      ctx_.fail(sub(key), n, "value " + std::to_string(v) + " out of range: expected an integer in [" + std::to_string(lo) +
-                                 ", " + std::to_string(hi) + "]");
+      ctx_.fail(sub(key), n,
+                "value " + std::to_string(v) + " out of range: expected an integer in [" +
+                    std::to_string(lo) + ", " + std::to_string(hi) + "]");
   }
   out_[key] = v;
   return v;
@@ -150,15 +160,19 @@ bool MapReader::boolean(const std::string& key, bool def) {
   if (has(key)) {
     const YAML::Node n = node_[key];
     const std::string s = n.IsScalar() ? n.Scalar() : std::string();
-    if (s == "true" || s == "True" || s == "yes" || s == "on") v = true;
-    else if (s == "false" || s == "False" || s == "no" || s == "off") v = false;
-    else ctx_.fail(sub(key), n, "expected true or false, got " + scalar_text(n));
+    if (s == "true" || s == "True" || s == "yes" || s == "on")
+      v = true;
+    else if (s == "false" || s == "False" || s == "no" || s == "off")
+      v = false;
+    else
+      ctx_.fail(sub(key), n, "expected true or false, got " + scalar_text(n));
   }
   out_[key] = v;
   return v;
 }
 
-std::string MapReader::string(const std::string& key, const std::string& def, const std::vector<std::string>& allowed) {
+std::string MapReader::string(const std::string& key, const std::string& def,
+                              const std::vector<std::string>& allowed) {
   std::string v = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
@@ -168,24 +182,28 @@ std::string MapReader::string(const std::string& key, const std::string& def, co
       std::string list;
       for (const auto& a : allowed) list += (list.empty() ? "" : ", ") + a;
       const std::string near = nearest_key(v, allowed);
-      ctx_.fail(sub(key), n, "unknown value '" + v + "': expected one of " + list + (near.empty() ? "" : "; did you mean '" + near + "'?"));
+      ctx_.fail(sub(key), n,
+                "unknown value '" + v + "': expected one of " + list +
+                    (near.empty() ? "" : "; did you mean '" + near + "'?"));
     }
   }
   out_[key] = v;
   return v;
 }
 
-std::vector<double> MapReader::list(const std::string& key, std::size_t n_expected, const Range& r, const char* what) {
+std::vector<double> MapReader::list(const std::string& key, std::size_t n_expected, const Range& r,
+                                    const char* what) {
   const YAML::Node n = node_[key];
   return parse_list(sub(key), n, n_expected, r, what);
 }
 
-std::vector<double> MapReader::parse_list(const std::string& path, const YAML::Node& n, std::size_t n_expected,
-                                          const Range& r, const char* what) const {
+std::vector<double> MapReader::parse_list(const std::string& path, const YAML::Node& n,
+                                          std::size_t n_expected, const Range& r, const char* what) const {
   if (!n.IsSequence() || (n_expected > 0 && n.size() != n_expected))
     ctx_.fail(path, n, std::string("expected ") + what + ", got " + scalar_text(n));
   std::vector<double> v;
-  for (std::size_t i = 0; i < n.size(); ++i) v.push_back(parse_number(ctx_, path + "[" + std::to_string(i) + "]", n[i], r));
+  for (std::size_t i = 0; i < n.size(); ++i)
+    v.push_back(parse_number(ctx_, path + "[" + std::to_string(i) + "]", n[i], r));
   return v;
 }
 
@@ -203,7 +221,8 @@ Vec3 MapReader::per_axis(const std::string& key, double def, const Range& r) {
   Vec3 v = Vec3::Constant(def);
   if (has(key)) {
     const YAML::Node n = node_[key];
-    if (n.IsScalar()) v = Vec3::Constant(parse_number(ctx_, sub(key), n, r));
+    if (n.IsScalar())
+      v = Vec3::Constant(parse_number(ctx_, sub(key), n, r));
     else if (n.IsSequence() && n.size() == 3) {
       const auto l = list(key, 3, r, "");
       v = Vec3(l[0], l[1], l[2]);
@@ -218,9 +237,11 @@ Mat3 MapReader::mat3(const std::string& key, const Mat3& def) {
   Mat3 M = def;
   if (has(key)) {
     const YAML::Node n = node_[key];
-    if (!n.IsSequence() || n.size() != 3) ctx_.fail(sub(key), n, "expected a 3x3 matrix [[..], [..], [..]], got " + scalar_text(n));
+    if (!n.IsSequence() || n.size() != 3)
+      ctx_.fail(sub(key), n, "expected a 3x3 matrix [[..], [..], [..]], got " + scalar_text(n));
     for (std::size_t r = 0; r < 3; ++r) {
-      const auto row = parse_list(sub(key) + "[" + std::to_string(r) + "]", n[r], 3, Range::any(), "a row of 3 numbers");
+      const auto row =
+          parse_list(sub(key) + "[" + std::to_string(r) + "]", n[r], 3, Range::any(), "a row of 3 numbers");
       for (int c = 0; c < 3; ++c) M(static_cast<int>(r), c) = row[static_cast<std::size_t>(c)];
     }
   }
@@ -234,7 +255,9 @@ void MapReader::fail(const std::string& key, const std::string& what) const {
   ctx_.fail(sub(key), node_.IsMap() ? node_[key] : node_, what);
 }
 
-void MapReader::fail_here(const std::string& what) const { ctx_.fail(path_.empty() ? "(top level)" : path_, node_, what); }
+void MapReader::fail_here(const std::string& what) const {
+  ctx_.fail(path_.empty() ? "(top level)" : path_, node_, what);
+}
 
 void MapReader::finish() const {
   if (!node_.IsMap()) return;
@@ -243,8 +266,8 @@ void MapReader::finish() const {
     if (std::find(known_.begin(), known_.end(), k) != known_.end()) continue;
     const std::string near = nearest_key(k, known_);
     std::string w = ctx_.where(join_path(path_, k), kv.first);
-    throw Error(ctx_.file + ": unknown key '" + k + "' at " + (path_.empty() ? "top level" : path_) + (w.empty() ? "" : " " + w) +
-                (near.empty() ? "" : "; did you mean '" + near + "'?"));
+    throw Error(ctx_.file + ": unknown key '" + k + "' at " + (path_.empty() ? "top level" : path_) +
+                (w.empty() ? "" : " " + w) + (near.empty() ? "" : "; did you mean '" + near + "'?"));
   }
 }
 

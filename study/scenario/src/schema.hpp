@@ -12,11 +12,10 @@
 #include <initializer_list>
 #include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/model/text.hpp"
 #include "accelbench/model/types.hpp"

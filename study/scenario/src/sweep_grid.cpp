@@ -23,8 +23,9 @@ std::vector<double> VaryAxis::values() const {
       v.push_back(j == 0 ? start : stop);  // exact end points, no rounding drift
     else if (log)
       // the ratio can overflow or underflow for extreme ends (1e-308:1e308): then in logs
-      v.push_back(std::isnormal(stop / start) ? start * std::pow(stop / start, u)
-                                              : std::exp(std::log(start) + u * (std::log(stop) - std::log(start))));
+      v.push_back(std::isnormal(stop / start)
+                      ? start * std::pow(stop / start, u)
+                      : std::exp(std::log(start) + u * (std::log(stop) - std::log(start))));
     else
       // stop − start can overflow (-1e308:1e308): then as a weighted mean of the ends
       v.push_back(std::isfinite(stop - start) ? start + u * (stop - start) : (1.0 - u) * start + u * stop);
@@ -74,7 +75,8 @@ VaryAxis parse_vary(const std::string& text) {
   a.key = text.substr(0, eq);
   if (!valid_key(a.key)) throw bad("key '" + a.key + "' is not a scenario key path");
   const auto parts = split(text.substr(eq + 1), ':');
-  if (parts.size() < 3 || parts.size() > 4) throw bad("need 3 or 4 ':'-separated fields, got " + std::to_string(parts.size()));
+  if (parts.size() < 3 || parts.size() > 4)
+    throw bad("need 3 or 4 ':'-separated fields, got " + std::to_string(parts.size()));
   if (!parse_double(parts[0], a.start)) throw bad("START '" + parts[0] + "' is not a finite number");
   if (!parse_double(parts[1], a.stop)) throw bad("STOP '" + parts[1] + "' is not a finite number");
   const std::string& st = parts[2];

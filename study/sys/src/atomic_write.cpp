@@ -73,7 +73,8 @@ void ensure_directory(const std::string& dir) {
   if (dir.empty()) throw Error("output directory: empty path");
   std::error_code ec;
   if (fs::exists(dir, ec)) {
-    if (!fs::is_directory(dir, ec)) throw Error("output directory '" + dir + "' exists and is not a directory");
+    if (!fs::is_directory(dir, ec))
+      throw Error("output directory '" + dir + "' exists and is not a directory");
     return;
   }
   fs::create_directories(dir, ec);

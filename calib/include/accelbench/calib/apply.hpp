@@ -20,6 +20,6 @@ model::Readings apply(const model::Readings& readings, const model::LinearCalibr
 
 /// Tilt of each interval's mean after correction (model::tilt_of; Error for a zero mean).
 std::vector<model::Tilt> tilt_per_interval(const std::vector<StaticInterval>& intervals,
-                                    const model::LinearCalibration& correction);
+                                           const model::LinearCalibration& correction);
 
 }  // namespace accelbench::calib

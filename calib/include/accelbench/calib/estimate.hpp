@@ -1,10 +1,9 @@
 #pragma once
 // The result of one estimator: named parameters, their covariance, and what could not be known.
+#include <Eigen/Core>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/linear.hpp"
@@ -33,9 +32,9 @@ struct ParameterBlock {
 };
 
 struct Estimate {
-  std::string method;                     ///< "known_pose", "orientation_free", ...
-  std::vector<std::string> names;         ///< parameter names, as in the result JSON and summaries
-  Eigen::VectorXd values;                 ///< SI (m/s², rad, dimensionless)
+  std::string method;              ///< "known_pose", "orientation_free", ...
+  std::vector<std::string> names;  ///< parameter names, as in the result JSON and summaries
+  Eigen::VectorXd values;          ///< SI (m/s², rad, dimensionless)
   /// Same order as names. From the Fisher information at the solution (noise from the intervals'
   /// sd and sample counts, or from the residuals when noise_from_residuals). A 0×0 matrix means
   /// the data carry no noise information at all (a table without sd and no residual freedom).
@@ -52,7 +51,7 @@ struct Estimate {
   int dof = 0;                            ///< residual degrees of freedom (components − parameters)
   Observability observability;
   int iterations = 0;
-  std::vector<std::string> notes;         ///< assumptions made, conventions (printed with the result)
+  std::vector<std::string> notes;  ///< assumptions made, conventions (printed with the result)
 
   Eigen::VectorXd std_errors() const { return covariance.diagonal().cwiseSqrt(); }
   /// Index of a named parameter, or -1.

@@ -20,11 +20,11 @@
 namespace accelbench::calib {
 
 struct StaticInterval {
-  std::size_t begin = 0;        ///< first sample index (after edge trimming)
-  std::size_t end = 0;          ///< one past the last sample index
-  std::int64_t start_ns = 0;    ///< timestamp of the first sample
-  std::int64_t end_ns = 0;      ///< timestamp of the last sample
-  std::size_t samples = 0;      ///< end - begin
+  std::size_t begin = 0;      ///< first sample index (after edge trimming)
+  std::size_t end = 0;        ///< one past the last sample index
+  std::int64_t start_ns = 0;  ///< timestamp of the first sample
+  std::int64_t end_ns = 0;    ///< timestamp of the last sample
+  std::size_t samples = 0;    ///< end - begin
   Vec3 mean_mps2 = Vec3::Zero();
   Vec3 sd_mps2 = Vec3::Zero();  ///< population standard deviation per axis (as the source paper)
 };
@@ -57,7 +57,7 @@ struct DetectionReport {
   Vec3 noise_sd_mps2 = Vec3::Zero();  ///< estimated per-sample noise floor per axis
   double threshold = 0.0;             ///< on the statistic S above
   std::size_t window_samples = 0;
-  double static_fraction = 0.0;       ///< of windows classified static
+  double static_fraction = 0.0;  ///< of windows classified static
 };
 
 /// Finds every static interval. Throws Error when none can be found, saying why (record shorter

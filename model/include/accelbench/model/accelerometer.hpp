@@ -143,8 +143,10 @@ Eigen::Matrix<T, 3, 1> DeterministicModel::output(const Eigen::Matrix<T, 3, 1>& 
     if (nonlinear_) x += u(i) * (K2_(i) * u(i) + K3_(i) * u(i) * u(i) + Kip_(i) * u(p) + Kio_(i) * u(o));
     T scale = T(K1_(i));
     if (asym_) {
-      if (u(i) > T(0)) scale *= T(1 + dK1_(i));
-      else if (u(i) < T(0)) scale *= T(1 - dK1_(i));
+      if (u(i) > T(0))
+        scale *= T(1 + dK1_(i));
+      else if (u(i) < T(0))
+        scale *= T(1 - dK1_(i));
     }
     y(i) = T(K0_(i)) + scale * x;
     if (thermal_) y(i) += TB_(i) * dtheta + K1_(i) * TSF_(i) * dtheta * x;

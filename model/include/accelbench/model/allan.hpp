@@ -43,11 +43,11 @@ namespace accelbench::model {
 
 struct AllanCurve {
   double sample_rate_hz = 0.0;
-  std::size_t n = 0;                ///< samples used
-  std::vector<std::size_t> m;       ///< cluster sizes
-  std::vector<double> tau_s;        ///< τ = m / f_s
-  std::vector<double> adev;         ///< Allan deviation σ(τ), units of y
-  std::vector<double> rel_error;    ///< ≈ 1/√(2 (n/m − 1))
+  std::size_t n = 0;              ///< samples used
+  std::vector<std::size_t> m;     ///< cluster sizes
+  std::vector<double> tau_s;      ///< τ = m / f_s
+  std::vector<double> adev;       ///< Allan deviation σ(τ), units of y
+  std::vector<double> rel_error;  ///< ≈ 1/√(2 (n/m − 1))
 };
 
 /// Overlapping Allan deviation of n samples at sample_rate_hz, m = 2^(k/points_per_octave)
@@ -58,19 +58,19 @@ AllanCurve allan_deviation(const std::vector<double>& y, double sample_rate_hz, 
 std::array<AllanCurve, 3> allan_deviation(const Readings& r, int points_per_octave = 1);
 
 struct NoiseFit {
-  std::optional<double> white_noise_density;   ///< N, (units of y)/√Hz
-  std::optional<double> bias_instability;      ///< B = σ_floor / 0.664, units of y
-  std::optional<double> floor_tau_s;           ///< τ of that floor
-  std::optional<double> gauss_markov_sd;       ///< σ_GM of a Gauss–Markov bump, units of y
-  std::optional<double> gauss_markov_tau_s;    ///< its correlation time τ_c
-  std::optional<double> random_walk;           ///< K, (units of y)·√Hz (m/s³/√Hz for m/s²)
+  std::optional<double> white_noise_density;  ///< N, (units of y)/√Hz
+  std::optional<double> bias_instability;     ///< B = σ_floor / 0.664, units of y
+  std::optional<double> floor_tau_s;          ///< τ of that floor
+  std::optional<double> gauss_markov_sd;      ///< σ_GM of a Gauss–Markov bump, units of y
+  std::optional<double> gauss_markov_tau_s;   ///< its correlation time τ_c
+  std::optional<double> random_walk;          ///< K, (units of y)·√Hz (m/s³/√Hz for m/s²)
 };
 
 /// Reads N, B, the Gauss–Markov bump and K off a curve (points with rel_error above
 /// max_rel_error are not trusted).
 NoiseFit fit_noise(const AllanCurve& c, double max_rel_error = 0.25);
 
-inline constexpr double kFlickerFloorFactor = 0.664;   ///< σ_floor = 0.664 B (flicker)
+inline constexpr double kFlickerFloorFactor = 0.664;      ///< σ_floor = 0.664 B (flicker)
 inline constexpr double kGaussMarkovPeakFactor = 0.6174;  ///< σ_peak = 0.6174 σ_GM
 inline constexpr double kGaussMarkovPeakTau = 1.893;      ///< τ_peak = 1.893 τ_c
 

@@ -94,7 +94,9 @@ void set_misalignment(Deterministic& d, const AxisAngles& a);
 void set_misalignment(Deterministic& d, const ImuTkForm& f);
 void set_misalignment(Deterministic& d, const KalibrForm& f);
 
-inline Intrinsic intrinsic_of(const Mat3& M, const Vec3& b_mps2) { return intrinsic_of(LinearCalibration{M, b_mps2}); }
+inline Intrinsic intrinsic_of(const Mat3& M, const Vec3& b_mps2) {
+  return intrinsic_of(LinearCalibration{M, b_mps2});
+}
 inline Intrinsic intrinsic_of(const AxisAngles& a, const Vec3& b) { return intrinsic_of(matrix_of(a), b); }
 inline Intrinsic intrinsic_of(const ImuTkForm& f, const Vec3& b) { return intrinsic_of(matrix_of(f), b); }
 inline Intrinsic intrinsic_of(const KalibrForm& f, const Vec3& b) { return intrinsic_of(matrix_of(f), b); }

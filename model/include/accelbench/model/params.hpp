@@ -24,17 +24,17 @@ namespace accelbench::model {
 
 /// Deterministic defects (spec section 2). Units in the names; zero = off.
 struct Deterministic {
-  Vec3 K0_mps2 = Vec3::Zero();           ///< bias
-  Mat3 M_dev = Mat3::Zero();             ///< scale and misalignment: M_S = I + M_dev (dimensionless)
-  Vec3 C_SB_rotvec_rad = Vec3::Zero();   ///< mounting rotation, C_SB = exp([v]×) maps body to sensor axes
-  Vec3 dK1_asym = Vec3::Zero();          ///< scale asymmetry δK1 (dimensionless)
-  Vec3 K2_per_mps2 = Vec3::Zero();       ///< second-order nonlinearity, 1/(m/s²)
-  Vec3 K3_per_mps2sq = Vec3::Zero();     ///< third-order nonlinearity, 1/(m/s²)²
-  Vec3 Kip_per_mps2 = Vec3::Zero();      ///< cross-coupling with the pendulous axis, 1/(m/s²)
-  Vec3 Kio_per_mps2 = Vec3::Zero();      ///< cross-coupling with the output axis, 1/(m/s²)
-  Vec3 TB_mps2_per_K = Vec3::Zero();     ///< temperature bias coefficient
-  Vec3 TSF_per_K = Vec3::Zero();         ///< temperature scale-factor coefficient
-  double theta0_c = 25.0;                ///< reference temperature of TB, TSF
+  Vec3 K0_mps2 = Vec3::Zero();          ///< bias
+  Mat3 M_dev = Mat3::Zero();            ///< scale and misalignment: M_S = I + M_dev (dimensionless)
+  Vec3 C_SB_rotvec_rad = Vec3::Zero();  ///< mounting rotation, C_SB = exp([v]×) maps body to sensor axes
+  Vec3 dK1_asym = Vec3::Zero();         ///< scale asymmetry δK1 (dimensionless)
+  Vec3 K2_per_mps2 = Vec3::Zero();      ///< second-order nonlinearity, 1/(m/s²)
+  Vec3 K3_per_mps2sq = Vec3::Zero();    ///< third-order nonlinearity, 1/(m/s²)²
+  Vec3 Kip_per_mps2 = Vec3::Zero();     ///< cross-coupling with the pendulous axis, 1/(m/s²)
+  Vec3 Kio_per_mps2 = Vec3::Zero();     ///< cross-coupling with the output axis, 1/(m/s²)
+  Vec3 TB_mps2_per_K = Vec3::Zero();    ///< temperature bias coefficient
+  Vec3 TSF_per_K = Vec3::Zero();        ///< temperature scale-factor coefficient
+  double theta0_c = 25.0;               ///< reference temperature of TB, TSF
   /// Size effect: each axis's own offset from the sensor point, body axes (Kalibr's
   /// scale-misalignment-size-effect). Axis i sees f_B + α×r_i + ω×(ω×r_i).
   std::array<Vec3, 3> size_effect_r_B_m = {Vec3::Zero(), Vec3::Zero(), Vec3::Zero()};
@@ -42,36 +42,36 @@ struct Deterministic {
 
 /// Noise processes (spec section 3), per axis. Zero = off.
 struct Stochastic {
-  Vec3 noise_density_mps2_rthz = Vec3::Zero();      ///< white noise N; σ_d = N √f_s
-  Vec3 bias_instability_mps2 = Vec3::Zero();        ///< Gauss–Markov σ (steady state) B
-  Vec3 bias_instability_tau_s = Vec3::Zero();       ///< its correlation time; required when B > 0
-  Vec3 random_walk_mps3_rthz = Vec3::Zero();        ///< bias random walk K: b += K √Δt w
-  Vec3 turn_on_bias_sd_mps2 = Vec3::Zero();         ///< run-to-run bias, one draw per trial
+  Vec3 noise_density_mps2_rthz = Vec3::Zero();  ///< white noise N; σ_d = N √f_s
+  Vec3 bias_instability_mps2 = Vec3::Zero();    ///< Gauss–Markov σ (steady state) B
+  Vec3 bias_instability_tau_s = Vec3::Zero();   ///< its correlation time; required when B > 0
+  Vec3 random_walk_mps3_rthz = Vec3::Zero();    ///< bias random walk K: b += K √Δt w
+  Vec3 turn_on_bias_sd_mps2 = Vec3::Zero();     ///< run-to-run bias, one draw per trial
   /// Noise that depends on orientation and temperature: σ_i ← σ_i (1 + c_u |u_i|/g + c_θ (θ−θ0)).
-  Vec3 noise_orientation_coeff = Vec3::Zero();      ///< per g of input on the axis
+  Vec3 noise_orientation_coeff = Vec3::Zero();  ///< per g of input on the axis
   Vec3 noise_temperature_coeff_per_K = Vec3::Zero();
-  double spike_rate_hz = 0.0;                       ///< outliers: Poisson rate per axis
-  double spike_size_mps2 = 0.0;                     ///< outlier amplitude (sign random)
+  double spike_rate_hz = 0.0;    ///< outliers: Poisson rate per axis
+  double spike_size_mps2 = 0.0;  ///< outlier amplitude (sign random)
 };
 
 /// Temperature seen by the sensor when the motion carries none.
 struct TemperatureProfile {
   enum class Kind { constant, ramp, table } kind = Kind::constant;
-  double start_c = 25.0;                 ///< constant value, or ramp start
-  double ramp_c_per_s = 0.0;             ///< ramp slope
-  std::vector<double> table_t_s;         ///< table: times (s, increasing) ...
-  std::vector<double> table_c;           ///< ... and temperatures, linearly interpolated
+  double start_c = 25.0;          ///< constant value, or ramp start
+  double ramp_c_per_s = 0.0;      ///< ramp slope
+  std::vector<double> table_t_s;  ///< table: times (s, increasing) ...
+  std::vector<double> table_c;    ///< ... and temperatures, linearly interpolated
 };
 
 /// Acquisition chain (spec section 4), applied in this order after the analog model.
 struct Acquisition {
-  double sample_rate_hz = 100.0;         ///< output rate; must divide the physics rate
-  int antialias_order = 0;               ///< 0 = off, 1 or 2 (Butterworth) at the physics rate
-  double antialias_bandwidth_hz = 0.0;   ///< -3 dB frequency
+  double sample_rate_hz = 100.0;        ///< output rate; must divide the physics rate
+  int antialias_order = 0;              ///< 0 = off, 1 or 2 (Butterworth) at the physics rate
+  double antialias_bandwidth_hz = 0.0;  ///< -3 dB frequency
   double range_mps2 = std::numeric_limits<double>::infinity();  ///< clip at ±range, flag saturation
-  double resolution_mps2 = 0.0;          ///< LSB; 0 = no quantization
-  double timestamp_jitter_s = 0.0;       ///< rms jitter of the recorded timestamps
-  double drop_probability = 0.0;         ///< probability that a sample is lost
+  double resolution_mps2 = 0.0;                                 ///< LSB; 0 = no quantization
+  double timestamp_jitter_s = 0.0;                              ///< rms jitter of the recorded timestamps
+  double drop_probability = 0.0;                                ///< probability that a sample is lost
 };
 
 struct SensorParams {

@@ -23,11 +23,11 @@ struct Readings {
 /// omega_B / alpha_B are the body's angular rate and acceleration (for the size effect).
 struct MotionSeries {
   std::int64_t t0_ns = 0;
-  std::int64_t dt_ns = 1'000'000;       ///< physics step (1 kHz default)
+  std::int64_t dt_ns = 1'000'000;  ///< physics step (1 kHz default)
   std::vector<Vec3> f_B_mps2;
   std::vector<Vec3> omega_B_radps;
   std::vector<Vec3> alpha_B_radps2;
-  std::vector<double> temperature_c;    ///< optional; empty: the sensor's temperature profile applies
+  std::vector<double> temperature_c;  ///< optional; empty: the sensor's temperature profile applies
 
   std::size_t size() const { return f_B_mps2.size(); }
   double rate_hz() const { return 1e9 / static_cast<double>(dt_ns); }

@@ -6,10 +6,9 @@
 //              with d significant digits, trailing zeros dropped (printf "%.{d}g"):
 //              num(0.5, 6) = "0.5", num(1e6, 6) = "1e+06", num(1.0 / 3, 4) = "0.3333"
 //   vec(v, d)  "(v0, v1, …)", each coefficient as num(·, d)
+#include <Eigen/Core>
 #include <sstream>
 #include <string>
-
-#include <Eigen/Core>
 
 namespace accelbench::model {
 

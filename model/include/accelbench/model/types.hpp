@@ -25,12 +25,14 @@ inline constexpr double kStandardGravity_mps2 = 9.80665;
 inline constexpr double kPi = 3.14159265358979323846;
 inline constexpr double kDegToRad = kPi / 180.0;
 inline constexpr double kRadToDeg = 180.0 / kPi;
-inline constexpr double kMilliG_mps2 = 1e-3 * kStandardGravity_mps2;   // 1 mg
-inline constexpr double kMicroG_mps2 = 1e-6 * kStandardGravity_mps2;   // 1 µg
+inline constexpr double kMilliG_mps2 = 1e-3 * kStandardGravity_mps2;  // 1 mg
+inline constexpr double kMicroG_mps2 = 1e-6 * kStandardGravity_mps2;  // 1 µg
 inline constexpr std::int64_t kNsPerS = 1'000'000'000;
 inline constexpr double ns_to_s(std::int64_t t_ns) { return static_cast<double>(t_ns) * 1e-9; }
 /// Rounds to the nearest ns; durations are integers in the code, seconds only at the edge.
-inline std::int64_t s_to_ns(double t_s) { return static_cast<std::int64_t>(t_s * 1e9 + (t_s >= 0 ? 0.5 : -0.5)); }
+inline std::int64_t s_to_ns(double t_s) {
+  return static_cast<std::int64_t>(t_s * 1e9 + (t_s >= 0 ? 0.5 : -0.5));
+}
 }  // namespace units
 
 }  // namespace accelbench

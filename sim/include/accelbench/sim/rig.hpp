@@ -10,18 +10,18 @@
 namespace accelbench::sim {
 
 struct ControllerConfig {
-  double bandwidth_hz = 5.0;     ///< closed-loop natural frequency of each joint
+  double bandwidth_hz = 5.0;  ///< closed-loop natural frequency of each joint
   double damping_ratio = 1.0;
   double torque_limit_Nm = 50.0;
-  double friction_Nm = 0.0;      ///< Coulomb joint friction
-  bool integral = true;          ///< integral action (removes steady-state pose error)
+  double friction_Nm = 0.0;  ///< Coulomb joint friction
+  bool integral = true;      ///< integral action (removes steady-state pose error)
   bool gravity_feedforward = true;
 };
 
 struct PayloadConfig {
   double mass_kg = 1.0;
   Vec3 inertia_kgm2 = Vec3(0.01, 0.01, 0.01);  ///< principal moments, body axes
-  Vec3 com_offset_B_m = Vec3::Zero();           ///< centre of mass from the rotation point
+  Vec3 com_offset_B_m = Vec3::Zero();          ///< centre of mass from the rotation point
 };
 
 /// When the truth calls the body static, and when the simulator may stop stepping Bullet.
@@ -39,11 +39,11 @@ struct SettleCriterion {
   double accel_tol_mps2 = 1e-9;
   double error_tol_rad = 1e-8;
   int confirm_steps = 10;
-  bool skip_settled = true;      ///< false: step Bullet through every dwell (for verification)
+  bool skip_settled = true;  ///< false: step Bullet through every dwell (for verification)
 };
 
 struct RigConfig {
-  std::string type = "gimbal";   ///< "gimbal" (two-axis table, btMultiBody) or "free" (ball joint)
+  std::string type = "gimbal";  ///< "gimbal" (two-axis table, btMultiBody) or "free" (ball joint)
   double physics_rate_hz = 1000.0;
   ControllerConfig controller;
   PayloadConfig payload;
@@ -58,16 +58,16 @@ struct RigConfig {
 struct Trajectory {
   model::MotionSeries motion;
   std::vector<Quat> q_WB;
-  std::vector<int> pose;                 ///< schedule index in dwell, -1 while moving
-  std::vector<std::uint8_t> is_static;   ///< from the truth: settled and still
+  std::vector<int> pose;                ///< schedule index in dwell, -1 while moving
+  std::vector<std::uint8_t> is_static;  ///< from the truth: settled and still
   std::size_t size() const { return q_WB.size(); }
 };
 
 struct SimulationResult {
   Trajectory truth;
-  NominalSchedule nominal;               ///< what was asked for (nominal poses, dwell windows)
-  std::vector<Quat> reached_q_WB;        ///< attitude actually reached per pose (mid-dwell)
-  std::int64_t physics_steps = 0;        ///< Bullet steps actually taken (the rest were held)
+  NominalSchedule nominal;         ///< what was asked for (nominal poses, dwell windows)
+  std::vector<Quat> reached_q_WB;  ///< attitude actually reached per pose (mid-dwell)
+  std::int64_t physics_steps = 0;  ///< Bullet steps actually taken (the rest were held)
 };
 
 /// Builds a fresh Bullet world and runs the schedule. Throws Error for an unexecutable schedule.

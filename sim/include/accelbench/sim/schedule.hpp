@@ -18,17 +18,17 @@ namespace accelbench::sim {
 /// yaw_rad is that yaw; when absent the rig picks the heading (see docs/sim.md).
 struct PoseSpec {
   Vec3 up_B = Vec3::UnitZ();
-  std::optional<double> yaw_rad;   ///< extra rotation about world up (free rig only)
-  std::optional<double> dwell_s;   ///< this pose's dwell; absent: ScheduleSpec::dwell_s
+  std::optional<double> yaw_rad;  ///< extra rotation about world up (free rig only)
+  std::optional<double> dwell_s;  ///< this pose's dwell; absent: ScheduleSpec::dwell_s
 };
 
 /// A constant-rate rotation segment inserted after a pose's dwell.
 struct SpinSegment {
-  std::size_t after_pose = 0;      ///< index of the pose it follows
-  Vec3 axis_B = Vec3::UnitZ();     ///< rotation axis in body axes (unit)
+  std::size_t after_pose = 0;   ///< index of the pose it follows
+  Vec3 axis_B = Vec3::UnitZ();  ///< rotation axis in body axes (unit)
   double rate_radps = 0.0;
-  double duration_s = 0.0;         ///< time at the constant rate
-  double ramp_s = 0.5;             ///< spin-up and spin-down time each (rate follows the profile)
+  double duration_s = 0.0;  ///< time at the constant rate
+  double ramp_s = 0.5;      ///< spin-up and spin-down time each (rate follows the profile)
 };
 
 struct ScheduleSpec {
@@ -47,9 +47,9 @@ struct ScheduleSpec {
 
 /// A pose of the executed plan, in the form known-pose calibrators consume.
 struct NominalPose {
-  Vec3 up_B = Vec3::UnitZ();         ///< intended gravity-reaction direction, body axes (unit)
-  Quat q_WB = Quat::Identity();      ///< intended attitude
-  std::int64_t dwell_start_ns = 0;   ///< the dwell window, trajectory time
+  Vec3 up_B = Vec3::UnitZ();        ///< intended gravity-reaction direction, body axes (unit)
+  Quat q_WB = Quat::Identity();     ///< intended attitude
+  std::int64_t dwell_start_ns = 0;  ///< the dwell window, trajectory time
   std::int64_t dwell_end_ns = 0;
 };
 
@@ -58,7 +58,7 @@ struct NominalPose {
 struct NominalSchedule {
   std::vector<NominalPose> poses;
   std::int64_t duration_ns = 0;
-  std::int64_t dt_ns = 1'000'000;    ///< physics step the windows are aligned to
+  std::int64_t dt_ns = 1'000'000;  ///< physics step the windows are aligned to
 };
 
 /// Expands a preset or explicit list into unit directions (throws Error naming pose and field).

@@ -23,10 +23,9 @@
 //
 // Both are white-noise bounds: with coloured noise (bias instability, random walk, an
 // anti-alias filter, quantization, spikes) they are not bounds, and callers must say so.
+#include <Eigen/Core>
 #include <optional>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/types.hpp"
@@ -35,9 +34,9 @@ namespace accelbench::study {
 
 /// One static interval as the bound sees it.
 struct CrlbInterval {
-  Vec3 f_B_mps2 = Vec3::Zero();      ///< true specific force during the interval, body axes
-  double samples = 0.0;              ///< samples the estimator averages over
-  Vec3 sigma_mps2 = Vec3::Zero();    ///< per-sample white-noise sd on each axis
+  Vec3 f_B_mps2 = Vec3::Zero();    ///< true specific force during the interval, body axes
+  double samples = 0.0;            ///< samples the estimator averages over
+  Vec3 sigma_mps2 = Vec3::Zero();  ///< per-sample white-noise sd on each axis
 };
 
 /// Canonical unit-row triad T(angle_xy, angle_xz, angle_yz): row x = e_x, row y in the xy

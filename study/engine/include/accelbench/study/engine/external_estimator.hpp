@@ -42,11 +42,10 @@
 // An external estimator is an Estimator (estimator.hpp) and knows nothing of the registry;
 // the registry (registry.cpp) asks external_estimator_for() for every name it resolves.
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/calib/estimate.hpp"
 #include "accelbench/model/readings.hpp"

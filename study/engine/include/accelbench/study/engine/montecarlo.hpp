@@ -16,30 +16,29 @@
 #include <atomic>
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "accelbench/study/engine/registry.hpp"
-#include "accelbench/study/scenario/scenario.hpp"
 #include "accelbench/study/engine/shard.hpp"
 #include "accelbench/study/engine/summary.hpp"
+#include "accelbench/study/scenario/scenario.hpp"
 
 namespace accelbench::study {
 
 struct RunOptions {
-  std::optional<int> trials;                 ///< total trials of the study (all shards); default: scenario's
+  std::optional<int> trials;  ///< total trials of the study (all shards); default: scenario's
   int threads = 1;
-  std::optional<std::uint64_t> seed;         ///< default: scenario's
-  ShardSpec shard;                           ///< which block of the trials this process runs
-  std::string out_dir;                       ///< trials.csv, summary.json, plots; created if missing
-  std::vector<std::string> methods;          ///< empty: the scenario's calibration.methods
-  const Registry* registry = nullptr;        ///< user estimators (resolved before built-ins)
-  const std::atomic<bool>* stop = nullptr;   ///< set (e.g. by SIGINT): finish trials in flight, stop
-  bool progress = false;                     ///< progress bar on stderr
-  bool plots = true;                         ///< histograms and the tilt figure (gnuplot)
+  std::optional<std::uint64_t> seed;        ///< default: scenario's
+  ShardSpec shard;                          ///< which block of the trials this process runs
+  std::string out_dir;                      ///< trials.csv, summary.json, plots; created if missing
+  std::vector<std::string> methods;         ///< empty: the scenario's calibration.methods
+  const Registry* registry = nullptr;       ///< user estimators (resolved before built-ins)
+  const std::atomic<bool>* stop = nullptr;  ///< set (e.g. by SIGINT): finish trials in flight, stop
+  bool progress = false;                    ///< progress bar on stderr
+  bool plots = true;                        ///< histograms and the tilt figure (gnuplot)
   /// The user's consent to run the scenario's external estimator programs: without it a study
   /// whose methods name one is refused before anything is written (require_external_consent,
   /// external_estimator.hpp). A resumed study needs it again.
@@ -54,11 +53,11 @@ struct RunOptions {
 struct RunResult {
   bool complete = false;
   std::uint64_t trials_done = 0;
-  std::uint64_t trials_resumed = 0;          ///< of trials_done, read back from trials.csv (resume)
+  std::uint64_t trials_resumed = 0;  ///< of trials_done, read back from trials.csv (resume)
   double wall_s = 0.0;
   nlohmann::ordered_json summary;
   std::string summary_path, trials_path;
-  std::vector<std::string> plots;            ///< figure files written
+  std::vector<std::string> plots;  ///< figure files written
   /// Scratch directories of failed external trials kept for inspection, under work_dir
   /// (out_dir/.work/<method>/<trial>/); 0 and "" when none.
   std::size_t kept_trial_dirs = 0;
@@ -75,7 +74,6 @@ RunResult run_study(const Scenario& scenario, const RunOptions& options);
 const std::vector<std::string>& summary_timing_keys();
 /// The summary without its timing keys (what determinism checks compare).
 nlohmann::ordered_json without_timing(nlohmann::ordered_json summary);
-
 
 /// The ordered reduction at the heart of run_study, exposed for tests: runs trial(t) for t in
 /// [begin, end) on `threads` worker threads (the caller waits) and calls commit(result) in

@@ -30,7 +30,9 @@ struct PipelineConfig {
   bool noise_from_residuals = false;  ///< for tables without sd and n
   int two_point_axis = -1;
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
-  std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input, const model::Readings* readings)> external;
+  std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
+                                const model::Readings* readings)>
+      external;
 };
 
 /// PipelineConfig from a scenario (its methods, detector, gravity and positioning error).
@@ -45,9 +47,9 @@ struct MethodOutcome {
 
 struct PipelineResult {
   std::vector<calib::StaticInterval> intervals;
-  calib::Association association;           ///< empty without nominal windows
-  std::string detect_failure;               ///< non-empty when detection failed
-  std::vector<MethodOutcome> outcomes;      ///< one per method run, in order
+  calib::Association association;       ///< empty without nominal windows
+  std::string detect_failure;           ///< non-empty when detection failed
+  std::vector<MethodOutcome> outcomes;  ///< one per method run, in order
   /// The outcome of a method, or nullptr.
   const MethodOutcome* find(const std::string& method) const;
 };
@@ -57,6 +59,7 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
                             const PipelineConfig& config);
 
 /// A table of interval means (no time series, no detection).
-PipelineResult run_pipeline_table(const std::vector<calib::PoseObservation>& poses, const PipelineConfig& config);
+PipelineResult run_pipeline_table(const std::vector<calib::PoseObservation>& poses,
+                                  const PipelineConfig& config);
 
 }  // namespace accelbench::study

@@ -5,10 +5,9 @@
 // estimates: memory is flat in the number of trials.
 #include <cstdint>
 #include <map>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/study/io/trials_csv.hpp"
 
@@ -19,14 +18,14 @@ inline constexpr double kZ95 = 1.959963984540054;
 
 /// Running statistics of one parameter of one method (Welford, in trial order).
 struct ParamStats {
-  std::uint64_t n = 0;            ///< trials with a finite error
+  std::uint64_t n = 0;  ///< trials with a finite error
   double err_mean = 0.0, err_m2 = 0.0;
   double err_sq_sum = 0.0;
   double truth_mean = 0.0;
-  double se_sq_sum = 0.0;         ///< Σ std_error² (for the rms reported standard error)
+  double se_sq_sum = 0.0;  ///< Σ std_error² (for the rms reported standard error)
   std::uint64_t se_n = 0;
-  std::uint64_t covered = 0;      ///< |error| <= z95 · std_error
-  double crlb_var_sum = 0.0;      ///< Σ crlb_sd² (bound on the mean squared error)
+  std::uint64_t covered = 0;  ///< |error| <= z95 · std_error
+  double crlb_var_sum = 0.0;  ///< Σ crlb_sd² (bound on the mean squared error)
   std::uint64_t crlb_n = 0;
   void add(const ParamResult& p);
 };
@@ -36,7 +35,7 @@ struct MethodStats {
   std::uint64_t trials = 0;
   std::uint64_t failures = 0;
   std::map<std::string, std::uint64_t> failure_reasons;
-  std::vector<std::string> order;              ///< parameter names in first-seen order
+  std::vector<std::string> order;  ///< parameter names in first-seen order
   std::map<std::string, ParamStats> params;
   double nees_sum = 0.0;
   std::uint64_t nees_n = 0;

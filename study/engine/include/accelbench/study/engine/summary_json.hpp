@@ -1,10 +1,9 @@
 #pragma once
 // summary.json: built from a SummaryAccumulator and the run's facts, read back for merge.
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/study/engine/shard.hpp"
 #include "accelbench/study/engine/summary.hpp"
@@ -22,7 +21,7 @@ struct RunInfo {
   double wall_s = 0.0;
   std::string scenario_name;
   nlohmann::json resolved;
-  std::vector<std::string> caveats;    ///< why the white-noise CRLB is not a bound (empty: it is)
+  std::vector<std::string> caveats;  ///< why the white-noise CRLB is not a bound (empty: it is)
   std::vector<std::string> methods;
   nlohmann::ordered_json timing = nlohmann::ordered_json::object();
 };
@@ -34,6 +33,5 @@ nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInf
 
 /// Reads and parses a summary.json (Error naming the file on failure).
 nlohmann::ordered_json read_summary(const std::string& path);
-
 
 }  // namespace accelbench::study

@@ -45,8 +45,8 @@ struct CalibrationRun {
   std::size_t intervals = 0;
   std::string detect_failure;
   std::vector<MethodRun> methods;
-  std::optional<ReadingsUnit> unit;  ///< what the readings were (written when set)
-  bool imu_tk_files = false;         ///< <method>.imu_tk.calib written beside each triad result...
+  std::optional<ReadingsUnit> unit;    ///< what the readings were (written when set)
+  bool imu_tk_files = false;           ///< <method>.imu_tk.calib written beside each triad result...
   std::vector<std::string> no_imu_tk;  ///< ...except these (M⁻¹ with a zero diagonal: axes swapped)
 };
 

@@ -68,24 +68,24 @@ double unit_scale_mps2(const std::string& units);
 inline constexpr double kMaxReadingMagnitude = 1e12;
 
 struct ReadOptions {
-  double unit_mps2 = 1.0;        ///< the readings' unit in m/s² (1 for m/s², 9.80665 for g; 1 for counts)
+  double unit_mps2 = 1.0;  ///< the readings' unit in m/s² (1 for m/s², 9.80665 for g; 1 for counts)
   ReadingsUnit unit = ReadingsUnit::mps2;  ///< what the numbers are once read
-  bool skip_bad_lines = false;   ///< skip malformed lines (counted) instead of failing
+  bool skip_bad_lines = false;             ///< skip malformed lines (counted) instead of failing
   /// > 0: the file's stamps are replaced by first + k / rate_hz (retime_uniform); they may then
   /// repeat or go back (their statistics are still reported in Recording::clock).
   double rate_hz = 0.0;
   /// Bursty stamps (ClockStats::bursty) replaced by a uniform grid at their mean rate, for the
   /// static-interval detector, whose windows and gap test read the stamps.
   bool retime_bursty = false;
-  bool keep_gyro = false;        ///< EuRoC: keep the gyro columns in Recording::gyro_radps
+  bool keep_gyro = false;  ///< EuRoC: keep the gyro columns in Recording::gyro_radps
 };
 /// ReadOptions for --units (parse_input_units) and --skip-bad-lines.
 ReadOptions read_options_for(const std::string& units, bool skip_bad_lines = false);
 
 struct ReadReport {
-  std::size_t data_lines = 0;    ///< lines holding data (not header or comment)
-  std::size_t rows = 0;          ///< rows accepted
-  std::size_t skipped = 0;       ///< malformed lines skipped (only with skip_bad_lines)
+  std::size_t data_lines = 0;              ///< lines holding data (not header or comment)
+  std::size_t rows = 0;                    ///< rows accepted
+  std::size_t skipped = 0;                 ///< malformed lines skipped (only with skip_bad_lines)
   std::vector<std::string> first_skipped;  ///< messages of the first few skipped lines
 };
 
@@ -96,9 +96,9 @@ const char* to_string(Timing t);
 
 /// A time series as read, with what the writers need to know about it.
 struct Recording {
-  model::Readings readings;      ///< stamps as used (re-timed unless timing == file)
+  model::Readings readings;  ///< stamps as used (re-timed unless timing == file)
   ReadingsUnit unit = ReadingsUnit::mps2;
-  ClockStats clock;              ///< of the file's own stamps, before any re-timing
+  ClockStats clock;  ///< of the file's own stamps, before any re-timing
   Timing timing = Timing::file;
   std::vector<Vec3> gyro_radps;  ///< with keep_gyro and EuRoC data: the gyro columns (else empty)
   ReadReport report;
@@ -108,23 +108,26 @@ struct Recording {
 /// (the rate option when given).
 Recording read_recording(const std::string& path, DataFormat format, const ReadOptions& options = {});
 
-model::Readings read_euroc(const std::string& path, const ReadOptions& options = {}, ReadReport* report = nullptr);
-model::Readings read_imutk(const std::string& path, const ReadOptions& options = {}, ReadReport* report = nullptr);
+model::Readings read_euroc(const std::string& path, const ReadOptions& options = {},
+                           ReadReport* report = nullptr);
+model::Readings read_imutk(const std::string& path, const ReadOptions& options = {},
+                           ReadReport* report = nullptr);
 /// euroc or imutk (a table holds no time series: Error).
 model::Readings read_readings(const std::string& path, DataFormat format, const ReadOptions& options = {},
                               ReadReport* report = nullptr);
 
 struct PoseTable {
-  std::vector<Vec3> up_B;         ///< unit gravity-reaction direction, body axes
-  std::vector<Vec3> mean_mps2;    ///< mean readings, m/s² (counts with ReadingsUnit::counts)
-  std::vector<double> samples;    ///< n per row (0 when the column is absent)
-  std::vector<Vec3> sd_mps2;      ///< per-axis sd (0 when absent; > 0 when present)
+  std::vector<Vec3> up_B;       ///< unit gravity-reaction direction, body axes
+  std::vector<Vec3> mean_mps2;  ///< mean readings, m/s² (counts with ReadingsUnit::counts)
+  std::vector<double> samples;  ///< n per row (0 when the column is absent)
+  std::vector<Vec3> sd_mps2;    ///< per-axis sd (0 when absent; > 0 when present)
   bool has_samples = false;
   bool has_sd = false;
   std::size_t size() const { return up_B.size(); }
 };
 
-PoseTable read_pose_table(const std::string& path, const ReadOptions& options = {}, ReadReport* report = nullptr);
+PoseTable read_pose_table(const std::string& path, const ReadOptions& options = {},
+                          ReadReport* report = nullptr);
 /// Calibration observations of a table (up_B set on each; sd and n where the table has them).
 std::vector<calib::PoseObservation> observations_of(const PoseTable& table);
 

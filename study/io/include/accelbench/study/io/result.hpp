@@ -14,12 +14,11 @@
 //   injected.yaml       the parameters a simulated trial really had (SI and the linear/intrinsic
 //                       truth the estimators are compared on).
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <utility>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/calib/estimate.hpp"
 #include "accelbench/model/linear.hpp"
@@ -35,12 +34,15 @@ struct ResultSource {
   ResultSource() = default;
   /// The file's part (the recording's part is set by member).
   ResultSource(std::string data, std::string fmt, std::string units, double rate_hz, double g_mps2)
-      : data_file(std::move(data)), format(std::move(fmt)), input_units(std::move(units)),
-        sample_rate_hz(rate_hz), gravity_mps2(g_mps2) {}
+      : data_file(std::move(data)),
+        format(std::move(fmt)),
+        input_units(std::move(units)),
+        sample_rate_hz(rate_hz),
+        gravity_mps2(g_mps2) {}
   std::string data_file;
-  std::string format;             ///< euroc, imutk, table
-  std::string input_units;        ///< "m/s^2", "g" or "counts" (the JSON is SI unless counts)
-  double sample_rate_hz = 0.0;    ///< 0 for a table
+  std::string format;           ///< euroc, imutk, table
+  std::string input_units;      ///< "m/s^2", "g" or "counts" (the JSON is SI unless counts)
+  double sample_rate_hz = 0.0;  ///< 0 for a table
   double gravity_mps2 = units::kStandardGravity_mps2;
   ReadingsUnit unit = ReadingsUnit::mps2;  ///< what the readings were once read
   std::optional<ClockStats> clock;         ///< of the file's stamps (time series only)
@@ -78,8 +80,8 @@ std::string imu_tk_calibration(const model::LinearCalibration& linear, ReadingsU
 
 /// What apply and tilt need back from a calibration file.
 struct CalibrationFile {
-  std::string method;                      ///< "imu_tk" for an imu_tk file without accelbench's comment
-  std::string format;                      ///< "accelbench" (result JSON) or "imu_tk"
+  std::string method;  ///< "imu_tk" for an imu_tk file without accelbench's comment
+  std::string format;  ///< "accelbench" (result JSON) or "imu_tk"
   model::LinearCalibration linear;
   ReadingsUnit unit = ReadingsUnit::mps2;  ///< the readings it maps (units.readings; m/s² if absent)
   bool unit_known = true;                  ///< false: an imu_tk file without "# readings_unit:"
@@ -104,13 +106,14 @@ struct InjectedTruth {
   Vec3 Kip_per_mps2 = Vec3::Zero(), Kio_per_mps2 = Vec3::Zero();
 };
 
-std::string injected_yaml(const Scenario& scenario, const model::SensorParams& trial_params, const Vec3& turn_on_bias_mps2,
-                          std::uint64_t trial);
+std::string injected_yaml(const Scenario& scenario, const model::SensorParams& trial_params,
+                          const Vec3& turn_on_bias_mps2, std::uint64_t trial);
 InjectedTruth read_injected_yaml(const std::string& path);
 
 /// The true value of each parameter of an estimate where the truth defines it (M.., b.., gain..,
 /// angle_.., k/b/alpha_<axis>, K0_<axis>.., two_point's k and b of `axis`), else nullopt.
 /// two_point_axis: the flipped axis (-1: taken from the estimate's note "axis N").
-std::vector<std::optional<double>> injected_values(const InjectedTruth& truth, const calib::Estimate& estimate, int two_point_axis = -1);
+std::vector<std::optional<double>> injected_values(const InjectedTruth& truth,
+                                                   const calib::Estimate& estimate, int two_point_axis = -1);
 
 }  // namespace accelbench::study

@@ -11,10 +11,9 @@
 #include <cstdio>
 #include <functional>
 #include <limits>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace accelbench::study {
 
@@ -22,7 +21,7 @@ inline constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 struct ParamResult {
   std::string name;
-  double truth = kNaN;      ///< injected value (NaN where the bench cannot know it)
+  double truth = kNaN;  ///< injected value (NaN where the bench cannot know it)
   double estimate = kNaN;
   double std_error = kNaN;  ///< the estimator's own standard error
   double error = kNaN;      ///< estimate − truth
@@ -62,7 +61,8 @@ class TrialsCsvWriter {
   std::string buf_;
 };
 
-inline const char* kTrialsCsvHeader = "trial,method,parameter,status,truth,estimate,std_error,error,crlb_sd,nees,reason";
+inline const char* kTrialsCsvHeader =
+    "trial,method,parameter,status,truth,estimate,std_error,error,crlb_sd,nees,reason";
 
 /// Formats one trial's rows (each ending in '\n').
 std::string format_trial_rows(const TrialResult& t);
@@ -70,7 +70,8 @@ std::string format_trial_rows(const TrialResult& t);
 /// Reads trials.csv and calls `on_trial` once per trial, in file order. Throws Error naming
 /// the file and line for a malformed row or a trial index that goes backwards.
 /// Returns the number of trials read.
-std::uint64_t read_trials_csv(const std::string& path, const std::function<void(const TrialResult&)>& on_trial);
+std::uint64_t read_trials_csv(const std::string& path,
+                              const std::function<void(const TrialResult&)>& on_trial);
 
 /// A double as the shortest decimal that reads back exactly ("nan", "inf", "-inf" otherwise).
 std::string format_double(double v);

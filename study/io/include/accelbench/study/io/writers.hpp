@@ -20,7 +20,8 @@
 namespace accelbench::study {
 
 inline constexpr const char* kEurocHeader =
-    "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]";
+    "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y "
+    "[m s^-2],a_RS_S_z [m s^-2]";
 inline constexpr const char* kTruthHeader =
     "t_ns,qw,qx,qy,qz,wx,wy,wz,alpha_x,alpha_y,alpha_z,f_x,f_y,f_z,temperature_c,pose,static";
 inline constexpr const char* kScheduleHeader = "pose,up_x,up_y,up_z,qw,qx,qy,qz,dwell_start_ns,dwell_end_ns";

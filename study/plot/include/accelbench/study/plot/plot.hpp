@@ -52,7 +52,7 @@ struct Shade {
 struct Histogram {
   std::string title;
   std::vector<double> values;
-  int bins = 0;                 ///< 0: Freedman–Diaconis rule (at least 5, at most 200)
+  int bins = 0;  ///< 0: Freedman–Diaconis rule (at least 5, at most 200)
   bool density = true;
   std::string color = "#7f9fcf";
 };
@@ -68,20 +68,20 @@ struct Panel {
   std::vector<Shade> shades;
   std::vector<Histogram> histograms;  ///< drawn first
   std::vector<Series> series;
-  std::string key = "top right";      ///< gnuplot key position, "off" to hide
+  std::string key = "top right";  ///< gnuplot key position, "off" to hide
 };
 
 struct Figure {
-  std::string title;                  ///< overall title (multi-panel)
+  std::string title;  ///< overall title (multi-panel)
   std::vector<Panel> panels;
   int width_px = 1200;
-  int height_px = 0;                  ///< 0: 420 per panel
+  int height_px = 0;  ///< 0: 420 per panel
 };
 
 struct Result {
-  bool rendered = false;              ///< PNG and SVG were produced
-  std::vector<std::string> files;     ///< every file written (data, script, images)
-  std::string message;                ///< why not rendered, or gnuplot's complaint
+  bool rendered = false;           ///< PNG and SVG were produced
+  std::vector<std::string> files;  ///< every file written (data, script, images)
+  std::string message;             ///< why not rendered, or gnuplot's complaint
 };
 
 /// Writes base.dat and base.gp, then runs gnuplot to base.png (pngcairo, else png) and base.svg.
@@ -108,8 +108,8 @@ bool gnuplot_available();
 
 /// Bin edges and counts as render() would draw them (exposed for tests and summaries).
 struct Bins {
-  std::vector<double> edges;   ///< bins + 1 edges
-  std::vector<double> heights; ///< counts, or densities when density
+  std::vector<double> edges;    ///< bins + 1 edges
+  std::vector<double> heights;  ///< counts, or densities when density
 };
 Bins bin(const Histogram& h);
 

@@ -2,10 +2,9 @@
 // Figures of a Monte Carlo run: error histograms per parameter with the CRLB normal overlaid,
 // and the tilt error per pose before and after calibration (first trial of the run).
 #include <cstdint>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace accelbench::study {
 

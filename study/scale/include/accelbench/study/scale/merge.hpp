@@ -7,10 +7,9 @@
 // shard indices. Merging reads the shards' trials.csv in shard order — the trial order of a
 // single run — through the same reduction, so the merged summary.json equals a single
 // process's byte for byte, timing keys aside.
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 namespace accelbench::study {
 

@@ -2,13 +2,14 @@
 // A sharded study as a Slurm job array: the array script, the dependent merge job, submission,
 // waiting, and the shard a task runs, read from Slurm's array variables.
 //
-//   DIR/slurm/array.sbatch   #SBATCH --array=1-N; task i:  accelbench run SCENARIO --shard slurm --out DIR/shards/i
-//   DIR/slurm/merge.sbatch   submitted with --dependency=afterok:<array job>:
+//   DIR/slurm/array.sbatch   #SBATCH --array=1-N; task i:  accelbench run SCENARIO --shard slurm --out
+//   DIR/shards/i DIR/slurm/merge.sbatch   submitted with --dependency=afterok:<array job>:
 //                                                      accelbench merge DIR/shards/1 … DIR/shards/N --out DIR
 //   DIR/slurm/submit.sh      the two sbatch calls, for submitting by hand
 //   DIR/logs/shard-<i>.out|err, DIR/logs/merge.out|err   (fixed in the scripts, never the submit directory)
 //
-// A task's shard (1-based) from the array variables, for any contiguous array (--array=1-N, 0-(N-1), 101-(100+N)):
+// A task's shard (1-based) from the array variables, for any contiguous array (--array=1-N, 0-(N-1),
+// 101-(100+N)):
 //   index = SLURM_ARRAY_TASK_ID − SLURM_ARRAY_TASK_MIN + 1,   count = SLURM_ARRAY_TASK_COUNT,
 //   valid only when MIN ≤ ID ≤ MIN + COUNT − 1 and (if set) SLURM_ARRAY_TASK_MAX = MIN + COUNT − 1.
 #include <cstdint>
@@ -35,16 +36,16 @@ ShardSpec shard_from_slurm_env();
 
 /// What `accelbench slurm` turns into scripts. Paths are used as given: make them absolute.
 struct SlurmStudy {
-  std::string accelbench_exe;               ///< binary the tasks run (must be reachable from compute nodes)
+  std::string accelbench_exe;  ///< binary the tasks run (must be reachable from compute nodes)
   std::string scenario_path;
   std::string out_dir;
   int shards = 1;
-  std::string partition;                    ///< empty: the cluster's default partition
-  std::string time_limit;                   ///< per shard, Slurm syntax (e.g. 30, 1:00:00, 1-12); empty: default
-  int cpus_per_task = 1;                    ///< also the shard's --threads
-  std::optional<std::int64_t> trials;       ///< total trials of the study (split over the shards)
+  std::string partition;               ///< empty: the cluster's default partition
+  std::string time_limit;              ///< per shard, Slurm syntax (e.g. 30, 1:00:00, 1-12); empty: default
+  int cpus_per_task = 1;               ///< also the shard's --threads
+  std::optional<std::int64_t> trials;  ///< total trials of the study (split over the shards)
   std::optional<std::uint64_t> seed;
-  std::vector<std::string> set_overrides;   ///< --set key=value, passed to every shard
+  std::vector<std::string> set_overrides;  ///< --set key=value, passed to every shard
   std::string job_name = "accelbench";
   /// Pass --allow-external to every shard (the user allowed the scenario's external programs).
   bool allow_external = false;
@@ -53,7 +54,7 @@ struct SlurmStudy {
 /// Where the files of a study under out_dir go.
 struct SlurmLayout {
   std::string slurm_dir, array_script, merge_script, submit_script, logs_dir, shards_dir;
-  std::string shard_dir(int index) const;   ///< DIR/shards/<index>, index 1-based
+  std::string shard_dir(int index) const;  ///< DIR/shards/<index>, index 1-based
   std::string shard_log(int index, bool err) const;
   std::string merge_log(bool err) const;
 };
@@ -75,8 +76,8 @@ SlurmLayout write_slurm_scripts(const SlurmStudy& study);
 
 /// A finished sbatch or scontrol, as the messages about it report it.
 struct CommandResult {
-  int exit_code = -1;     ///< exit status, or 128 + signal (as a shell reports it)
-  bool timed_out = false; ///< killed after timeout_s
+  int exit_code = -1;      ///< exit status, or 128 + signal (as a shell reports it)
+  bool timed_out = false;  ///< killed after timeout_s
   std::string out, err;
 };
 /// Runs argv (argv[0] looked up in PATH) without a shell through run_subprocess
@@ -103,7 +104,7 @@ struct SlurmJobRecord {
   std::string reason;         ///< Reason, e.g. None, Dependency, DependencyNeverSatisfied
   int exit_code = 0;          ///< ExitCode=<code>:<signal>
   int exit_signal = 0;
-  bool finished() const;      ///< in a terminal state (not pending/running/completing/suspended...)
+  bool finished() const;  ///< in a terminal state (not pending/running/completing/suspended...)
 };
 /// Parses `scontrol show job -o` output (one job per line). Throws Error on a line without JobId.
 std::vector<SlurmJobRecord> parse_scontrol_jobs(const std::string& text);

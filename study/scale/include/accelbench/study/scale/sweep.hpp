@@ -30,20 +30,19 @@ struct SweepOptions {
   bool allow_external = false;  ///< RunOptions::allow_external of every point (checked first)
   bool progress = false;
   bool plots = true;
-  ShardSpec shard;                 ///< which block of grid points this process runs
+  ShardSpec shard;  ///< which block of grid points this process runs
 };
 
 struct SweepResult {
-  bool complete = false;            ///< every grid point is in sweep.csv
-  bool interrupted = false;         ///< stopped by a signal before this shard's points were done
+  bool complete = false;     ///< every grid point is in sweep.csv
+  bool interrupted = false;  ///< stopped by a signal before this shard's points were done
   std::size_t points_done = 0, points = 0;
-  std::size_t points_reused = 0;   ///< of points_done, complete points found on disk
-  std::size_t points_in_shard = 0; ///< grid points this shard is responsible for
+  std::size_t points_reused = 0;    ///< of points_done, complete points found on disk
+  std::size_t points_in_shard = 0;  ///< grid points this shard is responsible for
   std::string csv_path;
   std::vector<std::string> plots;
 };
 
 SweepResult run_sweep(const SweepOptions& options);
-
 
 }  // namespace accelbench::study

@@ -2,10 +2,9 @@
 // A scenario: everything one experiment needs, typed, validated and in SI.
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/params.hpp"
@@ -17,10 +16,10 @@ namespace accelbench::study {
 /// A per-trial draw of one scalar scenario parameter, already converted to SI.
 struct ParamDraw {
   enum class Kind { fixed, normal, uniform };
-  std::string key;                 ///< scenario key path it came from, e.g. "sensor.bias_mg[1]"
+  std::string key;  ///< scenario key path it came from, e.g. "sensor.bias_mg[1]"
   Kind kind = Kind::fixed;
-  double a = 0.0;                  ///< fixed: value; normal: mean; uniform: low (SI)
-  double b = 0.0;                  ///< normal: sd; uniform: high (SI)
+  double a = 0.0;  ///< fixed: value; normal: mean; uniform: low (SI)
+  double b = 0.0;  ///< normal: sd; uniform: high (SI)
   /// Writes a drawn value (SI) into the sensor parameters.
   std::function<void(model::SensorParams&, double)> apply;
 };
@@ -50,14 +49,14 @@ struct MonteCarloConfig {
 struct Scenario {
   std::string name;
   std::string description;
-  std::string source_file;         ///< where it was loaded from (for messages)
+  std::string source_file;  ///< where it was loaded from (for messages)
   std::uint64_t seed = 1;
-  sim::RigConfig rig;              ///< includes gravity, lever arm, physics rate
+  sim::RigConfig rig;  ///< includes gravity, lever arm, physics rate
   sim::ScheduleSpec schedule;
   model::SensorParams sensor;
   CalibrationConfig calibration;
   MonteCarloConfig montecarlo;
-  nlohmann::json resolved;         ///< the scenario as loaded, all overrides applied (unit keys)
+  nlohmann::json resolved;  ///< the scenario as loaded, all overrides applied (unit keys)
 };
 
 }  // namespace accelbench::study

@@ -10,7 +10,7 @@
 namespace accelbench::study {
 
 struct VaryAxis {
-  std::string key;      ///< scenario key path, as for --set (e.g. sensor.noise_density_ug_rthz)
+  std::string key;  ///< scenario key path, as for --set (e.g. sensor.noise_density_ug_rthz)
   double start = 0.0;
   double stop = 0.0;
   int steps = 1;
