@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
 # CI: every stage on a clean clone, in order of what they guard:
+#   format    clang-format 14 over the project's C++ (scripts/format.sh --check)
 #   release   the README's test command (Release build, whole suite through ctest)
 #   sanitize  the whole suite under AddressSanitizer + UndefinedBehaviorSanitizer
 #   tsan      the tests labelled tsan (the suites that exercise threads) under ThreadSanitizer
@@ -14,6 +15,7 @@ stage() {
   "$@"
   echo "=== ci: $name passed in $((SECONDS - t0)) s"
 }
+stage format ./scripts/format.sh --check
 stage release ./scripts/test.sh
 stage sanitize ./scripts/test.sh --sanitize
 stage tsan ./scripts/test.sh --tsan
