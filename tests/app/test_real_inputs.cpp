@@ -366,7 +366,8 @@ TEST(RealInputs, MessagesForDirectoryBinaryOverflowAndZeroSd) {
   EXPECT_THAT(dir.output, HasSubstr("mav0: is a directory, not a data file; did you mean"));
   EXPECT_THAT(dir.output, Not(HasSubstr("empty")));
 
-  write(d / "bin.csv", std::string("\x00\x01\x02\xff\xfe,1,2,3,4,5,6\n", 20));
+  static const char kBinaryLine[] = "\x00\x01\x02\xff\xfe,1,2,3,4,5,6\n";
+  write(d / "bin.csv", std::string(kBinaryLine, sizeof kBinaryLine - 1));  // keep the NUL bytes
   const CliRun bin = run("calibrate --data " + q(d / "bin.csv") + " --format euroc --out " + q(d / "o"));
   EXPECT_EQ(bin.code, 1);
   EXPECT_THAT(bin.output,
