@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/shard.hpp"
 #include "accelbench/study/scale/resume.hpp"
@@ -27,6 +28,7 @@ struct RunArgs {
   std::string out;
   bool no_plots = false;
   bool quiet = false;
+  bool allow_external = false;
   std::string resume;
   OutputFlags flags;
 };
@@ -36,11 +38,13 @@ void register_run(CLI::App& app, Runner& run) {
   auto* sub = app.add_subcommand("run", "Monte Carlo study of a scenario against the Cramér–Rao bound");
   auto a = std::make_shared<RunArgs>();
   sub->add_option("scenario", a->scenario, "scenario YAML file (not with --resume)");
-  sub->add_option("--trials", a->trials, "total trials of the study (default: the scenario's montecarlo.trials)");
+  sub->add_option("--trials", a->trials,
+                  "total trials of the study (default: the scenario's montecarlo.trials)");
   sub->add_option("--threads", a->threads, "worker threads (results do not depend on it)")->default_val(1);
   sub->add_option("--seed", a->seed, "seed (default: the scenario's)");
-  sub->add_option("--shard", a->shard,
-                  "run shard I/N of the trials (1-based, contiguous blocks), or 'slurm' for the job array's task");
+  sub->add_option(
+      "--shard", a->shard,
+      "run shard I/N of the trials (1-based, contiguous blocks), or 'slurm' for the job array's task");
   sub->add_option("--set", a->sets, "override a scenario key: key.path=value (repeatable)");
   sub->add_option(
       "--method", a->methods,
@@ -49,6 +53,10 @@ void register_run(CLI::App& app, Runner& run) {
   sub->add_option("--out", a->out, "output directory (trials.csv, summary.json, figures)");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no table");
+  sub->add_flag(
+      "--allow-external", a->allow_external,
+      "let the scenario's external estimators (calibration.external) run their programs; without it a "
+      "scenario that names one is refused (give it again with --resume)");
   sub->add_option("--resume", a->resume,
                   "continue the interrupted study in DIR (scenario, seed, trials, shard and methods from "
                   "DIR/summary.json; the finished trials of DIR/trials.csv are kept)");
@@ -65,7 +73,9 @@ void register_run(CLI::App& app, Runner& run) {
             !a->methods.empty() || !a->out.empty() || a->flags.force)
           throw Error(
               "run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out "
-              "from DIR/summary.json; give only --threads, --no-plots, --quiet, --max-memory with it");
+              "from DIR/summary.json; give only --threads, --no-plots, --quiet, --max-memory, "
+              "--allow-external "
+              "with it");
         req.resume_dir = a->resume;
       } else {
         if (a->scenario.empty()) throw Error("run: a SCENARIO file is required (or --resume DIR)");
@@ -80,6 +90,7 @@ void register_run(CLI::App& app, Runner& run) {
       }
       opt.threads = a->threads;
       opt.plots = !a->no_plots;
+      opt.allow_external = a->allow_external;
       opt.progress = !a->quiet && study::ProgressBar::stderr_is_terminal();
       opt.force = a->flags.force;
       opt.max_memory = a->flags.max_memory;
@@ -96,13 +107,19 @@ void register_run(CLI::App& app, Runner& run) {
         fmt::print("resumed {}: {} finished trials kept, {} run now\n", oc.out_dir, r.trials_resumed,
                    r.trials_done - r.trials_resumed);
       if (!a->quiet) fmt::print("{}", study::format_summary_table(r.summary));
-      fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done, r.wall_s,
-                 r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0, a->threads,
+      fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done,
+                 r.wall_s, r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0, a->threads,
                  a->threads == 1 ? "" : "s", r.summary_path, r.trials_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
+      if (r.kept_trial_dirs > 0)
+        fmt::print(
+            "kept the scratch directories of {} failed external trial{} in {}/<method>/<trial>/ (log.txt)\n",
+            r.kept_trial_dirs, r.kept_trial_dirs == 1 ? "" : "s", r.work_dir);
       if (!r.complete) {
-        fmt::print(stderr, "accelbench run: interrupted after {} trials; partial summary (\"complete\": false) written\n",
-                   r.trials_done);
+        fmt::print(
+            stderr,
+            "accelbench run: interrupted after {} trials; partial summary (\"complete\": false) written\n",
+            r.trials_done);
         return kExitInterrupted;
       }
       return kExitOk;

@@ -34,7 +34,8 @@ int run_simulate(SimulateOptions o) {
 
 void register_simulate(CLI::App& app, Runner& run) {
   auto opt = std::make_shared<SimulateOptions>();
-  auto* sub = app.add_subcommand("simulate", "simulate a scenario once: truth, readings, injected parameters, plot");
+  auto* sub =
+      app.add_subcommand("simulate", "simulate a scenario once: truth, readings, injected parameters, plot");
   sub->add_option("scenario", opt->req.scenario_path, "scenario file (YAML)")->required();
   sub->add_option("--out,-o", opt->req.out_dir,
                   "output directory (made complete beside it, then renamed into place)")

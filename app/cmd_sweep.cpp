@@ -19,17 +19,19 @@ struct SweepArgs {
   std::optional<int> trials;
   int threads = 1;
   std::optional<std::uint64_t> seed;
-  bool no_plots = false, quiet = false;
+  bool no_plots = false, quiet = false, allow_external = false;
   std::string shard = "1/1";
   OutputFlags flags;
 };
 }  // namespace
 
 void register_sweep(CLI::App& app, Runner& run) {
-  auto* sub = app.add_subcommand("sweep", "Monte Carlo over a grid of scenario values (RMSE and CRLB vs the swept key)");
+  auto* sub = app.add_subcommand(
+      "sweep", "Monte Carlo over a grid of scenario values (RMSE and CRLB vs the swept key)");
   auto a = std::make_shared<SweepArgs>();
   sub->add_option("scenario", a->scenario, "scenario YAML file")->required();
-  sub->add_option("--vary", a->vary, "key=START:STOP:STEPS[:log|:lin] (repeatable: a Cartesian grid)")->required();
+  sub->add_option("--vary", a->vary, "key=START:STOP:STEPS[:log|:lin] (repeatable: a Cartesian grid)")
+      ->required();
   sub->add_option("--trials", a->trials, "trials per grid point (default: the scenario's)");
   sub->add_option("--threads", a->threads, "worker threads")->default_val(1);
   sub->add_option("--seed", a->seed, "seed (default: the scenario's)");
@@ -44,6 +46,10 @@ void register_sweep(CLI::App& app, Runner& run) {
   add_output_flags(sub, a->flags,
                    "replace another sweep in --out (sweep.csv, figures and points of another study removed "
                    "first); not with --shard");
+  sub->add_flag(
+      "--allow-external", a->allow_external,
+      "let the scenario's external estimators (calibration.external) run their programs; without it a "
+      "scenario that names one is refused");
   sub->callback([&run, a] {
     run = [a]() -> int {
       study::SweepOptions o;
@@ -56,6 +62,7 @@ void register_sweep(CLI::App& app, Runner& run) {
       o.methods = a->methods;
       o.out_dir = a->out;
       o.plots = !a->no_plots;
+      o.allow_external = a->allow_external;
       o.shard = a->shard == "slurm" ? study::shard_from_slurm_env() : study::parse_shard(a->shard);
       o.progress = !a->quiet && study::ProgressBar::stderr_is_terminal();
       study::InterruptGuard guard;
@@ -70,9 +77,10 @@ void register_sweep(CLI::App& app, Runner& run) {
         return kExitInterrupted;
       }
       if (!r.complete)
-        fmt::print("sweep shard {}: {} of the grid's {} points are on disk; run the same sweep without --shard "
-                   "once every shard is done to collect them\n",
-                   o.shard.str(), r.points_done, r.points);
+        fmt::print(
+            "sweep shard {}: {} of the grid's {} points are on disk; run the same sweep without --shard "
+            "once every shard is done to collect them\n",
+            o.shard.str(), r.points_done, r.points);
       return kExitOk;
     };
   });

@@ -12,6 +12,7 @@
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/output_dir.hpp"
+#include "accelbench/study/sys/quote.hpp"
 
 namespace accelbench::study {
 
@@ -41,9 +42,10 @@ SimulateSummary write_simulation(const SimulateRequest& o) {
   // Readings over time, one panel per axis, the nominal dwell windows shaded.
   std::vector<std::pair<std::int64_t, std::int64_t>> dwells;
   for (const auto& w : simr.nominal.poses) dwells.emplace_back(w.dwell_start_ns, w.dwell_end_ns);
-  const auto fig = plot::readings_figure(
-      readings, sc.name + ": readings, trial " + std::to_string(o.trial) + " (shaded: nominal dwell windows)",
-      dwells);
+  const auto fig = plot::readings_figure(readings,
+                                         gnuplot_enhanced_escape(sc.name) + ": readings, trial " +
+                                             std::to_string(o.trial) + " (shaded: nominal dwell windows)",
+                                         dwells);
   const plot::Result pr = plot::render(fig, path("readings"));
   out.commit();
 

@@ -29,8 +29,8 @@ std::string format_summary_table(const nlohmann::ordered_json& s) {
       out +=
           fmt::format("  failed {}×: {}{}\n", count.get<std::uint64_t>(), reason,
                       examples.contains(reason) ? " (e.g. " + examples[reason].get<std::string>() + ")" : "");
-    out += fmt::format("  {:<10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7} {:>7}\n", "parameter", "truth", "bias", "sd",
-                       "rmse", "crlb_sd", "eff", "cov95");
+    out += fmt::format("  {:<10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7} {:>7}\n", "parameter", "truth",
+                       "bias", "sd", "rmse", "crlb_sd", "eff", "cov95");
     for (const auto& [p, pj] : mj.at("parameters").items())
       out += fmt::format("  {:<10} {:>11} {:>11} {:>11} {:>11} {:>11} {:>7} {:>7}\n", p,
                          g(num(pj, "truth_mean")), g(num(pj, "mean_error")), g(num(pj, "sd_error")),

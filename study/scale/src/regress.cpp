@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/memory_estimate.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
@@ -18,6 +19,7 @@
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/output_dir.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -49,8 +51,8 @@ nlohmann::ordered_json baseline_entry(const nlohmann::ordered_json& s) {
   return e;
 }
 
-RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline, const nlohmann::ordered_json& current,
-                                    double sigma) {
+RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline,
+                                    const nlohmann::ordered_json& current, double sigma) {
   RegressResult r;
   r.current = current;
   const auto& bs = baseline.at("scenarios");
@@ -64,10 +66,11 @@ RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline, cons
     const auto& base = bs[sc];
     const double N = base.at("trials").get<double>();
     if (cur.at("trials") != base.at("trials") || cur.at("seed") != base.at("seed"))
-      throw Error(fmt::format("regress: scenario '{}' ran {} trials with seed {}, the baseline has {} trials, seed {} "
-                              "(run with the baseline's, or --update)",
-                              sc, cur.at("trials").dump(), cur.at("seed").dump(), base.at("trials").dump(),
-                              base.at("seed").dump()));
+      throw Error(fmt::format(
+          "regress: scenario '{}' ran {} trials with seed {}, the baseline has {} trials, seed {} "
+          "(run with the baseline's, or --update)",
+          sc, cur.at("trials").dump(), cur.at("seed").dump(), base.at("trials").dump(),
+          base.at("seed").dump()));
     for (const auto& [m, bm] : base.at("methods").items()) {
       if (!cur.at("methods").contains(m)) {
         r.worse.push_back({sc, m, "", "method missing", 0, 0, 0});
@@ -94,22 +97,24 @@ RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline, cons
         const double b0 = num(bp, "mean_error"), b = num(cp, "mean_error"), sd0 = num(bp, "sd_error");
         if (std::isfinite(b0) && std::isfinite(sd0)) {
           const double allowed = std::abs(b0) + sigma * sd0 / std::sqrt(std::max(n_ok, 1.0));
-          if (!(std::abs(b) <= allowed)) r.worse.push_back({sc, m, pn, "|bias|", std::abs(b0), std::abs(b), allowed});
+          if (!(std::abs(b) <= allowed))
+            r.worse.push_back({sc, m, pn, "|bias|", std::abs(b0), std::abs(b), allowed});
         }
       }
     }
   }
   r.ok = r.worse.empty();
   if (r.ok) {
-    r.table = fmt::format("regress: {} parameter(s) compared, nothing worse than {} sampling SE\n", compared, sigma);
-  } else {
-    r.table = fmt::format("regress: {} figure(s) worse than the baseline by more than {} sampling SE:\n", r.worse.size(),
+    r.table = fmt::format("regress: {} parameter(s) compared, nothing worse than {} sampling SE\n", compared,
                           sigma);
-    r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12} {:>12} {:>12}\n", "scenario", "method", "parameter",
-                           "metric", "baseline", "current", "allowed");
+  } else {
+    r.table = fmt::format("regress: {} figure(s) worse than the baseline by more than {} sampling SE:\n",
+                          r.worse.size(), sigma);
+    r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12} {:>12} {:>12}\n", "scenario", "method",
+                           "parameter", "metric", "baseline", "current", "allowed");
     for (const auto& w : r.worse)
-      r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12.5g} {:>12.5g} {:>12.5g}\n", w.scenario, w.method,
-                             w.parameter, w.metric, w.baseline, w.current, w.allowed);
+      r.table += fmt::format("  {:<24} {:<20} {:<10} {:<10} {:>12.5g} {:>12.5g} {:>12.5g}\n", w.scenario,
+                             w.method, w.parameter, w.metric, w.baseline, w.current, w.allowed);
   }
   return r;
 }
@@ -121,22 +126,21 @@ RegressResult run_regress(const RegressOptions& o) {
   const bool have_baseline = fs::exists(o.baseline_path);
   if (have_baseline) {
     baseline = read_summary(o.baseline_path);
-    if (!baseline.contains("scenarios")) throw Error("regress: '" + o.baseline_path + "' has no 'scenarios' (not a baseline)");
+    if (!baseline.contains("scenarios"))
+      throw Error("regress: '" + o.baseline_path + "' has no 'scenarios' (not a baseline)");
   } else if (!o.update) {
     throw Error("regress: baseline '" + o.baseline_path + "' does not exist (create it with --update)");
   }
   if (o.trials) check_trial_count(*o.trials, "regress: --trials");
-  // Every scenario loads and fits in memory before anything is written.
+  // Every scenario loads, is allowed to run and fits in memory before anything is written.
   std::vector<std::pair<std::string, Scenario>> studies;
   std::vector<std::string> keys;
   for (const auto& path : o.scenarios) {
     Scenario sc = load_scenario(path, o.sets);
+    require_external_consent(sc.calibration, {}, o.allow_external, "regress");
     const std::string key = sc.name.empty() ? fs::path(path).stem().string() : sc.name;
     if (std::find(keys.begin(), keys.end(), key) != keys.end())
       throw Error("regress: scenario '" + key + "' given twice");
-    if (key.empty() || key == "." || key == ".." || key.find('/') != std::string::npos)
-      throw Error("regress: scenario name '" + key +
-                  "' cannot name a directory (it holds '/' or is . or ..)");
     check_memory("regress", study_memory_estimate(sc, o.threads), memory_limit(o.max_memory));
     keys.push_back(key);
     studies.emplace_back(key, std::move(sc));
@@ -159,39 +163,54 @@ RegressResult run_regress(const RegressOptions& o) {
   }
   OutputDirOptions od;
   od.force = o.force;
-  const OutputDir out_dir(out, regress_outputs(keys), od);
+  std::vector<std::string> dirs;  // one per study, named after the scenario (any text made safe)
+  for (const auto& k : keys) dirs.push_back(file_name_component(k));
+  const OutputDir out_dir(out, regress_outputs(dirs), od);
   nlohmann::ordered_json current = nlohmann::ordered_json::object();
   for (const auto& [key, sc] : studies) {
     RunOptions ro;
     ro.threads = o.threads;
     ro.registry = o.registry;
     ro.plots = false;
-    ro.out_dir = (fs::path(out) / key).string();
+    ro.out_dir = (fs::path(out) / file_name_component(key)).string();  // key: the scenario's name
     ro.force = o.force;
     ro.max_memory = o.max_memory;
+    ro.allow_external = o.allow_external;
+    ro.stop = o.stop;
     ro.trials = o.trials;
     if (!ro.trials && have_baseline && baseline["scenarios"].contains(key) && !o.update)
       ro.trials = baseline["scenarios"][key].at("trials").get<int>();
     if (have_baseline && baseline["scenarios"].contains(key) && !o.update)
       ro.seed = baseline["scenarios"][key].at("seed").get<std::uint64_t>();
     const RunResult rr = run_study(sc, ro);
+    if (!rr.complete) {
+      RegressResult r;
+      r.ok = false;
+      r.interrupted = true;
+      r.table =
+          fmt::format("regress: interrupted in scenario '{}': nothing compared, no baseline written\n", key);
+      return r;
+    }
     current[key] = baseline_entry(rr.summary);
   }
   if (o.update) {
     nlohmann::ordered_json b;
     b["accelbench_regression_baseline"] = 1;
     b["accelbench_version"] = version();
-    b["rule"] = "worse when rmse > rmse0 (1 + sigma/sqrt(2N)), |bias| > |bias0| + sigma sd0/sqrt(N), "
-                "failures > f0 + sigma sqrt(N p (1-p)) with p = max(f0,1)/N";
+    b["rule"] =
+        "worse when rmse > rmse0 (1 + sigma/sqrt(2N)), |bias| > |bias0| + sigma sd0/sqrt(N), "
+        "failures > f0 + sigma sqrt(N p (1-p)) with p = max(f0,1)/N";
     b["scenarios"] = current;
     if (have_baseline)  // keep scenarios this run did not touch
       for (const auto& [k, v] : baseline["scenarios"].items())
         if (!b["scenarios"].contains(k)) b["scenarios"][k] = v;
-    if (fs::path(o.baseline_path).has_parent_path()) fs::create_directories(fs::path(o.baseline_path).parent_path());
+    if (fs::path(o.baseline_path).has_parent_path())
+      fs::create_directories(fs::path(o.baseline_path).parent_path());
     write_file_atomic(o.baseline_path, b.dump(2) + "\n");
     RegressResult r;
     r.current = current;
-    r.table = fmt::format("regress: baseline written to {} ({} scenario(s))\n", o.baseline_path, current.size());
+    r.table =
+        fmt::format("regress: baseline written to {} ({} scenario(s))\n", o.baseline_path, current.size());
     return r;
   }
   return compare_with_baseline(baseline, current, o.sigma);

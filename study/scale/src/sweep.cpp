@@ -10,6 +10,7 @@
 
 #include "accelbench/calib/parameters.hpp"
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/memory_estimate.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
@@ -20,6 +21,7 @@
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/output_dir.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -72,6 +74,9 @@ SweepResult run_sweep(const SweepOptions& o) {
         "sweep (without --shard) or give a new directory");
   if (o.trials) check_trial_count(*o.trials, "sweep: --trials");
   const auto grid = make_grid(o.axes);
+  // Consent before anything is written (each point's run_study checks again).
+  require_external_consent(load_scenario(o.scenario_path, o.sets).calibration, o.methods, o.allow_external,
+                           "sweep");
   // Every point loads, names known methods and fits in memory before anything is written.
   std::vector<Scenario> scenarios;
   for (const auto& pt : grid) {
@@ -115,13 +120,16 @@ SweepResult run_sweep(const SweepOptions& o) {
   res.csv_path = (fs::path(o.out_dir) / "sweep.csv").string();
   std::string csv = "point";
   for (const auto& a : o.axes) csv += "," + a.key;
-  csv += ",method,parameter,group,trials,failures,truth_mean,mean_error,sd_error,rmse,crlb_sd,efficiency,coverage95\n";
+  csv +=
+      ",method,parameter,group,trials,failures,truth_mean,mean_error,sd_error,rmse,crlb_sd,efficiency,"
+      "coverage95\n";
   // rows[method][group] -> per point, per parameter (rmse, crlb)
   struct Cell {
     std::vector<double> x;
     std::map<std::string, std::vector<std::pair<double, double>>> series;  // param -> per point
   };
-  std::map<std::string, std::map<std::string, std::map<std::string, Cell>>> plots;  // others-key -> method -> group
+  std::map<std::string, std::map<std::string, std::map<std::string, Cell>>>
+      plots;  // others-key -> method -> group
   std::vector<std::string> method_order;
   const std::size_t shard_begin = o.shard.begin(grid.size()), shard_end = o.shard.end(grid.size());
   res.points_in_shard = shard_end - shard_begin;
@@ -143,36 +151,40 @@ SweepResult run_sweep(const SweepOptions& o) {
     } else if (!mine) {
       continue;  // another shard's point, not on disk (yet)
     } else {
-    RunOptions ro;
-    ro.trials = o.trials;
-    ro.threads = o.threads;
-    ro.seed = o.seed;
-    ro.methods = o.methods;
-    ro.registry = o.registry;
-    ro.stop = o.stop;
-    ro.plots = false;
-    ro.progress = o.progress;
-    ro.out_dir = point_dir;
-    ro.force = o.force;
-    ro.max_memory = o.max_memory;
-    if (o.progress) fmt::print(stderr, "point {}/{}: {}\n", k + 1, grid.size(), fmt::join(pt.overrides(o.axes), " "));
-    rr = run_study(sc, ro);
-    if (!rr.complete) {
-      interrupted = true;
-      break;
-    }
+      RunOptions ro;
+      ro.trials = o.trials;
+      ro.threads = o.threads;
+      ro.seed = o.seed;
+      ro.methods = o.methods;
+      ro.registry = o.registry;
+      ro.stop = o.stop;
+      ro.allow_external = o.allow_external;
+      ro.plots = false;
+      ro.progress = o.progress;
+      ro.out_dir = point_dir;
+      ro.force = o.force;
+      ro.max_memory = o.max_memory;
+      if (o.progress)
+        fmt::print(stderr, "point {}/{}: {}\n", k + 1, grid.size(), fmt::join(pt.overrides(o.axes), " "));
+      rr = run_study(sc, ro);
+      if (!rr.complete) {
+        interrupted = true;
+        break;
+      }
     }
     std::string others;
     for (std::size_t i = 1; i < o.axes.size(); ++i)
       others += fmt::format("{}{}={}", others.empty() ? "" : ",", o.axes[i].key, pt.values[i]);
     for (const auto& [m, mj] : rr.summary.at("methods").items()) {
-      if (std::find(method_order.begin(), method_order.end(), m) == method_order.end()) method_order.push_back(m);
+      if (std::find(method_order.begin(), method_order.end(), m) == method_order.end())
+        method_order.push_back(m);
       for (const auto& [p, pj] : mj.at("parameters").items()) {
         csv += fmt::format("{}", k);
         for (double v : pt.values) csv += "," + format_double(v);
-        csv += fmt::format(",{},{},{},{},{}", m, p, calib::parameter_group(p), mj.at("trials").get<std::uint64_t>(),
-                           mj.at("failures").get<std::uint64_t>());
-        for (const char* key : {"truth_mean", "mean_error", "sd_error", "rmse", "crlb_sd", "efficiency", "coverage95"})
+        csv += fmt::format(",{},{},{},{},{}", m, p, calib::parameter_group(p),
+                           mj.at("trials").get<std::uint64_t>(), mj.at("failures").get<std::uint64_t>());
+        for (const char* key :
+             {"truth_mean", "mean_error", "sd_error", "rmse", "crlb_sd", "efficiency", "coverage95"})
           csv += "," + format_double(num(pj, key));
         csv += "\n";
         Cell& c = plots[others][m][calib::parameter_group(p)];
@@ -196,14 +208,15 @@ SweepResult run_sweep(const SweepOptions& o) {
           for (char ch : others) tag += std::isalnum(static_cast<unsigned char>(ch)) || ch == '.' ? ch : '_';
           name += "_" + tag;
         }
-        for (char& ch : name)
-          if (ch == ':' || ch == '/') ch = '_';
-        const std::string base = (fs::path(o.out_dir) / name).string();
+        // Method names come from the scenario (external:NAME): one safe file-name component.
+        const std::string base = (fs::path(o.out_dir) / file_name_component(name)).string();
         plot::Figure fig;
         fig.width_px = 900;
         plot::Panel panel;
-        panel.title = fmt::format("{}: {} parameters{}", m, g, others.empty() ? "" : " at " + others);
-        panel.xlabel = ax.key;
+        panel.title =
+            fmt::format("{}: {} parameters{}", gnuplot_enhanced_escape(m), gnuplot_enhanced_escape(g),
+                        others.empty() ? "" : " at " + gnuplot_enhanced_escape(others));
+        panel.xlabel = gnuplot_enhanced_escape(ax.key);
         panel.ylabel = "RMSE (points), CRLB sd (dashed)";
         panel.logx = panel.logy = ax.log;
         panel.key = "outside right";
@@ -211,8 +224,8 @@ SweepResult run_sweep(const SweepOptions& o) {
         std::size_t ci = 0;
         for (const auto& [p, series] : cell.series) {
           const std::string color = kColors[ci++ % 6];
-          plot::Series rmse{p, {}, {}, "linespoints", color, 1.0, ""};
-          plot::Series crlb{p + " CRLB", {}, {}, "lines", color, 1.5, "2"};
+          plot::Series rmse{gnuplot_enhanced_escape(p), {}, {}, "linespoints", color, 1.0, ""};
+          plot::Series crlb{gnuplot_enhanced_escape(p) + " CRLB", {}, {}, "lines", color, 1.5, "2"};
           for (std::size_t i = 0; i < cell.x.size() && i < series.size(); ++i) {
             if (std::isfinite(series[i].first)) {
               rmse.x.push_back(cell.x[i]);

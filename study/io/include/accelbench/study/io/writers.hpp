@@ -7,6 +7,8 @@
 //                 at the physics rate: q_WB, ω_B, α_B, f_B at the sensor (SI, body axes),
 //                 pose = schedule index while dwelling (-1 moving), static = 0/1 from the truth
 //   schedule.csv  pose,up_x,up_y,up_z,qw,qx,qy,qz,dwell_start_ns,dwell_end_ns: the nominal plan
+// The readers of truth.csv and schedule.csv stream (line by line), skip a UTF-8 byte-order mark
+// and quote field text escaped in their errors (as the readings' readers).
 #include <string>
 #include <vector>
 
@@ -18,13 +20,18 @@
 namespace accelbench::study {
 
 inline constexpr const char* kEurocHeader =
-    "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y [m s^-2],a_RS_S_z [m s^-2]";
+    "#timestamp [ns],w_RS_S_x [rad s^-1],w_RS_S_y [rad s^-1],w_RS_S_z [rad s^-1],a_RS_S_x [m s^-2],a_RS_S_y "
+    "[m s^-2],a_RS_S_z [m s^-2]";
 inline constexpr const char* kTruthHeader =
     "t_ns,qw,qx,qy,qz,wx,wy,wz,alpha_x,alpha_y,alpha_z,f_x,f_y,f_z,temperature_c,pose,static";
 inline constexpr const char* kScheduleHeader = "pose,up_x,up_y,up_z,qw,qx,qy,qz,dwell_start_ns,dwell_end_ns";
 
 /// EuRoC text of readings; omega_B_radps (one per sample) fills the gyro columns, else zeros.
 std::string euroc_csv(const model::Readings& readings, const std::vector<Vec3>* omega_B_radps = nullptr);
+/// The same text written to path as it is made (a buffer, not the whole text: a long record
+/// needs no second copy in memory), atomically as write_file_atomic.
+void write_euroc_file(const std::string& path, const model::Readings& readings,
+                      const std::vector<Vec3>* omega_B_radps = nullptr);
 /// The truth's body rate at each reading's timestamp (nearest physics step).
 std::vector<Vec3> ideal_rate_at_samples(const model::Readings& readings, const sim::Trajectory& truth);
 

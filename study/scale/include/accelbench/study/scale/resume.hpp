@@ -22,12 +22,12 @@ namespace accelbench::study {
 
 struct ResumePoint {
   std::string dir;
-  Scenario scenario;                  ///< from summary.json's "scenario" (overrides applied)
+  Scenario scenario;  ///< from summary.json's "scenario" (overrides applied)
   std::uint64_t seed = 0;
-  int trials = 0;                     ///< of the whole study (all shards)
+  int trials = 0;  ///< of the whole study (all shards)
   ShardSpec shard;
-  std::vector<std::string> methods;   ///< in the summary's order
-  bool complete = false;              ///< the summary says the study already finished
+  std::vector<std::string> methods;  ///< in the summary's order
+  bool complete = false;             ///< the summary says the study already finished
 };
 
 /// Keeps the input of a run in DIR/run_input.json (the scenario file's path and the text it was
@@ -37,8 +37,8 @@ struct ResumePoint {
 void write_run_input(const std::string& dir, const std::string& scenario_path,
                      const std::string& scenario_text, const std::vector<std::string>& sets);
 
-/// Reads DIR/summary.json (and DIR/run_input.json where present). Throws Error naming the file when it is missing, not JSON, or
-/// lacks a key the resume needs.
+/// Reads DIR/summary.json (and DIR/run_input.json where present). Throws Error naming the file when it is
+/// missing, not JSON, or lacks a key the resume needs.
 ResumePoint read_resume_point(const std::string& dir);
 
 /// What `accelbench run` is asked: a scenario file with its overrides, or a directory to resume.

@@ -27,9 +27,10 @@ struct SweepOptions {
   std::string out_dir;
   const Registry* registry = nullptr;
   const std::atomic<bool>* stop = nullptr;
+  bool allow_external = false;  ///< RunOptions::allow_external of every point (checked first)
   bool progress = false;
   bool plots = true;
-  ShardSpec shard;                 ///< which block of grid points this process runs
+  ShardSpec shard;  ///< which block of grid points this process runs
   /// out_dir holding another sweep (or files sweep does not write): replace it (sweep.csv and the
   /// figures removed first, points outside this grid removed, points of another study replaced);
   /// not with a shard. Without it such a directory is refused; the same sweep continues.
@@ -38,11 +39,11 @@ struct SweepOptions {
 };
 
 struct SweepResult {
-  bool complete = false;            ///< every grid point is in sweep.csv
-  bool interrupted = false;         ///< stopped by a signal before this shard's points were done
+  bool complete = false;     ///< every grid point is in sweep.csv
+  bool interrupted = false;  ///< stopped by a signal before this shard's points were done
   std::size_t points_done = 0, points = 0;
-  std::size_t points_reused = 0;   ///< of points_done, complete points found on disk
-  std::size_t points_in_shard = 0; ///< grid points this shard is responsible for
+  std::size_t points_reused = 0;    ///< of points_done, complete points found on disk
+  std::size_t points_in_shard = 0;  ///< grid points this shard is responsible for
   std::string csv_path;
   std::vector<std::string> plots;
 };
@@ -51,6 +52,5 @@ struct SweepResult {
 /// takes out_dir (sys/output_dir.hpp: locked, shared between the shards of one sweep; another
 /// sweep there refused unless force) and runs or reuses the points.
 SweepResult run_sweep(const SweepOptions& options);
-
 
 }  // namespace accelbench::study

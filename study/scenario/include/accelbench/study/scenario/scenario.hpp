@@ -2,10 +2,9 @@
 // A scenario: everything one experiment needs, typed, validated and in SI.
 #include <cstdint>
 #include <functional>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
-
-#include <nlohmann/json.hpp>
 
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/params.hpp"
@@ -17,19 +16,28 @@ namespace accelbench::study {
 /// A per-trial draw of one scalar scenario parameter, already converted to SI.
 struct ParamDraw {
   enum class Kind { fixed, normal, uniform };
-  std::string key;                 ///< scenario key path it came from, e.g. "sensor.bias_mg[1]"
+  std::string key;  ///< scenario key path it came from, e.g. "sensor.bias_mg[1]"
   Kind kind = Kind::fixed;
-  double a = 0.0;                  ///< fixed: value; normal: mean; uniform: low (SI)
-  double b = 0.0;                  ///< normal: sd; uniform: high (SI)
+  double a = 0.0;  ///< fixed: value; normal: mean; uniform: low (SI)
+  double b = 0.0;  ///< normal: sd; uniform: high (SI)
   /// Writes a drawn value (SI) into the sensor parameters.
   std::function<void(model::SensorParams&, double)> apply;
+};
+
+/// An external estimator program (calibration.external[]), run as the method external:NAME.
+struct ExternalEstimatorSpec {
+  std::string name;
+  /// Command line with {readings} {schedule} {out} … placeholders. Run by argv: split into words
+  /// by split_command_words (sys/quote.hpp), each placeholder substituted inside its word.
+  std::string command;
+  /// true: run by /bin/sh -c instead, the placeholders substituted as shell-quoted words.
+  bool shell = false;
 };
 
 struct CalibrationConfig {
   std::vector<std::string> methods = {"known_pose", "orientation_free"};
   calib::DetectorConfig detector;
-  /// External estimators: name -> command line with {readings} {schedule} {out} placeholders.
-  std::vector<std::pair<std::string, std::string>> external;
+  std::vector<ExternalEstimatorSpec> external;
   double external_timeout_s = 30.0;
 };
 
@@ -44,14 +52,14 @@ struct MonteCarloConfig {
 struct Scenario {
   std::string name;
   std::string description;
-  std::string source_file;         ///< where it was loaded from (for messages)
+  std::string source_file;  ///< where it was loaded from (for messages)
   std::uint64_t seed = 1;
-  sim::RigConfig rig;              ///< includes gravity, lever arm, physics rate
+  sim::RigConfig rig;  ///< includes gravity, lever arm, physics rate
   sim::ScheduleSpec schedule;
   model::SensorParams sensor;
   CalibrationConfig calibration;
   MonteCarloConfig montecarlo;
-  nlohmann::json resolved;         ///< the scenario as loaded, all overrides applied (unit keys)
+  nlohmann::json resolved;  ///< the scenario as loaded, all overrides applied (unit keys)
 };
 
 }  // namespace accelbench::study
