@@ -13,6 +13,18 @@ const std::vector<std::string>& method_names() {
   return names;
 }
 
+const std::vector<std::string>& extended_method_names() {
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n = method_names();
+    n.push_back("orientation_free_gain");
+    n.push_back("orientation_free_ladder");
+    return n;
+  }();
+  return names;
+}
+
+bool needs_known_poses(const std::string& method) { return method.rfind("orientation_free", 0) != 0; }
+
 namespace {
 
 bool all_up(const CalibInput& in) {
@@ -44,6 +56,7 @@ bool supports(const std::string& method, const CalibInput& in) {
   if (method == "known_pose") return all_up(in) && in.poses.size() >= 4;
   if (method == "pose_refine") return all_up(in) && in.poses.size() >= 4 && in.pose_sd_rad > 0.0;
   if (method == "orientation_free") return in.poses.size() >= 9;
+  if (method == "orientation_free_gain" || method == "orientation_free_ladder") return in.poses.size() >= 6;
   if (method == "ieee1293_tumble") {
     if (!all_up(in) || in.poses.size() < 3) return false;
     for (int a = 0; a < 3; ++a) {
@@ -63,7 +76,9 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
   if (method == "orientation_free") return orientation_free(in);
   if (method == "ieee1293_tumble") return ieee1293_tumble(in);
   if (method == "pose_refine") return pose_refine(in);
-  throw Error("unknown calibration method '" + method + "'; known: " + detail::join(method_names()));
+  if (method == "orientation_free_gain") return orientation_free_gain(in);
+  if (method == "orientation_free_ladder") return orientation_free_ladder(in).selected;
+  throw Error("unknown calibration method '" + method + "'; known: " + detail::join(extended_method_names()));
 }
 
 Association associate(const std::vector<StaticInterval>& intervals, const std::vector<NominalWindow>& windows) {
@@ -114,6 +129,7 @@ PoseObservation from_interval(const StaticInterval& s) {
   p.mean_mps2 = s.mean_mps2;
   p.sd_mps2 = s.sd_mps2;
   p.samples = static_cast<double>(s.samples);
+  p.t_ns = s.start_ns + (s.end_ns - s.start_ns) / 2;
   return p;
 }
 }  // namespace

@@ -1,4 +1,4 @@
-// Closed-form and linear least-squares estimators: two_point, planar_four, known_pose.
+// Closed-form estimators: two_point, planar_four; the intrinsic map of a linear calibration.
 #include <Eigen/Dense>
 #include <Eigen/SVD>
 
@@ -193,102 +193,6 @@ Estimate planar_four(const CalibInput& in) {
   e.dof = 2;
   e.notes.push_back(std::string("axes ") + L[ax[0]] + ", " + L[ax[1]] +
                     ": alpha_i = atan2(B, A) is the tilt of axis i toward the other axis of the plane");
-  return e;
-}
-
-// ---------------------------------------------------------------------------------------------
-namespace {
-
-// What a set of directions lacks for the 12-parameter affine model.
-std::string known_pose_geometry(const std::vector<Vec3>& u, Vec3* normal) {
-  Vec3 mean = Vec3::Zero();
-  for (const Vec3& x : u) mean += x;
-  mean /= static_cast<double>(u.size());
-  Eigen::Matrix3Xd C(3, static_cast<Eigen::Index>(u.size()));
-  for (std::size_t k = 0; k < u.size(); ++k) C.col(static_cast<Eigen::Index>(k)) = u[k] - mean;
-  Eigen::JacobiSVD<Eigen::Matrix3Xd> svd(C, Eigen::ComputeFullU);
-  const Eigen::Vector3d s = svd.singularValues();
-  const double tol = 1e-6 * std::max(1.0, s(0));
-  *normal = svd.matrixU().col(2);
-  if (u.size() < 4) return "only " + std::to_string(u.size()) + " poses; at least 4 not in one plane are needed";
-  if (s(0) <= tol) return "all poses share one direction " + detail::fmt(mean);
-  if (s(1) <= tol)
-    return "the pose directions lie on one line (along " + detail::fmt(Vec3(svd.matrixU().col(0))) +
-           "): only the response along it is seen";
-  if (s(2) <= tol)
-    return "the pose directions lie in one plane (normal " + detail::fmt(*normal) +
-           " in body axes): the response along the normal cannot be told from the bias; add poses out of that plane";
-  return "the poses are nearly degenerate";
-}
-
-}  // namespace
-
-Estimate known_pose(const CalibInput& in) {
-  const std::string method = "known_pose";
-  detail::check_input(method, in, true, 1);
-  const double g = in.gravity_mps2;
-  const std::size_t K = in.poses.size();
-  const std::vector<Vec3> w = detail::weights(method, in);
-  std::vector<Vec3> u(K);
-  for (std::size_t k = 0; k < K; ++k) u[k] = *in.poses[k].up_B;
-  const auto& ln = model::linear_names();
-  const std::vector<std::string> names(ln.begin(), ln.end());
-
-  // Observability before solving (the information of the known-direction model).
-  const Eigen::Matrix<double, 12, 12> H = detail::linear_information(Mat3::Identity(), u, w, g, false, 0.0);
-  Observability obs = detail::observability_of(H, names);
-  if (!obs.ok || K < 4) {
-    Vec3 normal;
-    obs.ok = false;
-    if (obs.undetermined.empty()) obs.undetermined = names;
-    obs.reason = known_pose_geometry(u, &normal);
-    throw Error(method + ": the 12-parameter model is not determined: " + join(obs.undetermined) + " undetermined; " +
-                obs.reason);
-  }
-  if (in.noise_from_residuals && K <= 4)
-    throw Error(method + ": noise_from_residuals with " + std::to_string(K) +
-                " poses leaves no residual freedom (need at least 5 poses)");
-
-  Estimate e = detail::base_estimate(method, in);
-  e.names = names;
-  e.values.resize(12);
-  e.covariance = Eigen::MatrixXd::Zero(12, 12);
-  double rss = 0.0, chi2 = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    Eigen::MatrixXd A(static_cast<Eigen::Index>(K), 4);
-    Eigen::VectorXd y(static_cast<Eigen::Index>(K));
-    for (std::size_t k = 0; k < K; ++k) {
-      const double sw = std::sqrt(w[k](i));
-      const auto r = static_cast<Eigen::Index>(k);
-      A.row(r) << sw * g * u[k].transpose(), sw;
-      y(r) = sw * in.poses[k].mean_mps2(i);
-    }
-    Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
-    const Eigen::Vector4d x = qr.solve(y);
-    const Eigen::Matrix4d R = qr.matrixQR().topLeftCorner<4, 4>().triangularView<Eigen::Upper>();
-    const Eigen::Matrix4d Rinv = R.triangularView<Eigen::Upper>().solve(Eigen::Matrix4d::Identity());
-    Eigen::Matrix4d C = Rinv * Rinv.transpose();  // (AᵀA)⁻¹
-    const double chi2_i = (A * x - y).squaredNorm();
-    chi2 += chi2_i;
-    for (std::size_t k = 0; k < K; ++k) {
-      const double r = in.poses[k].mean_mps2(i) - (g * u[k].dot(x.head<3>()) + x(3));
-      rss += r * r;
-    }
-    if (in.noise_from_residuals) C *= chi2_i / static_cast<double>(K - 4);
-    e.values.segment<3>(3 * i) = x.head<3>();
-    e.values(9 + i) = x(3);
-    const int idx[4] = {3 * i, 3 * i + 1, 3 * i + 2, 9 + i};
-    for (int a = 0; a < 4; ++a)
-      for (int b = 0; b < 4; ++b) e.covariance(idx[a], idx[b]) = C(a, b);
-  }
-  e.chi2 = chi2;
-  e.dof = static_cast<int>(3 * K) - 12;
-  e.residual_rms_mps2 = std::sqrt(rss / static_cast<double>(3 * K));
-  e.observability = obs;
-  e.linear = model::from_vector(e.values);
-  e.linear_covariance = e.covariance;
-  e.intrinsic = intrinsic_block(*e.linear, e.covariance);
-  if (in.noise_from_residuals) e.notes.push_back("noise estimated per axis from the residuals (RSS_i / (K - 4))");
   return e;
 }
 

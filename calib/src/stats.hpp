@@ -1,6 +1,8 @@
 #pragma once
-// Small distribution helpers for the detector and the observability checks (no extra dependency).
+// Small distribution helpers for the detector, the observability checks and the fit diagnostics
+// (no extra dependency).
 #include <cmath>
+#include <limits>
 
 namespace accelbench::calib::stats {
 
@@ -23,6 +25,103 @@ inline double chi2_quantile(double p, double k) {
   const double c = 2.0 / (9.0 * k);
   const double t = 1.0 - c + z * std::sqrt(c);
   return k * t * t * t;
+}
+
+/// z with P(Z > z) = q for a standard normal Z, from the upper tail itself so that q down to
+/// 1e-300 keeps its precision (1 − q would round to 1).
+inline double normal_upper_quantile(double q) {
+  if (!(q > 0.0)) return 38.5;  // beyond the smallest double's tail
+  if (q >= 1.0) return -38.5;
+  double lo = -38.5, hi = 38.5;
+  for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
+    const double mid = 0.5 * (lo + hi);
+    (0.5 * std::erfc(mid / std::sqrt(2.0)) > q ? lo : hi) = mid;
+  }
+  return 0.5 * (lo + hi);
+}
+
+/// Regularised upper incomplete gamma Q(a, x) = Γ(a, x)/Γ(a): series below a + 1, Lentz's
+/// continued fraction above (Numerical Recipes §6.2), relative error ~1e-14.
+inline double gamma_q(double a, double x) {
+  if (!(a > 0.0) || !(x >= 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (x == 0.0) return 1.0;
+  const double log_prefactor = -x + a * std::log(x) - std::lgamma(a);
+  if (x < a + 1.0) {
+    double sum = 1.0 / a, term = sum, ap = a;
+    for (int n = 0; n < 10000; ++n) {
+      ap += 1.0;
+      term *= x / ap;
+      sum += term;
+      if (std::abs(term) < std::abs(sum) * 1e-16) break;
+    }
+    return 1.0 - sum * std::exp(log_prefactor);
+  }
+  const double tiny = 1e-300;
+  double b = x + 1.0 - a, c = 1.0 / tiny, d = 1.0 / b, h = d;
+  for (int i = 1; i < 10000; ++i) {
+    const double an = -i * (i - a);
+    b += 2.0;
+    d = an * d + b;
+    if (std::abs(d) < tiny) d = tiny;
+    c = b + an / c;
+    if (std::abs(c) < tiny) c = tiny;
+    d = 1.0 / d;
+    const double del = d * c;
+    h *= del;
+    if (std::abs(del - 1.0) < 1e-16) break;
+  }
+  return std::exp(log_prefactor) * h;
+}
+
+/// P(χ²(k) ≥ x), the p-value of a χ² statistic.
+inline double chi2_sf(double x, double k) {
+  if (!(k > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (!(x > 0.0)) return 1.0;
+  return gamma_q(0.5 * k, 0.5 * x);
+}
+
+/// Regularised incomplete beta I_x(a, b) (continued fraction, Numerical Recipes §6.4).
+inline double beta_i(double a, double b, double x) {
+  if (!(x > 0.0)) return 0.0;
+  if (!(x < 1.0)) return 1.0;
+  const double log_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  const auto cf = [](double aa, double bb, double xx) {
+    const double tiny = 1e-300;
+    double c = 1.0, d = 1.0 - (aa + bb) * xx / (aa + 1.0);
+    if (std::abs(d) < tiny) d = tiny;
+    d = 1.0 / d;
+    double h = d;
+    for (int m = 1; m < 10000; ++m) {
+      const double m2 = 2.0 * m;
+      double an = m * (bb - m) * xx / ((aa + m2 - 1.0) * (aa + m2));
+      d = 1.0 + an * d;
+      if (std::abs(d) < tiny) d = tiny;
+      c = 1.0 + an / c;
+      if (std::abs(c) < tiny) c = tiny;
+      d = 1.0 / d;
+      h *= d * c;
+      an = -(aa + m) * (aa + bb + m) * xx / ((aa + m2) * (aa + m2 + 1.0));
+      d = 1.0 + an * d;
+      if (std::abs(d) < tiny) d = tiny;
+      c = 1.0 + an / c;
+      if (std::abs(c) < tiny) c = tiny;
+      d = 1.0 / d;
+      const double del = d * c;
+      h *= del;
+      if (std::abs(del - 1.0) < 1e-16) break;
+    }
+    return h;
+  };
+  // The fraction converges fast for x < (a + 1)/(a + b + 2); use the symmetry otherwise.
+  if (x < (a + 1.0) / (a + b + 2.0)) return std::exp(log_front) * cf(a, b, x) / a;
+  return 1.0 - std::exp(log_front) * cf(b, a, 1.0 - x) / b;
+}
+
+/// P(F(d1, d2) ≥ f), the p-value of an F statistic.
+inline double f_sf(double f, double d1, double d2) {
+  if (!(d1 > 0.0) || !(d2 > 0.0)) return std::numeric_limits<double>::quiet_NaN();
+  if (!(f > 0.0)) return 1.0;
+  return beta_i(0.5 * d2, 0.5 * d1, d2 / (d2 + d1 * f));
 }
 
 }  // namespace accelbench::calib::stats

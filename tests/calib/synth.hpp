@@ -149,4 +149,58 @@ inline model::Deterministic linear_sensor() {
   return d;
 }
 
+/// A table of interval means as detect_static reduces an interval: per direction n white-noise
+/// samples of sd sigma (per axis) around model(g u), reduced to mean and population sd.
+/// `model` is the sensor's response to the specific force (m/s² in, reading out).
+inline CalibInput noisy_table(const std::function<Vec3(const Vec3&)>& model, const std::vector<Vec3>& dirs,
+                              const Vec3& sigma, int n, std::uint64_t seed, std::uint64_t trial, bool with_up,
+                              double g = kG) {
+  CalibInput in;
+  in.gravity_mps2 = g;
+  model::RandomStream rng(seed, trial, "table");
+  std::vector<double> buf(static_cast<std::size_t>(3 * n));
+  for (std::size_t k = 0; k < dirs.size(); ++k) {
+    const Vec3 u = dirs[k].normalized();
+    rng.fill_normal(buf.data(), buf.size(), 1.0);
+    Vec3 sum = Vec3::Zero(), ss = Vec3::Zero();
+    for (int j = 0; j < n; ++j) sum += Vec3(buf[3 * j], buf[3 * j + 1], buf[3 * j + 2]).cwiseProduct(sigma);
+    const Vec3 mean_noise = sum / n;
+    for (int j = 0; j < n; ++j)
+      ss += (Vec3(buf[3 * j], buf[3 * j + 1], buf[3 * j + 2]).cwiseProduct(sigma) - mean_noise).cwiseAbs2();
+    PoseObservation p;
+    p.mean_mps2 = model(g * u) + mean_noise;
+    p.sd_mps2 = (ss / n).cwiseSqrt();
+    p.samples = n;
+    p.t_ns = static_cast<std::int64_t>(k) * 10'000'000'000;  // one pose every 10 s
+    if (with_up) p.up_B = u;
+    in.poses.push_back(p);
+  }
+  return in;
+}
+
+inline CalibInput noisy_table(const model::LinearCalibration& truth, const std::vector<Vec3>& dirs, double sigma,
+                              int n, std::uint64_t seed, std::uint64_t trial, bool with_up) {
+  return noisy_table([&](const Vec3& f) { return truth.forward(f); }, dirs, Vec3::Constant(sigma), n, seed, trial,
+                     with_up);
+}
+
+/// Every reading y' = a y + c: means a m + c, sd |a| sd (g and up_B unchanged).
+inline CalibInput transformed(const CalibInput& in, double a, const Vec3& c) {
+  CalibInput out = in;
+  for (auto& p : out.poses) {
+    p.mean_mps2 = a * p.mean_mps2 + c;
+    p.sd_mps2 = std::abs(a) * p.sd_mps2;
+  }
+  return out;
+}
+
+/// A sensor whose rows are orthogonal (gains and a mounting rotation, no non-orthogonality):
+/// the bias_gain rung is then the right model for orientation-free data.
+inline model::LinearCalibration orthogonal_sensor() {
+  model::LinearCalibration c;
+  c.M = Vec3(1.004, 0.994, 1.0075).asDiagonal() * model::rotation_from_rotvec(Vec3(0.01, -0.02, 0.015));
+  c.b_mps2 = Vec3(0.05, -0.12, 0.08);
+  return c;
+}
+
 }  // namespace accelbench::calib::test

@@ -26,6 +26,17 @@
 //                    K3_i, Kip_i|Kio_i, delta_i_p]; see tumble notes in docs/calibration.md
 //   pose_refine      known_pose plus a direction u_k ∈ S² per pose with a prior N(u_nom, σ_pos²)
 //                    from the table's positioning error                                  [M00..M22, b0..b2]
+//   orientation_free_gain    the ladder's rung "bias_gain": m_k = g K u_k + b, K = diag(gain),
+//                    u_k ∈ S² unknown; 6 parameters, needs 6 distinct directions     [gain0..2, b0..b2]
+//   orientation_free_ladder  the richest rung of {bias_gain, bias_gain_orthogonality (= orientation_free)}
+//                    the data determine and need (orientation_free_ladder below)
+//
+// Units and offsets: every estimator works on the means centred and scaled by the data
+// (normalisation.hpp), so raw counts with a large offset (e.g. uint16 around 33,000 counts) are
+// fitted like SI readings; gravity_mps2 stays in m/s², M is then in counts per m/s², b in counts.
+//
+// Diagnostics (Estimate::chi2_per_dof, misfit, covariance_scaled, diagnostics) are filled by
+// known_pose, orientation_free and the ladder's rungs; see diagnostics.hpp.
 #include <array>
 #include <cstdint>
 #include <optional>
@@ -44,7 +55,14 @@ struct PoseObservation {
   double samples = 0.0;            ///< sample count n (0 = unknown)
   /// Nominal gravity-reaction direction in body axes (unit): at rest f_B = g up_B.
   std::optional<Vec3> up_B;
+  /// Mid-time of the interval (observations() sets it): the diagnostics' drift test. Without
+  /// it the pose order stands for time.
+  std::optional<std::int64_t> t_ns;
 };
+
+/// Robust loss on each pose's whitened residual norm s = ‖r_k‖² (Ceres's loss functions, scale
+/// a = robust_scale_sigma): huber ρ = s for s ≤ a², 2a√s − a² beyond; cauchy ρ = a² log(1 + s/a²).
+enum class RobustLoss { none, huber, cauchy };
 
 /// A nominal dwell window of the schedule (sim::NominalPose without the sim dependency).
 struct NominalWindow {
@@ -85,10 +103,26 @@ struct CalibInput {
   bool tumble_assume_kpp_zero = true;
   int max_iterations = 100;                ///< Ceres methods
   double direction_tolerance_rad = 1e-6;   ///< up_B matching (e.g. "+x" for two_point)
+  /// Disturbed poses (known_pose, orientation_free, orientation_free_gain, the ladder). A robust
+  /// loss downweights poses whose residual norm exceeds robust_scale_sigma noise σ (the
+  /// covariance then uses the loss's weights ρ'); exclude_flagged re-fits without the interval
+  /// flagged worst by the diagnostics, one at a time, until none is flagged, max_excluded poses
+  /// are gone (0: a quarter of them) or the rest would not determine the model. Both are
+  /// reported in Estimate::diagnostics (robust_loss, robust_weight, excluded_poses, notes).
+  RobustLoss robust_loss = RobustLoss::none;
+  double robust_scale_sigma = 3.0;
+  bool exclude_flagged = false;
+  std::size_t max_excluded = 0;
 };
 
-/// Every method name, in a fixed order.
+/// Every method name `all` runs, in a fixed order (studies and their recorded outputs are held
+/// to this set; the ladder methods are opt-in by name, extended_method_names()).
 const std::vector<std::string>& method_names();
+/// method_names() and then orientation_free_gain, orientation_free_ladder.
+const std::vector<std::string>& extended_method_names();
+/// Whether the method needs every pose's nominal direction up_B (false for the orientation-free
+/// family: they take the intervals alone).
+bool needs_known_poses(const std::string& method);
 /// Whether the input carries what the method needs (known poses, the right pose set, counts).
 /// For `--method all`; says nothing about the numerics (estimate still checks observability).
 bool supports(const std::string& method, const CalibInput& input);
@@ -102,6 +136,24 @@ Estimate known_pose(const CalibInput& input);
 Estimate orientation_free(const CalibInput& input);
 Estimate ieee1293_tumble(const CalibInput& input);
 Estimate pose_refine(const CalibInput& input);
+/// The ladder's rung "bias_gain" alone: m_k = g diag(gain) u_k + b, u_k ∈ S² unknown.
+Estimate orientation_free_gain(const CalibInput& input);
+
+/// The model ladder for orientation-free data (rungs in order):
+///   bias_gain                 6  b, per-axis gain               needs ≥ 6 distinct directions
+///   bias_gain_orthogonality   9  + the three axis angles        needs ≥ 9 distinct directions
+/// Directions are counted on the centred, scaled means (1° apart). A rung is tried when its
+/// directions suffice and its observability check passes; the richer rung is selected when
+/// its extra parameters are needed: LR test Δχ² = χ²_6 − χ²_9 against χ²(3) at level
+/// kLadderLevel = 0.01 when the noise is known and the 9-parameter fit is consistent with it,
+/// else the F test (Δχ²/3)/(χ²_9/dof_9) against F(3, dof_9) (a misfit inflates Δχ² with it).
+/// Throws Error listing every rung's reason when not even bias_gain is determined.
+struct Ladder {
+  Estimate selected;              ///< with model_selection set and the reasons in notes
+  std::vector<RungReport> rungs;  ///< = selected.model_selection->rungs
+  std::vector<std::optional<Estimate>> fits;  ///< per rung, when it was fitted
+};
+Ladder orientation_free_ladder(const CalibInput& input);
 
 /// The 9 intrinsic parameters of a linear calibration and their covariance propagated from a
 /// 12×12 covariance over [M row-major, b] through the Jacobian of model::intrinsic_of.

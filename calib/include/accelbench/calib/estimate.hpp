@@ -1,5 +1,7 @@
 #pragma once
 // The result of one estimator: named parameters, their covariance, and what could not be known.
+#include <algorithm>
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -32,6 +34,105 @@ struct ParameterBlock {
   Eigen::VectorXd std_errors() const { return covariance.diagonal().cwiseSqrt(); }
 };
 
+/// Which covariance a consumer should quote (Estimate::primary).
+enum class CovarianceKind {
+  white,   ///< Estimate::covariance: the noise of the means is sd²/n (white noise), as the data say
+  scaled,  ///< Estimate::covariance_scaled = covariance · χ²/dof: the misfit is significant, so the
+           ///< white-noise errors are too small by √(χ²/dof) at least
+};
+
+/// One fitted interval mean checked against the fit. Whitened residual r = √w ∘ (m − m̂)
+/// (w = n/sd², so r is in units of the noise sd of the mean). Its covariance under the model is
+/// I − H_kk (H the hat matrix of the linearised fit, the pose's free direction included), so
+///   T = rᵀ (I − H_kk)⁺ r ~ χ²(dof),  dof = rank(I − H_kk)
+/// (3 with known directions, 1 orientation-free: an unknown direction absorbs two of the three
+/// components, so a pose is checked only along the radius of the ellipsoid).
+struct IntervalCheck {
+  std::size_t pose = 0;                ///< index into CalibInput::poses (the input of the fit)
+  Vec3 residual_sigma = Vec3::Zero();  ///< √w ∘ (m − m̂), noise-σ units
+  double statistic = 0.0;              ///< T above
+  int dof = 0;                         ///< 0: nothing left to check (the pose alone determines something)
+  double leverage = 0.0;               ///< trace H_kk (the pose's own direction counts 2)
+  double p_value = 1.0;                ///< P(χ²(dof) ≥ T)
+  double z = 0.0;                      ///< normal deviate of the same upper-tail probability
+  /// Prediction error of this pose by the fit without it, ‖(I − H_kk)⁺ r‖ (noise-σ units; the
+  /// exact leave-one-out residual for a linear model, first order otherwise).
+  double loo_error_sigma = 0.0;
+  bool flagged = false;                ///< p_value < kIntervalFamilyAlpha / K (Bonferroni)
+};
+
+/// A pose on which a parameter rests: without it the parameter is undetermined, its standard
+/// error grows by more than kInfluenceSeRatio, or it moves by more than kInfluenceSe standard errors.
+struct Influence {
+  std::size_t pose = 0;         ///< index into CalibInput::poses
+  std::string parameter;        ///< Estimate::names entry
+  double change_se = 0.0;       ///< (θ without the pose − θ) / SE (first order)
+  double se_ratio = 1.0;        ///< SE without the pose / SE (∞ when undetermined)
+  bool undetermined_without = false;
+};
+
+/// A score test of a term the model lacks, on the whitened residuals of the linearised fit:
+/// S = gᵀ (F̂ᵀF̂)⁺ g with F̂ the term's columns with the model's own columns projected out and
+/// g = F̂ᵀ r; S ~ χ²(rank F̂) when the term is absent.
+struct MisfitTest {
+  std::string term;       ///< "drift" (linear in time per axis) or "second_order" (u_a u_b per axis)
+  double statistic = 0.0;
+  int dof = 0;
+  double p_value = 1.0;
+  bool significant = false;  ///< p_value < kMisfitP
+};
+
+/// Diagnostics of a least-squares fit (known_pose, orientation_free and its rungs; pose_refine
+/// has only the χ² part). Thresholds (constants in diagnostics.hpp, reasons there):
+/// kMisfitP = 1e-3, kIntervalFamilyAlpha = 0.01, kConditionLimit = 1e4, kInflationLimit = 100,
+/// kInfluenceSe = 3, kInfluenceSeRatio = 2.
+struct FitDiagnostics {
+  bool available = false;  ///< false: closed forms without residual freedom, or no noise information
+  std::string noise;       ///< "white (sd/n)" or "from the residuals" (σ units are then σ̂)
+  std::vector<IntervalCheck> intervals;  ///< one per fitted pose
+  std::vector<std::size_t> flagged;      ///< poses (CalibInput::poses indices) beyond the threshold
+  double loo_rms_sigma = 0.0;            ///< rms of IntervalCheck::loo_error_sigma
+  /// Of the information in the reported parameters, scaled to unit diagonal.
+  double condition_number = 0.0;
+  bool ill_conditioned = false;          ///< condition_number > kConditionLimit or any inflation > kInflationLimit
+  /// Variance inflation per parameter (Estimate::names order): C_jj · I_jj ≥ 1, the factor by
+  /// which correlation with the other parameters multiplies its variance.
+  Eigen::VectorXd inflation;
+  std::vector<Influence> influential;
+  std::vector<MisfitTest> misfit_tests;  ///< run when the misfit is significant
+  std::vector<std::size_t> excluded_poses;  ///< poses left out by the exclusion re-fit (input indices)
+  std::string robust_loss;                  ///< "" (none), "huber" or "cauchy" with its scale
+  std::vector<double> robust_weight;        ///< per fitted pose: ρ'(‖r‖²) at the solution (1 = full weight)
+  std::vector<std::string> notes;           ///< what is wrong and its likely causes, in words
+};
+
+/// The model ladder (orientation_free_ladder): every rung tried and why the ladder stopped.
+struct RungReport {
+  std::string rung;          ///< "bias_gain" (6) or "bias_gain_orthogonality" (9)
+  std::string method;        ///< the method that fits it ("orientation_free_gain", "orientation_free")
+  int parameters = 0;
+  std::size_t distinct_directions = 0;
+  bool fitted = false;
+  bool selected = false;
+  std::string reason;        ///< why refused, or why selected / not selected
+  double chi2 = 0.0;
+  int dof = 0;
+  double p_value = 1.0;      ///< goodness of fit of this rung
+  double aic = 0.0;          ///< χ² + 2p, for reference (the choice is by the test below)
+  /// Test of this rung against the previous one: LR (Δχ² vs χ²(Δp)) when the noise is known and
+  /// the richer fit consistent, else F = (Δχ²/Δp)/(χ²/dof of the richer rung) vs F(Δp, dof).
+  std::string test;          ///< "" (first rung), "LR" or "F"
+  double test_statistic = 0.0;
+  double test_p_value = 1.0;
+};
+
+struct ModelSelection {
+  std::vector<RungReport> rungs;
+  std::string selected;         ///< rung name
+  std::string selected_method;  ///< method of the selected rung
+  double level = 0.0;           ///< the test level (kLadderLevel)
+};
+
 struct Estimate {
   std::string method;                     ///< "known_pose", "orientation_free", ...
   std::vector<std::string> names;         ///< parameter names, as in the result JSON and summaries
@@ -54,7 +155,28 @@ struct Estimate {
   int iterations = 0;
   std::vector<std::string> notes;         ///< assumptions made, conventions (printed with the result)
 
+  /// Goodness of fit: χ²/dof and P(χ²(dof) ≥ χ²) (NaN when dof ≤ 0 or the noise was estimated
+  /// from the residuals, which makes χ²/dof = 1 by construction).
+  double chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
+  double chi2_p_value = std::numeric_limits<double>::quiet_NaN();
+  bool misfit = false;                    ///< chi2_p_value < kMisfitP (and χ²/dof > 1)
+  /// covariance · max(1, χ²/dof) (same order as names; empty when chi2_per_dof is NaN). The white
+  /// covariance stays in `covariance`; `primary` says which to quote.
+  Eigen::MatrixXd covariance_scaled;
+  CovarianceKind primary = CovarianceKind::white;
+  FitDiagnostics diagnostics;
+  std::optional<ModelSelection> model_selection;  ///< orientation_free_ladder only
+
   Eigen::VectorXd std_errors() const { return covariance.diagonal().cwiseSqrt(); }
+  /// The covariance to quote (scaled when the misfit is significant) and its standard errors.
+  const Eigen::MatrixXd& primary_covariance() const {
+    return primary == CovarianceKind::scaled ? covariance_scaled : covariance;
+  }
+  Eigen::VectorXd primary_std_errors() const { return primary_covariance().diagonal().cwiseSqrt(); }
+  /// Factor on every covariance of this estimate (linear_covariance, intrinsic) for the primary one.
+  double covariance_factor() const {
+    return primary == CovarianceKind::scaled ? std::max(1.0, chi2_per_dof) : 1.0;
+  }
   /// Index of a named parameter, or -1.
   int index(const std::string& name) const {
     for (std::size_t i = 0; i < names.size(); ++i)

@@ -1,0 +1,352 @@
+#include "fit_diagnostics.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <Eigen/Dense>
+
+#include "accelbench/calib/diagnostics.hpp"
+#include "common.hpp"
+#include "stats.hpp"
+
+namespace accelbench::calib {
+
+double chi2_sf(double x, double dof) { return stats::chi2_sf(x, dof); }
+double f_sf(double f, double d1, double d2) { return stats::f_sf(f, d1, d2); }
+
+namespace detail {
+
+namespace {
+
+using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
+
+// Eigenvalues of a symmetric matrix in [0, 1] below this are zero: the pose alone determines
+// that combination (leverage 1).
+constexpr double kZeroEigen = 1e-9;
+
+std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
+
+struct Restricted {
+  std::vector<RowBlock> Xt;        // (3 − nu) × p
+  std::vector<Eigen::VectorXd> rt;  // 3 − nu
+  std::vector<Eigen::MatrixXd> Q;   // 3 × (3 − nu)
+  std::vector<int> nu;
+};
+
+Restricted restrict(const LinearisedFit& f) {
+  Restricted R;
+  const std::size_t K = f.X.size();
+  for (std::size_t k = 0; k < K; ++k) {
+    const auto nu = static_cast<int>(f.Xu[k].cols());
+    Eigen::MatrixXd Q;
+    if (nu == 0) {
+      Q = Eigen::Matrix3d::Identity();
+    } else {
+      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd(f.Xu[k]));
+      const Eigen::Matrix3d full = qr.householderQ() * Eigen::Matrix3d::Identity();
+      Q = full.rightCols(3 - nu);
+    }
+    R.Xt.push_back(Q.transpose() * f.X[k]);
+    R.rt.push_back(Q.transpose() * f.r[k]);
+    R.Q.push_back(Q);
+    R.nu.push_back(nu);
+  }
+  return R;
+}
+
+// Scaled to unit diagonal: condition number and variance inflation C_jj I_jj.
+void conditioning(const Eigen::MatrixXd& I, double* kappa, Eigen::VectorXd* inflation) {
+  const Eigen::VectorXd d = I.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const Eigen::MatrixXd Is = d.asDiagonal() * I * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Is);
+  const double lmin = es.eigenvalues().minCoeff(), lmax = es.eigenvalues().maxCoeff();
+  *kappa = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+  const Eigen::MatrixXd Cs = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() *
+                             es.eigenvectors().transpose();
+  *inflation = Cs.diagonal();
+}
+
+// F test of a block of extra columns F (per pose, 3 × f) against the rest of the misfit.
+MisfitTest score_test(const std::string& term, const Restricted& R, const std::vector<RowBlock>& F,
+                      const Eigen::MatrixXd& C, double chi2, int dof) {
+  MisfitTest t;
+  t.term = term;
+  const std::size_t K = F.size();
+  const Eigen::Index nf = F.front().cols();
+  const Eigen::Index p = C.rows();
+  std::vector<RowBlock> Ft(K);
+  Eigen::MatrixXd XtF = Eigen::MatrixXd::Zero(p, nf);
+  for (std::size_t k = 0; k < K; ++k) {
+    Ft[k] = R.Q[k].transpose() * F[k];
+    XtF += R.Xt[k].transpose() * Ft[k];
+  }
+  const Eigen::MatrixXd B = C * XtF;  // regression of F on the model's columns
+  Eigen::MatrixXd N = Eigen::MatrixXd::Zero(nf, nf);
+  Eigen::VectorXd g = Eigen::VectorXd::Zero(nf);
+  for (std::size_t k = 0; k < K; ++k) {
+    const RowBlock Fh = Ft[k] - R.Xt[k] * B;
+    N += Fh.transpose() * Fh;
+    g += Fh.transpose() * R.rt[k];
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(N);
+  const double lmax = std::max(es.eigenvalues().maxCoeff(), 1e-300);
+  double S = 0.0;
+  int rank = 0;
+  for (Eigen::Index j = 0; j < nf; ++j) {
+    if (es.eigenvalues()(j) <= 1e-9 * lmax) continue;
+    const double c = es.eigenvectors().col(j).dot(g);
+    S += c * c / es.eigenvalues()(j);
+    ++rank;
+  }
+  t.statistic = S;
+  t.dof = rank;
+  const int rest = dof - rank;
+  if (rank == 0 || rest <= 0 || !(chi2 - S > 0.0)) {
+    t.p_value = rank == 0 ? 1.0 : std::numeric_limits<double>::quiet_NaN();
+    return t;
+  }
+  const double F_stat = (S / rank) / ((chi2 - S) / rest);
+  t.p_value = stats::f_sf(F_stat, rank, rest);
+  t.significant = t.p_value < kMisfitP;
+  return t;
+}
+
+std::vector<RowBlock> drift_columns(const LinearisedFit& f) {
+  const std::size_t K = f.X.size();
+  double mean = 0.0, ss = 0.0;
+  for (double t : f.t) mean += t;
+  mean /= static_cast<double>(K);
+  for (double t : f.t) ss += (t - mean) * (t - mean);
+  const double sd = ss > 0.0 ? std::sqrt(ss / static_cast<double>(K)) : 1.0;
+  std::vector<RowBlock> F(K, RowBlock::Zero(3, 3));
+  for (std::size_t k = 0; k < K; ++k)
+    for (int i = 0; i < 3; ++i) F[k](i, i) = f.sqrt_w[k](i) * (f.t[k] - mean) / sd;
+  return F;
+}
+
+std::vector<RowBlock> second_order_columns(const LinearisedFit& f) {
+  const std::size_t K = f.X.size();
+  const int ab[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
+  std::vector<RowBlock> F(K, RowBlock::Zero(3, 18));
+  for (std::size_t k = 0; k < K; ++k)
+    for (int i = 0; i < 3; ++i)
+      for (int c = 0; c < 6; ++c) F[k](i, 6 * i + c) = f.sqrt_w[k](i) * f.u[k](ab[c][0]) * f.u[k](ab[c][1]);
+  return F;
+}
+
+std::string pose_list(const std::vector<std::size_t>& poses) {
+  std::string s;
+  for (std::size_t i = 0; i < poses.size(); ++i) s += (i ? ", " : "") + std::to_string(poses[i]);
+  return s;
+}
+
+}  // namespace
+
+Eigen::Matrix<double, 3, 2> direction_columns(const Mat3& du, const Vec3& u) { return du * tangent_basis(u); }
+
+void set_goodness_of_fit(Estimate& e, bool noise_known) {
+  if (!noise_known || e.dof <= 0 || !std::isfinite(e.chi2)) return;
+  e.chi2_per_dof = e.chi2 / e.dof;
+  e.chi2_p_value = stats::chi2_sf(e.chi2, e.dof);
+  e.misfit = e.chi2_p_value < kMisfitP && e.chi2_per_dof > 1.0;
+  if (e.covariance.rows() > 0) e.covariance_scaled = e.covariance * std::max(1.0, e.chi2_per_dof);
+  e.primary = e.misfit ? CovarianceKind::scaled : CovarianceKind::white;
+}
+
+void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
+  FitDiagnostics& D = e.diagnostics;
+  D.noise = noise_known ? "white (sd/n)" : "from the residuals";
+  const std::size_t K = f.X.size();
+  if (K == 0) return;
+  const Eigen::Index p = f.X.front().cols();
+  const Restricted R = restrict(f);
+  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(p, p);
+  for (std::size_t k = 0; k < K; ++k) S += R.Xt[k].transpose() * R.Xt[k];
+  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) {
+    D.notes.push_back("diagnostics unavailable: the linearised information is singular");
+    return;
+  }
+  const Eigen::MatrixXd C = ldlt.solve(Eigen::MatrixXd::Identity(p, p));
+  const Eigen::MatrixXd& G = f.G;
+  const Eigen::MatrixXd Crep = G * C * G.transpose();
+  const Eigen::VectorXd se = Crep.diagonal().cwiseSqrt();
+  const Eigen::MatrixXd Ginv = G.inverse();
+  const Eigen::MatrixXd Irep = Ginv.transpose() * S * Ginv;
+  if (!C.allFinite() || !Irep.allFinite()) {
+    D.notes.push_back("diagnostics unavailable: non-finite linearisation");
+    return;
+  }
+  D.available = true;
+  conditioning(Irep, &D.condition_number, &D.inflation);
+  std::vector<std::string> inflated;
+  for (Eigen::Index j = 0; j < D.inflation.size(); ++j)
+    if (D.inflation(j) > kInflationLimit) inflated.push_back(f.names[static_cast<std::size_t>(j)]);
+  D.ill_conditioned = D.condition_number > kConditionLimit || !inflated.empty();
+
+  // Per pose: the studentised statistic, leave-one-out error, influence.
+  const double alpha = kIntervalFamilyAlpha / static_cast<double>(K);
+  double loo2 = 0.0;
+  for (std::size_t k = 0; k < K; ++k) {
+    IntervalCheck ic;
+    ic.pose = f.pose[k];
+    ic.residual_sigma = f.r[k];
+    const Eigen::Index m = R.Xt[k].rows();
+    const Eigen::MatrixXd H = R.Xt[k] * C * R.Xt[k].transpose();
+    ic.leverage = H.trace() + R.nu[k];
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd::Identity(m, m) - H);
+    Eigen::VectorXd loo = Eigen::VectorXd::Zero(m);
+    Eigen::MatrixXd Minv = Eigen::MatrixXd::Zero(m, m);
+    bool alone = false;
+    for (Eigen::Index j = 0; j < m; ++j) {
+      const double lam = es.eigenvalues()(j);
+      const Eigen::VectorXd v = es.eigenvectors().col(j);
+      if (lam <= kZeroEigen) {
+        alone = true;
+        continue;
+      }
+      const double c = v.dot(R.rt[k]);
+      ic.statistic += c * c / lam;
+      loo += v * (c / lam);
+      Minv += v * v.transpose() / lam;
+      ++ic.dof;
+    }
+    ic.loo_error_sigma = loo.norm();
+    loo2 += loo.squaredNorm();
+    if (ic.dof > 0) {
+      ic.p_value = stats::chi2_sf(ic.statistic, ic.dof);
+      ic.z = stats::normal_upper_quantile(0.5 * ic.p_value);
+      ic.flagged = ic.p_value < alpha;
+    }
+    if (ic.flagged) D.flagged.push_back(ic.pose);
+    // Influence of pose k on each reported parameter.
+    const Eigen::VectorXd dtheta = -C * R.Xt[k].transpose() * loo;
+    const Eigen::VectorXd drep = G * dtheta;
+    if (alone) {
+      const Eigen::MatrixXd Sk = S - R.Xt[k].transpose() * R.Xt[k];
+      const Observability obs = observability_of(Ginv.transpose() * Sk * Ginv, f.names, 1e-9);
+      for (const auto& name : obs.undetermined) {
+        Influence inf;
+        inf.pose = ic.pose;
+        inf.parameter = name;
+        inf.undetermined_without = true;
+        inf.se_ratio = std::numeric_limits<double>::infinity();
+        D.influential.push_back(inf);
+      }
+    } else {
+      const Eigen::MatrixXd Ck = C + C * R.Xt[k].transpose() * Minv * R.Xt[k] * C;
+      const Eigen::VectorXd se_k = (G * Ck * G.transpose()).diagonal().cwiseSqrt();
+      for (Eigen::Index j = 0; j < se.size(); ++j) {
+        const double change = drep(j) / se(j), ratio = se_k(j) / se(j);
+        if (std::abs(change) > kInfluenceSe || ratio > kInfluenceSeRatio) {
+          Influence inf;
+          inf.pose = ic.pose;
+          inf.parameter = f.names[static_cast<std::size_t>(j)];
+          inf.change_se = change;
+          inf.se_ratio = ratio;
+          D.influential.push_back(inf);
+        }
+      }
+    }
+    D.intervals.push_back(ic);
+  }
+  D.loo_rms_sigma = std::sqrt(loo2 / static_cast<double>(K));
+
+  if (e.misfit && e.dof > 2) {
+    D.misfit_tests.push_back(score_test("drift", R, drift_columns(f), C, e.chi2, e.dof));
+    D.misfit_tests.push_back(score_test("second_order", R, second_order_columns(f), C, e.chi2, e.dof));
+  }
+  describe_diagnostics(e);
+}
+
+void describe_diagnostics(Estimate& e) {
+  FitDiagnostics& D = e.diagnostics;
+  if (!D.available) return;  // keeps the note saying why
+  D.notes.clear();
+  const bool noise_known = D.noise == "white (sd/n)";
+  std::vector<std::string> inflated;
+  for (Eigen::Index j = 0; j < D.inflation.size(); ++j)
+    if (D.inflation(j) > kInflationLimit) inflated.push_back(e.names[static_cast<std::size_t>(j)]);
+  // In words. σ units are those of the noise model in use.
+  const std::string units = noise_known ? "noise sd of the mean" : "noise sd estimated from the residuals";
+  if (e.misfit) {
+    D.notes.push_back("chi2/dof = " + fmt(e.chi2_per_dof) + " on " + std::to_string(e.dof) +
+                      " dof (p = " + fmt_p(e.chi2_p_value) +
+                      "): the fit is far above the noise floor the intervals' sd/n imply; standard errors scaled by "
+                      "sqrt(chi2/dof) = " + fmt(std::sqrt(e.chi2_per_dof)) + " are primary (covariance_scaled)");
+    std::vector<std::string> causes;
+    if (!D.flagged.empty()) {
+      double t_flag = 0.0;
+      int d_flag = 0;
+      for (const auto& ic : D.intervals)
+        if (ic.flagged) {
+          t_flag += ic.statistic;
+          d_flag += ic.dof;
+        }
+      const int dof_rest = e.dof - d_flag;
+      const double p_rest = dof_rest > 0 ? stats::chi2_sf(std::max(0.0, e.chi2 - t_flag), dof_rest) : 1.0;
+      std::string c = "a disturbed pose: interval(s) " + pose_list(D.flagged) + " beyond the threshold";
+      if (p_rest >= kMisfitP)
+        c += "; without them chi2/dof would be about " +
+             fmt(dof_rest > 0 ? std::max(0.0, e.chi2 - t_flag) / dof_rest : 0.0) + " (consistent)";
+      causes.push_back(c);
+    }
+    {
+      for (const auto& t : D.misfit_tests) {
+        if (!t.significant) continue;
+        if (t.term == "drift")
+          causes.push_back("drift: a linear trend in time per axis explains a significant part (F test p = " +
+                           fmt_p(t.p_value) + "; bias or gain changing with time or temperature)");
+        else
+          causes.push_back("nonlinearity or cross-coupling: second-order terms u_a u_b per axis explain a "
+                           "significant part (F test p = " + fmt_p(t.p_value) + "); the linear model lacks them");
+      }
+    }
+    if (causes.empty())
+      causes.push_back("no single cause stands out: the noise of the means may exceed sd^2/n (correlated noise, "
+                       "vibration, too short a settling), or the model lacks a term");
+    D.notes.push_back("likely causes: " + join(causes));
+  } else if (!D.flagged.empty()) {
+    std::string s = "interval(s) " + pose_list(D.flagged) + " beyond the 1 % family-wise threshold (z = ";
+    bool first = true;
+    for (const auto& ic : D.intervals)
+      if (ic.flagged) {
+        s += (first ? "" : ", ") + fmt(ic.z);
+        first = false;
+      }
+    D.notes.push_back(s + " in " + units + "): a disturbed pose?");
+  }
+  if (D.ill_conditioned) {
+    std::string s = "ill-conditioned: condition number " + fmt(D.condition_number) + " (limit " +
+                    fmt(kConditionLimit) + ")";
+    if (!inflated.empty()) s += "; variance inflated more than " + fmt(kInflationLimit) + "x: " + join(inflated);
+    D.notes.push_back(s);
+  }
+  // One note per pose that something rests on.
+  for (std::size_t a = 0; a < D.influential.size();) {
+    std::size_t b = a;
+    std::vector<std::string> undet, weak;
+    while (b < D.influential.size() && D.influential[b].pose == D.influential[a].pose) {
+      const Influence& inf = D.influential[b];
+      if (inf.undetermined_without) undet.push_back(inf.parameter);
+      else
+        weak.push_back(inf.parameter + " (SE x" + fmt(inf.se_ratio) + ", moves " + fmt(inf.change_se) + " SE)");
+      ++b;
+    }
+    const std::string pose = "pose " + std::to_string(D.influential[a].pose);
+    if (!undet.empty()) D.notes.push_back(join(undet) + " rest on " + pose + ": undetermined without it");
+    if (!weak.empty()) D.notes.push_back(pose + " carries " + join(weak));
+    a = b;
+  }
+  if (!D.robust_loss.empty()) {
+    std::vector<std::string> down;
+    for (std::size_t k = 0; k < D.robust_weight.size() && k < D.intervals.size(); ++k)
+      if (D.robust_weight[k] < 0.999)
+        down.push_back(std::to_string(D.intervals[k].pose) + " (weight " + fmt(D.robust_weight[k]) + ")");
+    D.notes.push_back("robust loss " + D.robust_loss + "; downweighted poses: " +
+                      (down.empty() ? std::string("none") : join(down)));
+  }
+}
+
+}  // namespace detail
+}  // namespace accelbench::calib
