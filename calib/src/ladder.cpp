@@ -87,9 +87,10 @@ Ladder climb(const CalibInput& in) {
                  fmt(kLadderLevel) + ")";
       L.rungs[sel].reason = "fitted; not selected: " + r.rung + " explains significantly more";
       sel = j;
+    } else if (std::isnan(r.test_p_value)) {
+      r.reason = "fitted; not selected: no residual freedom to test whether its extra parameters are needed";
     } else {
-      r.reason = "fitted; not selected: its extra parameters are not needed (" + test + " >= " + fmt(kLadderLevel) +
-                 ", or no residual freedom to test)";
+      r.reason = "fitted; not selected: its extra parameters are not needed (" + test + " >= " + fmt(kLadderLevel) + ")";
     }
   }
   for (std::size_t j = 0; j < L.rungs.size(); ++j) {

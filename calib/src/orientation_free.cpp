@@ -6,6 +6,8 @@
 // Both run on the means normalised by the data (normalisation.hpp) and map the result back.
 #include <ceres/manifold.h>
 
+#include <algorithm>
+
 #include <Eigen/Dense>
 
 #include "accelbench/calib/normalisation.hpp"
@@ -197,13 +199,25 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
              "that plane";
     }
   }
+  // The directions are measured: an exact degeneracy of the true ones (the corners of a cube
+  // aligned with the axes for bias_gain) shows at the measured ones as an eigenvalue of order
+  // σ_u² (σ_u ≈ σ_mean/R, the noise of a direction), so eigenvalues below 100 σ_u² of the
+  // largest are within the noise of zero. Capped at 1e-6: a design is never refused for a
+  // condition number below 10⁶ (above it no parameter would be usable anyway).
+  double rel_tol = 1e-10;
+  if (!in.noise_from_residuals) {
+    double s2 = 0.0;
+    for (const auto& p : in.poses) s2 += (p.sd_mps2.array().square() / p.samples).sum() / 3.0;
+    const double R = data_centre(means).radius;
+    if (R > 0.0) rel_tol = std::clamp(100.0 * s2 / static_cast<double>(K) / (R * R), 1e-10, 1e-6);
+  }
   {
     const Eigen::Matrix<double, 12, 12> H12 = detail::linear_information(Mat3::Identity(), u, w, g, true, 0.0);
     // Name in intrinsic terms: at U = I, gains ↔ diagonal, angles ↔ off-diagonal entries.
     const std::vector<std::string> at_identity = {"gain0", "angle_xy", "angle_xz", "gain1", "angle_yz",
                                                   "gain2", "b0",       "b1",       "b2"};
-    const Observability obs = full ? detail::observability_of(Eigen::MatrixXd(reduce_upper(H12)), at_identity)
-                                   : detail::observability_of(Eigen::MatrixXd(reduce_diagonal(H12)), names);
+    const Observability obs = full ? detail::observability_of(Eigen::MatrixXd(reduce_upper(H12)), at_identity, rel_tol)
+                                   : detail::observability_of(Eigen::MatrixXd(reduce_diagonal(H12)), names, rel_tol);
     if (!obs.ok) throw Error(method + ": " + join(obs.undetermined) + " undetermined: " + lack);
   }
 
