@@ -111,6 +111,38 @@ MisfitTest score_test(const std::string& term, const Restricted& R, const std::v
   return t;
 }
 
+// T = rᵀ (I − H)⁺ r for one pose with H = X̃ C X̃ᵀ; the pseudo-inverse drops the combinations
+// the pose alone determines (eigenvalue 0: leverage 1).
+struct Studentised {
+  double T = 0.0;
+  int dof = 0;
+  Eigen::VectorXd loo;   // (I − H)⁺ r: the leave-one-out residual
+  Eigen::MatrixXd Minv;  // (I − H)⁺
+  bool alone = false;
+};
+Studentised studentise(const RowBlock& Xt, const Eigen::VectorXd& rt, const Eigen::MatrixXd& C) {
+  Studentised s;
+  const Eigen::Index m = Xt.rows();
+  const Eigen::MatrixXd H = Xt * C * Xt.transpose();
+  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd::Identity(m, m) - H);
+  s.loo = Eigen::VectorXd::Zero(m);
+  s.Minv = Eigen::MatrixXd::Zero(m, m);
+  for (Eigen::Index j = 0; j < m; ++j) {
+    const double lam = es.eigenvalues()(j);
+    const Eigen::VectorXd v = es.eigenvectors().col(j);
+    if (lam <= kZeroEigen) {
+      s.alone = true;
+      continue;
+    }
+    const double c = v.dot(rt);
+    s.T += c * c / lam;
+    s.loo += v * (c / lam);
+    s.Minv += v * v.transpose() / lam;
+    ++s.dof;
+  }
+  return s;
+}
+
 std::vector<RowBlock> drift_columns(const LinearisedFit& f) {
   const std::size_t K = f.X.size();
   double mean = 0.0, ss = 0.0;
@@ -184,45 +216,30 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
     if (D.inflation(j) > kInflationLimit) inflated.push_back(f.names[static_cast<std::size_t>(j)]);
   D.ill_conditioned = D.condition_number > kConditionLimit || !inflated.empty();
 
-  // Per pose: the studentised statistic, leave-one-out error, influence.
-  const double alpha = kIntervalFamilyAlpha / static_cast<double>(K);
+  // Per pose on the full fit: leverage, leave-one-out error, influence. A change is measured in
+  // the primary SE (scaled when the misfit is significant: a misfit moves everything with it).
+  const double se_factor = e.misfit ? std::sqrt(std::max(1.0, e.chi2_per_dof)) : 1.0;
   double loo2 = 0.0;
   for (std::size_t k = 0; k < K; ++k) {
     IntervalCheck ic;
     ic.pose = f.pose[k];
     ic.residual_sigma = f.r[k];
-    const Eigen::Index m = R.Xt[k].rows();
-    const Eigen::MatrixXd H = R.Xt[k] * C * R.Xt[k].transpose();
-    ic.leverage = H.trace() + R.nu[k];
-    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd::Identity(m, m) - H);
-    Eigen::VectorXd loo = Eigen::VectorXd::Zero(m);
-    Eigen::MatrixXd Minv = Eigen::MatrixXd::Zero(m, m);
-    bool alone = false;
-    for (Eigen::Index j = 0; j < m; ++j) {
-      const double lam = es.eigenvalues()(j);
-      const Eigen::VectorXd v = es.eigenvectors().col(j);
-      if (lam <= kZeroEigen) {
-        alone = true;
-        continue;
-      }
-      const double c = v.dot(R.rt[k]);
-      ic.statistic += c * c / lam;
-      loo += v * (c / lam);
-      Minv += v * v.transpose() / lam;
-      ++ic.dof;
-    }
-    ic.loo_error_sigma = loo.norm();
-    loo2 += loo.squaredNorm();
-    if (ic.dof > 0) {
-      ic.p_value = stats::chi2_sf(ic.statistic, ic.dof);
-      ic.z = stats::normal_upper_quantile(0.5 * ic.p_value);
-      ic.flagged = ic.p_value < alpha;
-    }
-    if (ic.flagged) D.flagged.push_back(ic.pose);
+    ic.leverage = (R.Xt[k] * C * R.Xt[k].transpose()).trace() + R.nu[k];
+    const Studentised st = studentise(R.Xt[k], R.rt[k], C);
+    ic.statistic = st.T;
+    ic.dof = st.dof;
+    ic.loo_error_sigma = st.loo.norm();
+    loo2 += st.loo.squaredNorm();
     // Influence of pose k on each reported parameter.
-    const Eigen::VectorXd dtheta = -C * R.Xt[k].transpose() * loo;
-    const Eigen::VectorXd drep = G * dtheta;
-    if (alone) {
+    const Eigen::VectorXd drep = G * (-C * R.Xt[k].transpose() * st.loo);
+    for (Eigen::Index j = 0; j < se.size(); ++j) {
+      const double change = drep(j) / (se_factor * se(j));
+      if (std::abs(change) > std::abs(ic.max_change_se)) {
+        ic.max_change_se = change;
+        ic.max_change_parameter = f.names[static_cast<std::size_t>(j)];
+      }
+    }
+    if (st.alone) {
       const Eigen::MatrixXd Sk = S - R.Xt[k].transpose() * R.Xt[k];
       const Observability obs = observability_of(Ginv.transpose() * Sk * Ginv, f.names, 1e-9);
       for (const auto& name : obs.undetermined) {
@@ -234,10 +251,10 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
         D.influential.push_back(inf);
       }
     } else {
-      const Eigen::MatrixXd Ck = C + C * R.Xt[k].transpose() * Minv * R.Xt[k] * C;
+      const Eigen::MatrixXd Ck = C + C * R.Xt[k].transpose() * st.Minv * R.Xt[k] * C;
       const Eigen::VectorXd se_k = (G * Ck * G.transpose()).diagonal().cwiseSqrt();
       for (Eigen::Index j = 0; j < se.size(); ++j) {
-        const double change = drep(j) / se(j), ratio = se_k(j) / se(j);
+        const double change = drep(j) / (se_factor * se(j)), ratio = se_k(j) / se(j);
         if (std::abs(change) > kInfluenceSe || ratio > kInfluenceSeRatio) {
           Influence inf;
           inf.pose = ic.pose;
@@ -251,6 +268,53 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
     D.intervals.push_back(ic);
   }
   D.loo_rms_sigma = std::sqrt(loo2 / static_cast<double>(K));
+
+  // Backward search for disturbed poses: a pose far off drags the fit and inflates the residuals
+  // of good ones, so each pose is checked against the fit without the poses flagged before it
+  // (with the noise known, T_k is exactly its statistic against the fit without pose k). The
+  // worst beyond the threshold is flagged and taken out, until none is or a quarter are out.
+  const double alpha = kIntervalFamilyAlpha / static_cast<double>(K);
+  std::vector<bool> out(K, false);
+  Eigen::MatrixXd SW = S;
+  Eigen::VectorXd gW = Eigen::VectorXd::Zero(p);  // Σ over the flagged of X̃ᵀ r̃
+  Eigen::VectorXd delta = Eigen::VectorXd::Zero(p);
+  for (std::size_t round = 0; round <= K / 4; ++round) {
+    const Eigen::LDLT<Eigen::MatrixXd> lw(SW);
+    if (lw.info() != Eigen::Success || !(lw.vectorD().array() > 0.0).all()) break;
+    const Eigen::MatrixXd CW = lw.solve(Eigen::MatrixXd::Identity(p, p));
+    delta = -CW * gW;  // the correction of θ for leaving the flagged out
+    std::size_t worst = K;
+    for (std::size_t k = 0; k < K; ++k) {
+      if (out[k]) continue;
+      IntervalCheck& ic = D.intervals[k];
+      const Studentised st = studentise(R.Xt[k], R.rt[k] - R.Xt[k] * delta, CW);
+      ic.statistic = st.T;
+      ic.dof = st.dof;
+      ic.p_value = st.dof > 0 ? stats::chi2_sf(st.T, st.dof) : 1.0;
+      ic.z = st.dof > 0 ? stats::normal_upper_quantile(0.5 * ic.p_value) : 0.0;
+      if (ic.p_value < alpha && (worst == K || ic.p_value < D.intervals[worst].p_value ||
+                                 (ic.p_value == D.intervals[worst].p_value && ic.statistic > D.intervals[worst].statistic)))
+        worst = k;
+    }
+    if (worst == K || round == K / 4) break;
+    out[worst] = true;
+    D.intervals[worst].flagged = true;
+    D.flagged.push_back(D.intervals[worst].pose);
+    SW -= R.Xt[worst].transpose() * R.Xt[worst];
+    gW += R.Xt[worst].transpose() * R.rt[worst];
+  }
+  if (!D.flagged.empty()) {
+    // χ² of the fit without the flagged intervals (first order), on its own dof.
+    double chi2 = 0.0;
+    int m = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      if (out[k]) continue;
+      chi2 += (R.rt[k] - R.Xt[k] * delta).squaredNorm();
+      m += static_cast<int>(R.rt[k].size());
+    }
+    D.chi2_without_flagged = chi2;
+    D.dof_without_flagged = m - static_cast<int>(p);
+  }
 
   if (e.misfit && e.dof > 2) {
     D.misfit_tests.push_back(score_test("drift", R, drift_columns(f), C, e.chi2, e.dof));
@@ -276,19 +340,12 @@ void describe_diagnostics(Estimate& e) {
                       "sqrt(chi2/dof) = " + fmt(std::sqrt(e.chi2_per_dof)) + " are primary (covariance_scaled)");
     std::vector<std::string> causes;
     if (!D.flagged.empty()) {
-      double t_flag = 0.0;
-      int d_flag = 0;
-      for (const auto& ic : D.intervals)
-        if (ic.flagged) {
-          t_flag += ic.statistic;
-          d_flag += ic.dof;
-        }
-      const int dof_rest = e.dof - d_flag;
-      const double p_rest = dof_rest > 0 ? stats::chi2_sf(std::max(0.0, e.chi2 - t_flag), dof_rest) : 1.0;
+      const int dof_rest = D.dof_without_flagged;
+      const double p_rest = dof_rest > 0 ? stats::chi2_sf(D.chi2_without_flagged, dof_rest) : 1.0;
       std::string c = "a disturbed pose: interval(s) " + pose_list(D.flagged) + " beyond the threshold";
-      if (p_rest >= kMisfitP)
-        c += "; without them chi2/dof would be about " +
-             fmt(dof_rest > 0 ? std::max(0.0, e.chi2 - t_flag) / dof_rest : 0.0) + " (consistent)";
+      if (dof_rest > 0)
+        c += "; without them chi2/dof would be about " + fmt(D.chi2_without_flagged / dof_rest) +
+             (p_rest >= kMisfitP ? " (consistent)" : " (still a misfit)");
       causes.push_back(c);
     }
     {

@@ -50,14 +50,20 @@ enum class CovarianceKind {
 struct IntervalCheck {
   std::size_t pose = 0;                ///< index into CalibInput::poses (the input of the fit)
   Vec3 residual_sigma = Vec3::Zero();  ///< √w ∘ (m − m̂), noise-σ units
-  double statistic = 0.0;              ///< T above
+  /// T above, against the fit without the intervals flagged before this one (the backward search
+  /// of FitDiagnostics::flagged); with the noise known, T is this pose's own deletion statistic.
+  double statistic = 0.0;
   int dof = 0;                         ///< 0: nothing left to check (the pose alone determines something)
   double leverage = 0.0;               ///< trace H_kk (the pose's own direction counts 2)
   double p_value = 1.0;                ///< P(χ²(dof) ≥ T)
   double z = 0.0;                      ///< normal deviate of the same upper-tail probability
   /// Prediction error of this pose by the fit without it, ‖(I − H_kk)⁺ r‖ (noise-σ units; the
   /// exact leave-one-out residual for a linear model, first order otherwise).
-  double loo_error_sigma = 0.0;
+  double loo_error_sigma = 0.0;         ///< (of the full fit)
+  /// The largest change of a reported parameter when this pose is left out, in primary SE
+  /// (first order), and which parameter (Influence lists those beyond kInfluenceSe).
+  double max_change_se = 0.0;
+  std::string max_change_parameter;
   bool flagged = false;                ///< p_value < kIntervalFamilyAlpha / K (Bonferroni)
 };
 
@@ -66,7 +72,7 @@ struct IntervalCheck {
 struct Influence {
   std::size_t pose = 0;         ///< index into CalibInput::poses
   std::string parameter;        ///< Estimate::names entry
-  double change_se = 0.0;       ///< (θ without the pose − θ) / SE (first order)
+  double change_se = 0.0;       ///< (θ without the pose − θ) / primary SE (first order)
   double se_ratio = 1.0;        ///< SE without the pose / SE (∞ when undetermined)
   bool undetermined_without = false;
 };
@@ -90,7 +96,11 @@ struct FitDiagnostics {
   bool available = false;  ///< false: closed forms without residual freedom, or no noise information
   std::string noise;       ///< "white (sd/n)" or "from the residuals" (σ units are then σ̂)
   std::vector<IntervalCheck> intervals;  ///< one per fitted pose
-  std::vector<std::size_t> flagged;      ///< poses (CalibInput::poses indices) beyond the threshold
+  /// Poses (CalibInput::poses indices) beyond the threshold, worst first: found by a backward
+  /// search, each checked against the fit without those flagged before it (IntervalCheck).
+  std::vector<std::size_t> flagged;
+  double chi2_without_flagged = 0.0;     ///< χ² of the fit without them (first order)
+  int dof_without_flagged = 0;
   double loo_rms_sigma = 0.0;            ///< rms of IntervalCheck::loo_error_sigma
   /// Of the information in the reported parameters, scaled to unit diagonal.
   double condition_number = 0.0;
