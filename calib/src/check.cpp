@@ -186,7 +186,10 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
     t += "Worst parameter against its target: " + v.worst_parameter + " (SE " + fmt(v.worst_ratio) + "x the target). ";
   if (v.limited_by == "misfit") {
     t += "Limited by the misfit: more dwell will not help; ";
-    t += D.notes.size() > 1 ? D.notes[1] : std::string("check the poses and the model");
+    std::string causes = "check the poses and the model";
+    for (const auto& n : D.notes)
+      if (n.rfind("likely causes", 0) == 0) causes = n;
+    t += causes;
     t += ". ";
   } else if (v.limited_by == "geometry") {
     t += "Limited by the geometry: more directions, not more time";

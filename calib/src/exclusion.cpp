@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <numeric>
 
+#include "accelbench/calib/diagnostics.hpp"
 #include "common.hpp"
 #include "fit_diagnostics.hpp"
 #include "free_fit.hpp"
@@ -43,6 +44,13 @@ Estimate with_exclusion(const std::function<Estimate(const CalibInput&)>& fit, c
   std::vector<std::string> what;
   std::string stop;
   while (!e.diagnostics.flagged.empty()) {
+    // Leaving out the largest residuals of a systematic misfit would hide it, not fix it.
+    const FitDiagnostics& D = e.diagnostics;
+    if (e.misfit && D.dof_without_flagged > 0 && chi2_sf(D.chi2_without_flagged, D.dof_without_flagged) < kMisfitP) {
+      stop = "not excluded: without the flagged interval(s) chi2/dof would still be " +
+             fmt(D.chi2_without_flagged / D.dof_without_flagged) + " (a systematic misfit)";
+      break;
+    }
     if (excluded.size() >= limit) {
       stop = "stopped at the limit of " + std::to_string(limit) + " excluded poses with interval(s) still flagged";
       break;
@@ -72,7 +80,7 @@ Estimate with_exclusion(const std::function<Estimate(const CalibInput&)>& fit, c
   remap(e, kept);
   std::sort(excluded.begin(), excluded.end());
   e.diagnostics.excluded_poses = excluded;
-  std::string note = excluded.empty() ? std::string("exclusion of flagged intervals: none flagged")
+  std::string note = excluded.empty() ? std::string("exclusion of flagged intervals: none excluded")
                                       : "excluded pose(s) " + join(what) + " and re-fitted: chi2/dof " +
                                             fmt(chi2_dof_before) + " -> " + fmt(e.chi2_per_dof);
   if (!stop.empty()) note += "; " + stop;

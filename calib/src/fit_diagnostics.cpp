@@ -20,9 +20,9 @@ namespace {
 
 using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
 
-// Eigenvalues of a symmetric matrix in [0, 1] below this are zero: the pose alone determines
-// that combination (leverage 1).
-constexpr double kZeroEigen = 1e-9;
+// Eigenvalues of I − H_kk (in [0, 1]) below this are zero: the pose alone determines that
+// combination (leverage 1; without the pose its SE would grow more than 1000 times).
+constexpr double kZeroEigen = 1e-6;
 
 std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
 
@@ -240,9 +240,24 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
       }
     }
     if (st.alone) {
-      const Eigen::MatrixXd Sk = S - R.Xt[k].transpose() * R.Xt[k];
-      const Observability obs = observability_of(Ginv.transpose() * Sk * Ginv, f.names, 1e-9);
-      for (const auto& name : obs.undetermined) {
+      // What the pose alone determines: along each null direction v of I − H_kk the parameters
+      // move by G C X̃ᵀ v per unit residual; those within 1/10 of the largest (in their SE) go
+      // undetermined without the pose (the rule of the observability check).
+      std::vector<std::string> names;
+      const Eigen::Index m = R.Xt[k].rows();
+      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd::Identity(m, m) -
+                                                             R.Xt[k] * C * R.Xt[k].transpose());
+      std::vector<bool> undetermined(static_cast<std::size_t>(se.size()), false);
+      for (Eigen::Index a = 0; a < m; ++a) {
+        if (es.eigenvalues()(a) > kZeroEigen) continue;
+        const Eigen::VectorXd w = (G * C * R.Xt[k].transpose() * es.eigenvectors().col(a)).cwiseQuotient(se);
+        const double wmax = w.cwiseAbs().maxCoeff();
+        for (Eigen::Index j = 0; j < w.size(); ++j)
+          if (std::abs(w(j)) >= 0.1 * wmax) undetermined[static_cast<std::size_t>(j)] = true;
+      }
+      for (std::size_t j = 0; j < undetermined.size(); ++j)
+        if (undetermined[j]) names.push_back(f.names[j]);
+      for (const auto& name : names) {
         Influence inf;
         inf.pose = ic.pose;
         inf.parameter = name;
@@ -342,11 +357,17 @@ void describe_diagnostics(Estimate& e) {
     if (!D.flagged.empty()) {
       const int dof_rest = D.dof_without_flagged;
       const double p_rest = dof_rest > 0 ? stats::chi2_sf(D.chi2_without_flagged, dof_rest) : 1.0;
-      std::string c = "a disturbed pose: interval(s) " + pose_list(D.flagged) + " beyond the threshold";
-      if (dof_rest > 0)
-        c += "; without them chi2/dof would be about " + fmt(D.chi2_without_flagged / dof_rest) +
-             (p_rest >= kMisfitP ? " (consistent)" : " (still a misfit)");
-      causes.push_back(c);
+      // Flagged intervals explain the misfit only when the rest is consistent; otherwise they are
+      // merely the largest residuals of a systematic misfit, and are not called its cause.
+      if (dof_rest <= 0 || p_rest >= kMisfitP)
+        causes.push_back("a disturbed pose: interval(s) " + pose_list(D.flagged) + " beyond the threshold" +
+                         (dof_rest > 0 ? "; without them chi2/dof would be about " +
+                                             fmt(D.chi2_without_flagged / dof_rest) + " (consistent)"
+                                       : std::string()));
+      else
+        D.notes.push_back("interval(s) " + pose_list(D.flagged) +
+                          " have the largest residuals, but without them chi2/dof would still be " +
+                          fmt(D.chi2_without_flagged / dof_rest) + ": the misfit is systematic, not one disturbed pose");
     }
     {
       for (const auto& t : D.misfit_tests) {

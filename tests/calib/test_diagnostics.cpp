@@ -56,6 +56,17 @@ TEST(Misfit, NonlinearityIsFlaggedAndTheCovarianceScaled) {
   EXPECT_THAT(e.diagnostics.notes, Contains(HasSubstr("far above the noise floor")));
   // The recorded outputs of the method are unchanged: the notes of the method say nothing new.
   EXPECT_THAT(e.notes, ::testing::Not(Contains(HasSubstr("chi2"))));
+  // The largest residuals of a systematic misfit are not called disturbed poses, and the
+  // exclusion re-fit leaves them in.
+  EXPECT_THAT(e.diagnostics.notes, ::testing::Not(Contains(HasSubstr("a disturbed pose"))));
+  if (!e.diagnostics.flagged.empty()) {
+    EXPECT_THAT(e.diagnostics.notes, Contains(HasSubstr("the misfit is systematic")));
+  }
+  CalibInput x = in;
+  x.exclude_flagged = true;
+  const Estimate ex = known_pose(x);
+  EXPECT_TRUE(ex.diagnostics.excluded_poses.empty());
+  for (Eigen::Index j = 0; j < 12; ++j) EXPECT_EQ(ex.values(j), e.values(j));
 }
 
 TEST(Misfit, DriftIsNamed) {
