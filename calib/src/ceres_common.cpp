@@ -26,14 +26,16 @@ void check_summary(const std::string& method, const ceres::Solver::Summary& s, c
   bool finite = std::isfinite(s.final_cost);
   for (int i = 0; i < n; ++i) finite = finite && std::isfinite(x[i]);
   if (s.termination_type != ceres::CONVERGENCE || !finite)
-    throw Error(method + ": the solve failed (" + std::string(ceres::TerminationTypeToString(s.termination_type)) +
-                ", " + std::to_string(s.iterations.size()) + " iterations): " + s.message +
+    throw Error(method + ": the solve failed (" +
+                std::string(ceres::TerminationTypeToString(s.termination_type)) + ", " +
+                std::to_string(s.iterations.size()) + " iterations): " + s.message +
                 (finite ? "" : "; non-finite cost or parameters"));
 }
 
 namespace {
 void check_scale(const CalibInput& in) {
-  if (in.robust_loss != RobustLoss::none && (!(in.robust_scale_sigma > 0.0) || !std::isfinite(in.robust_scale_sigma)))
+  if (in.robust_loss != RobustLoss::none &&
+      (!(in.robust_scale_sigma > 0.0) || !std::isfinite(in.robust_scale_sigma)))
     throw Error("robust_scale_sigma = " + fmt(in.robust_scale_sigma) + ", expected a finite value > 0");
 }
 }  // namespace
@@ -41,9 +43,12 @@ void check_scale(const CalibInput& in) {
 ceres::LossFunction* robust_loss(const CalibInput& in) {
   check_scale(in);
   switch (in.robust_loss) {
-    case RobustLoss::huber: return new ceres::HuberLoss(in.robust_scale_sigma);
-    case RobustLoss::cauchy: return new ceres::CauchyLoss(in.robust_scale_sigma);
-    case RobustLoss::none: break;
+    case RobustLoss::huber:
+      return new ceres::HuberLoss(in.robust_scale_sigma);
+    case RobustLoss::cauchy:
+      return new ceres::CauchyLoss(in.robust_scale_sigma);
+    case RobustLoss::none:
+      break;
   }
   return nullptr;
 }
@@ -58,9 +63,12 @@ double robust_weight(const CalibInput& in, double s) {
 
 std::string robust_name(const CalibInput& in) {
   switch (in.robust_loss) {
-    case RobustLoss::huber: return "huber (scale " + fmt(in.robust_scale_sigma) + " sigma)";
-    case RobustLoss::cauchy: return "cauchy (scale " + fmt(in.robust_scale_sigma) + " sigma)";
-    case RobustLoss::none: break;
+    case RobustLoss::huber:
+      return "huber (scale " + fmt(in.robust_scale_sigma) + " sigma)";
+    case RobustLoss::cauchy:
+      return "cauchy (scale " + fmt(in.robust_scale_sigma) + " sigma)";
+    case RobustLoss::none:
+      break;
   }
   return "";
 }

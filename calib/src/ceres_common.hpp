@@ -1,10 +1,10 @@
 #pragma once
 // Ceres plumbing shared by the solved estimators (internal): solver options, the failure check,
 // cost functions from the residual functors and the robust losses.
+#include <ceres/ceres.h>
+
 #include <memory>
 #include <string>
-
-#include <ceres/ceres.h>
 
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/calib/residuals.hpp"
@@ -16,10 +16,12 @@ ceres::Solver::Options solver_options(const CalibInput& in);
 void check_summary(const std::string& method, const ceres::Solver::Summary& s, const double* x, int n);
 
 inline ceres::CostFunction* triangular_cost(const Vec3& m, const Vec3& sqrt_w, double g) {
-  return new ceres::AutoDiffCostFunction<TriangularMeanResidual, 3, 6, 3, 3>(new TriangularMeanResidual(m, sqrt_w, g));
+  return new ceres::AutoDiffCostFunction<TriangularMeanResidual, 3, 6, 3, 3>(
+      new TriangularMeanResidual(m, sqrt_w, g));
 }
 inline ceres::CostFunction* linear_cost(const Vec3& m, const Vec3& sqrt_w, double g) {
-  return new ceres::AutoDiffCostFunction<LinearMeanResidual, 3, 9, 3, 3>(new LinearMeanResidual(m, sqrt_w, g));
+  return new ceres::AutoDiffCostFunction<LinearMeanResidual, 3, 9, 3, 3>(
+      new LinearMeanResidual(m, sqrt_w, g));
 }
 inline ceres::CostFunction* prior_cost(const Vec3& u_nom, double inv_sd) {
   return new ceres::AutoDiffCostFunction<DirectionPrior, 3, 3>(new DirectionPrior(u_nom, inv_sd));

@@ -1,7 +1,6 @@
 // Checking a calibration: leave-one-pose-out by re-fitting, and the verdict.
-#include <cmath>
-
 #include <Eigen/Dense>
+#include <cmath>
 
 #include "accelbench/calib/diagnostics.hpp"
 #include "accelbench/calib/faces.hpp"
@@ -18,7 +17,8 @@ namespace {
 
 // √w per axis of a pose (1/σ̂ when it carries no noise information).
 Vec3 sqrt_weight(const PoseObservation& p, double sigma_fallback) {
-  if (p.samples >= 1.0 && (p.sd_mps2.array() > 0.0).all()) return (p.samples / p.sd_mps2.array().square()).sqrt();
+  if (p.samples >= 1.0 && (p.sd_mps2.array() > 0.0).all())
+    return (p.samples / p.sd_mps2.array().square()).sqrt();
   return Vec3::Constant(sigma_fallback > 0.0 ? 1.0 / sigma_fallback : 1.0);
 }
 
@@ -50,7 +50,8 @@ std::vector<Vec3> pose_directions(const Estimate& e, const CalibInput& in) {
     if (p.up_B && needs_known_poses(e.method)) {
       u.push_back(*p.up_B);
     } else if (e.linear) {
-      u.push_back(fit_direction(*e.linear, p.mean_mps2, sqrt_weight(p, e.residual_rms_mps2), in.gravity_mps2));
+      u.push_back(
+          fit_direction(*e.linear, p.mean_mps2, sqrt_weight(p, e.residual_rms_mps2), in.gravity_mps2));
     }
   }
   return u;
@@ -130,15 +131,21 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
   for (std::size_t j = 0; j < e.names.size() && se_primary.size() > 0; ++j) {
     const std::string& name = e.names[j];
     const std::string group = parameter_group(name);
-    const int axis = std::isdigit(static_cast<unsigned char>(name[name.size() > 1 ? 1 : 0])) ? name[1] - '0' : -1;
+    const int axis =
+        std::isdigit(static_cast<unsigned char>(name[name.size() > 1 ? 1 : 0])) ? name[1] - '0' : -1;
     const double gi = axis >= 0 && axis < 3 ? gain(axis) : 1.0;
     const int last = name.back() - '0';
     double target = 0.0;
-    if (group == "bias") target = targets.bias_mps2 * gain(last >= 0 && last < 3 ? last : 0);
-    else if (group == "gain") target = targets.gain * gain(last >= 0 && last < 3 ? last : 0);
-    else if (group == "scale") target = targets.gain * gi;
-    else if (group == "misalignment") target = targets.angle_rad * gi;
-    else if (group == "angle") target = targets.angle_rad;
+    if (group == "bias")
+      target = targets.bias_mps2 * gain(last >= 0 && last < 3 ? last : 0);
+    else if (group == "gain")
+      target = targets.gain * gain(last >= 0 && last < 3 ? last : 0);
+    else if (group == "scale")
+      target = targets.gain * gi;
+    else if (group == "misalignment")
+      target = targets.angle_rad * gi;
+    else if (group == "angle")
+      target = targets.angle_rad;
     if (!(target > 0.0)) continue;
     const auto jj = static_cast<Eigen::Index>(j);
     const double rp = se_primary(jj) / target, rw = se_white(jj) / target;
@@ -155,9 +162,12 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
       rests = true;
       resting.push_back(inf.parameter + " on pose " + std::to_string(inf.pose));
     }
-  if (e.misfit) v.limited_by = "misfit";
-  else if (D.ill_conditioned || rests) v.limited_by = "geometry";
-  else v.limited_by = "noise";
+  if (e.misfit)
+    v.limited_by = "misfit";
+  else if (D.ill_conditioned || rests)
+    v.limited_by = "geometry";
+  else
+    v.limited_by = "noise";
   // Dwell: the white-noise SE falls as 1/√n, so n' = n (SE/target)² per interval.
   double dwell = 0.0;
   std::size_t nd = 0;
@@ -169,21 +179,25 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
   v.current_dwell_s = nd > 0 ? dwell / static_cast<double>(nd) : 0.0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   v.dwell_factor = v.limited_by == "noise" && worst_white > 0.0 ? worst_white * worst_white : nan;
-  v.dwell_s = std::isfinite(v.dwell_factor) && v.current_dwell_s > 0.0 ? v.current_dwell_s * v.dwell_factor : nan;
+  v.dwell_s =
+      std::isfinite(v.dwell_factor) && v.current_dwell_s > 0.0 ? v.current_dwell_s * v.dwell_factor : nan;
 
   std::string t;
   if (v.consistent_with_noise) {
     t = "Consistent with the noise floor";
-    if (std::isfinite(e.chi2_per_dof)) t += " (chi2/dof = " + fmt(e.chi2_per_dof) + ", p = " + fmt(e.chi2_p_value) + ")";
+    if (std::isfinite(e.chi2_per_dof))
+      t += " (chi2/dof = " + fmt(e.chi2_per_dof) + ", p = " + fmt(e.chi2_p_value) + ")";
     t += ". ";
   } else if (e.misfit) {
-    t = "Not consistent with the noise floor: chi2/dof = " + fmt(e.chi2_per_dof) + " (p = " + fmt(e.chi2_p_value) +
-        "); the quoted errors are scaled by " + fmt(std::sqrt(e.chi2_per_dof)) + ". ";
+    t = "Not consistent with the noise floor: chi2/dof = " + fmt(e.chi2_per_dof) +
+        " (p = " + fmt(e.chi2_p_value) + "); the quoted errors are scaled by " +
+        fmt(std::sqrt(e.chi2_per_dof)) + ". ";
   } else {
     t = "Interval(s) flagged as disturbed: " + std::to_string(D.flagged.size()) + ". ";
   }
   if (!v.worst_parameter.empty())
-    t += "Worst parameter against its target: " + v.worst_parameter + " (SE " + fmt(v.worst_ratio) + "x the target). ";
+    t += "Worst parameter against its target: " + v.worst_parameter + " (SE " + fmt(v.worst_ratio) +
+         "x the target). ";
   if (v.limited_by == "misfit") {
     t += "Limited by the misfit: more dwell will not help; ";
     std::string causes = "check the poses and the model";
@@ -199,7 +213,8 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
   } else if (std::isfinite(v.dwell_factor)) {
     if (v.dwell_factor > 1.0) {
       t += "Limited by the noise: " + fmt(v.dwell_factor) + "x the dwell per interval";
-      if (std::isfinite(v.dwell_s)) t += " (" + fmt(v.dwell_s) + " s instead of " + fmt(v.current_dwell_s) + " s)";
+      if (std::isfinite(v.dwell_s))
+        t += " (" + fmt(v.dwell_s) + " s instead of " + fmt(v.current_dwell_s) + " s)";
       t += " brings every parameter to its target. ";
     } else {
       t += "Every parameter meets its target; the dwell could be " + fmt(v.dwell_factor) + "x as long";
@@ -213,7 +228,8 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
   return v;
 }
 
-CalibrationCheck check_calibration(const std::string& method, const CalibInput& in, const VerdictTargets& targets) {
+CalibrationCheck check_calibration(const std::string& method, const CalibInput& in,
+                                   const VerdictTargets& targets) {
   CalibrationCheck c;
   c.estimate = estimate(method, in);
   CalibInput used = in;
@@ -225,7 +241,8 @@ CalibrationCheck check_calibration(const std::string& method, const CalibInput& 
   c.verdict.text += " Leave-one-pose-out: rms prediction error " + fmt(c.loo.rms_sigma) + " sigma over " +
                     std::to_string(c.loo.poses.size() - c.loo.undetermined) + " poses";
   if (c.loo.undetermined > 0)
-    c.verdict.text += ", " + std::to_string(c.loo.undetermined) + " pose(s) whose removal leaves the model undetermined";
+    c.verdict.text +=
+        ", " + std::to_string(c.loo.undetermined) + " pose(s) whose removal leaves the model undetermined";
   c.verdict.text += ".";
   return c;
 }

@@ -26,6 +26,7 @@ void remap(Estimate& e, const std::vector<std::size_t>& kept) {
   FitDiagnostics& D = e.diagnostics;
   for (auto& ic : D.intervals) ic.pose = kept[ic.pose];
   for (auto& k : D.flagged) k = kept[k];
+  for (auto& k : D.tied_with_flagged) k = kept[k];
   for (auto& inf : D.influential) inf.pose = kept[inf.pose];
   describe_diagnostics(e);  // the notes name poses: rewrite them with the caller's indices
 }
@@ -46,13 +47,15 @@ Estimate with_exclusion(const std::function<Estimate(const CalibInput&)>& fit, c
   while (!e.diagnostics.flagged.empty()) {
     // Leaving out the largest residuals of a systematic misfit would hide it, not fix it.
     const FitDiagnostics& D = e.diagnostics;
-    if (e.misfit && D.dof_without_flagged > 0 && chi2_sf(D.chi2_without_flagged, D.dof_without_flagged) < kMisfitP) {
+    if (e.misfit && D.dof_without_flagged > 0 &&
+        chi2_sf(D.chi2_without_flagged, D.dof_without_flagged) < kMisfitP) {
       stop = "not excluded: without the flagged interval(s) chi2/dof would still be " +
              fmt(D.chi2_without_flagged / D.dof_without_flagged) + " (a systematic misfit)";
       break;
     }
     if (excluded.size() >= limit) {
-      stop = "stopped at the limit of " + std::to_string(limit) + " excluded poses with interval(s) still flagged";
+      stop = "stopped at the limit of " + std::to_string(limit) +
+             " excluded poses with interval(s) still flagged";
       break;
     }
     // The worst flagged interval: the smallest p-value (largest statistic on ties, e.g. both 0).

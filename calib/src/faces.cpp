@@ -1,5 +1,6 @@
 #include "accelbench/calib/faces.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "accelbench/calib/normalisation.hpp"
@@ -25,12 +26,15 @@ FaceAssignment assign_faces(const std::vector<PoseObservation>& poses, const Fac
   if (poses.empty()) throw Error(fn + ": no intervals");
   if (opt.faces.empty()) throw Error(fn + ": no nominal faces given");
   for (const Vec3& f : opt.faces)
-    if (!f.allFinite() || std::abs(f.norm() - 1.0) > 1e-6) throw Error(fn + ": face " + fmt(f) + " is not a unit vector");
-  if (!(opt.max_angle_rad > 0.0)) throw Error(fn + ": max_angle_rad = " + fmt(opt.max_angle_rad) + ", expected > 0");
+    if (!f.allFinite() || std::abs(f.norm() - 1.0) > 1e-6)
+      throw Error(fn + ": face " + fmt(f) + " is not a unit vector");
+  if (!(opt.max_angle_rad > 0.0))
+    throw Error(fn + ": max_angle_rad = " + fmt(opt.max_angle_rad) + ", expected > 0");
   const std::size_t K = poses.size(), F = opt.faces.size();
   std::vector<Vec3> m;
   for (std::size_t k = 0; k < K; ++k) {
-    if (!poses[k].mean_mps2.allFinite()) throw Error(fn + ": interval " + std::to_string(k) + " has a non-finite mean");
+    if (!poses[k].mean_mps2.allFinite())
+      throw Error(fn + ": interval " + std::to_string(k) + " has a non-finite mean");
     m.push_back(poses[k].mean_mps2);
   }
   const DataCentre dc = data_centre(m);
@@ -88,8 +92,9 @@ FaceAssignment assign_faces(const std::vector<PoseObservation>& poses, const Fac
                                 face_name(opt.faces[static_cast<std::size_t>(face[k])]) + "), beyond " +
                                 fmt(opt.max_angle_rad * units::kRadToDeg) + " deg";
       if (!opt.drop_far)
-        throw Error(fn + ": " + where +
-                    ": not a face pose (an edge or corner, or a disturbed pose?); set drop_far to leave it out");
+        throw Error(
+            fn + ": " + where +
+            ": not a face pose (an edge or corner, or a disturbed pose?); set drop_far to leave it out");
       a.face_of_interval.push_back(-1);
       a.unassigned.push_back(k);
       continue;
@@ -104,12 +109,15 @@ FaceAssignment assign_faces(const std::vector<PoseObservation>& poses, const Fac
   std::size_t used = 0;
   std::string counts;
   for (std::size_t j = 0; j < F; ++j) {
-    if (a.count[j] == 0) a.missing.push_back(face_name(opt.faces[j]));
-    else ++used;
+    if (a.count[j] == 0)
+      a.missing.push_back(face_name(opt.faces[j]));
+    else
+      ++used;
     counts += (j ? ", " : "") + face_name(opt.faces[j]) + " " + std::to_string(a.count[j]);
   }
   a.summary = std::to_string(a.poses.size()) + " intervals on " + std::to_string(used) + " faces: " + counts;
-  if (!a.unassigned.empty()) a.summary += "; " + std::to_string(a.unassigned.size()) + " left out (far from every face)";
+  if (!a.unassigned.empty())
+    a.summary += "; " + std::to_string(a.unassigned.size()) + " left out (far from every face)";
   return a;
 }
 

@@ -1,9 +1,8 @@
 #include "fit_diagnostics.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
-
-#include <Eigen/Dense>
 
 #include "accelbench/calib/diagnostics.hpp"
 #include "common.hpp"
@@ -27,7 +26,7 @@ constexpr double kZeroEigen = 1e-6;
 std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
 
 struct Restricted {
-  std::vector<RowBlock> Xt;        // (3 − nu) × p
+  std::vector<RowBlock> Xt;         // (3 − nu) × p
   std::vector<Eigen::VectorXd> rt;  // 3 − nu
   std::vector<Eigen::MatrixXd> Q;   // 3 × (3 − nu)
   std::vector<int> nu;
@@ -61,8 +60,8 @@ void conditioning(const Eigen::MatrixXd& I, double* kappa, Eigen::VectorXd* infl
   const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Is);
   const double lmin = es.eigenvalues().minCoeff(), lmax = es.eigenvalues().maxCoeff();
   *kappa = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
-  const Eigen::MatrixXd Cs = es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() *
-                             es.eigenvectors().transpose();
+  const Eigen::MatrixXd Cs =
+      es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
   *inflation = Cs.diagonal();
 }
 
@@ -246,7 +245,7 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
       std::vector<std::string> names;
       const Eigen::Index m = R.Xt[k].rows();
       const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd::Identity(m, m) -
-                                                             R.Xt[k] * C * R.Xt[k].transpose());
+                                                              R.Xt[k] * C * R.Xt[k].transpose());
       std::vector<bool> undetermined(static_cast<std::size_t>(se.size()), false);
       for (Eigen::Index a = 0; a < m; ++a) {
         if (es.eigenvalues()(a) > kZeroEigen) continue;
@@ -307,11 +306,16 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
       ic.dof = st.dof;
       ic.p_value = st.dof > 0 ? stats::chi2_sf(st.T, st.dof) : 1.0;
       ic.z = st.dof > 0 ? stats::normal_upper_quantile(0.5 * ic.p_value) : 0.0;
-      if (ic.p_value < alpha && (worst == K || ic.p_value < D.intervals[worst].p_value ||
-                                 (ic.p_value == D.intervals[worst].p_value && ic.statistic > D.intervals[worst].statistic)))
+      if (ic.p_value < alpha &&
+          (worst == K || ic.p_value < D.intervals[worst].p_value ||
+           (ic.p_value == D.intervals[worst].p_value && ic.statistic > D.intervals[worst].statistic)))
         worst = k;
     }
     if (worst == K || round == K / 4) break;
+    for (std::size_t k = 0; k < K; ++k)
+      if (!out[k] && k != worst && D.intervals[k].dof == D.intervals[worst].dof &&
+          D.intervals[k].statistic >= 0.95 * D.intervals[worst].statistic)
+        D.tied_with_flagged.push_back(D.intervals[k].pose);
     out[worst] = true;
     D.intervals[worst].flagged = true;
     D.flagged.push_back(D.intervals[worst].pose);
@@ -349,10 +353,12 @@ void describe_diagnostics(Estimate& e) {
   // In words. σ units are those of the noise model in use.
   const std::string units = noise_known ? "noise sd of the mean" : "noise sd estimated from the residuals";
   if (e.misfit) {
-    D.notes.push_back("chi2/dof = " + fmt(e.chi2_per_dof) + " on " + std::to_string(e.dof) +
-                      " dof (p = " + fmt_p(e.chi2_p_value) +
-                      "): the fit is far above the noise floor the intervals' sd/n imply; standard errors scaled by "
-                      "sqrt(chi2/dof) = " + fmt(std::sqrt(e.chi2_per_dof)) + " are primary (covariance_scaled)");
+    D.notes.push_back(
+        "chi2/dof = " + fmt(e.chi2_per_dof) + " on " + std::to_string(e.dof) +
+        " dof (p = " + fmt_p(e.chi2_p_value) +
+        "): the fit is far above the noise floor the intervals' sd/n imply; standard errors scaled by "
+        "sqrt(chi2/dof) = " +
+        fmt(std::sqrt(e.chi2_per_dof)) + " are primary (covariance_scaled)");
     std::vector<std::string> causes;
     if (!D.flagged.empty()) {
       const int dof_rest = D.dof_without_flagged;
@@ -367,7 +373,8 @@ void describe_diagnostics(Estimate& e) {
       else
         D.notes.push_back("interval(s) " + pose_list(D.flagged) +
                           " have the largest residuals, but without them chi2/dof would still be " +
-                          fmt(D.chi2_without_flagged / dof_rest) + ": the misfit is systematic, not one disturbed pose");
+                          fmt(D.chi2_without_flagged / dof_rest) +
+                          ": the misfit is systematic, not one disturbed pose");
     }
     {
       for (const auto& t : D.misfit_tests) {
@@ -376,13 +383,16 @@ void describe_diagnostics(Estimate& e) {
           causes.push_back("drift: a linear trend in time per axis explains a significant part (F test p = " +
                            fmt_p(t.p_value) + "; bias or gain changing with time or temperature)");
         else
-          causes.push_back("nonlinearity or cross-coupling: second-order terms u_a u_b per axis explain a "
-                           "significant part (F test p = " + fmt_p(t.p_value) + "); the linear model lacks them");
+          causes.push_back(
+              "nonlinearity or cross-coupling: second-order terms u_a u_b per axis explain a "
+              "significant part (F test p = " +
+              fmt_p(t.p_value) + "); the linear model lacks them");
       }
     }
     if (causes.empty())
-      causes.push_back("no single cause stands out: the noise of the means may exceed sd^2/n (correlated noise, "
-                       "vibration, too short a settling), or the model lacks a term");
+      causes.push_back(
+          "no single cause stands out: the noise of the means may exceed sd^2/n (correlated noise, "
+          "vibration, too short a settling), or the model lacks a term");
     D.notes.push_back("likely causes: " + join(causes));
   } else if (!D.flagged.empty()) {
     std::string s = "interval(s) " + pose_list(D.flagged) + " beyond the 1 % family-wise threshold (z = ";
@@ -394,10 +404,15 @@ void describe_diagnostics(Estimate& e) {
       }
     D.notes.push_back(s + " in " + units + "): a disturbed pose?");
   }
+  if (!D.tied_with_flagged.empty())
+    D.notes.push_back("interval(s) " + pose_list(D.tied_with_flagged) +
+                      " are as far from the fit as the flagged " + pose_list(D.flagged) +
+                      ": which of them is disturbed cannot be told (repeat the pose)");
   if (D.ill_conditioned) {
     std::string s = "ill-conditioned: condition number " + fmt(D.condition_number) + " (limit " +
                     fmt(kConditionLimit) + ")";
-    if (!inflated.empty()) s += "; variance inflated more than " + fmt(kInflationLimit) + "x: " + join(inflated);
+    if (!inflated.empty())
+      s += "; variance inflated more than " + fmt(kInflationLimit) + "x: " + join(inflated);
     D.notes.push_back(s);
   }
   // One note per pose that something rests on.
@@ -406,9 +421,11 @@ void describe_diagnostics(Estimate& e) {
     std::vector<std::string> undet, weak;
     while (b < D.influential.size() && D.influential[b].pose == D.influential[a].pose) {
       const Influence& inf = D.influential[b];
-      if (inf.undetermined_without) undet.push_back(inf.parameter);
+      if (inf.undetermined_without)
+        undet.push_back(inf.parameter);
       else
-        weak.push_back(inf.parameter + " (SE x" + fmt(inf.se_ratio) + ", moves " + fmt(inf.change_se) + " SE)");
+        weak.push_back(inf.parameter + " (SE x" + fmt(inf.se_ratio) + ", moves " + fmt(inf.change_se) +
+                       " SE)");
       ++b;
     }
     const std::string pose = "pose " + std::to_string(D.influential[a].pose);
@@ -421,8 +438,8 @@ void describe_diagnostics(Estimate& e) {
     for (std::size_t k = 0; k < D.robust_weight.size() && k < D.intervals.size(); ++k)
       if (D.robust_weight[k] < 0.999)
         down.push_back(std::to_string(D.intervals[k].pose) + " (weight " + fmt(D.robust_weight[k]) + ")");
-    D.notes.push_back("robust loss " + D.robust_loss + "; downweighted poses: " +
-                      (down.empty() ? std::string("none") : join(down)));
+    D.notes.push_back("robust loss " + D.robust_loss +
+                      "; downweighted poses: " + (down.empty() ? std::string("none") : join(down)));
   }
 }
 

@@ -10,7 +10,9 @@ namespace accelbench::calib::detail {
 enum class FreeRung { bias_gain, bias_gain_orthogonality };
 
 inline int rung_parameters(FreeRung r) { return r == FreeRung::bias_gain ? 6 : 9; }
-inline const char* rung_name(FreeRung r) { return r == FreeRung::bias_gain ? "bias_gain" : "bias_gain_orthogonality"; }
+inline const char* rung_name(FreeRung r) {
+  return r == FreeRung::bias_gain ? "bias_gain" : "bias_gain_orthogonality";
+}
 inline const char* rung_method(FreeRung r) {
   return r == FreeRung::bias_gain ? "orientation_free_gain" : "orientation_free";
 }

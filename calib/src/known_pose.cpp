@@ -27,14 +27,16 @@ std::string known_pose_geometry(const std::vector<Vec3>& u, Vec3* normal) {
   const Eigen::Vector3d s = svd.singularValues();
   const double tol = 1e-6 * std::max(1.0, s(0));
   *normal = svd.matrixU().col(2);
-  if (u.size() < 4) return "only " + std::to_string(u.size()) + " poses; at least 4 not in one plane are needed";
+  if (u.size() < 4)
+    return "only " + std::to_string(u.size()) + " poses; at least 4 not in one plane are needed";
   if (s(0) <= tol) return "all poses share one direction " + detail::fmt(mean);
   if (s(1) <= tol)
     return "the pose directions lie on one line (along " + detail::fmt(Vec3(svd.matrixU().col(0))) +
            "): only the response along it is seen";
   if (s(2) <= tol)
     return "the pose directions lie in one plane (normal " + detail::fmt(*normal) +
-           " in body axes): the response along the normal cannot be told from the bias; add poses out of that plane";
+           " in body axes): the response along the normal cannot be told from the bias; add poses out of "
+           "that plane";
   return "the poses are nearly degenerate";
 }
 
@@ -85,8 +87,8 @@ Estimate known_pose_fit(const CalibInput& original) {
     obs.ok = false;
     if (obs.undetermined.empty()) obs.undetermined = names;
     obs.reason = known_pose_geometry(u, &normal);
-    throw Error(method + ": the 12-parameter model is not determined: " + join(obs.undetermined) + " undetermined; " +
-                obs.reason);
+    throw Error(method + ": the 12-parameter model is not determined: " + join(obs.undetermined) +
+                " undetermined; " + obs.reason);
   }
   if (in.noise_from_residuals && K <= 4)
     throw Error(method + ": noise_from_residuals with " + std::to_string(K) +
@@ -152,7 +154,8 @@ Estimate known_pose_fit(const CalibInput& original) {
     }
     e.chi2 = chi2;
     e.residual_rms_mps2 = std::sqrt(rss / static_cast<double>(3 * K));
-    const Eigen::Matrix<double, 12, 12> Hc = detail::linear_information(Mat3::Identity(), u, wc, g, false, 0.0);
+    const Eigen::Matrix<double, 12, 12> Hc =
+        detail::linear_information(Mat3::Identity(), u, wc, g, false, 0.0);
     e.covariance = Hc.ldlt().solve(Eigen::Matrix<double, 12, 12>::Identity());
     if (in.noise_from_residuals) {
       Eigen::VectorXd f(12);
@@ -163,7 +166,8 @@ Estimate known_pose_fit(const CalibInput& original) {
   e.linear = model::from_vector(e.values);
   e.linear_covariance = e.covariance;
   e.intrinsic = intrinsic_block(*e.linear, e.covariance);
-  if (in.noise_from_residuals) e.notes.push_back("noise estimated per axis from the residuals (RSS_i / (K - 4))");
+  if (in.noise_from_residuals)
+    e.notes.push_back("noise estimated per axis from the residuals (RSS_i / (K - 4))");
 
   detail::set_goodness_of_fit(e, !in.noise_from_residuals);
   detail::LinearisedFit lin;

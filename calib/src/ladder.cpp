@@ -1,4 +1,5 @@
 // The orientation-free model ladder: bias_gain (6) → bias_gain_orthogonality (9).
+#include <algorithm>
 #include <cmath>
 
 #include "accelbench/calib/diagnostics.hpp"
@@ -14,7 +15,8 @@ using detail::fmt;
 
 namespace {
 
-constexpr detail::FreeRung kRungs[2] = {detail::FreeRung::bias_gain, detail::FreeRung::bias_gain_orthogonality};
+constexpr detail::FreeRung kRungs[2] = {detail::FreeRung::bias_gain,
+                                        detail::FreeRung::bias_gain_orthogonality};
 
 std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
 
@@ -31,7 +33,8 @@ Ladder climb(const CalibInput& in) {
     r.distinct_directions = distinct;
     std::optional<Estimate> fit;
     if (distinct < static_cast<std::size_t>(r.parameters)) {
-      r.reason = "refused: " + std::to_string(distinct) + " distinct directions, " + std::to_string(r.parameters) +
+      r.reason = "refused: " + std::to_string(distinct) + " distinct directions, " +
+                 std::to_string(r.parameters) +
                  " needed (one equation per direction once the directions are unknown)";
     } else {
       try {
@@ -77,11 +80,12 @@ Ladder climb(const CalibInput& in) {
       r.test = "F";
       r.test_p_value = std::numeric_limits<double>::quiet_NaN();
     }
-    const std::string test = r.test + " test " +
-                             (r.test == "LR" ? "delta chi2 = " + fmt(d_chi2) + " on " + std::to_string(dp) + " dof"
-                                             : "F = " + fmt(r.test_statistic) + " on (" + std::to_string(dp) + ", " +
-                                                   std::to_string(hi.dof) + ") dof") +
-                             ", p = " + fmt_p(r.test_p_value);
+    const std::string test =
+        r.test + " test " +
+        (r.test == "LR" ? "delta chi2 = " + fmt(d_chi2) + " on " + std::to_string(dp) + " dof"
+                        : "F = " + fmt(r.test_statistic) + " on (" + std::to_string(dp) + ", " +
+                              std::to_string(hi.dof) + ") dof") +
+        ", p = " + fmt_p(r.test_p_value);
     if (r.test_p_value < kLadderLevel) {
       r.reason = "selected over " + L.rungs[sel].rung + ": its extra parameters are needed (" + test + " < " +
                  fmt(kLadderLevel) + ")";
@@ -90,7 +94,8 @@ Ladder climb(const CalibInput& in) {
     } else if (std::isnan(r.test_p_value)) {
       r.reason = "fitted; not selected: no residual freedom to test whether its extra parameters are needed";
     } else {
-      r.reason = "fitted; not selected: its extra parameters are not needed (" + test + " >= " + fmt(kLadderLevel) + ")";
+      r.reason = "fitted; not selected: its extra parameters are not needed (" + test +
+                 " >= " + fmt(kLadderLevel) + ")";
     }
   }
   for (std::size_t j = 0; j < L.rungs.size(); ++j) {
@@ -126,7 +131,8 @@ Ladder orientation_free_ladder(const CalibInput& in) {
   for (int j = 1; j >= 0 && !richest; --j) {
     try {
       const auto rung = kRungs[j];
-      richest = detail::with_exclusion([rung](const CalibInput& x) { return detail::fit_free(x, rung); }, base);
+      richest =
+          detail::with_exclusion([rung](const CalibInput& x) { return detail::fit_free(x, rung); }, base);
     } catch (const Error&) {
     }
   }
@@ -143,6 +149,7 @@ Ladder orientation_free_ladder(const CalibInput& in) {
   const auto remap = [&](Estimate& e) {
     for (auto& ic : e.diagnostics.intervals) ic.pose = kept[ic.pose];
     for (auto& k : e.diagnostics.flagged) k = kept[k];
+    for (auto& k : e.diagnostics.tied_with_flagged) k = kept[k];
     for (auto& inf : e.diagnostics.influential) inf.pose = kept[inf.pose];
     e.diagnostics.excluded_poses = drop;
     detail::describe_diagnostics(e);

@@ -1,8 +1,7 @@
 #include "accelbench/calib/normalisation.hpp"
 
-#include <cmath>
-
 #include <Eigen/Dense>
+#include <cmath>
 
 #include "accelbench/calib/parameters.hpp"
 

@@ -6,9 +6,8 @@
 // Both run on the means normalised by the data (normalisation.hpp) and map the result back.
 #include <ceres/manifold.h>
 
-#include <algorithm>
-
 #include <Eigen/Dense>
+#include <algorithm>
 
 #include "accelbench/calib/normalisation.hpp"
 #include "ceres_common.hpp"
@@ -39,7 +38,8 @@ void ellipsoid_fit(const std::vector<PoseObservation>& poses, double g, Mat3* U,
   for (Eigen::Index k = 0; k < K; ++k) {
     const Vec3 x = (poses[static_cast<std::size_t>(k)].mean_mps2 - c) / s;
     Eigen::Matrix<double, 10, 1> d;
-    d << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2), 2 * x(1) * x(2), x(0), x(1), x(2), 1.0;
+    d << x(0) * x(0), x(1) * x(1), x(2) * x(2), 2 * x(0) * x(1), 2 * x(0) * x(2), 2 * x(1) * x(2), x(0), x(1),
+        x(2), 1.0;
     DtD.selfadjointView<Eigen::Lower>().rankUpdate(d);
   }
   const Eigen::Matrix<double, 10, 10> DtD_full = DtD.selfadjointView<Eigen::Lower>();
@@ -53,8 +53,10 @@ void ellipsoid_fit(const std::vector<PoseObservation>& poses, double g, Mat3* U,
   const Mat3 An = A / r;
   Eigen::SelfAdjointEigenSolver<Mat3> es(An);
   if (!std::isfinite(r) || !(es.eigenvalues().minCoeff() > 0.0))
-    throw Error("orientation_free: the closed-form ellipsoid fit of the interval means is not an ellipsoid "
-                "(quadric eigenvalues " + fmt(Vec3(es.eigenvalues())) + "): the poses do not constrain the sensor model");
+    throw Error(
+        "orientation_free: the closed-form ellipsoid fit of the interval means is not an ellipsoid "
+        "(quadric eigenvalues " +
+        fmt(Vec3(es.eigenvalues())) + "): the poses do not constrain the sensor model");
   *b = c + s * bc;
   const Mat3 Q = An / (s * s);
   const Eigen::LLT<Mat3> llt(g * g * Q);  // g²Q = L Lᵀ, U⁻¹ = Lᵀ (upper)
@@ -104,7 +106,7 @@ void axis_aligned_start(const std::vector<PoseObservation>& poses, double g, Mat
   *U = (s * semi / g).asDiagonal();
 }
 
-constexpr int kUpperIdx[6] = {0, 1, 2, 4, 5, 8};  // U00 U01 U02 U11 U12 U22 in row-major M
+constexpr int kUpperIdx[6] = {0, 1, 2, 4, 5, 8};   // U00 U01 U02 U11 U12 U22 in row-major M
 constexpr int kDiagIdx[6] = {0, 4, 8, 9, 10, 11};  // U00 U11 U22 b in [M row-major, b]
 
 // 9×9 information over (U00 U01 U02 U11 U12 U22, b) from the 12×12 one.
@@ -176,9 +178,10 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
   // Means in one plane lie on an ellipse, a plane section of the ellipsoid: 5 of its 9
   // parameters. Linearise at directions projected into that plane (through the origin) so the
   // null space names what is missing along its normal.
-  std::string lack = full ? "the directions do not determine the ellipsoid"
-                          : "the directions do not determine the axis-aligned ellipsoid (e.g. the corners of a cube "
-                            "see only one combination of the three gains)";
+  std::string lack =
+      full ? "the directions do not determine the ellipsoid"
+           : "the directions do not determine the axis-aligned ellipsoid (e.g. the corners of a cube "
+             "see only one combination of the three gains)";
   {
     Vec3 c = Vec3::Zero();
     for (const auto& p : in.poses) c += p.mean_mps2;
@@ -195,7 +198,8 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
         u[k] = (d - d.dot(n) * n).normalized();
       }
       lack = "the interval means lie in one plane (normal " + fmt(n) +
-             " in sensor axes): an ellipse, not an ellipsoid, so nothing is seen along the normal; add poses out of "
+             " in sensor axes): an ellipse, not an ellipsoid, so nothing is seen along the normal; add poses "
+             "out of "
              "that plane";
     }
   }
@@ -212,12 +216,14 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
     if (R > 0.0) rel_tol = std::clamp(100.0 * s2 / static_cast<double>(K) / (R * R), 1e-10, 1e-6);
   }
   {
-    const Eigen::Matrix<double, 12, 12> H12 = detail::linear_information(Mat3::Identity(), u, w, g, true, 0.0);
+    const Eigen::Matrix<double, 12, 12> H12 =
+        detail::linear_information(Mat3::Identity(), u, w, g, true, 0.0);
     // Name in intrinsic terms: at U = I, gains ↔ diagonal, angles ↔ off-diagonal entries.
     const std::vector<std::string> at_identity = {"gain0", "angle_xy", "angle_xz", "gain1", "angle_yz",
                                                   "gain2", "b0",       "b1",       "b2"};
-    const Observability obs = full ? detail::observability_of(Eigen::MatrixXd(reduce_upper(H12)), at_identity, rel_tol)
-                                   : detail::observability_of(Eigen::MatrixXd(reduce_diagonal(H12)), names, rel_tol);
+    const Observability obs =
+        full ? detail::observability_of(Eigen::MatrixXd(reduce_upper(H12)), at_identity, rel_tol)
+             : detail::observability_of(Eigen::MatrixXd(reduce_diagonal(H12)), names, rel_tol);
     if (!obs.ok) throw Error(method + ": " + join(obs.undetermined) + " undetermined: " + lack);
   }
 
@@ -281,7 +287,8 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
   std::vector<double> rho(K, 1.0);
   double chi2_plain = 0.0;
   for (std::size_t k = 0; k < K; ++k) {
-    const double s = w[k].cwiseSqrt().cwiseProduct(in.poses[k].mean_mps2 - lc.forward(g * u[k])).squaredNorm();
+    const double s =
+        w[k].cwiseSqrt().cwiseProduct(in.poses[k].mean_mps2 - lc.forward(g * u[k])).squaredNorm();
     chi2_plain += s;
     if (robust) {
       rho[k] = detail::robust_weight(in, s);
@@ -335,10 +342,12 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
   }
   e.observability = detail::observability_of(Eigen::MatrixXd(e.covariance.inverse()), e.names);
   if (full)
-    e.notes.push_back("linear = canonical frame: M upper triangular (sensor z = body z, sensor y in the body yz plane)");
+    e.notes.push_back(
+        "linear = canonical frame: M upper triangular (sensor z = body z, sensor y in the body yz plane)");
   else
-    e.notes.push_back("linear = diag(gain): the sensor axes taken as orthogonal (angles pi/2, not estimated); the "
-                      "directions are in the sensor's own frame");
+    e.notes.push_back(
+        "linear = diag(gain): the sensor axes taken as orthogonal (angles pi/2, not estimated); the "
+        "directions are in the sensor's own frame");
   if (!start_note.empty()) e.notes.push_back(start_note);
 
   // Diagnostics on the plain (unweighted by the loss) whitened residuals.
@@ -381,7 +390,9 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
 }  // namespace detail
 
 Estimate orientation_free(const CalibInput& in) {
-  const auto fit = [](const CalibInput& x) { return detail::fit_free(x, detail::FreeRung::bias_gain_orthogonality); };
+  const auto fit = [](const CalibInput& x) {
+    return detail::fit_free(x, detail::FreeRung::bias_gain_orthogonality);
+  };
   return in.exclude_flagged ? detail::with_exclusion(fit, in) : fit(in);
 }
 

@@ -19,10 +19,12 @@ Estimate pose_refine(const CalibInput& original) {
   const std::string method = "pose_refine";
   detail::check_input(method, original, true, 1);
   if (!(original.pose_sd_rad > 0.0) || !std::isfinite(original.pose_sd_rad))
-    throw Error(method + ": pose_sd_rad = " + fmt(original.pose_sd_rad) +
-                ", expected the table's positioning error (rms tilt angle, rad) > 0; with exact poses use known_pose. "
-                "Without this prior the rotation of the whole triad in the body (3 degrees of freedom of M) is "
-                "undetermined");
+    throw Error(
+        method + ": pose_sd_rad = " + fmt(original.pose_sd_rad) +
+        ", expected the table's positioning error (rms tilt angle, rad) > 0; with exact poses use "
+        "known_pose. "
+        "Without this prior the rotation of the whole triad in the body (3 degrees of freedom of M) is "
+        "undetermined");
   const Normalisation nz = solver_normalisation(original.poses, original.gravity_mps2);
   const CalibInput in = nz.apply(original);
   const double g = in.gravity_mps2;

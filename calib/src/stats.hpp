@@ -84,7 +84,8 @@ inline double chi2_sf(double x, double k) {
 inline double beta_i(double a, double b, double x) {
   if (!(x > 0.0)) return 0.0;
   if (!(x < 1.0)) return 1.0;
-  const double log_front = std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+  const double log_front =
+      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
   const auto cf = [](double aa, double bb, double xx) {
     const double tiny = 1e-300;
     double c = 1.0, d = 1.0 - (aa + bb) * xx / (aa + 1.0);

@@ -178,10 +178,10 @@ inline CalibInput noisy_table(const std::function<Vec3(const Vec3&)>& model, con
   return in;
 }
 
-inline CalibInput noisy_table(const model::LinearCalibration& truth, const std::vector<Vec3>& dirs, double sigma,
-                              int n, std::uint64_t seed, std::uint64_t trial, bool with_up) {
-  return noisy_table([&](const Vec3& f) { return truth.forward(f); }, dirs, Vec3::Constant(sigma), n, seed, trial,
-                     with_up);
+inline CalibInput noisy_table(const model::LinearCalibration& truth, const std::vector<Vec3>& dirs,
+                              double sigma, int n, std::uint64_t seed, std::uint64_t trial, bool with_up) {
+  return noisy_table([&](const Vec3& f) { return truth.forward(f); }, dirs, Vec3::Constant(sigma), n, seed,
+                     trial, with_up);
 }
 
 /// Every reading y' = a y + c: means a m + c, sd |a| sd (g and up_B unchanged).

@@ -82,8 +82,8 @@ TEST(Verdict, GeometryLimitedAsksForDirectionsNotTime) {
 
 TEST(Verdict, MissingFacesAreNamed) {
   // Five faces and two edges: the -z face is never visited.
-  std::vector<Vec3> v = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(), Vec3::UnitZ(),
-                         Vec3(1, 0, 1), Vec3(0, -1, 1)};
+  std::vector<Vec3> v = {Vec3::UnitX(), -Vec3::UnitX(), Vec3::UnitY(), -Vec3::UnitY(),
+                         Vec3::UnitZ(), Vec3(1, 0, 1),  Vec3(0, -1, 1)};
   const CalibInput in = exact_table(v, 500, true);
   const Verdict verd = verdict(known_pose(in), in);
   EXPECT_EQ(verd.missing_faces, std::vector<std::string>{"-z"});
@@ -93,8 +93,11 @@ TEST(Verdict, MissingFacesAreNamed) {
 
 TEST(Verdict, MisfitSaysMoreDwellWillNotHelp) {
   const auto lin = model::linear_part(test::linear_sensor());
-  const auto model = [&](const Vec3& f) { return Vec3(lin.forward(f) + Vec3(1e-4, 0, 0).cwiseProduct(f.cwiseAbs2())); };
-  const CalibInput in = test::noisy_table(model, test::dodecahedron(), Vec3::Constant(1e-3 * kG), 500, 81, 0, true);
+  const auto model = [&](const Vec3& f) {
+    return Vec3(lin.forward(f) + Vec3(1e-4, 0, 0).cwiseProduct(f.cwiseAbs2()));
+  };
+  const CalibInput in =
+      test::noisy_table(model, test::dodecahedron(), Vec3::Constant(1e-3 * kG), 500, 81, 0, true);
   const CalibrationCheck c = check_calibration("known_pose", in);
   EXPECT_FALSE(c.verdict.consistent_with_noise);
   EXPECT_EQ(c.verdict.limited_by, "misfit");
@@ -115,7 +118,8 @@ TEST(LeaveOneOut, ConsistentFitPredictsAtTheNoiseLevel) {
   EXPECT_EQ(loo.undetermined, 0u);
   EXPECT_NEAR(loo.rms_sigma, std::sqrt(3.75), 0.6);
   // The ladder is checked on its selected rung, never re-choosing the rung per left-out pose.
-  const CalibInput free = test::noisy_table(test::orthogonal_sensor(), test::fibonacci(12), 1e-3 * kG, 500, 83, 0, false);
+  const CalibInput free =
+      test::noisy_table(test::orthogonal_sensor(), test::fibonacci(12), 1e-3 * kG, 500, 83, 0, false);
   const CalibrationCheck c = check_calibration("orientation_free_ladder", free);
   EXPECT_EQ(c.estimate.model_selection->selected, "bias_gain");
   EXPECT_EQ(c.loo.poses.size(), 12u);

@@ -1,9 +1,8 @@
 // Honest uncertainty and disturbed poses: goodness of fit, scaled covariance, per-interval
 // checks, influence, conditioning, exclusion and robust losses, and the Jacobians behind them.
+#include <ceres/ceres.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
-
-#include <ceres/ceres.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -39,7 +38,8 @@ TEST(Misfit, NonlinearityIsFlaggedAndTheCovarianceScaled) {
   const auto lin = truth();
   const Vec3 K2(1e-4, -6e-5, 8e-5);  // 1/(m/s²)
   const auto model = [&](const Vec3& f) { return Vec3(lin.forward(f) + K2.cwiseProduct(f.cwiseAbs2())); };
-  const CalibInput in = test::noisy_table(model, test::dodecahedron(), Vec3::Constant(kSigma), kN, 61, 0, true);
+  const CalibInput in =
+      test::noisy_table(model, test::dodecahedron(), Vec3::Constant(kSigma), kN, 61, 0, true);
   const Estimate e = known_pose(in);
   EXPECT_GT(e.chi2_per_dof, 10.0);
   EXPECT_LT(e.chi2_p_value, kMisfitP);
@@ -47,11 +47,13 @@ TEST(Misfit, NonlinearityIsFlaggedAndTheCovarianceScaled) {
   EXPECT_EQ(e.primary, CovarianceKind::scaled);
   // The scaled covariance is the white one times χ²/dof; both are kept.
   const Eigen::VectorXd ratio = e.primary_std_errors().cwiseQuotient(e.std_errors());
-  for (int j = 0; j < 12; ++j) EXPECT_NEAR(ratio(j), std::sqrt(e.chi2_per_dof), 1e-12 * std::sqrt(e.chi2_per_dof));
+  for (int j = 0; j < 12; ++j)
+    EXPECT_NEAR(ratio(j), std::sqrt(e.chi2_per_dof), 1e-12 * std::sqrt(e.chi2_per_dof));
   EXPECT_NEAR(e.covariance_factor(), e.chi2_per_dof, 1e-12 * e.chi2_per_dof);
   // The cause named: the second-order score test is significant, the drift test is not.
   ASSERT_EQ(e.diagnostics.misfit_tests.size(), 2u);
-  for (const auto& t : e.diagnostics.misfit_tests) EXPECT_EQ(t.significant, t.term == "second_order") << t.term;
+  for (const auto& t : e.diagnostics.misfit_tests)
+    EXPECT_EQ(t.significant, t.term == "second_order") << t.term;
   EXPECT_THAT(e.diagnostics.notes, Contains(HasSubstr("nonlinearity or cross-coupling")));
   EXPECT_THAT(e.diagnostics.notes, Contains(HasSubstr("far above the noise floor")));
   // The recorded outputs of the method are unchanged: the notes of the method say nothing new.
@@ -97,8 +99,9 @@ TEST(Misfit, ConsistentDataAreNotFlagged) {
     double mean = 0.0, mean_p = 0.0;
     int misfit = 0, flagged = 0, dof = 0;
     for (int t = 0; t < T; ++t) {
-      const Estimate e = estimate(method, test::noisy_table(truth(), test::dodecahedron(), kSigma, kN, 63,
-                                                            static_cast<std::uint64_t>(t), method == "known_pose"));
+      const Estimate e =
+          estimate(method, test::noisy_table(truth(), test::dodecahedron(), kSigma, kN, 63,
+                                             static_cast<std::uint64_t>(t), method == "known_pose"));
       mean += e.chi2_per_dof / T;
       mean_p += e.chi2_p_value / T;
       misfit += e.misfit;
@@ -138,7 +141,8 @@ TEST(DisturbedPose, FlaggedAndItsExclusionRestoresTheFit) {
     EXPECT_EQ(x.diagnostics.excluded_poses, std::vector<std::size_t>{7});
     expect_consistent(x);
     EXPECT_TRUE(x.diagnostics.flagged.empty());
-    EXPECT_THAT(x.diagnostics.notes, Contains(AllOf(HasSubstr("excluded pose(s) 7"), HasSubstr("re-fitted"))));
+    EXPECT_THAT(x.diagnostics.notes,
+                Contains(AllOf(HasSubstr("excluded pose(s) 7"), HasSubstr("re-fitted"))));
     // The re-fit is the fit of the other poses; its pose indices are the input's.
     const Estimate other = estimate(method, [&] {
       CalibInput o = in;
@@ -178,7 +182,8 @@ TEST(DisturbedPose, RobustLossDownweightsIt) {
       clean.poses.erase(clean.poses.begin() + 7);
       const Estimate ref = estimate(method, clean);
       const Eigen::VectorXd se = ref.std_errors();
-      EXPECT_LT((r.values - ref.values).cwiseQuotient(se).norm(), 0.5 * (plain.values - ref.values).cwiseQuotient(se).norm());
+      EXPECT_LT((r.values - ref.values).cwiseQuotient(se).norm(),
+                0.5 * (plain.values - ref.values).cwiseQuotient(se).norm());
     }
   }
 }
@@ -198,7 +203,8 @@ TEST(IntervalChecks, KnownPoseIsExactlyTheDeletionAndLeaveOneOut) {
     const IntervalCheck& ic = e.diagnostics.intervals[k];
     EXPECT_EQ(ic.dof, 3);
     EXPECT_NEAR(ic.statistic, e.chi2 - ek.chi2, 1e-7 * e.chi2) << k;
-    EXPECT_NEAR(ic.loo_error_sigma, loo.poses[k].error_norm_sigma, 1e-7 * std::max(1.0, ic.loo_error_sigma)) << k;
+    EXPECT_NEAR(ic.loo_error_sigma, loo.poses[k].error_norm_sigma, 1e-7 * std::max(1.0, ic.loo_error_sigma))
+        << k;
   }
   // The change of θ without pose k is −C X_kᵀ (I − H_kk)⁻¹ r_k, exact for a linear model: the
   // largest, in primary SE, against the re-fits, here with a displaced pose.
@@ -207,14 +213,16 @@ TEST(IntervalChecks, KnownPoseIsExactlyTheDeletionAndLeaveOneOut) {
   for (std::size_t k = 0; k < d.poses.size(); ++k) {
     CalibInput sub = d;
     sub.poses.erase(sub.poses.begin() + static_cast<std::ptrdiff_t>(k));
-    const Eigen::VectorXd change = (known_pose(sub).values - ed.values).cwiseQuotient(ed.primary_std_errors());
+    const Eigen::VectorXd change =
+        (known_pose(sub).values - ed.values).cwiseQuotient(ed.primary_std_errors());
     Eigen::Index j;
     const double largest = change.cwiseAbs().maxCoeff(&j);
     const IntervalCheck& ic = ed.diagnostics.intervals[k];
     EXPECT_NEAR(std::abs(ic.max_change_se), largest, 1e-6 * largest) << k;
     EXPECT_EQ(ic.max_change_parameter, ed.names[static_cast<std::size_t>(j)]) << k;
   }
-  EXPECT_GT(std::abs(ed.diagnostics.intervals[3].max_change_se), std::abs(ed.diagnostics.intervals[0].max_change_se));
+  EXPECT_GT(std::abs(ed.diagnostics.intervals[3].max_change_se),
+            std::abs(ed.diagnostics.intervals[0].max_change_se));
   // Listed as influential beyond 3 SE in the white SE of a consistent fit: the same pose
   // displaced by 6 σ (no significant misfit, so the white SE is primary).
   CalibInput six = test::noisy_table(truth(), test::dodecahedron(), kSigma, kN, 66, 0, true);
@@ -238,7 +246,8 @@ TEST(IntervalChecks, OrientationFreeMatchesTheRefitsToFirstOrder) {
     const Estimate ek = orientation_free(sub);
     // Second-order terms are of the relative size σ_mean/g ≈ 5e-5 per σ of residual.
     EXPECT_NEAR(ic.statistic, e.chi2 - ek.chi2, 1e-2 * std::max(1.0, ic.statistic)) << k;
-    EXPECT_NEAR(ic.loo_error_sigma, loo.poses[k].error_norm_sigma, 1e-2 * std::max(1.0, ic.loo_error_sigma)) << k;
+    EXPECT_NEAR(ic.loo_error_sigma, loo.poses[k].error_norm_sigma, 1e-2 * std::max(1.0, ic.loo_error_sigma))
+        << k;
   }
 }
 
@@ -308,7 +317,8 @@ TEST(IntervalChecks, LeverageEqualsTheFullHatMatrix) {
     const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(Eigen::Matrix3d::Identity() - Hkk);
     double T = 0.0;
     for (int a = 0; a < 3; ++a)
-      if (es.eigenvalues()(a) > 1e-6) T += std::pow(es.eigenvectors().col(a).dot(r.segment<3>(3 * k)), 2) / es.eigenvalues()(a);
+      if (es.eigenvalues()(a) > 1e-6)
+        T += std::pow(es.eigenvectors().col(a).dot(r.segment<3>(3 * k)), 2) / es.eigenvalues()(a);
     EXPECT_NEAR(ic.statistic, T, 1e-4 * std::max(1.0, T)) << k;
   }
 }
@@ -337,13 +347,15 @@ TEST(Conditioning, CorrelatedParametersAreFlagged) {
   // Directions within 15° of +z: u_z ≈ 1 for every pose, so M_i2 trades with b_i.
   std::vector<Vec3> v = {Vec3::UnitZ()};
   for (int k = 0; k < 11; ++k)
-    v.push_back(Vec3(std::sin(0.26) * std::cos(0.571 * k), std::sin(0.26) * std::sin(0.571 * k), std::cos(0.26)));
+    v.push_back(
+        Vec3(std::sin(0.26) * std::cos(0.571 * k), std::sin(0.26) * std::sin(0.571 * k), std::cos(0.26)));
   const Estimate e = known_pose(test::noisy_table(truth(), v, kSigma, kN, 72, 0, true));
   EXPECT_TRUE(e.diagnostics.ill_conditioned);
   EXPECT_GT(e.diagnostics.condition_number, kConditionLimit);
   EXPECT_GT(e.diagnostics.inflation(e.index("M22")), kInflationLimit);
   EXPECT_GT(e.diagnostics.inflation(e.index("b2")), kInflationLimit);
-  EXPECT_THAT(e.diagnostics.notes, Contains(AllOf(HasSubstr("ill-conditioned"), HasSubstr("M22"), HasSubstr("b2"))));
+  EXPECT_THAT(e.diagnostics.notes,
+              Contains(AllOf(HasSubstr("ill-conditioned"), HasSubstr("M22"), HasSubstr("b2"))));
 }
 
 TEST(Diagnostics, NoiseFromResidualsHasNoGoodnessOfFit) {

@@ -72,7 +72,8 @@ TEST(Faces, ShuffledRepeatsInRawCountsAssignAndCalibrate) {
   EXPECT_TRUE(a.missing.empty());
   EXPECT_THAT(a.summary, HasSubstr("12 intervals on 6 faces"));
   // The frame found: zero-g reading and 1 g response per axis, near the truth.
-  for (int i = 0; i < 3; ++i) EXPECT_NEAR(a.centre(i), rec.truth_counts.b_mps2(i), 0.02 * kCountsPerMps2 * kG);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(a.centre(i), rec.truth_counts.b_mps2(i), 0.02 * kCountsPerMps2 * kG);
 
   // known_pose: 12 parameters from the six faces, in counts, within 4 SE of the truth (12
   // parameters: a false alarm below 1e-3).
@@ -96,15 +97,18 @@ TEST(Faces, ShuffledRepeatsInRawCountsAssignAndCalibrate) {
   EXPECT_EQ(merged.poses[0].samples, a.poses[4].samples + a.poses[7].samples);  // +x: intervals 4 and 7
   const Estimate pf = planar_four(merged);
   EXPECT_NEAR(pf.value("b_z"), rec.truth_counts.b_mps2(2), 5 * pf.std_errors()(4));
-  EXPECT_NEAR(pf.value("k_x"), std::hypot(rec.truth_counts.M(0, 0), rec.truth_counts.M(0, 2)), 5 * pf.std_errors()(0));
+  EXPECT_NEAR(pf.value("k_x"), std::hypot(rec.truth_counts.M(0, 0), rec.truth_counts.M(0, 2)),
+              5 * pf.std_errors()(0));
 }
 
 TEST(Faces, AMissingFaceDoesNotBiasTheFrame) {
   // Without -z the midrange of z would sit half a g off; the per-axis refit uses the four
   // faces perpendicular to z instead.
-  std::vector<Vec3> up = {Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitY(), -Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
+  std::vector<Vec3> up = {Vec3::UnitZ(),  Vec3::UnitX(), -Vec3::UnitY(),
+                          -Vec3::UnitX(), Vec3::UnitY(), Vec3::UnitZ()};
   const auto truth = model::linear_part(test::linear_sensor());
-  const CalibInput t = test::transformed(test::noisy_table(truth, up, 1e-3 * kG, 500, 52, 0, false), 415.0, kOffsetCounts);
+  const CalibInput t =
+      test::transformed(test::noisy_table(truth, up, 1e-3 * kG, 500, 52, 0, false), 415.0, kOffsetCounts);
   const FaceAssignment a = assign_faces(t.poses);
   EXPECT_EQ(a.missing, std::vector<std::string>{"-z"});
   for (std::size_t k = 0; k < up.size(); ++k) EXPECT_EQ(*a.poses[k].up_B, up[k]);

@@ -37,8 +37,9 @@ void expect_same(const std::string& method, const CalibInput& si, const std::str
     const double R = a * kG;  // the 1 g radius in the new unit
     for (const Vec3& c_radii : {Vec3(0, 0, 0), Vec3(100, -100, 50), Vec3(-7, 3, 100)}) {
       const Vec3 c = R * c_radii;
-      SCOPED_TRACE(method + " " + label + ": k = " + std::to_string(k) + ", c = " + std::to_string(c_radii(0)) + ", " +
-                   std::to_string(c_radii(1)) + ", " + std::to_string(c_radii(2)) + " radii");
+      SCOPED_TRACE(method + " " + label + ": k = " + std::to_string(k) +
+                   ", c = " + std::to_string(c_radii(0)) + ", " + std::to_string(c_radii(1)) + ", " +
+                   std::to_string(c_radii(2)) + " radii");
       const Estimate e = estimate(method, test::transformed(si, a, c));
       ASSERT_EQ(e.names, ref.names);
       for (std::size_t j = 0; j < e.names.size(); ++j) {
@@ -47,9 +48,10 @@ void expect_same(const std::string& method, const CalibInput& si, const std::str
             << e.names[j] << ": " << back << " vs " << want;
         // Standard errors scale like the parameter (no offset); the information is evaluated at
         // the solution, so they agree to the same order.
-        const double se = e.std_errors()(static_cast<Eigen::Index>(j)) /
-                          (parameter_unit(e.names[j]) == "rad" ? 1.0 : a);
-        EXPECT_NEAR(se, se_ref(static_cast<Eigen::Index>(j)), 1e-7 * se_ref(static_cast<Eigen::Index>(j))) << e.names[j];
+        const double se =
+            e.std_errors()(static_cast<Eigen::Index>(j)) / (parameter_unit(e.names[j]) == "rad" ? 1.0 : a);
+        EXPECT_NEAR(se, se_ref(static_cast<Eigen::Index>(j)), 1e-7 * se_ref(static_cast<Eigen::Index>(j)))
+            << e.names[j];
       }
       EXPECT_NEAR(e.chi2, ref.chi2, 1e-6 * std::max(1.0, ref.chi2));
       if (ref.model_selection) {
@@ -69,14 +71,16 @@ std::vector<Vec3> six_faces_twice() {
 
 TEST(Invariance, KnownPose) {
   const auto truth = model::linear_part(test::linear_sensor());
-  expect_same("known_pose", test::noisy_table(truth, test::dodecahedron(), 1e-3 * kG, 500, 21, 0, true), "dodecahedron");
-  expect_same("known_pose", test::noisy_table(truth, six_faces_twice(), 1e-3 * kG, 500, 22, 0, true), "six faces x2");
+  expect_same("known_pose", test::noisy_table(truth, test::dodecahedron(), 1e-3 * kG, 500, 21, 0, true),
+              "dodecahedron");
+  expect_same("known_pose", test::noisy_table(truth, six_faces_twice(), 1e-3 * kG, 500, 22, 0, true),
+              "six faces x2");
 }
 
 TEST(Invariance, OrientationFree) {
   const auto truth = model::linear_part(test::linear_sensor());
-  expect_same("orientation_free", test::noisy_table(truth, test::dodecahedron(), 1e-3 * kG, 500, 23, 0, false),
-              "dodecahedron");
+  expect_same("orientation_free",
+              test::noisy_table(truth, test::dodecahedron(), 1e-3 * kG, 500, 23, 0, false), "dodecahedron");
   expect_same("orientation_free", test::noisy_table(truth, test::fibonacci(12), 1e-3 * kG, 500, 24, 0, false),
               "fibonacci 12");
 }
@@ -89,8 +93,8 @@ TEST(Invariance, BiasGainRungAndLadder) {
   const CalibInput eight = test::noisy_table(truth, test::fibonacci(8), 1e-3 * kG, 500, 26, 0, false);
   expect_same("orientation_free_gain", eight, "fibonacci 8");
   const auto skew = model::linear_part(test::linear_sensor());
-  expect_same("orientation_free_ladder", test::noisy_table(skew, test::fibonacci(20), 1e-3 * kG, 500, 27, 0, false),
-              "fibonacci 20");
+  expect_same("orientation_free_ladder",
+              test::noisy_table(skew, test::fibonacci(20), 1e-3 * kG, 500, 27, 0, false), "fibonacci 20");
 }
 
 TEST(Invariance, RawCountsWithMidScaleOffset) {
@@ -108,8 +112,8 @@ TEST(Invariance, RawCountsWithMidScaleOffset) {
   EXPECT_NEAR(e.value("gain0"), 415.0 * ref.value("gain0"), 1e-9 * 415.0);
   // Six faces in counts: the count of directions is taken about the data's centre too, so the
   // refusal names the real reason, and the ladder calibrates with the 6-parameter rung.
-  const CalibInput faces =
-      test::transformed(test::noisy_table(truth, six_faces_twice(), 1e-3 * kG, 500, 29, 0, false), 415.0, offset);
+  const CalibInput faces = test::transformed(
+      test::noisy_table(truth, six_faces_twice(), 1e-3 * kG, 500, 29, 0, false), 415.0, offset);
   try {
     orientation_free(faces);
     FAIL() << "six faces cannot determine nine parameters";

@@ -54,7 +54,8 @@ TEST(Ladder, SixFacesWithRepeatsCalibrateWithTheGainRung) {
   EXPECT_FALSE(r9.reason.empty());
   // Within 4 SE of the truth (each of 6 parameters: a false alarm below 4e-4).
   const Eigen::VectorXd t = gain_truth(truth), se = L.selected.std_errors();
-  for (int j = 0; j < 6; ++j) EXPECT_LE(std::abs(L.selected.values(j) - t(j)), 4 * se(j)) << L.selected.names[j];
+  for (int j = 0; j < 6; ++j)
+    EXPECT_LE(std::abs(L.selected.values(j) - t(j)), 4 * se(j)) << L.selected.names[j];
   EXPECT_TRUE(L.selected.linear.has_value());
   EXPECT_FALSE(L.selected.misfit);
 }
@@ -66,7 +67,8 @@ TEST(Ladder, EightDirectionsSelectTheGainRungAndRefuseNine) {
   EXPECT_EQ(L.selected.model_selection->selected, "bias_gain");
   const RungReport& r9 = rung(L, "bias_gain_orthogonality");
   EXPECT_FALSE(r9.fitted);
-  EXPECT_THAT(r9.reason, AllOf(HasSubstr("refused"), HasSubstr("8 distinct directions"), HasSubstr("9 needed")));
+  EXPECT_THAT(r9.reason,
+              AllOf(HasSubstr("refused"), HasSubstr("8 distinct directions"), HasSubstr("9 needed")));
   EXPECT_EQ(rung(L, "bias_gain").dof, 2);
   // The same through the uniform entry point.
   EXPECT_TRUE(supports("orientation_free_ladder", in));
@@ -95,10 +97,11 @@ TEST(Ladder, CubeCornersDetermineNoRung) {
   }
   // Turned by 1-2° against the axes (the shared sensor's mounting), the corners determine the
   // gains, badly: the fit is flagged as ill-conditioned with the gains named.
-  const Ladder L =
-      orientation_free_ladder(test::noisy_table(test::orthogonal_sensor(), corners, 1e-3 * kG, 500, 43, 0, false));
+  const Ladder L = orientation_free_ladder(
+      test::noisy_table(test::orthogonal_sensor(), corners, 1e-3 * kG, 500, 43, 0, false));
   EXPECT_TRUE(L.selected.diagnostics.ill_conditioned);
-  EXPECT_THAT(L.selected.diagnostics.notes, ::testing::Contains(AllOf(HasSubstr("ill-conditioned"), HasSubstr("gain0"))));
+  EXPECT_THAT(L.selected.diagnostics.notes,
+              ::testing::Contains(AllOf(HasSubstr("ill-conditioned"), HasSubstr("gain0"))));
 }
 
 TEST(Ladder, NonOrthogonalityIsSelectedWhenPresent) {
@@ -130,8 +133,8 @@ TEST(Ladder, OrthogonalSensorKeepsTheGainRungAtTheTestLevel) {
   int rich = 0;
   double mean_lr = 0.0;
   for (int t = 0; t < T; ++t) {
-    const CalibInput in =
-        test::noisy_table(truth, test::fibonacci(20), 1e-3 * kG, 500, 45, static_cast<std::uint64_t>(t), false);
+    const CalibInput in = test::noisy_table(truth, test::fibonacci(20), 1e-3 * kG, 500, 45,
+                                            static_cast<std::uint64_t>(t), false);
     const Ladder L = orientation_free_ladder(in);
     const RungReport& r9 = rung(L, "bias_gain_orthogonality");
     ASSERT_TRUE(r9.fitted);
@@ -152,11 +155,53 @@ TEST(Ladder, MisfitMakesTheTestAnFTest) {
     y(0) += 3e-4 * f(0) * f(0);
     return y;
   };
-  const CalibInput in = test::noisy_table(model, test::fibonacci(20), Vec3::Constant(1e-3 * kG), 500, 46, 0, false);
+  const CalibInput in =
+      test::noisy_table(model, test::fibonacci(20), Vec3::Constant(1e-3 * kG), 500, 46, 0, false);
   const Ladder L = orientation_free_ladder(in);
   ASSERT_TRUE(L.fits[1].has_value());
   ASSERT_TRUE(L.fits[1]->misfit);
   EXPECT_EQ(rung(L, "bias_gain_orthogonality").test, "F");
+}
+
+TEST(Ladder, ExclusionIsDecidedOnceAndTheRungsCompareOnTheSamePoses) {
+  // Six faces three times, one +y repeat knocked 20 σ along its face normal (the radius). With
+  // two repeats nothing could tell which of them is off; with three the odd one is found,
+  // excluded, and the ladder's rungs are then fitted to the same seventeen poses.
+  const auto truth = test::orthogonal_sensor();
+  std::vector<Vec3> dirs;
+  for (int r = 0; r < 3; ++r)
+    for (const Vec3& f : test::six_position()) dirs.push_back(f);
+  CalibInput in = test::noisy_table(truth, dirs, 1e-3 * kG, 500, 49, 0, false);
+  in.poses[8].mean_mps2 +=
+      20 * 1e-3 * kG / std::sqrt(500.0) * (in.poses[8].mean_mps2 - truth.b_mps2).normalized();
+  const Ladder plain = orientation_free_ladder(in);
+  EXPECT_TRUE(plain.selected.misfit);
+  EXPECT_EQ(plain.selected.diagnostics.flagged, std::vector<std::size_t>{8});
+  EXPECT_TRUE(plain.selected.diagnostics.tied_with_flagged.empty());
+  {
+    // With the third +y repeat gone, the two left are equally far off: said, not guessed at.
+    CalibInput two = in;
+    two.poses.erase(two.poses.begin() + 14);
+    const Ladder t = orientation_free_ladder(two);
+    ASSERT_EQ(t.selected.diagnostics.flagged.size(), 1u);
+    std::vector<std::size_t> pair = {t.selected.diagnostics.flagged[0]};
+    pair.insert(pair.end(), t.selected.diagnostics.tied_with_flagged.begin(),
+                t.selected.diagnostics.tied_with_flagged.end());
+    std::sort(pair.begin(), pair.end());
+    EXPECT_EQ(pair, (std::vector<std::size_t>{2, 8}));
+    EXPECT_THAT(t.selected.diagnostics.notes, ::testing::Contains(HasSubstr("cannot be told")));
+  }
+  in.exclude_flagged = true;
+  const Ladder L = orientation_free_ladder(in);
+  EXPECT_EQ(L.selected.model_selection->selected, "bias_gain");
+  EXPECT_EQ(L.selected.diagnostics.excluded_poses, std::vector<std::size_t>{8});
+  EXPECT_EQ(L.selected.dof, 17 - 6);
+  EXPECT_FALSE(L.selected.misfit);
+  EXPECT_THAT(L.selected.diagnostics.notes, ::testing::Contains(HasSubstr("excluded pose(s) 8")));
+  // Pose indices in the diagnostics are the input's: the last one is pose 17.
+  EXPECT_EQ(L.selected.diagnostics.intervals.back().pose, 17u);
+  ASSERT_TRUE(L.fits[0].has_value());
+  EXPECT_EQ(L.fits[0]->diagnostics.excluded_poses, std::vector<std::size_t>{8});
 }
 
 TEST(GainRung, StandardErrorsMatchScatter) {
@@ -169,8 +214,8 @@ TEST(GainRung, StandardErrorsMatchScatter) {
   Eigen::VectorXd se2 = Eigen::VectorXd::Zero(6);
   double nees = 0.0;
   for (int k = 0; k < T; ++k) {
-    const Estimate e = orientation_free_gain(
-        test::noisy_table(truth, test::fibonacci(10), 2e-3 * kG, 200, 47, static_cast<std::uint64_t>(k), false));
+    const Estimate e = orientation_free_gain(test::noisy_table(truth, test::fibonacci(10), 2e-3 * kG, 200, 47,
+                                                               static_cast<std::uint64_t>(k), false));
     const Eigen::VectorXd d = e.values - t;
     err.row(k) = d.transpose();
     se2 += e.covariance.diagonal();
@@ -188,7 +233,8 @@ TEST(GainRung, StandardErrorsMatchScatter) {
 TEST(GainRung, SixSingleFacesRestOnEachPose) {
   // Six faces once: six equations for six parameters, nothing left to check, and each axis's
   // gain and bias rest on its two faces.
-  const CalibInput in = test::noisy_table(test::orthogonal_sensor(), test::six_position(), 1e-3 * kG, 500, 48, 0, false);
+  const CalibInput in =
+      test::noisy_table(test::orthogonal_sensor(), test::six_position(), 1e-3 * kG, 500, 48, 0, false);
   const Estimate e = orientation_free_gain(in);
   EXPECT_EQ(e.dof, 0);
   EXPECT_TRUE(std::isnan(e.chi2_per_dof));
@@ -198,7 +244,8 @@ TEST(GainRung, SixSingleFacesRestOnEachPose) {
     if (inf.pose == 0 && inf.undetermined_without) on_pose0.push_back(inf.parameter);
   // Pose 0 is +x: gain0 and b0 are undetermined without it.
   EXPECT_THAT(on_pose0, ::testing::IsSupersetOf({"gain0", "b0"}));
-  EXPECT_THAT(e.diagnostics.notes, ::testing::Contains(AllOf(HasSubstr("rest on pose 0"), HasSubstr("gain0"))));
+  EXPECT_THAT(e.diagnostics.notes,
+              ::testing::Contains(AllOf(HasSubstr("rest on pose 0"), HasSubstr("gain0"))));
 }
 
 TEST(GainRung, MethodNamesAndSupport) {

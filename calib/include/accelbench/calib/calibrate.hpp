@@ -17,12 +17,13 @@
 //                    b_i = mean of the 4, A = (m(+e_i)−m(−e_i))/2, B = (m(+e_j)−m(−e_j))/2,
 //                    k_i = √(A²+B²)/g, alpha_i = atan2(B, A) (tilt of axis i toward j)
 //                    [k_x, b_x, alpha_x, k_z, b_z, alpha_z] (letters of the two axes, in order)
-//   known_pose       y = M g u_k + b, weighted LS over all poses, per axis row              [M00..M22, b0..b2]
-//   orientation_free m_k = U g u_k + b with unknown u_k ∈ S² (nuisance, SphereManifold), U upper
+//   known_pose       y = M g u_k + b, weighted LS over all poses, per axis row              [M00..M22,
+//   b0..b2] orientation_free m_k = U g u_k + b with unknown u_k ∈ S² (nuisance, SphereManifold), U upper
 //                    triangular (fixes the frame: sensor z = body z, sensor y in the body yz
-//                    plane); Ceres from a closed-form ellipsoid fit                        [gain0..2, angle_xy,
-//                    angle_xz, angle_yz, b0..b2]; linear = the canonical (U, b)
-//   ieee1293_tumble  harmonic regression of each in-plane axis over the tumble angle          [K0_i, K1_i, K2_i,
+//                    plane); Ceres from a closed-form ellipsoid fit                        [gain0..2,
+//                    angle_xy, angle_xz, angle_yz, b0..b2]; linear = the canonical (U, b)
+//   ieee1293_tumble  harmonic regression of each in-plane axis over the tumble angle          [K0_i, K1_i,
+//   K2_i,
 //                    K3_i, Kip_i|Kio_i, delta_i_p]; see tumble notes in docs/calibration.md
 //   pose_refine      known_pose plus a direction u_k ∈ S² per pose with a prior N(u_nom, σ_pos²)
 //                    from the table's positioning error                                  [M00..M22, b0..b2]
@@ -149,8 +150,8 @@ Estimate orientation_free_gain(const CalibInput& input);
 /// else the F test (Δχ²/3)/(χ²_9/dof_9) against F(3, dof_9) (a misfit inflates Δχ² with it).
 /// Throws Error listing every rung's reason when not even bias_gain is determined.
 struct Ladder {
-  Estimate selected;              ///< with model_selection set and the reasons in notes
-  std::vector<RungReport> rungs;  ///< = selected.model_selection->rungs
+  Estimate selected;                          ///< with model_selection set and the reasons in notes
+  std::vector<RungReport> rungs;              ///< = selected.model_selection->rungs
   std::vector<std::optional<Estimate>> fits;  ///< per rung, when it was fitted
 };
 Ladder orientation_free_ladder(const CalibInput& input);

@@ -46,7 +46,7 @@ double f_sf(double f, double d1, double d2);
 /// is reported with its reason, never thrown.
 struct PosePrediction {
   std::size_t pose = 0;
-  bool determined = true;    ///< false: the others do not determine the model (reason says why)
+  bool determined = true;  ///< false: the others do not determine the model (reason says why)
   std::string reason;
   Vec3 error_sigma = Vec3::Zero();  ///< √w ∘ (m_k − m̂_k) with the calibration fitted without pose k
   double error_norm_sigma = 0.0;    ///< ‖error_sigma‖
@@ -73,17 +73,17 @@ struct Verdict {
   /// are wrong: more dwell does not help), "geometry" (directions are missing or a parameter
   /// rests on one pose: more directions, not more time).
   std::string limited_by;
-  std::string worst_parameter;         ///< the parameter furthest from its target (primary SE)
-  double worst_ratio = 0.0;            ///< its SE / target
+  std::string worst_parameter;  ///< the parameter furthest from its target (primary SE)
+  double worst_ratio = 0.0;     ///< its SE / target
   /// Dwell per interval that brings the worst parameter's white-noise SE to its target:
   /// SE ∝ 1/√n, so n' = n (SE/target)². dwell_factor = n'/n; dwell_s when the intervals' times
   /// are known (mean dwell × factor). NaN when more time would not help (misfit, geometry).
   double dwell_factor = 0.0;
   double dwell_s = 0.0;
-  double current_dwell_s = 0.0;        ///< mean dwell of the fitted intervals (0 when unknown)
+  double current_dwell_s = 0.0;            ///< mean dwell of the fitted intervals (0 when unknown)
   std::vector<std::string> missing_faces;  ///< ±axis directions (sensor frame) without a pose within 30°
-  double largest_gap_deg = 0.0;        ///< angular radius of the largest empty cap among the directions
-  std::string text;                    ///< the above in a few sentences
+  double largest_gap_deg = 0.0;            ///< angular radius of the largest empty cap among the directions
+  std::string text;                        ///< the above in a few sentences
 };
 Verdict verdict(const Estimate& estimate, const CalibInput& input, const VerdictTargets& targets = {});
 

@@ -1,12 +1,11 @@
 #pragma once
 // The result of one estimator: named parameters, their covariance, and what could not be known.
+#include <Eigen/Core>
 #include <algorithm>
 #include <limits>
 #include <optional>
 #include <string>
 #include <vector>
-
-#include <Eigen/Core>
 
 #include "accelbench/calib/intervals.hpp"
 #include "accelbench/model/linear.hpp"
@@ -53,27 +52,27 @@ struct IntervalCheck {
   /// T above, against the fit without the intervals flagged before this one (the backward search
   /// of FitDiagnostics::flagged); with the noise known, T is this pose's own deletion statistic.
   double statistic = 0.0;
-  int dof = 0;                         ///< 0: nothing left to check (the pose alone determines something)
-  double leverage = 0.0;               ///< trace H_kk (the pose's own direction counts 2)
-  double p_value = 1.0;                ///< P(χ²(dof) ≥ T)
-  double z = 0.0;                      ///< normal deviate of the same upper-tail probability
+  int dof = 0;            ///< 0: nothing left to check (the pose alone determines something)
+  double leverage = 0.0;  ///< trace H_kk (the pose's own direction counts 2)
+  double p_value = 1.0;   ///< P(χ²(dof) ≥ T)
+  double z = 0.0;         ///< normal deviate of the same upper-tail probability
   /// Prediction error of this pose by the fit without it, ‖(I − H_kk)⁺ r‖ (noise-σ units; the
   /// exact leave-one-out residual for a linear model, first order otherwise).
-  double loo_error_sigma = 0.0;         ///< (of the full fit)
+  double loo_error_sigma = 0.0;  ///< (of the full fit)
   /// The largest change of a reported parameter when this pose is left out, in primary SE
   /// (first order), and which parameter (Influence lists those beyond kInfluenceSe).
   double max_change_se = 0.0;
   std::string max_change_parameter;
-  bool flagged = false;                ///< p_value < kIntervalFamilyAlpha / K (Bonferroni)
+  bool flagged = false;  ///< p_value < kIntervalFamilyAlpha / K (Bonferroni)
 };
 
 /// A pose on which a parameter rests: without it the parameter is undetermined, its standard
 /// error grows by more than kInfluenceSeRatio, or it moves by more than kInfluenceSe standard errors.
 struct Influence {
-  std::size_t pose = 0;         ///< index into CalibInput::poses
-  std::string parameter;        ///< Estimate::names entry
-  double change_se = 0.0;       ///< (θ without the pose − θ) / primary SE (first order)
-  double se_ratio = 1.0;        ///< SE without the pose / SE (∞ when undetermined)
+  std::size_t pose = 0;    ///< index into CalibInput::poses
+  std::string parameter;   ///< Estimate::names entry
+  double change_se = 0.0;  ///< (θ without the pose − θ) / primary SE (first order)
+  double se_ratio = 1.0;   ///< SE without the pose / SE (∞ when undetermined)
   bool undetermined_without = false;
 };
 
@@ -81,7 +80,7 @@ struct Influence {
 /// S = gᵀ (F̂ᵀF̂)⁺ g with F̂ the term's columns with the model's own columns projected out and
 /// g = F̂ᵀ r; S ~ χ²(rank F̂) when the term is absent.
 struct MisfitTest {
-  std::string term;       ///< "drift" (linear in time per axis) or "second_order" (u_a u_b per axis)
+  std::string term;  ///< "drift" (linear in time per axis) or "second_order" (u_a u_b per axis)
   double statistic = 0.0;
   int dof = 0;
   double p_value = 1.0;
@@ -99,39 +98,42 @@ struct FitDiagnostics {
   /// Poses (CalibInput::poses indices) beyond the threshold, worst first: found by a backward
   /// search, each checked against the fit without those flagged before it (IntervalCheck).
   std::vector<std::size_t> flagged;
-  double chi2_without_flagged = 0.0;     ///< χ² of the fit without them (first order)
+  /// Poses as far from the fit as a flagged one when it was flagged (statistic within 5 %):
+  /// which of them is disturbed cannot be told (two repeats of a face that disagree).
+  std::vector<std::size_t> tied_with_flagged;
+  double chi2_without_flagged = 0.0;  ///< χ² of the fit without them (first order)
   int dof_without_flagged = 0;
-  double loo_rms_sigma = 0.0;            ///< rms of IntervalCheck::loo_error_sigma
+  double loo_rms_sigma = 0.0;  ///< rms of IntervalCheck::loo_error_sigma
   /// Of the information in the reported parameters, scaled to unit diagonal.
   double condition_number = 0.0;
-  bool ill_conditioned = false;          ///< condition_number > kConditionLimit or any inflation > kInflationLimit
+  bool ill_conditioned = false;  ///< condition_number > kConditionLimit or any inflation > kInflationLimit
   /// Variance inflation per parameter (Estimate::names order): C_jj · I_jj ≥ 1, the factor by
   /// which correlation with the other parameters multiplies its variance.
   Eigen::VectorXd inflation;
   std::vector<Influence> influential;
-  std::vector<MisfitTest> misfit_tests;  ///< run when the misfit is significant
+  std::vector<MisfitTest> misfit_tests;     ///< run when the misfit is significant
   std::vector<std::size_t> excluded_poses;  ///< poses left out by the exclusion re-fit (input indices)
   std::string robust_loss;                  ///< "" (none), "huber" or "cauchy" with its scale
-  std::vector<double> robust_weight;        ///< per fitted pose: ρ'(‖r‖²) at the solution (1 = full weight)
-  std::vector<std::string> notes;           ///< what is wrong and its likely causes, in words
+  std::vector<double> robust_weight;  ///< per fitted pose: ρ'(‖r‖²) at the solution (1 = full weight)
+  std::vector<std::string> notes;     ///< what is wrong and its likely causes, in words
 };
 
 /// The model ladder (orientation_free_ladder): every rung tried and why the ladder stopped.
 struct RungReport {
-  std::string rung;          ///< "bias_gain" (6) or "bias_gain_orthogonality" (9)
-  std::string method;        ///< the method that fits it ("orientation_free_gain", "orientation_free")
+  std::string rung;    ///< "bias_gain" (6) or "bias_gain_orthogonality" (9)
+  std::string method;  ///< the method that fits it ("orientation_free_gain", "orientation_free")
   int parameters = 0;
   std::size_t distinct_directions = 0;
   bool fitted = false;
   bool selected = false;
-  std::string reason;        ///< why refused, or why selected / not selected
+  std::string reason;  ///< why refused, or why selected / not selected
   double chi2 = 0.0;
   int dof = 0;
-  double p_value = 1.0;      ///< goodness of fit of this rung
-  double aic = 0.0;          ///< χ² + 2p, for reference (the choice is by the test below)
+  double p_value = 1.0;  ///< goodness of fit of this rung
+  double aic = 0.0;      ///< χ² + 2p, for reference (the choice is by the test below)
   /// Test of this rung against the previous one: LR (Δχ² vs χ²(Δp)) when the noise is known and
   /// the richer fit consistent, else F = (Δχ²/Δp)/(χ²/dof of the richer rung) vs F(Δp, dof).
-  std::string test;          ///< "" (first rung), "LR" or "F"
+  std::string test;  ///< "" (first rung), "LR" or "F"
   double test_statistic = 0.0;
   double test_p_value = 1.0;
 };
@@ -169,7 +171,7 @@ struct Estimate {
   /// from the residuals, which makes χ²/dof = 1 by construction).
   double chi2_per_dof = std::numeric_limits<double>::quiet_NaN();
   double chi2_p_value = std::numeric_limits<double>::quiet_NaN();
-  bool misfit = false;                    ///< chi2_p_value < kMisfitP (and χ²/dof > 1)
+  bool misfit = false;  ///< chi2_p_value < kMisfitP (and χ²/dof > 1)
   /// covariance · max(1, χ²/dof) (same order as names; empty when chi2_per_dof is NaN). The white
   /// covariance stays in `covariance`; `primary` says which to quote.
   Eigen::MatrixXd covariance_scaled;

@@ -33,25 +33,25 @@ std::vector<Vec3> six_faces();
 std::string face_name(const Vec3& up_B);
 
 struct FaceOptions {
-  std::vector<Vec3> faces = six_faces();    ///< nominal up_B candidates (unit)
+  std::vector<Vec3> faces = six_faces();  ///< nominal up_B candidates (unit)
   double max_angle_rad = 15.0 * units::kDegToRad;
-  bool drop_far = false;                    ///< leave far intervals out instead of refusing
+  bool drop_far = false;  ///< leave far intervals out instead of refusing
 };
 
 struct FaceAssignment {
-  std::vector<int> face_of_interval;        ///< index into faces, -1 for a dropped far interval
-  std::vector<double> angle_rad;            ///< each interval's angle from its nearest face
-  std::vector<std::size_t> count;           ///< intervals per face (repeats allowed)
-  std::vector<std::size_t> unassigned;      ///< intervals dropped (drop_far)
-  std::vector<std::string> missing;         ///< faces without an interval
-  Vec3 centre = Vec3::Zero();               ///< c (input units): the zero-g reading per axis
-  Vec3 scale = Vec3::Ones();                ///< s: the 1 g response per axis (input units)
+  std::vector<int> face_of_interval;    ///< index into faces, -1 for a dropped far interval
+  std::vector<double> angle_rad;        ///< each interval's angle from its nearest face
+  std::vector<std::size_t> count;       ///< intervals per face (repeats allowed)
+  std::vector<std::size_t> unassigned;  ///< intervals dropped (drop_far)
+  std::vector<std::string> missing;     ///< faces without an interval
+  Vec3 centre = Vec3::Zero();           ///< c (input units): the zero-g reading per axis
+  Vec3 scale = Vec3::Ones();            ///< s: the 1 g response per axis (input units)
   /// One PoseObservation per assigned interval, in interval order, up_B = its face; with
   /// interval_of_pose the interval each came from. CalibInput::poses for known_pose, two_point,
   /// planar_four.
   std::vector<PoseObservation> poses;
   std::vector<std::size_t> interval_of_pose;
-  std::string summary;                      ///< e.g. "12 intervals on 6 faces: +x 2, -x 2, ..."
+  std::string summary;  ///< e.g. "12 intervals on 6 faces: +x 2, -x 2, ..."
 };
 
 FaceAssignment assign_faces(const std::vector<StaticInterval>& intervals, const FaceOptions& options = {});

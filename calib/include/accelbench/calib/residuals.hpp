@@ -38,7 +38,8 @@ struct LinearMeanResidual {
   template <typename T>
   bool operator()(const T* M, const T* b, const T* u, T* r) const {
     for (int i = 0; i < 3; ++i)
-      r[i] = sqrt_w_(i) * (m_(i) - (g_ * (M[3 * i] * u[0] + M[3 * i + 1] * u[1] + M[3 * i + 2] * u[2]) + b[i]));
+      r[i] =
+          sqrt_w_(i) * (m_(i) - (g_ * (M[3 * i] * u[0] + M[3 * i + 1] * u[1] + M[3 * i + 2] * u[2]) + b[i]));
     return true;
   }
   Vec3 m_, sqrt_w_;
