@@ -36,6 +36,7 @@ void remap(Estimate& e, const std::vector<std::size_t>& kept) {
 Estimate with_exclusion(const std::function<Estimate(const CalibInput&)>& fit, const CalibInput& in) {
   CalibInput cur = in;
   cur.exclude_flagged = false;
+  cur.diagnostics = true;  // the flags decide what is excluded
   std::vector<std::size_t> kept(in.poses.size());
   std::iota(kept.begin(), kept.end(), std::size_t{0});
   Estimate e = fit(cur);

@@ -17,7 +17,17 @@ namespace detail {
 
 namespace {
 
-using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;
+// Stack-allocated up to the largest model (12 parameters) and a pose's 3 components: the
+// diagnostics run inside every estimate, and heap traffic of small dynamic matrices was most of
+// their cost.
+constexpr int kMaxP = 12;
+using RowBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, kMaxP>;  // m × p
+using PMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxP, kMaxP>;  // p × p
+using PCol = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxP, 1>;                   // p
+using PxM = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, kMaxP, 3>;       // p × m
+using MMat = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, 3, 3>;          // m × m
+using MCol = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, 3, 1>;                       // m
+using FBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;  // a score test's columns
 
 // Eigenvalues of I − H_kk (in [0, 1]) below this are zero: the pose alone determines that
 // combination (leverage 1; without the pose its SE would grow more than 1000 times).
@@ -26,9 +36,9 @@ constexpr double kZeroEigen = 1e-6;
 std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
 
 struct Restricted {
-  std::vector<RowBlock> Xt;         // (3 − nu) × p
-  std::vector<Eigen::VectorXd> rt;  // 3 − nu
-  std::vector<Eigen::MatrixXd> Q;   // 3 × (3 − nu)
+  std::vector<RowBlock> Xt;                                          // (3 − nu) × p
+  std::vector<MCol> rt;                                              // 3 − nu
+  std::vector<Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3>> Q;  // 3 × (3 − nu)
   std::vector<int> nu;
 };
 
@@ -37,11 +47,12 @@ Restricted restrict(const LinearisedFit& f) {
   const std::size_t K = f.X.size();
   for (std::size_t k = 0; k < K; ++k) {
     const auto nu = static_cast<int>(f.Xu[k].cols());
-    Eigen::MatrixXd Q;
+    Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3> Q;
     if (nu == 0) {
       Q = Eigen::Matrix3d::Identity();
     } else {
-      const Eigen::HouseholderQR<Eigen::MatrixXd> qr(Eigen::MatrixXd(f.Xu[k]));
+      const Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3> Xu = f.Xu[k];
+      const Eigen::HouseholderQR<Eigen::Matrix<double, 3, Eigen::Dynamic, 0, 3, 3>> qr(Xu);
       const Eigen::Matrix3d full = qr.householderQ() * Eigen::Matrix3d::Identity();
       Q = full.rightCols(3 - nu);
     }
@@ -54,26 +65,26 @@ Restricted restrict(const LinearisedFit& f) {
 }
 
 // Scaled to unit diagonal: condition number and variance inflation C_jj I_jj.
-void conditioning(const Eigen::MatrixXd& I, double* kappa, Eigen::VectorXd* inflation) {
-  const Eigen::VectorXd d = I.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
-  const Eigen::MatrixXd Is = d.asDiagonal() * I * d.asDiagonal();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Is);
+void conditioning(const PMat& I, double* kappa, Eigen::VectorXd* inflation) {
+  const PCol d = I.diagonal().cwiseMax(1e-300).cwiseSqrt().cwiseInverse();
+  const PMat Is = d.asDiagonal() * I * d.asDiagonal();
+  const Eigen::SelfAdjointEigenSolver<PMat> es(Is);
   const double lmin = es.eigenvalues().minCoeff(), lmax = es.eigenvalues().maxCoeff();
   *kappa = lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
-  const Eigen::MatrixXd Cs =
+  const PMat Cs =
       es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
   *inflation = Cs.diagonal();
 }
 
 // F test of a block of extra columns F (per pose, 3 × f) against the rest of the misfit.
-MisfitTest score_test(const std::string& term, const Restricted& R, const std::vector<RowBlock>& F,
-                      const Eigen::MatrixXd& C, double chi2, int dof) {
+MisfitTest score_test(const std::string& term, const Restricted& R, const std::vector<FBlock>& F,
+                      const PMat& C, double chi2, int dof) {
   MisfitTest t;
   t.term = term;
   const std::size_t K = F.size();
   const Eigen::Index nf = F.front().cols();
   const Eigen::Index p = C.rows();
-  std::vector<RowBlock> Ft(K);
+  std::vector<FBlock> Ft(K);
   Eigen::MatrixXd XtF = Eigen::MatrixXd::Zero(p, nf);
   for (std::size_t k = 0; k < K; ++k) {
     Ft[k] = R.Q[k].transpose() * F[k];
@@ -83,7 +94,7 @@ MisfitTest score_test(const std::string& term, const Restricted& R, const std::v
   Eigen::MatrixXd N = Eigen::MatrixXd::Zero(nf, nf);
   Eigen::VectorXd g = Eigen::VectorXd::Zero(nf);
   for (std::size_t k = 0; k < K; ++k) {
-    const RowBlock Fh = Ft[k] - R.Xt[k] * B;
+    const FBlock Fh = Ft[k] - R.Xt[k] * B;
     N += Fh.transpose() * Fh;
     g += Fh.transpose() * R.rt[k];
   }
@@ -115,50 +126,66 @@ MisfitTest score_test(const std::string& term, const Restricted& R, const std::v
 struct Studentised {
   double T = 0.0;
   int dof = 0;
-  Eigen::VectorXd loo;   // (I − H)⁺ r: the leave-one-out residual
-  Eigen::MatrixXd Minv;  // (I − H)⁺
+  MCol loo;   // (I − H)⁺ r: the leave-one-out residual
+  MMat Minv;  // (I − H)⁺
   bool alone = false;
 };
-Studentised studentise(const RowBlock& Xt, const Eigen::VectorXd& rt, const Eigen::MatrixXd& C) {
+Studentised studentise_h(const MMat& H, const MCol& rt) {
   Studentised s;
-  const Eigen::Index m = Xt.rows();
-  const Eigen::MatrixXd H = Xt * C * Xt.transpose();
-  const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd::Identity(m, m) - H);
-  s.loo = Eigen::VectorXd::Zero(m);
-  s.Minv = Eigen::MatrixXd::Zero(m, m);
-  for (Eigen::Index j = 0; j < m; ++j) {
-    const double lam = es.eigenvalues()(j);
-    const Eigen::VectorXd v = es.eigenvectors().col(j);
+  const Eigen::Index m = H.rows();
+  s.loo = MCol::Zero(m);
+  s.Minv = MMat::Zero(m, m);
+  const auto add = [&](double lam, const MCol& v) {
     if (lam <= kZeroEigen) {
       s.alone = true;
-      continue;
+      return;
     }
     const double c = v.dot(rt);
     s.T += c * c / lam;
     s.loo += v * (c / lam);
     s.Minv += v * v.transpose() / lam;
     ++s.dof;
+  };
+  if (m == 1) {  // orientation-free: only the radius is left
+    add(1.0 - H(0, 0), MCol::Ones(1));
+    return s;
   }
+  if (m == 3) {  // known directions: a fixed-size solver, several times faster than a dynamic one
+    const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> es(Eigen::Matrix3d::Identity() - Eigen::Matrix3d(H));
+    for (int j = 0; j < 3; ++j) add(es.eigenvalues()(j), MCol(es.eigenvectors().col(j)));
+    return s;
+  }
+  const Eigen::SelfAdjointEigenSolver<MMat> es(MMat(MMat::Identity(m, m) - H));
+  for (Eigen::Index j = 0; j < m; ++j) add(es.eigenvalues()(j), MCol(es.eigenvectors().col(j)));
   return s;
 }
 
-std::vector<RowBlock> drift_columns(const LinearisedFit& f) {
+// The pose's block of the hat matrix, H = X̃ C X̃ᵀ, by coefficient-based products (the
+// matrices are at most 3 × 12: general matrix-product kernels would spend their time packing).
+MMat hat_block(const RowBlock& Xt, const PxM& CXt) { return Xt.lazyProduct(CXt); }
+
+Studentised studentise(const RowBlock& Xt, const MCol& rt, const PMat& C) {
+  const PxM CXt = C.lazyProduct(Xt.transpose());
+  return studentise_h(hat_block(Xt, CXt), rt);
+}
+
+std::vector<FBlock> drift_columns(const LinearisedFit& f) {
   const std::size_t K = f.X.size();
   double mean = 0.0, ss = 0.0;
   for (double t : f.t) mean += t;
   mean /= static_cast<double>(K);
   for (double t : f.t) ss += (t - mean) * (t - mean);
   const double sd = ss > 0.0 ? std::sqrt(ss / static_cast<double>(K)) : 1.0;
-  std::vector<RowBlock> F(K, RowBlock::Zero(3, 3));
+  std::vector<FBlock> F(K, FBlock::Zero(3, 3));
   for (std::size_t k = 0; k < K; ++k)
     for (int i = 0; i < 3; ++i) F[k](i, i) = f.sqrt_w[k](i) * (f.t[k] - mean) / sd;
   return F;
 }
 
-std::vector<RowBlock> second_order_columns(const LinearisedFit& f) {
+std::vector<FBlock> second_order_columns(const LinearisedFit& f) {
   const std::size_t K = f.X.size();
   const int ab[6][2] = {{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}};
-  std::vector<RowBlock> F(K, RowBlock::Zero(3, 18));
+  std::vector<FBlock> F(K, FBlock::Zero(3, 18));
   for (std::size_t k = 0; k < K; ++k)
     for (int i = 0; i < 3; ++i)
       for (int c = 0; c < 6; ++c) F[k](i, 6 * i + c) = f.sqrt_w[k](i) * f.u[k](ab[c][0]) * f.u[k](ab[c][1]);
@@ -191,19 +218,24 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
   if (K == 0) return;
   const Eigen::Index p = f.X.front().cols();
   const Restricted R = restrict(f);
-  Eigen::MatrixXd S = Eigen::MatrixXd::Zero(p, p);
-  for (std::size_t k = 0; k < K; ++k) S += R.Xt[k].transpose() * R.Xt[k];
-  const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
+  if (p > kMaxP) {
+    D.notes.push_back("diagnostics unavailable: more than " + std::to_string(kMaxP) + " parameters");
+    return;
+  }
+  PMat S = PMat::Zero(p, p);
+  for (std::size_t k = 0; k < K; ++k) S.noalias() += R.Xt[k].transpose().lazyProduct(R.Xt[k]);
+  const Eigen::LDLT<PMat> ldlt(S);
   if (ldlt.info() != Eigen::Success || !(ldlt.vectorD().array() > 0.0).all()) {
     D.notes.push_back("diagnostics unavailable: the linearised information is singular");
     return;
   }
-  const Eigen::MatrixXd C = ldlt.solve(Eigen::MatrixXd::Identity(p, p));
-  const Eigen::MatrixXd& G = f.G;
-  const Eigen::MatrixXd Crep = G * C * G.transpose();
-  const Eigen::VectorXd se = Crep.diagonal().cwiseSqrt();
-  const Eigen::MatrixXd Ginv = G.inverse();
-  const Eigen::MatrixXd Irep = Ginv.transpose() * S * Ginv;
+  const PMat C = ldlt.solve(PMat::Identity(p, p));
+  const PMat G = f.G;
+  const bool G_identity = G.isIdentity(0.0);  // known_pose and bias_gain report θ itself
+  const PMat Crep = G * C * G.transpose();
+  const PCol se = Crep.diagonal().cwiseSqrt();
+  const PMat Ginv = G.inverse();
+  const PMat Irep = Ginv.transpose() * S * Ginv;
   if (!C.allFinite() || !Irep.allFinite()) {
     D.notes.push_back("diagnostics unavailable: non-finite linearisation");
     return;
@@ -223,14 +255,19 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
     IntervalCheck ic;
     ic.pose = f.pose[k];
     ic.residual_sigma = f.r[k];
-    ic.leverage = (R.Xt[k] * C * R.Xt[k].transpose()).trace() + R.nu[k];
-    const Studentised st = studentise(R.Xt[k], R.rt[k], C);
+    const PxM CXt = C.lazyProduct(R.Xt[k].transpose());
+    const MMat H = hat_block(R.Xt[k], CXt);
+    ic.leverage = H.trace() + R.nu[k];
+    const Studentised st = studentise_h(H, R.rt[k]);
     ic.statistic = st.T;
     ic.dof = st.dof;
     ic.loo_error_sigma = st.loo.norm();
     loo2 += st.loo.squaredNorm();
     // Influence of pose k on each reported parameter.
-    const Eigen::VectorXd drep = G * (-C * R.Xt[k].transpose() * st.loo);
+    // A = G C X̃ᵀ: the change is −A (I − H)⁺ r and the variance without the pose grows by the
+    // diagonal of A (I − H)⁺ Aᵀ (Woodbury), so no p × p product per pose.
+    const PxM A = G_identity ? CXt : PxM(G.lazyProduct(CXt));
+    const PCol drep = -A * st.loo;
     for (Eigen::Index j = 0; j < se.size(); ++j) {
       const double change = drep(j) / (se_factor * se(j));
       if (std::abs(change) > std::abs(ic.max_change_se)) {
@@ -244,12 +281,11 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
       // undetermined without the pose (the rule of the observability check).
       std::vector<std::string> names;
       const Eigen::Index m = R.Xt[k].rows();
-      const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(Eigen::MatrixXd::Identity(m, m) -
-                                                              R.Xt[k] * C * R.Xt[k].transpose());
+      const Eigen::SelfAdjointEigenSolver<MMat> es(MMat(MMat::Identity(m, m) - H));
       std::vector<bool> undetermined(static_cast<std::size_t>(se.size()), false);
       for (Eigen::Index a = 0; a < m; ++a) {
         if (es.eigenvalues()(a) > kZeroEigen) continue;
-        const Eigen::VectorXd w = (G * C * R.Xt[k].transpose() * es.eigenvectors().col(a)).cwiseQuotient(se);
+        const PCol w = (A * es.eigenvectors().col(a)).cwiseQuotient(se);
         const double wmax = w.cwiseAbs().maxCoeff();
         for (Eigen::Index j = 0; j < w.size(); ++j)
           if (std::abs(w(j)) >= 0.1 * wmax) undetermined[static_cast<std::size_t>(j)] = true;
@@ -265,8 +301,7 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
         D.influential.push_back(inf);
       }
     } else {
-      const Eigen::MatrixXd Ck = C + C * R.Xt[k].transpose() * st.Minv * R.Xt[k] * C;
-      const Eigen::VectorXd se_k = (G * Ck * G.transpose()).diagonal().cwiseSqrt();
+      const PCol se_k = (se.cwiseAbs2() + (A * st.Minv).cwiseProduct(A).rowwise().sum()).cwiseSqrt();
       for (Eigen::Index j = 0; j < se.size(); ++j) {
         const double change = drep(j) / (se_factor * se(j)), ratio = se_k(j) / se(j);
         if (std::abs(change) > kInfluenceSe || ratio > kInfluenceSeRatio) {
@@ -289,23 +324,29 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
   // worst beyond the threshold is flagged and taken out, until none is or a quarter are out.
   const double alpha = kIntervalFamilyAlpha / static_cast<double>(K);
   std::vector<bool> out(K, false);
-  Eigen::MatrixXd SW = S;
-  Eigen::VectorXd gW = Eigen::VectorXd::Zero(p);  // Σ over the flagged of X̃ᵀ r̃
-  Eigen::VectorXd delta = Eigen::VectorXd::Zero(p);
+  PMat SW = S;
+  PCol gW = PCol::Zero(p);  // Σ over the flagged of X̃ᵀ r̃
+  PCol delta = PCol::Zero(p);
   for (std::size_t round = 0; round <= K / 4; ++round) {
-    const Eigen::LDLT<Eigen::MatrixXd> lw(SW);
-    if (lw.info() != Eigen::Success || !(lw.vectorD().array() > 0.0).all()) break;
-    const Eigen::MatrixXd CW = lw.solve(Eigen::MatrixXd::Identity(p, p));
-    delta = -CW * gW;  // the correction of θ for leaving the flagged out
+    // Round 0 is the full fit, whose statistics the loop above has.
+    PMat CW;
+    if (round > 0) {
+      const Eigen::LDLT<PMat> lw(SW);
+      if (lw.info() != Eigen::Success || !(lw.vectorD().array() > 0.0).all()) break;
+      CW = lw.solve(PMat::Identity(p, p));
+      delta = -CW * gW;  // the correction of θ for leaving the flagged out
+    }
     std::size_t worst = K;
     for (std::size_t k = 0; k < K; ++k) {
       if (out[k]) continue;
       IntervalCheck& ic = D.intervals[k];
-      const Studentised st = studentise(R.Xt[k], R.rt[k] - R.Xt[k] * delta, CW);
-      ic.statistic = st.T;
-      ic.dof = st.dof;
-      ic.p_value = st.dof > 0 ? stats::chi2_sf(st.T, st.dof) : 1.0;
-      ic.z = st.dof > 0 ? stats::normal_upper_quantile(0.5 * ic.p_value) : 0.0;
+      if (round > 0) {
+        const Studentised st = studentise(R.Xt[k], R.rt[k] - R.Xt[k] * delta, CW);
+        ic.statistic = st.T;
+        ic.dof = st.dof;
+      }
+      ic.p_value = ic.dof > 0 ? stats::chi2_sf(ic.statistic, ic.dof) : 1.0;
+      ic.z = ic.dof > 0 ? stats::normal_upper_quantile(0.5 * ic.p_value) : 0.0;
       if (ic.p_value < alpha &&
           (worst == K || ic.p_value < D.intervals[worst].p_value ||
            (ic.p_value == D.intervals[worst].p_value && ic.statistic > D.intervals[worst].statistic)))

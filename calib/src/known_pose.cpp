@@ -170,25 +170,27 @@ Estimate known_pose_fit(const CalibInput& original) {
     e.notes.push_back("noise estimated per axis from the residuals (RSS_i / (K - 4))");
 
   detail::set_goodness_of_fit(e, !in.noise_from_residuals);
-  detail::LinearisedFit lin;
-  lin.names = names;
-  lin.G = Eigen::MatrixXd::Identity(12, 12);
-  bool timed = true;
-  for (const auto& p : in.poses) timed = timed && p.t_ns.has_value();
-  for (std::size_t k = 0; k < K; ++k) {
-    const Vec3 sw = w[k].cwiseSqrt().cwiseQuotient(sigma_hat);
-    const MeanJacobians J = mean_jacobians(e.linear->M, u[k], sw, g);
-    Eigen::Matrix<double, 3, Eigen::Dynamic> X(3, 12);
-    X << J.dM, J.db;
-    lin.X.push_back(X);
-    lin.Xu.emplace_back(3, 0);
-    lin.r.push_back(sw.cwiseProduct(in.poses[k].mean_mps2 - e.linear->forward(g * u[k])));
-    lin.u.push_back(u[k]);
-    lin.sqrt_w.push_back(sw);
-    lin.t.push_back(timed ? units::ns_to_s(*in.poses[k].t_ns) : static_cast<double>(k));
-    lin.pose.push_back(k);
+  if (in.diagnostics || in.exclude_flagged) {
+    detail::LinearisedFit lin;
+    lin.names = names;
+    lin.G = Eigen::MatrixXd::Identity(12, 12);
+    bool timed = true;
+    for (const auto& p : in.poses) timed = timed && p.t_ns.has_value();
+    for (std::size_t k = 0; k < K; ++k) {
+      const Vec3 sw = w[k].cwiseSqrt().cwiseQuotient(sigma_hat);
+      const MeanJacobians J = mean_jacobians(e.linear->M, u[k], sw, g);
+      Eigen::Matrix<double, 3, Eigen::Dynamic> X(3, 12);
+      X << J.dM, J.db;
+      lin.X.push_back(X);
+      lin.Xu.emplace_back(3, 0);
+      lin.r.push_back(sw.cwiseProduct(in.poses[k].mean_mps2 - e.linear->forward(g * u[k])));
+      lin.u.push_back(u[k]);
+      lin.sqrt_w.push_back(sw);
+      lin.t.push_back(timed ? units::ns_to_s(*in.poses[k].t_ns) : static_cast<double>(k));
+      lin.pose.push_back(k);
+    }
+    detail::diagnose(e, lin, !in.noise_from_residuals);
   }
-  detail::diagnose(e, lin, !in.noise_from_residuals);
   if (robust) {
     e.diagnostics.robust_loss = detail::robust_name(in);
     e.diagnostics.robust_weight = rho;

@@ -352,29 +352,31 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
 
   // Diagnostics on the plain (unweighted by the loss) whitened residuals.
   detail::set_goodness_of_fit(e, !in.noise_from_residuals);
-  detail::LinearisedFit lin;
-  lin.names = names;
-  lin.G = G;
-  lin.t = pose_times(in);
-  const double noise_scale = in.noise_from_residuals && e.dof > 0 ? std::sqrt(e.chi2 / e.dof) : 1.0;
-  for (std::size_t k = 0; k < K; ++k) {
-    const Vec3 sw = w[k].cwiseSqrt() / noise_scale;
-    const MeanJacobians J = mean_jacobians(lc.M, u[k], sw, g);
-    Eigen::Matrix<double, 3, Eigen::Dynamic> X(3, P);
-    if (full) {
-      for (int a = 0; a < 6; ++a) X.col(a) = J.dM.col(kUpperIdx[a]);
-    } else {
-      for (int a = 0; a < 3; ++a) X.col(a) = J.dM.col(kDiagIdx[a]);
+  if (in.diagnostics || in.exclude_flagged) {
+    detail::LinearisedFit lin;
+    lin.names = names;
+    lin.G = G;
+    lin.t = pose_times(in);
+    const double noise_scale = in.noise_from_residuals && e.dof > 0 ? std::sqrt(e.chi2 / e.dof) : 1.0;
+    for (std::size_t k = 0; k < K; ++k) {
+      const Vec3 sw = w[k].cwiseSqrt() / noise_scale;
+      const MeanJacobians J = mean_jacobians(lc.M, u[k], sw, g);
+      Eigen::Matrix<double, 3, Eigen::Dynamic> X(3, P);
+      if (full) {
+        for (int a = 0; a < 6; ++a) X.col(a) = J.dM.col(kUpperIdx[a]);
+      } else {
+        for (int a = 0; a < 3; ++a) X.col(a) = J.dM.col(kDiagIdx[a]);
+      }
+      X.rightCols<3>() = J.db;
+      lin.X.push_back(X);
+      lin.Xu.push_back(detail::direction_columns(J.du, u[k]));
+      lin.r.push_back(sw.cwiseProduct(in.poses[k].mean_mps2 - lc.forward(g * u[k])));
+      lin.u.push_back(u[k]);
+      lin.sqrt_w.push_back(sw);
+      lin.pose.push_back(k);
     }
-    X.rightCols<3>() = J.db;
-    lin.X.push_back(X);
-    lin.Xu.push_back(detail::direction_columns(J.du, u[k]));
-    lin.r.push_back(sw.cwiseProduct(in.poses[k].mean_mps2 - lc.forward(g * u[k])));
-    lin.u.push_back(u[k]);
-    lin.sqrt_w.push_back(sw);
-    lin.pose.push_back(k);
+    detail::diagnose(e, lin, !in.noise_from_residuals);
   }
-  detail::diagnose(e, lin, !in.noise_from_residuals);
   if (robust) {
     e.diagnostics.robust_loss = detail::robust_name(in);
     e.diagnostics.robust_weight = rho;

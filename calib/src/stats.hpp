@@ -1,6 +1,7 @@
 #pragma once
 // Small distribution helpers for the detector, the observability checks and the fit diagnostics
 // (no extra dependency).
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -28,16 +29,38 @@ inline double chi2_quantile(double p, double k) {
 }
 
 /// z with P(Z > z) = q for a standard normal Z, from the upper tail itself so that q down to
-/// 1e-300 keeps its precision (1 − q would round to 1).
+/// 1e-300 keeps its precision (1 − q would round to 1): Acklam's rational approximation
+/// (relative error 1.2e-9) and two Newton steps on 0.5 erfc(z/√2) = q.
 inline double normal_upper_quantile(double q) {
   if (!(q > 0.0)) return 38.5;  // beyond the smallest double's tail
   if (q >= 1.0) return -38.5;
-  double lo = -38.5, hi = 38.5;
-  for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(mid / std::sqrt(2.0)) > q ? lo : hi) = mid;
+  static constexpr double a[6] = {-3.969683028665376e+01, 2.209460984245205e+02,  -2.759285104469687e+02,
+                                  1.383577518672690e+02,  -3.066479806614716e+01, 2.506628277459239e+00};
+  static constexpr double b[5] = {-5.447609879822406e+01, 1.615858368580409e+02, -1.556989798598866e+02,
+                                  6.680131188771972e+01, -1.328068155288572e+01};
+  static constexpr double c[6] = {-7.784894002430293e-03, -3.223964580411365e-01, -2.400758277161838e+00,
+                                  -2.549732539343734e+00, 4.374664141464968e+00,  2.938163982698783e+00};
+  static constexpr double d[4] = {7.784695709041462e-03, 3.224671290700398e-01, 2.445134137142996e+00,
+                                  3.754408661907416e+00};
+  // Lower-tail quantile x = Φ⁻¹(p) of p = min(q, 1 − q); z = −x for q < 1/2.
+  const double pl = std::min(q, 1.0 - q);
+  double x;
+  if (pl < 0.02425) {
+    const double t = std::sqrt(-2.0 * std::log(pl));
+    x = (((((c[0] * t + c[1]) * t + c[2]) * t + c[3]) * t + c[4]) * t + c[5]) /
+        ((((d[0] * t + d[1]) * t + d[2]) * t + d[3]) * t + 1.0);
+  } else {
+    const double t = pl - 0.5, r = t * t;
+    x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * t /
+        (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1.0);
   }
-  return 0.5 * (lo + hi);
+  double z = q < 0.5 ? -x : x;
+  for (int it = 0; it < 2; ++it) {
+    const double phi = std::exp(-0.5 * z * z) / std::sqrt(2.0 * 3.14159265358979323846);
+    if (!(phi > 0.0)) break;
+    z += (0.5 * std::erfc(z / std::sqrt(2.0)) - q) / phi;
+  }
+  return z;
 }
 
 /// Regularised upper incomplete gamma Q(a, x) = Γ(a, x)/Γ(a): series below a + 1, Lentz's

@@ -141,6 +141,12 @@ TEST(DisturbedPose, FlaggedAndItsExclusionRestoresTheFit) {
     EXPECT_EQ(x.diagnostics.excluded_poses, std::vector<std::size_t>{7});
     expect_consistent(x);
     EXPECT_TRUE(x.diagnostics.flagged.empty());
+    // z is the normal deviate of the same tail: with one dof T = z² (p = 2 Q(√T)), down to the
+    // far tail of the displaced pose (T ≈ 400, p ≈ 1e-88): checks the χ² and normal tails.
+    for (const auto& ic : e.diagnostics.intervals) {
+      if (ic.dof != 1) continue;
+      EXPECT_NEAR(ic.z, std::sqrt(ic.statistic), 1e-8 * std::max(1.0, ic.z)) << ic.pose;
+    }
     EXPECT_THAT(x.diagnostics.notes,
                 Contains(AllOf(HasSubstr("excluded pose(s) 7"), HasSubstr("re-fitted"))));
     // The re-fit is the fit of the other poses; its pose indices are the input's.
@@ -368,6 +374,27 @@ TEST(Diagnostics, NoiseFromResidualsHasNoGoodnessOfFit) {
   EXPECT_EQ(e.diagnostics.noise, "from the residuals");
   // The displaced pose still stands out against the noise estimated from the others.
   EXPECT_THAT(e.diagnostics.flagged, Contains(4u));
+}
+
+TEST(Diagnostics, CanBeSkippedWithoutChangingTheEstimate) {
+  for (const std::string method : {"known_pose", "orientation_free", "orientation_free_gain"}) {
+    CalibInput in = displaced(method == "known_pose", 7, 73);
+    const Estimate full = estimate(method, in);
+    in.diagnostics = false;
+    const Estimate bare = estimate(method, in);
+    EXPECT_TRUE(full.diagnostics.available) << method;
+    EXPECT_FALSE(bare.diagnostics.available) << method;
+    EXPECT_TRUE(bare.diagnostics.intervals.empty()) << method;
+    for (Eigen::Index j = 0; j < full.values.size(); ++j) EXPECT_EQ(bare.values(j), full.values(j)) << method;
+    EXPECT_EQ(bare.chi2_per_dof, full.chi2_per_dof) << method;
+    EXPECT_EQ(bare.misfit, full.misfit) << method;
+    EXPECT_EQ(bare.primary, full.primary) << method;
+    // Exclusion needs the flags and computes them regardless (bias_gain does not fit this
+    // non-orthogonal sensor: a systematic misfit, from which nothing is excluded).
+    if (method == "orientation_free_gain") continue;
+    in.exclude_flagged = true;
+    EXPECT_EQ(estimate(method, in).diagnostics.excluded_poses, std::vector<std::size_t>{7}) << method;
+  }
 }
 
 TEST(Jacobians, AnalyticMatchesAutomaticAndNumerical) {

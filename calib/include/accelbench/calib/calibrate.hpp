@@ -114,6 +114,11 @@ struct CalibInput {
   double robust_scale_sigma = 3.0;
   bool exclude_flagged = false;
   std::size_t max_excluded = 0;
+  /// Estimate::diagnostics (per-interval checks, influence, conditioning, misfit tests). false
+  /// skips them (a Monte Carlo study that needs the estimate alone: they cost about as much as
+  /// a known_pose fit itself); χ²/dof, its p-value and the scaled covariance are always given.
+  /// exclude_flagged needs them and turns them on.
+  bool diagnostics = true;
 };
 
 /// Every method name `all` runs, in a fixed order (studies and their recorded outputs are held
