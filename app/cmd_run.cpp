@@ -5,12 +5,13 @@
 #include <string>
 #include <vector>
 
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/sys/progress.hpp"
-#include "accelbench/study/scale/resume.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/scale/resume.hpp"
 #include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -27,6 +28,7 @@ struct RunArgs {
   std::string out;
   bool no_plots = false;
   bool quiet = false;
+  bool allow_external = false;
   std::string resume;
 };
 }  // namespace
@@ -35,17 +37,24 @@ void register_run(CLI::App& app, Runner& run) {
   auto* sub = app.add_subcommand("run", "Monte Carlo study of a scenario against the Cramér–Rao bound");
   auto a = std::make_shared<RunArgs>();
   sub->add_option("scenario", a->scenario, "scenario YAML file (not with --resume)");
-  sub->add_option("--trials", a->trials, "total trials of the study (default: the scenario's montecarlo.trials)");
+  sub->add_option("--trials", a->trials,
+                  "total trials of the study (default: the scenario's montecarlo.trials)");
   sub->add_option("--threads", a->threads, "worker threads (results do not depend on it)")->default_val(1);
   sub->add_option("--seed", a->seed, "seed (default: the scenario's)");
-  sub->add_option("--shard", a->shard,
-                  "run shard I/N of the trials (1-based, contiguous blocks), or 'slurm' for the job array's task");
+  sub->add_option(
+      "--shard", a->shard,
+      "run shard I/N of the trials (1-based, contiguous blocks), or 'slurm' for the job array's task");
   sub->add_option("--set", a->sets, "override a scenario key: key.path=value (repeatable)");
-  sub->add_option("--method", a->methods,
-                  "estimators to run (repeatable; default: the scenario's calibration.methods; external:NAME too)");
+  sub->add_option(
+      "--method", a->methods,
+      "estimators to run (repeatable; default: the scenario's calibration.methods; external:NAME too)");
   sub->add_option("--out", a->out, "output directory (trials.csv, summary.json, figures)");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no table");
+  sub->add_flag(
+      "--allow-external", a->allow_external,
+      "let the scenario's external estimators (calibration.external) run their programs; without it a "
+      "scenario that names one is refused (give it again with --resume)");
   sub->add_option("--resume", a->resume,
                   "continue the interrupted study in DIR (scenario, seed, trials, shard and methods from "
                   "DIR/summary.json; the finished trials of DIR/trials.csv are kept)");
@@ -54,10 +63,11 @@ void register_run(CLI::App& app, Runner& run) {
       study::RunOptions opt;
       study::Scenario sc;
       if (!a->resume.empty()) {
-        if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() || !a->methods.empty() ||
-            !a->out.empty())
-          throw Error("run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out from "
-                      "DIR/summary.json; give only --threads, --no-plots, --quiet with it");
+        if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() ||
+            !a->methods.empty() || !a->out.empty())
+          throw Error(
+              "run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out "
+              "from DIR/summary.json; give only --threads, --no-plots, --quiet, --allow-external with it");
         const study::ResumePoint p = study::read_resume_point(a->resume);
         if (p.complete) {
           fmt::print("run --resume {}: the study there is complete; nothing to do\n", a->resume);
@@ -74,6 +84,8 @@ void register_run(CLI::App& app, Runner& run) {
         if (a->scenario.empty()) throw Error("run: a SCENARIO file is required (or --resume DIR)");
         if (a->out.empty()) throw Error("run: --out DIR is required");
         sc = study::load_scenario(a->scenario, a->sets);
+        // Consent before anything is written.
+        study::require_external_consent(sc.calibration, a->methods, a->allow_external, "run");
         study::write_run_input(a->out, a->scenario, a->sets);
       }
       opt.trials = a->trials;
@@ -83,6 +95,7 @@ void register_run(CLI::App& app, Runner& run) {
       opt.out_dir = a->out;
       opt.methods = a->methods;
       opt.plots = !a->no_plots;
+      opt.allow_external = a->allow_external;
       opt.progress = !a->quiet && study::ProgressBar::stderr_is_terminal();
       study::InterruptGuard guard;
       opt.stop = guard.flag();
@@ -91,13 +104,19 @@ void register_run(CLI::App& app, Runner& run) {
         fmt::print("resumed {}: {} finished trials kept, {} run now\n", a->out, r.trials_resumed,
                    r.trials_done - r.trials_resumed);
       if (!a->quiet) fmt::print("{}", study::format_summary_table(r.summary));
-      fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done, r.wall_s,
-                 r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0, a->threads,
+      fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done,
+                 r.wall_s, r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0, a->threads,
                  a->threads == 1 ? "" : "s", r.summary_path, r.trials_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
+      if (r.kept_trial_dirs > 0)
+        fmt::print(
+            "kept the scratch directories of {} failed external trial{} in {}/<method>/<trial>/ (log.txt)\n",
+            r.kept_trial_dirs, r.kept_trial_dirs == 1 ? "" : "s", r.work_dir);
       if (!r.complete) {
-        fmt::print(stderr, "accelbench run: interrupted after {} trials; partial summary (\"complete\": false) written\n",
-                   r.trials_done);
+        fmt::print(
+            stderr,
+            "accelbench run: interrupted after {} trials; partial summary (\"complete\": false) written\n",
+            r.trials_done);
         return kExitInterrupted;
       }
       return kExitOk;

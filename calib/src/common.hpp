@@ -1,28 +1,19 @@
 #pragma once
 // Shared pieces of the estimators: input checks, weights, observability from an information matrix.
+#include <Eigen/Dense>
 #include <cmath>
-#include <sstream>
 #include <string>
 #include <vector>
 
-#include <Eigen/Dense>
-
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/model/text.hpp"
 
 namespace accelbench::calib::detail {
 
-inline std::string fmt(double v) {
-  std::ostringstream os;
-  os.precision(6);
-  os << v;
-  return os.str();
-}
-inline std::string fmt(const Vec3& v) {
-  std::ostringstream os;
-  os.precision(4);
-  os << "(" << v.x() << ", " << v.y() << ", " << v.z() << ")";
-  return os.str();
-}
+// Numbers in messages and notes: 6 significant digits, vectors 4 (notes are in the result
+// files, so these digits are part of the outputs).
+inline std::string fmt(double v) { return model::num(v, 6); }
+inline std::string fmt(const Vec3& v) { return model::vec(v, 4); }
 inline std::string join(const std::vector<std::string>& names) {
   std::string s;
   for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];
@@ -51,8 +42,9 @@ Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& u);
 /// with each u_k ∈ S² a nuisance (free_directions) carrying a prior of information prior_info
 /// per tangent direction (0 = no prior), marginalised by the Schur complement. With
 /// free_directions = false, the u_k are known (the known_pose information).
-Eigen::Matrix<double, 12, 12> linear_information(const Mat3& M, const std::vector<Vec3>& u, const std::vector<Vec3>& w,
-                                                 double g, bool free_directions, double prior_info);
+Eigen::Matrix<double, 12, 12> linear_information(const Mat3& M, const std::vector<Vec3>& u,
+                                                 const std::vector<Vec3>& w, double g, bool free_directions,
+                                                 double prior_info);
 
 Estimate base_estimate(const std::string& method, const CalibInput& in);
 

@@ -16,7 +16,8 @@ std::vector<Vec3> corrected_specific_force(const LinearCalibration& c, const std
 InverseModel::InverseModel(const Deterministic& d, int max_newton_steps)
     : model_(d), d_(d), M_inv_(model_.M().inverse()), max_steps_(max_newton_steps) {}
 
-Vec3 InverseModel::specific_force(const Vec3& y, double theta_c, const Vec3& omega_B, const Vec3& alpha_B) const {
+Vec3 InverseModel::specific_force(const Vec3& y, double theta_c, const Vec3& omega_B,
+                                  const Vec3& alpha_B) const {
   const double dtheta = theta_c - d_.theta0_c;
   // Linear start: remove bias and temperature bias, undo M.
   Vec3 f = M_inv_ * (y - model_.K0() - d_.TB_mps2_per_K * dtheta);
@@ -63,8 +64,11 @@ std::vector<Vec3> InverseModel::specific_force(const Readings& r) const {
 Vec3 gravity_direction(const Vec3& f_B) { return f_B / f_B.norm(); }
 
 Tilt tilt_of(const Vec3& f_B) {
+  const double n = f_B.norm();
+  if (!(n > 0.0) || !std::isfinite(n))
+    throw Error("tilt: specific force of zero or non-finite magnitude has no direction");
   const Vec3 g = gravity_direction(f_B);
-  return {std::atan2(g.y(), g.z()), std::atan2(-g.x(), std::hypot(g.y(), g.z()))};
+  return {std::atan2(g.y(), g.z()), std::atan2(-g.x(), std::hypot(g.y(), g.z())), g};
 }
 
 double tilt_error_rad(const Vec3& a, const Vec3& b) { return std::atan2(a.cross(b).norm(), a.dot(b)); }

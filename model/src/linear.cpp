@@ -11,8 +11,8 @@ Eigen::Matrix<double, 9, 1> Intrinsic::vector() const {
 }
 
 const std::array<std::string, 9>& Intrinsic::names() {
-  static const std::array<std::string, 9> n = {"gain0",    "gain1",    "gain2", "angle_xy", "angle_xz",
-                                               "angle_yz", "b0",       "b1",    "b2"};
+  static const std::array<std::string, 9> n = {"gain0",    "gain1", "gain2", "angle_xy", "angle_xz",
+                                               "angle_yz", "b0",    "b1",    "b2"};
   return n;
 }
 
@@ -36,12 +36,6 @@ LinearCalibration from_vector(const Eigen::Matrix<double, 12, 1>& v) {
     for (int k = 0; k < 3; ++k) c.M(r, k) = v(3 * r + k);
   c.b_mps2 = v.tail<3>();
   return c;
-}
-
-Mat3 rotation_from_rotvec(const Vec3& v_rad) {
-  const double angle = v_rad.norm();
-  if (angle == 0.0) return Mat3::Identity();
-  return Eigen::AngleAxisd(angle, v_rad / angle).toRotationMatrix();
 }
 
 LinearCalibration linear_part(const Deterministic& det) {

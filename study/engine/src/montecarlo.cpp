@@ -1,5 +1,4 @@
 #include "accelbench/study/engine/montecarlo.hpp"
-#include "accelbench/study/io/trials_csv.hpp"
 
 #include <fmt/core.h>
 #include <fmt/format.h>
@@ -20,13 +19,15 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/engine/crlb.hpp"
-#include "accelbench/study/engine/trial.hpp"
-#include "accelbench/study/sys/atomic_write.hpp"
-#include "accelbench/study/plot/study_plots.hpp"
+#include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
-#include "accelbench/study/sys/progress.hpp"
-#include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/engine/trial.hpp"
+#include "accelbench/study/io/trials_csv.hpp"
+#include "accelbench/study/plot/study_plots.hpp"
+#include "accelbench/study/scenario/draws.hpp"
+#include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/progress.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -56,19 +57,26 @@ std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
   std::vector<std::optional<TrialResult>> slots(window);
   std::uint64_t next = begin, committed = begin;
   bool committing = false;
+  bool halted = false;  // a trial was interrupted: nothing from it on is committed
   std::exception_ptr error;
 
   auto worker = [&] {
     std::unique_lock lk(mu);
     for (;;) {
-      cv_space.wait(lk, [&] { return next >= end || stopping() || next < committed + window || error; });
-      if (next >= end || stopping() || error) break;
+      cv_space.wait(
+          lk, [&] { return next >= end || stopping() || halted || next < committed + window || error; });
+      if (next >= end || stopping() || halted || error) break;
       const std::uint64_t idx = next++;
       lk.unlock();
       std::optional<TrialResult> r;
       try {
         r = trial(idx);
         r->trial = idx;
+      } catch (const Interrupted&) {
+        // Its slot stays empty, so the committed trials stay a prefix ending before it.
+        lk.lock();
+        halted = true;
+        break;
       } catch (...) {
         lk.lock();
         if (!error) error = std::current_exception();
@@ -142,11 +150,12 @@ struct Study {
   std::vector<std::shared_ptr<const Estimator>> estimators;
   std::vector<bool> builtin;  // run through study::run_pipeline (the path `calibrate` takes)
   PipelineConfig pipeline;    // its methods: the built-in ones
-  StudyTruth truth;  // simulated once (engine/trial.hpp)
+  StudyTruth truth;           // simulated once (engine/trial.hpp)
   std::vector<calib::NominalWindow> windows;
   std::vector<Vec3> f_prefix;  // f_prefix[i] = Σ_{j<i} f_B[j]
   std::vector<std::string> caveats;
   std::string work_dir;
+  const std::atomic<bool>* stop = nullptr;
   double pose_sd_rad = 0.0;
 };
 
@@ -254,7 +263,8 @@ MethodResult compare(const calib::Estimate& e, const Estimator& est, TrialBounds
   for (std::size_t i = 0; i < e.names.size(); ++i) {
     ParamResult p;
     p.name = e.names[i];
-    p.estimate = i < static_cast<std::size_t>(e.values.size()) ? e.values[static_cast<Eigen::Index>(i)] : kNaN;
+    p.estimate =
+        i < static_cast<std::size_t>(e.values.size()) ? e.values[static_cast<Eigen::Index>(i)] : kNaN;
     if (have_cov) {
       const double v = e.covariance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
       p.std_error = v >= 0 ? std::sqrt(v) : kNaN;
@@ -277,7 +287,8 @@ MethodResult compare(const calib::Estimate& e, const Estimator& est, TrialBounds
     Eigen::VectorXd d(n);
     for (Eigen::Index a = 0; a < n; ++a) {
       d[a] = m.params[static_cast<std::size_t>(err_idx[static_cast<std::size_t>(a)])].error;
-      for (Eigen::Index b = 0; b < n; ++b) C(a, b) = e.covariance(err_idx[static_cast<std::size_t>(a)], err_idx[static_cast<std::size_t>(b)]);
+      for (Eigen::Index b = 0; b < n; ++b)
+        C(a, b) = e.covariance(err_idx[static_cast<std::size_t>(a)], err_idx[static_cast<std::size_t>(b)]);
     }
     Eigen::LDLT<Eigen::MatrixXd> ldlt(C);
     if (ldlt.info() == Eigen::Success && ldlt.isPositive() && (ldlt.vectorD().array() > 0).all())
@@ -338,8 +349,17 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
     return out;
   }
   TrialBounds bounds(s, truth, readings, intervals, assoc);
-  const TrialContext ctx{readings, intervals, assoc, s.windows, s.truth.sim.nominal, s.scenario.rig.gravity_mps2,
-                         s.pose_sd_rad, s.seed, t, s.work_dir};
+  const TrialContext ctx{readings,
+                         intervals,
+                         assoc,
+                         s.windows,
+                         s.truth.sim.nominal,
+                         s.scenario.rig.gravity_mps2,
+                         s.pose_sd_rad,
+                         s.seed,
+                         t,
+                         s.work_dir,
+                         s.stop};
   if (tilt) {
     for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
       const int k = assoc.interval_of_pose[p];
@@ -369,10 +389,14 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
       out.methods.push_back(compare(e, est, bounds));
       if (tilt && e.linear && est.known_poses()) {
         for (auto& row : *tilt) {
-          const auto& iv = intervals[static_cast<std::size_t>(assoc.interval_of_pose[static_cast<std::size_t>(row.pose)])];
-          row.after_deg[mi] = angle_deg(e.linear->correct(iv.mean_mps2), truth_mean_f(s, iv.start_ns, iv.end_ns));
+          const auto& iv =
+              intervals[static_cast<std::size_t>(assoc.interval_of_pose[static_cast<std::size_t>(row.pose)])];
+          row.after_deg[mi] =
+              angle_deg(e.linear->correct(iv.mean_mps2), truth_mean_f(s, iv.start_ns, iv.end_ns));
         }
       }
+    } catch (const Interrupted&) {
+      throw;  // not a failure of the method: the whole trial is dropped
     } catch (const std::exception& ex) {
       MethodResult m;
       m.method = est.name();
@@ -389,7 +413,8 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
 
 RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   if (opt.out_dir.empty()) throw Error("run: no output directory (--out)");
-  if (opt.threads < 1 || opt.threads > 1024) throw Error(fmt::format("run: --threads {} out of range 1..1024", opt.threads));
+  if (opt.threads < 1 || opt.threads > 1024)
+    throw Error(fmt::format("run: --threads {} out of range 1..1024", opt.threads));
   Study s;
   s.scenario = scenario_in;
   s.seed = opt.seed.value_or(scenario_in.seed);
@@ -404,6 +429,14 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   }
   s.method_names = opt.methods.empty() ? s.scenario.calibration.methods : opt.methods;
   if (s.method_names.empty()) throw Error("run: no calibration method configured");
+  {
+    // Consent before anything is written; a registered estimator of that name runs no program.
+    std::vector<std::string> unregistered;
+    for (const auto& n : s.method_names)
+      if (!(opt.registry && opt.registry->find(n)) && !Registry::global().find(n)) unregistered.push_back(n);
+    if (!unregistered.empty())
+      require_external_consent(s.scenario.calibration, unregistered, opt.allow_external, "run");
+  }
   for (const auto& n : s.method_names) {
     for (const auto& other : s.estimators)
       if (other->name() == n) throw Error("run: method '" + n + "' listed twice");
@@ -421,6 +454,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
 
   fs::create_directories(opt.out_dir);
   s.work_dir = (fs::path(opt.out_dir) / ".work").string();
+  s.stop = opt.stop;
 
   const auto t_start = std::chrono::steady_clock::now();
   // Truth once, shared read-only by every trial (the schedule's motion is not per-trial).
@@ -429,7 +463,8 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.f_prefix.resize(f.size() + 1);
   s.f_prefix[0].setZero();
   for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
-  for (const auto& p : s.truth.sim.nominal.poses) s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  for (const auto& p : s.truth.sim.nominal.poses)
+    s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const std::uint64_t begin = opt.shard.begin(s.trials_total), end = opt.shard.end(s.trials_total);
@@ -457,7 +492,9 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   std::vector<TiltRow> tilt;
   auto last_partial = std::chrono::steady_clock::now();
   std::uint64_t done = resumed;
-  const auto wall = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count(); };
+  const auto wall = [&] {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  };
 
   const auto trial_fn = [&](std::uint64_t t) {
     TrialResult r = run_trial(s, t, t == begin ? &tilt : nullptr);
@@ -488,7 +525,13 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.trials_done = done;
   info.wall_s = wall();
   write_file_atomic(summary_path, build_summary(acc, info).dump(2) + "\n");
-  if (resumed > 0 && opt.plots && resumed < end - begin) (void)run_trial(s, begin, &tilt);  // the tilt figure's trial
+  if (resumed > 0 && opt.plots && resumed < end - begin) {
+    try {
+      (void)run_trial(s, begin, &tilt);  // the tilt figure's trial
+    } catch (const Interrupted&) {
+      tilt.clear();
+    }
+  }
   const auto t_loop = std::chrono::steady_clock::now();
   run_ordered(begin + resumed, end, opt.threads, trial_fn, commit, opt.stop);
   csv.flush();
@@ -503,9 +546,10 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.complete = res.complete;
   info.trials_done = done;
   info.wall_s = res.wall_s;
-  info.timing = {{"simulate_truth_s", sim_s},
-                 {"trial_loop_s", loop_s},
-                 {"trial_loop_trials_per_second", loop_s > 0 ? static_cast<double>(done - resumed) / loop_s : 0.0}};
+  info.timing = {
+      {"simulate_truth_s", sim_s},
+      {"trial_loop_s", loop_s},
+      {"trial_loop_trials_per_second", loop_s > 0 ? static_cast<double>(done - resumed) / loop_s : 0.0}};
   res.summary = build_summary(acc, info);
   write_file_atomic(summary_path, res.summary.dump(2) + "\n");
   res.summary_path = summary_path;
@@ -517,8 +561,22 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
     TiltTable tt{s.method_names, rows, begin};
     res.plots = write_study_plots(opt.out_dir, res.summary, trials_path, tt);
   }
+  // The scratch directories of failed external trials stay (external_estimator.hpp); the
+  // rest of the scratch tree, empty, goes.
   std::error_code ec;
-  fs::remove_all(s.work_dir, ec);
+  for (const auto& method_dir : fs::directory_iterator(s.work_dir, ec)) {
+    std::error_code ec2;
+    std::size_t kept = 0;
+    for (auto it = fs::directory_iterator(method_dir.path(), ec2); !ec2 && it != fs::directory_iterator();
+         it.increment(ec2))
+      ++kept;
+    res.kept_trial_dirs += kept;
+    if (kept == 0) fs::remove(method_dir.path(), ec2);
+  }
+  if (res.kept_trial_dirs > 0)
+    res.work_dir = s.work_dir;
+  else
+    fs::remove(s.work_dir, ec);
   return res;
 }
 

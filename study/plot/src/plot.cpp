@@ -16,39 +16,36 @@
 
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
+#include "accelbench/study/sys/quote.hpp"
+#include "accelbench/study/sys/subprocess.hpp"
 
 namespace accelbench::study::plot {
 namespace fs = std::filesystem;
 
 namespace {
 
-std::string quote(const std::string& s) {
-  std::string out = "'";
+std::string quote(const std::string& s) { return gnuplot_quote(s); }
+
+// Styles, dash types and key positions are gnuplot syntax written as they are: the bench's own
+// words only (a title or name never goes here), checked so that no text can become a command.
+void check_syntax(const char* what, const std::string& s, bool quotes_allowed) {
   for (char c : s) {
-    if (c == '\'') out += "''";
-    else if (c == '\n') out += ' ';
-    else out += c;
+    const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == ' ' ||
+                    c == '.' || c == '-' || c == '_' || (quotes_allowed && c == '\'');
+    if (!ok) throw Error(std::string("plot: ") + what + " '" + printable(s) + "' is not a gnuplot " + what);
   }
-  return out + "'";
 }
 
-/// A label or title: enhanced-text markup kept (^ for superscripts) but '_' shown literally.
-std::string quote_text(const std::string& s) {
+// A title as plain text for the script's first comment: the markup escapes taken out again.
+std::string plain_text(const std::string& markup) {
   std::string t;
-  for (char c : s) {
-    if (c == '_') t += "\\_";
-    else t += c;
+  for (std::size_t i = 0; i < markup.size(); ++i) {
+    if (markup[i] == '\\' && i + 1 < markup.size() &&
+        std::string_view("^_@&~{}\\").find(markup[i + 1]) != std::string_view::npos)
+      ++i;
+    t += markup[i];
   }
-  return quote(t);
-}
-
-std::string shell_quote(const std::string& s) {
-  std::string out = "'";
-  for (char c : s) {
-    if (c == '\'') out += "'\\''";
-    else out += c;
-  }
-  return out + "'";
+  return t;
 }
 
 std::string num(double v) {
@@ -69,12 +66,15 @@ bool find_on_path(const std::string& exe) {
   return false;
 }
 
+/// A figure that takes gnuplot longer than this is not coming (a wedged display library, say).
+const SubprocessOptions kGnuplotLimits{300.0, 0.0, "", ""};
+
 const std::string& png_terminal() {
   static std::string term;
   static std::once_flag once;
   std::call_once(once, [] {
-    const int rc = std::system("gnuplot -e 'set terminal pngcairo' >/dev/null 2>&1");
-    term = rc == 0 ? "pngcairo" : "png";
+    const SubprocessResult r = run_subprocess({"gnuplot", "-e", "set terminal pngcairo"}, kGnuplotLimits);
+    term = r.exit_code == 0 ? "pngcairo" : "png";
   });
   return term;
 }
@@ -121,43 +121,46 @@ Bins bin(const Histogram& h) {
   return b;
 }
 
-Result render(const Figure& figure, const std::string& base) {
-  Result res;
-  const fs::path base_path(base);
-  const fs::path dir = base_path.parent_path().empty() ? fs::path(".") : base_path.parent_path();
-  const std::string stem = base_path.filename().string();
-  const std::string dat_name = stem + ".dat", gp_name = stem + ".gp";
-
+Script gnuplot_script(const Figure& figure, const std::string& stem) {
+  const std::string dat_name = stem + ".dat";
   std::string dat;
   std::string body = "reset\n";
   int block = 0;
   const std::size_t n_panels = figure.panels.size();
   if (n_panels > 1)
-    body += fmt::format("set multiplot layout {},1{}\n", n_panels, figure.title.empty() ? "" : " title " + quote_text(figure.title));
+    body += fmt::format("set multiplot layout {},1{}\n", n_panels,
+                        figure.title.empty() ? "" : " title " + quote(figure.title));
   for (const Panel& p : figure.panels) {
+    check_syntax("key position", p.key, false);
     body += "unset object\nunset logscale\nset grid\nset style fill solid 0.5 noborder\n";
-    body += "set title " + quote_text(n_panels == 1 && p.title.empty() ? figure.title : p.title) + "\n";
-    body += "set xlabel " + quote_text(p.xlabel) + "\nset ylabel " + quote_text(p.ylabel) + "\n";
+    body += "set title " + quote(n_panels == 1 && p.title.empty() ? figure.title : p.title) + "\n";
+    body += "set xlabel " + quote(p.xlabel) + "\nset ylabel " + quote(p.ylabel) + "\n";
     body += p.key == "off" ? std::string("set key off\n") : "set key " + p.key + "\n";
     if (p.logx) body += "set logscale x\n";
     if (p.logy) body += "set logscale y\n";
-    body += p.xrange ? fmt::format("set xrange [{}:{}]\n", num(p.xrange->first), num(p.xrange->second)) : std::string("set xrange [*:*]\n");
-    body += p.yrange ? fmt::format("set yrange [{}:{}]\n", num(p.yrange->first), num(p.yrange->second)) : std::string("set yrange [*:*]\n");
+    body += p.xrange ? fmt::format("set xrange [{}:{}]\n", num(p.xrange->first), num(p.xrange->second))
+                     : std::string("set xrange [*:*]\n");
+    body += p.yrange ? fmt::format("set yrange [{}:{}]\n", num(p.yrange->first), num(p.yrange->second))
+                     : std::string("set yrange [*:*]\n");
     int obj = 1;
     for (const Shade& s : p.shades)
-      body += fmt::format("set object {} rect from {}, graph 0 to {}, graph 1 behind fc rgb {} fs solid 0.6 noborder\n", obj++, num(s.x0),
-                          num(s.x1), quote(s.color));
+      body += fmt::format(
+          "set object {} rect from {}, graph 0 to {}, graph 1 behind fc rgb {} fs solid 0.6 noborder\n",
+          obj++, num(s.x0), num(s.x1), quote(s.color));
     std::vector<std::string> items;
     for (const Histogram& h : p.histograms) {
       const Bins b = bin(h);
       for (std::size_t i = 0; i < b.heights.size(); ++i)
-        dat += num(0.5 * (b.edges[i] + b.edges[i + 1])) + " " + num(b.heights[i]) + " " + num(b.edges[i + 1] - b.edges[i]) + "\n";
+        dat += num(0.5 * (b.edges[i] + b.edges[i + 1])) + " " + num(b.heights[i]) + " " +
+               num(b.edges[i + 1] - b.edges[i]) + "\n";
       if (b.heights.empty()) dat += "NaN NaN NaN\n";
       dat += "\n\n";
-      items.push_back(fmt::format("{} index {} using 1:2:3 with boxes lc rgb {} title {}", quote(dat_name), block++, quote(h.color),
-                                  quote_text(h.title)));
+      items.push_back(fmt::format("{} index {} using 1:2:3 with boxes lc rgb {} title {}", quote(dat_name),
+                                  block++, quote(h.color), quote(h.title)));
     }
     for (const Series& s : p.series) {
+      check_syntax("plot style", s.style, false);
+      check_syntax("dash type", s.dash, true);
       const std::size_t n = std::min(s.x.size(), s.y.size());
       for (std::size_t i = 0; i < n; ++i) dat += num(s.x[i]) + " " + num(s.y[i]) + "\n";
       if (n == 0) dat += "NaN NaN\n";
@@ -166,7 +169,7 @@ Result render(const Figure& figure, const std::string& base) {
       if (!s.color.empty()) item += " lc rgb " + quote(s.color);
       if (s.style.find("line") != std::string::npos || s.style == "steps") item += " lw " + num(s.width);
       if (!s.dash.empty()) item += " dt " + s.dash;
-      item += " title " + quote_text(s.title);
+      item += " title " + quote(s.title);
       items.push_back(item);
     }
     if (items.empty()) {
@@ -179,9 +182,10 @@ Result render(const Figure& figure, const std::string& base) {
   }
   if (n_panels > 1) body += "unset multiplot\n";
 
-  const int height = figure.height_px > 0 ? figure.height_px : 420 * static_cast<int>(std::max<std::size_t>(1, n_panels));
-  std::string script = "# " + (figure.title.empty() ? stem : figure.title) + "\n";
-  script += "# data: " + dat_name + " (one block per data set, addressed by index)\n";
+  const int height =
+      figure.height_px > 0 ? figure.height_px : 420 * static_cast<int>(std::max<std::size_t>(1, n_panels));
+  std::string script = "# " + comment_text(figure.title.empty() ? stem : plain_text(figure.title)) + "\n";
+  script += "# data: " + comment_text(dat_name) + " (one block per data set, addressed by index)\n";
   script += fmt::format("if (!exists('png_out')) png_out = {}\n", quote(stem + ".png"));
   script += fmt::format("if (!exists('svg_out')) svg_out = {}\n", quote(stem + ".svg"));
   script += fmt::format("if (!exists('png_term')) png_term = '{}'\n", "pngcairo");
@@ -190,6 +194,16 @@ Result render(const Figure& figure, const std::string& base) {
   script += fmt::format("set terminal svg size {},{} dynamic\nset output svg_out\n", figure.width_px, height);
   script += body;
   script += "unset output\n";
+  return {dat, script};
+}
+
+Result render(const Figure& figure, const std::string& base) {
+  Result res;
+  const fs::path base_path(base);
+  const fs::path dir = base_path.parent_path().empty() ? fs::path(".") : base_path.parent_path();
+  const std::string stem = base_path.filename().string();
+  const std::string dat_name = stem + ".dat", gp_name = stem + ".gp";
+  const auto [dat, script] = gnuplot_script(figure, stem);
 
   const std::string dat_path = (dir / dat_name).string(), gp_path = (dir / gp_name).string();
   write_file_atomic(dat_path, dat);
@@ -198,28 +212,27 @@ Result render(const Figure& figure, const std::string& base) {
 
   if (!gnuplot_available()) {
     res.message = "gnuplot not found on PATH: wrote " + gp_path + " and " + dat_path +
-                  " but no PNG/SVG (install gnuplot and run `gnuplot " + gp_name + "` in " + dir.string() + ")";
+                  " but no PNG/SVG (install gnuplot and run `gnuplot " + gp_name + "` in " + dir.string() +
+                  ")";
     return res;
   }
-  const std::string png_final = (dir / (stem + ".png")).string(), svg_final = (dir / (stem + ".svg")).string();
+  const std::string png_final = (dir / (stem + ".png")).string(),
+                    svg_final = (dir / (stem + ".svg")).string();
   const std::string png_tmp = temp_path_for(png_final), svg_tmp = temp_path_for(svg_final);
-  // the command runs in dir (the script names its files relative to it): the log needs an absolute path
-  std::error_code aec;
-  const fs::path abs_dir = fs::absolute(dir, aec);
-  const std::string log_tmp = temp_path_for(((aec ? dir : abs_dir) / (stem + ".log")).string());
-  const std::string cmd = "cd " + shell_quote(dir.string()) + " && gnuplot -e " +
-                          shell_quote("png_out=" + quote(fs::path(png_tmp).filename().string()) + "; svg_out=" +
-                                      quote(fs::path(svg_tmp).filename().string()) + "; png_term='" + png_terminal() + "'") +
-                          " " + shell_quote(gp_name) + " 2>" + shell_quote(log_tmp);
-  const int rc = std::system(cmd.c_str());
-  std::string log;
-  try {
-    log = read_file(log_tmp);
-  } catch (const Error&) {
-  }
-  std::remove(log_tmp.c_str());
+  // gnuplot runs in dir (the script names its files relative to it), by argv: no shell sees
+  // the file names.
+  SubprocessOptions run_in_dir = kGnuplotLimits;
+  run_in_dir.working_dir = dir.string();
+  const SubprocessResult run = run_subprocess(
+      {"gnuplot", "-e",
+       "png_out=" + quote(fs::path(png_tmp).filename().string()) + "; svg_out=" +
+           quote(fs::path(svg_tmp).filename().string()) + "; png_term='" + png_terminal() + "'",
+       "./" + gp_name},  // never taken for an option
+      run_in_dir);
+  const bool ok = run.started() && run.exit_code == 0;
+  const std::string log = run.started() ? run.err : run.start_error;
   std::error_code ec;
-  if (rc != 0 || !fs::exists(png_tmp, ec) || !fs::exists(svg_tmp, ec)) {
+  if (!ok || !fs::exists(png_tmp, ec) || !fs::exists(svg_tmp, ec)) {
     std::remove(png_tmp.c_str());
     std::remove(svg_tmp.c_str());
     res.message = "gnuplot failed on " + gp_path + (log.empty() ? std::string() : ": " + log);
@@ -247,7 +260,7 @@ Figure readings_figure(const model::Readings& readings, const std::string& title
   const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
   for (int i = 0; i < 3; ++i) {
     auto& p = fig.panels.emplace_back();
-    p.ylabel = std::string("a_") + axis[i] + " [m/s^2]";
+    p.ylabel = std::string("a\\_") + axis[i] + " [m/s^2]";
     p.xlabel = i == 2 ? "t [s]" : "";
     p.key = "off";
     for (const auto& [start_ns, end_ns] : windows_ns)
