@@ -11,7 +11,9 @@ using detail::join;
 
 double Estimate::value(const std::string& name) const {
   const int i = index(name);
-  if (i < 0) throw Error("estimate " + method + " has no parameter '" + name + "' (it has: " + detail::join(names) + ")");
+  if (i < 0)
+    throw Error("estimate " + method + " has no parameter '" + name + "' (it has: " + detail::join(names) +
+                ")");
   return values(i);
 }
 
@@ -68,15 +70,19 @@ Estimate two_point(const CalibInput& in) {
   detail::check_input(method, in, false, 2);
   const double g = in.gravity_mps2;
   int axis = in.axis;
-  if (axis < -1 || axis > 2) throw Error(method + ": axis = " + std::to_string(axis) + ", expected 0, 1, 2 or -1 (find it)");
+  if (axis < -1 || axis > 2)
+    throw Error(method + ": axis = " + std::to_string(axis) + ", expected 0, 1, 2 or -1 (find it)");
   int plus = -1, minus = -1;
-  const bool have_up = std::all_of(in.poses.begin(), in.poses.end(), [](const PoseObservation& p) { return p.up_B.has_value(); });
+  const bool have_up = std::all_of(in.poses.begin(), in.poses.end(),
+                                   [](const PoseObservation& p) { return p.up_B.has_value(); });
   if (have_up) {
     for (int a = (axis < 0 ? 0 : axis); a <= (axis < 0 ? 2 : axis) && (plus < 0 || minus < 0); ++a) {
       plus = minus = -1;
       for (std::size_t k = 0; k < in.poses.size(); ++k) {
-        if (along(*in.poses[k].up_B, Vec3::Unit(a), in.direction_tolerance_rad) && plus < 0) plus = static_cast<int>(k);
-        if (along(*in.poses[k].up_B, -Vec3::Unit(a), in.direction_tolerance_rad) && minus < 0) minus = static_cast<int>(k);
+        if (along(*in.poses[k].up_B, Vec3::Unit(a), in.direction_tolerance_rad) && plus < 0)
+          plus = static_cast<int>(k);
+        if (along(*in.poses[k].up_B, -Vec3::Unit(a), in.direction_tolerance_rad) && minus < 0)
+          minus = static_cast<int>(k);
       }
       if (plus >= 0 && minus >= 0) axis = a;
     }
@@ -102,14 +108,16 @@ Estimate two_point(const CalibInput& in) {
   e.values.resize(2);
   e.values << (m1 - m2) / (2.0 * g), (m1 + m2) / 2.0;
   e.dof = 0;
-  e.notes.push_back("axis " + std::to_string(axis) + ": k = (m+ - m-)/(2g), b = (m+ + m-)/2 (source paper, case 1)");
+  e.notes.push_back("axis " + std::to_string(axis) +
+                    ": k = (m+ - m-)/(2g), b = (m+ + m-)/2 (source paper, case 1)");
   const double v1 = mean_variance(in.poses[static_cast<std::size_t>(plus)], axis);
   const double v2 = mean_variance(in.poses[static_cast<std::size_t>(minus)], axis);
   if (std::isfinite(v1) && std::isfinite(v2) && !in.noise_from_residuals) {
     e.covariance.resize(2, 2);
     e.covariance << (v1 + v2) / (4 * g * g), (v1 - v2) / (4 * g), (v1 - v2) / (4 * g), (v1 + v2) / 4;
   } else {
-    e.notes.push_back("covariance unknown: the poses carry no sample count and sd, and two positions leave no residual");
+    e.notes.push_back(
+        "covariance unknown: the poses carry no sample count and sd, and two positions leave no residual");
   }
   e.observability.condition_number = 1.0;  // two means, two parameters: always determined
   return e;
@@ -125,8 +133,10 @@ Estimate planar_four(const CalibInput& in) {
   for (auto& a : at) a = {-1, -1};
   for (std::size_t k = 0; k < in.poses.size(); ++k)
     for (int a = 0; a < 3; ++a) {
-      if (along(*in.poses[k].up_B, Vec3::Unit(a), in.direction_tolerance_rad) && at[a][0] < 0) at[a][0] = static_cast<int>(k);
-      if (along(*in.poses[k].up_B, -Vec3::Unit(a), in.direction_tolerance_rad) && at[a][1] < 0) at[a][1] = static_cast<int>(k);
+      if (along(*in.poses[k].up_B, Vec3::Unit(a), in.direction_tolerance_rad) && at[a][0] < 0)
+        at[a][0] = static_cast<int>(k);
+      if (along(*in.poses[k].up_B, -Vec3::Unit(a), in.direction_tolerance_rad) && at[a][1] < 0)
+        at[a][1] = static_cast<int>(k);
     }
   std::array<int, 2> ax = in.plane_axes;
   if (ax[0] == ax[1] || ax[0] < 0 || ax[0] > 2 || ax[1] < 0 || ax[1] > 2)
@@ -145,8 +155,9 @@ Estimate planar_four(const CalibInput& in) {
       for (int a : {ax[0], ax[1]})
         for (int s = 0; s < 2; ++s)
           if (at[a][s] < 0) missing.push_back(std::string(s ? "-" : "+") + L[a]);
-      throw Error(method + ": the four positions +/-" + std::string(1, L[ax[0]]) + ", +/-" + std::string(1, L[ax[1]]) +
-                  " are needed; missing " + join(missing) + " (k, b, alpha of those axes undetermined)");
+      throw Error(method + ": the four positions +/-" + std::string(1, L[ax[0]]) + ", +/-" +
+                  std::string(1, L[ax[1]]) + " are needed; missing " + join(missing) +
+                  " (k, b, alpha of those axes undetermined)");
     }
   }
   Estimate e = detail::base_estimate(method, in);
@@ -188,7 +199,8 @@ Estimate planar_four(const CalibInput& in) {
   }
   if (!cov_known) {
     e.covariance.resize(0, 0);
-    e.notes.push_back("covariance unknown: the poses carry no sample count and sd (set noise_from_residuals)");
+    e.notes.push_back(
+        "covariance unknown: the poses carry no sample count and sd (set noise_from_residuals)");
   }
   e.dof = 2;
   e.notes.push_back(std::string("axes ") + L[ax[0]] + ", " + L[ax[1]] +

@@ -52,8 +52,8 @@ namespace accelbench::calib {
 /// One static pose reduced to its mean (a row of the paper's tables).
 struct PoseObservation {
   Vec3 mean_mps2 = Vec3::Zero();
-  Vec3 sd_mps2 = Vec3::Zero();     ///< population sd of the samples per axis (0 = unknown)
-  double samples = 0.0;            ///< sample count n (0 = unknown)
+  Vec3 sd_mps2 = Vec3::Zero();  ///< population sd of the samples per axis (0 = unknown)
+  double samples = 0.0;         ///< sample count n (0 = unknown)
   /// Nominal gravity-reaction direction in body axes (unit): at rest f_B = g up_B.
   std::optional<Vec3> up_B;
   /// Mid-time of the interval (observations() sets it): the diagnostics' drift test. Without
@@ -74,15 +74,16 @@ struct NominalWindow {
 
 /// Which detected interval belongs to which nominal pose.
 struct Association {
-  std::vector<int> pose_of_interval;          ///< -1: interval with no pose
-  std::vector<int> interval_of_pose;          ///< -1: pose with no interval
-  std::vector<std::size_t> unmatched_poses;   ///< indices of poses that got no interval
+  std::vector<int> pose_of_interval;         ///< -1: interval with no pose
+  std::vector<int> interval_of_pose;         ///< -1: pose with no interval
+  std::vector<std::size_t> unmatched_poses;  ///< indices of poses that got no interval
   std::vector<std::size_t> unmatched_intervals;
 };
 
 /// By time overlap when windows have end_ns > start_ns (each interval to the window it overlaps
 /// most; a window claimed twice keeps the longer overlap), else by order (interval k ↔ pose k).
-Association associate(const std::vector<StaticInterval>& intervals, const std::vector<NominalWindow>& windows);
+Association associate(const std::vector<StaticInterval>& intervals,
+                      const std::vector<NominalWindow>& windows);
 
 /// PoseObservations from intervals: with windows, only associated intervals, each with its pose's
 /// up_B; with no windows, every interval without up_B (orientation_free).
@@ -92,18 +93,19 @@ std::vector<PoseObservation> observations(const std::vector<StaticInterval>& int
 std::vector<PoseObservation> observations(const std::vector<StaticInterval>& intervals);
 
 struct CalibInput {
-  std::vector<StaticInterval> intervals;   ///< carried into Estimate::intervals (may be empty: a table)
-  std::vector<PoseObservation> poses;      ///< what the estimators fit
+  std::vector<StaticInterval> intervals;  ///< carried into Estimate::intervals (may be empty: a table)
+  std::vector<PoseObservation> poses;     ///< what the estimators fit
   double gravity_mps2 = units::kStandardGravity_mps2;  ///< local g (1.0 for tables in units of g)
-  bool noise_from_residuals = false;       ///< ignore sd/n; estimate the noise from the residuals
-  int axis = -1;                           ///< two_point: the flipped axis (-1: find it from up_B or the means)
-  std::array<int, 2> plane_axes = {0, 2};  ///< planar_four: the two axes (used when poses allow several planes)
-  double pose_sd_rad = 0.0;                ///< pose_refine: per-pose positioning error (rms angle, > 0)
+  bool noise_from_residuals = false;                   ///< ignore sd/n; estimate the noise from the residuals
+  int axis = -1;  ///< two_point: the flipped axis (-1: find it from up_B or the means)
+  std::array<int, 2> plane_axes = {0,
+                                   2};  ///< planar_four: the two axes (used when poses allow several planes)
+  double pose_sd_rad = 0.0;             ///< pose_refine: per-pose positioning error (rms angle, > 0)
   /// ieee1293_tumble: assume Kpp = 0 (the device model of sensor-model.md §2 has no Kpp term) to
   /// split K0 from K2 in one plane; false refuses K0 and K2 unless poses with zero input exist.
   bool tumble_assume_kpp_zero = true;
-  int max_iterations = 100;                ///< Ceres methods
-  double direction_tolerance_rad = 1e-6;   ///< up_B matching (e.g. "+x" for two_point)
+  int max_iterations = 100;               ///< Ceres methods
+  double direction_tolerance_rad = 1e-6;  ///< up_B matching (e.g. "+x" for two_point)
   /// Disturbed poses (known_pose, orientation_free, orientation_free_gain, the ladder). A robust
   /// loss downweights poses whose residual norm exceeds robust_scale_sigma noise σ (the
   /// covariance then uses the loss's weights ρ'); exclude_flagged re-fits without the interval

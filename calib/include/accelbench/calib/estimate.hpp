@@ -146,9 +146,9 @@ struct ModelSelection {
 };
 
 struct Estimate {
-  std::string method;                     ///< "known_pose", "orientation_free", ...
-  std::vector<std::string> names;         ///< parameter names, as in the result JSON and summaries
-  Eigen::VectorXd values;                 ///< SI (m/s², rad, dimensionless)
+  std::string method;              ///< "known_pose", "orientation_free", ...
+  std::vector<std::string> names;  ///< parameter names, as in the result JSON and summaries
+  Eigen::VectorXd values;          ///< SI (m/s², rad, dimensionless)
   /// Same order as names. From the Fisher information at the solution (noise from the intervals'
   /// sd and sample counts, or from the residuals when noise_from_residuals). A 0×0 matrix means
   /// the data carry no noise information at all (a table without sd and no residual freedom).
@@ -165,7 +165,7 @@ struct Estimate {
   int dof = 0;                            ///< residual degrees of freedom (components − parameters)
   Observability observability;
   int iterations = 0;
-  std::vector<std::string> notes;         ///< assumptions made, conventions (printed with the result)
+  std::vector<std::string> notes;  ///< assumptions made, conventions (printed with the result)
 
   /// Goodness of fit: χ²/dof and P(χ²(dof) ≥ χ²) (NaN when dof ≤ 0 or the noise was estimated
   /// from the residuals, which makes χ²/dof = 1 by construction).
