@@ -1,7 +1,8 @@
 // Reading a long recording: a generated 10-million-sample EuRoC imu0/data.csv (200 Hz, 13.9 h,
 // twelve static poses in turn with 5 s moves, white noise, every number at full precision as
-// real EuRoC files have them: ~1.3 GB) read by study::read_euroc. Reports the read time, MB/s and
-// the process's peak resident memory. Figures go to docs/formats.md, never to pass/fail.
+// real EuRoC files have them: ~1.45 GB) read by study::read_euroc (two threads, and one), then
+// the Allan deviation and the static-interval detector on its readings. Reports the times, MB/s
+// and the process's peak resident memory. Figures go to docs/formats.md, never to pass/fail.
 //
 // The file is generated once (streamed, a few MB of memory) at
 // $ACCELBENCH_BENCH_IO_FILE, else <temp>/accelbench-bench-io/euroc_10M.csv, and kept for the
@@ -16,6 +17,8 @@
 #include <filesystem>
 #include <string>
 
+#include "accelbench/calib/intervals.hpp"
+#include "accelbench/model/allan.hpp"
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/writers.hpp"
 
@@ -85,13 +88,16 @@ double peak_rss_mib() {
 
 }  // namespace
 
+// Arg 1: the default read (two threads on a file this long); arg 0: one thread.
 static void BM_ReadEuroc10M(benchmark::State& state) {
   const std::string path = bench_file();
   if (!fs::exists(path)) generate(path);
   const double bytes = static_cast<double>(fs::file_size(path));
+  study::ReadOptions o;
+  if (state.range(0) == 0) o.two_thread_min_bytes = 0;
   std::size_t rows = 0;
   for (auto _ : state) {
-    const model::Readings r = study::read_euroc(path);
+    const model::Readings r = study::read_euroc(path, o);
     rows = r.size();
     benchmark::DoNotOptimize(r.y_mps2.data());
   }
@@ -103,6 +109,37 @@ static void BM_ReadEuroc10M(benchmark::State& state) {
   state.counters["readings_MiB"] =
       static_cast<double>(rows) * (sizeof(std::int64_t) + sizeof(Vec3)) / 1048576.0;
 }
-BENCHMARK(BM_ReadEuroc10M)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_ReadEuroc10M)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+/// The file's readings, read once for the analyses below.
+const model::Readings& bench_readings() {
+  static const model::Readings r = [] {
+    const std::string path = bench_file();
+    if (!fs::exists(path)) generate(path);
+    return study::read_euroc(path);
+  }();
+  return r;
+}
+
+// What `accelbench allan` computes after the read: three axes, 4 points per octave.
+static void BM_AllanDeviation10M(benchmark::State& state) {
+  const model::Readings& r = bench_readings();
+  for (auto _ : state) {
+    const auto curves = model::allan_deviation(r, 4);
+    benchmark::DoNotOptimize(curves[0].adev.data());
+  }
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+BENCHMARK(BM_AllanDeviation10M)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+
+// The static-interval detector of `calibrate` (and of allan's static check).
+static void BM_DetectStatic10M(benchmark::State& state) {
+  const model::Readings& r = bench_readings();
+  std::size_t found = 0;
+  for (auto _ : state) found = calib::detect_static(r, calib::DetectorConfig{}).size();
+  state.counters["intervals"] = static_cast<double>(found);
+  state.counters["peak_rss_MiB"] = peak_rss_mib();
+}
+BENCHMARK(BM_DetectStatic10M)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
 
 BENCHMARK_MAIN();

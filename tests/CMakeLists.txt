@@ -6,7 +6,7 @@ include(GoogleTest)
 # here is in that stage, whatever its name.
 set(_tsan_suites_model ParallelDeterminism)
 set(_tsan_suites_sim ParallelSim)
-set(_tsan_suites_study ParallelMonteCarlo ParallelMonteCarloExternal ParallelRegress)
+set(_tsan_suites_study ParallelMonteCarlo ParallelMonteCarloExternal ParallelRegress ParallelRead)
 add_custom_target(tsan_tests)
 add_dependencies(tsan_tests accelbench)
 

@@ -114,6 +114,53 @@ void refine_edges(const double* y, const Vec3& sigma2, std::size_t w, std::size_
   *begin += cut_begin;
 }
 
+/// The per-axis variance of every window of w samples, k = 0 .. nw − 1, by sliding sums in
+/// double re-referenced every block of kBlock windows: within a block the data are centred on the
+/// block's first sample, so in a static stretch the sums stay at the noise level and the
+/// cancellation in S2 − S1²/w stays far below any noise floor; each block starts from an exact
+/// sum. The floor (scale, quantization) covers noise-free records. for_each(f) calls f(k, var)
+/// in order of k with var[i] of axis i; the same k always gets the same bits (the blocks are
+/// fixed), so a second pass repeats the first without storing 3 doubles a window.
+class WindowVariances {
+ public:
+  WindowVariances(const double* y, std::size_t w, std::size_t nw) : y_(y), w_(w), nw_(nw) {}
+
+  template <class F>
+  void for_each(F&& f) const {
+    const double* y = y_;
+    const std::size_t w = w_;
+    const double wd = static_cast<double>(w), inv_w = 1.0 / wd, inv_w1 = 1.0 / (wd - 1.0);
+    for (std::size_t k0 = 0; k0 < nw_; k0 += kBlock) {
+      double c[3], s1[3] = {0.0, 0.0, 0.0}, s2[3] = {0.0, 0.0, 0.0};
+      for (int i = 0; i < 3; ++i) c[i] = y[3 * k0 + i];
+      for (std::size_t j = k0; j < k0 + w; ++j)
+        for (int i = 0; i < 3; ++i) {
+          const double d = y[3 * j + i] - c[i];
+          s1[i] += d;
+          s2[i] += d * d;
+        }
+      const std::size_t k1 = std::min(nw_, k0 + kBlock);
+      for (std::size_t k = k0; k < k1; ++k) {
+        double var[3];
+        for (int i = 0; i < 3; ++i) {
+          if (k > k0) {
+            const double din = y[3 * (k + w - 1) + i] - c[i], dout = y[3 * (k - 1) + i] - c[i];
+            s1[i] += din - dout;
+            s2[i] += din * din - dout * dout;
+          }
+          var[i] = std::max(0.0, (s2[i] - s1[i] * s1[i] * inv_w) * inv_w1);
+        }
+        f(k, static_cast<const double*>(var));
+      }
+    }
+  }
+
+ private:
+  static constexpr std::size_t kBlock = 64;
+  const double* y_;
+  std::size_t w_, nw_;
+};
+
 /// The sub-sampled window variances and what the noise-floor iteration needs of them.
 struct FloorInput {
   const std::array<std::vector<double>, 3>& var;            // per axis, every stride-th window
@@ -266,38 +313,10 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   Vec3 q_upper;
   for (int i = 0; i < 3; ++i) q_upper(i) = quantization_step(y, std::min<std::size_t>(n, 257), i);
 
-  // Window variances by sliding sums in double, re-referenced every block of windows: within a
-  // block the data are centred on the block's first sample, so in a static stretch the sums
-  // stay at the noise level and the cancellation in S2 − S1²/w stays far below any noise floor;
-  // each block starts from an exact sum. The floor (scale, quantization) covers noise-free records.
+  // Window variances (WindowVariances): computed block by block where they are used, twice (for
+  // the noise floor's sub-sample, then for the classification), never stored for the whole record.
   const std::size_t nw = n - w + 1;
-  std::array<std::vector<double>, 3> var;
-  {
-    constexpr std::size_t kBlock = 64;
-    const double wd = static_cast<double>(w), inv_w = 1.0 / wd, inv_w1 = 1.0 / (wd - 1.0);
-    for (int i = 0; i < 3; ++i) var[i].resize(nw);
-    for (std::size_t k0 = 0; k0 < nw; k0 += kBlock) {
-      double c[3], s1[3] = {0.0, 0.0, 0.0}, s2[3] = {0.0, 0.0, 0.0};
-      for (int i = 0; i < 3; ++i) c[i] = y[3 * k0 + i];
-      for (std::size_t j = k0; j < k0 + w; ++j)
-        for (int i = 0; i < 3; ++i) {
-          const double d = y[3 * j + i] - c[i];
-          s1[i] += d;
-          s2[i] += d * d;
-        }
-      const std::size_t k1 = std::min(nw, k0 + kBlock);
-      for (std::size_t k = k0; k < k1; ++k) {
-        for (int i = 0; i < 3; ++i) {
-          if (k > k0) {
-            const double din = y[3 * (k + w - 1) + i] - c[i], dout = y[3 * (k - 1) + i] - c[i];
-            s1[i] += din - dout;
-            s2[i] += din * din - dout * dout;
-          }
-          var[i][k] = std::max(0.0, (s2[i] - s1[i] * s1[i] * inv_w) * inv_w1);
-        }
-      }
-    }
-  }
+  const WindowVariances variances(y, w, nw);
 
   // A window spanning a timestamp gap is never static. The largest sample step bounds every
   // window's span, so a record without gaps (the common case) skips the per-window test.
@@ -308,13 +327,11 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
     for (std::size_t j = 1; j < n; ++j) step = std::max(step, readings.t_ns[j] - readings.t_ns[j - 1]);
     dt_max_ns = static_cast<double>(step);
   }
-  std::vector<std::uint8_t> gap(nw, 0);
-  if (timed) {
-    const double max_span_ns = 1.5 * static_cast<double>(w - 1) * 1e9 / fs + 1e9 / fs;
-    if (static_cast<double>(w - 1) * dt_max_ns > max_span_ns)
-      for (std::size_t k = 0; k < nw; ++k)
-        gap[k] = static_cast<double>(readings.t_ns[k + w - 1] - readings.t_ns[k]) > max_span_ns;
-  }
+  const double max_span_ns = 1.5 * static_cast<double>(w - 1) * 1e9 / fs + 1e9 / fs;
+  const bool gap_test = timed && static_cast<double>(w - 1) * dt_max_ns > max_span_ns;
+  const auto gap = [&](std::size_t k) {
+    return gap_test && static_cast<double>(readings.t_ns[k + w - 1] - readings.t_ns[k]) > max_span_ns;
+  };
 
   // Noise floor: χ²-corrected 5 % quantile as the first guess, then the median of the windows
   // classified static (corrected by the χ² median), iterated to a fixed point. Overlapping
@@ -326,10 +343,13 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   const std::size_t stride = std::max<std::size_t>(1, w / 8);
   std::array<std::vector<double>, 3> sub;
   std::vector<std::uint8_t> sub_gap;
-  for (std::size_t k = 0; k < nw; k += stride) {
-    for (int i = 0; i < 3; ++i) sub[i].push_back(var[i][k]);
-    sub_gap.push_back(gap[k]);
-  }
+  for (int i = 0; i < 3; ++i) sub[i].reserve(nw / stride + 1);
+  sub_gap.reserve(nw / stride + 1);
+  variances.for_each([&](std::size_t k, const double var[3]) {
+    if (k % stride != 0) return;
+    for (int i = 0; i < 3; ++i) sub[i].push_back(var[i]);
+    sub_gap.push_back(gap(k));
+  });
   const std::size_t ns = sub_gap.size();
   // clipped[i][s]: sub-window s holds a sample clipped on axis i (empty: no axis ever clipped).
   std::array<std::vector<std::uint8_t>, 3> clipped;
@@ -391,9 +411,9 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   };
   std::size_t n_static = 0, run_begin = 0, run_end = 0;  // run_end == 0: no run open
   const Vec3 inv = sigma2.cwiseInverse() * dof1;
-  for (std::size_t k = 0; k < nw; ++k) {
-    const double st = var[0][k] * inv(0) + var[1][k] * inv(1) + var[2][k] * inv(2);
-    if (gap[k] || !(st < thr)) continue;
+  variances.for_each([&](std::size_t k, const double var[3]) {
+    const double st = var[0] * inv(0) + var[1] * inv(1) + var[2] * inv(2);
+    if (!(st < thr) || gap(k)) return;
     ++n_static;
     // Windows that share no sample do not join: every window across the boundary between them
     // is moving (a step in the readings, e.g. a knock or two poses with nothing between).
@@ -402,7 +422,7 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
       run_begin = k;
     }
     run_end = k + w;
-  }
+  });
   if (run_end != 0) close_run(run_begin, run_end);
   report.static_fraction = static_cast<double>(n_static) / static_cast<double>(nw);
 

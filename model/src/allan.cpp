@@ -3,55 +3,197 @@
 #include <Eigen/QR>
 #include <algorithm>
 #include <cmath>
+#include <exception>
 #include <string>
+#include <thread>
 
 #include "accelbench/model/types.hpp"
 
 namespace accelbench::model {
 
-AllanCurve allan_deviation(const double* y, std::size_t n, double rate_hz, int points_per_octave) {
+namespace {
+
+// Up to four series side by side (a triad's x, y, z; the fourth lane idle) in two SSE2
+// registers: each lane does the scalar arithmetic of one series, in the same order, so every
+// lane's bits are the scalar ones.
+typedef double Pair __attribute__((vector_size(16)));
+struct Lanes {
+  Pair lo, hi;  // lanes 0, 1 and 2, 3
+  double operator[](int i) const { return i < 2 ? lo[i] : hi[i - 2]; }
+};
+inline Lanes operator+(const Lanes& a, const Lanes& b) { return {a.lo + b.lo, a.hi + b.hi}; }
+inline Lanes operator-(const Lanes& a, const Lanes& b) { return {a.lo - b.lo, a.hi - b.hi}; }
+inline Lanes operator*(const Lanes& a, const Lanes& b) { return {a.lo * b.lo, a.hi * b.hi}; }
+inline Lanes operator*(double s, const Lanes& a) {
+  const Pair p = {s, s};
+  return {p * a.lo, p * a.hi};
+}
+inline Lanes operator/(const Lanes& a, double s) {
+  const Pair p = {s, s};
+  return {a.lo / p, a.hi / p};
+}
+constexpr Lanes kZero = {{0.0, 0.0}, {0.0, 0.0}};
+
+void check_allan_input(std::size_t n, double rate_hz, int points_per_octave) {
   if (!(rate_hz > 0.0) || !std::isfinite(rate_hz))
     throw Error("Allan deviation: sample rate " + std::to_string(rate_hz) + " Hz: expected > 0");
   if (n < 8) throw Error("Allan deviation: " + std::to_string(n) + " samples: expected at least 8");
   if (points_per_octave < 1)
     throw Error("Allan deviation: points_per_octave " + std::to_string(points_per_octave) +
                 ": expected >= 1");
-  // Cumulative sums of the mean-removed series: the mean cancels in the second difference,
-  // removing it keeps S small and the differences exact to rounding.
-  double mean = 0.0;
-  for (std::size_t k = 0; k < n; ++k) mean += y[k];
-  mean /= static_cast<double>(n);
-  std::vector<double> S(n + 1);
-  S[0] = 0.0;
-  for (std::size_t k = 0; k < n; ++k) S[k + 1] = S[k] + (y[k] - mean);
+}
 
-  AllanCurve c;
-  c.sample_rate_hz = rate_hz;
-  c.n = n;
+/// m = 2^(k/points_per_octave) rounded, distinct, 1 <= m <= n/4.
+std::vector<std::size_t> cluster_sizes(std::size_t n, int points_per_octave) {
+  std::vector<std::size_t> ms;
   const std::size_t m_max = n / 4;
-  std::size_t last = 0;
   for (int step = 0;; ++step) {
     const std::size_t m =
         static_cast<std::size_t>(std::llround(std::exp2(static_cast<double>(step) / points_per_octave)));
     if (m > m_max) break;
-    if (m == last) continue;
-    last = m;
-    const std::size_t terms = n - 2 * m + 1;
-    double acc = 0.0;
-    const double* s0 = S.data();
-    const double* s1 = S.data() + m;
-    const double* s2 = S.data() + 2 * m;
-    for (std::size_t j = 0; j < terms; ++j) {
-      const double d = s2[j] - 2.0 * s1[j] + s0[j];
-      acc += d * d;
+    if (!ms.empty() && m == ms.back()) continue;
+    ms.push_back(m);
+  }
+  return ms;
+}
+
+/// Σ_j (S_{j+2m} − 2 S_{j+m} + S_j)² for every m of ms, with S_j = Σ_{k<j} (y_k − ȳ) (one series
+/// a lane; sample(k) gives sample k's lanes). S is never stored whole (8 bytes a sample and
+/// series): it is rebuilt as it is needed by the same additions in the same order, so every S_j
+/// and every sum has the bits of the whole-array form. Terms go by tiles of kTile: S over
+/// [J, J + 3 kTile) serves every m <= kTile; a larger m carries S_{j+m} and S_{j+2m} along as two
+/// running sums, started from S kept every kCheck samples. Two threads take alternate m on
+/// long records.
+class ClusterSums {
+ public:
+  static constexpr std::size_t kTile = 8192, kCheck = 256;
+
+  template <class Sample>
+  ClusterSums(Sample sample, std::size_t n) : n_(n) {
+    Lanes sum = kZero;
+    for (std::size_t k = 0; k < n; ++k) sum = sum + sample(k);
+    mean_ = sum / static_cast<double>(n);
+    check_.resize(n / kCheck + 1);
+    Lanes s = kZero;
+    for (std::size_t k = 0; k < n; ++k) {
+      if (k % kCheck == 0) check_[k / kCheck] = s;
+      s = s + (sample(k) - mean_);
     }
-    const double dm = static_cast<double>(m);
-    c.m.push_back(m);
+    if (n % kCheck == 0) check_[n / kCheck] = s;
+  }
+
+  template <class Sample>
+  std::vector<Lanes> sums(Sample sample, const std::vector<std::size_t>& ms) const {
+    std::vector<Lanes> acc(ms.size(), kZero);
+    const auto work = [&](std::size_t first, std::size_t step) {
+      std::vector<Lanes> region(3 * kTile);
+      std::vector<Lanes> far1(ms.size()), far2(ms.size());  // S_{J+m}, S_{J+2m} of a large m
+      for (std::size_t i = first; i < ms.size(); i += step)
+        if (ms[i] > kTile) {
+          rebuild(sample, ms[i], 1, &far1[i]);
+          rebuild(sample, 2 * ms[i], 1, &far2[i]);
+        }
+      for (std::size_t J = 0; J + 2 * ms[first] <= n_; J += kTile) {
+        rebuild(sample, J, std::min(3 * kTile, n_ + 1 - J), region.data());
+        const Lanes* s0 = region.data();
+        for (std::size_t i = first; i < ms.size(); i += step) {
+          const std::size_t m = ms[i], terms = n_ - 2 * m + 1;
+          if (J >= terms) continue;
+          const std::size_t len = std::min(kTile, terms - J);
+          Lanes a = acc[i];
+          if (m <= kTile) {
+            const Lanes *s1 = s0 + m, *s2 = s0 + 2 * m;
+            for (std::size_t j = 0; j < len; ++j) {
+              const Lanes d = s2[j] - 2.0 * s1[j] + s0[j];
+              a = a + d * d;
+            }
+          } else {
+            Lanes p = far1[i], q = far2[i];
+            const std::size_t k1 = J + m, k2 = J + 2 * m;
+            for (std::size_t j = 0;; ++j) {
+              const Lanes d = q - 2.0 * p + s0[j];
+              a = a + d * d;
+              if (j + 1 == len) break;
+              p = p + (sample(k1 + j) - mean_);
+              q = q + (sample(k2 + j) - mean_);
+            }
+            if (J + len < terms) {  // on to the next tile (k2 + len - 1 < n)
+              p = p + (sample(k1 + len - 1) - mean_);
+              q = q + (sample(k2 + len - 1) - mean_);
+            }
+            far1[i] = p;
+            far2[i] = q;
+          }
+          acc[i] = a;
+        }
+      }
+    };
+    if (n_ >= kThreadSamples && ms.size() >= 2) {
+      std::exception_ptr failed;
+      std::thread other([&] {
+        try {
+          work(1, 2);
+        } catch (...) {
+          failed = std::current_exception();
+        }
+      });
+      try {
+        work(0, 2);
+      } catch (...) {
+        other.join();
+        throw;
+      }
+      other.join();
+      if (failed) std::rethrow_exception(failed);
+    } else {
+      work(0, 1);
+    }
+    return acc;
+  }
+
+ private:
+  static constexpr std::size_t kThreadSamples = std::size_t{1} << 20;
+
+  /// out[i] = S_{a+i}, i < len (a + len <= n + 1).
+  template <class Sample>
+  void rebuild(Sample sample, std::size_t a, std::size_t len, Lanes* out) const {
+    std::size_t k = a / kCheck * kCheck;
+    Lanes s = check_[a / kCheck];
+    for (; k < a; ++k) s = s + (sample(k) - mean_);
+    for (std::size_t i = 0; i < len; ++i) {
+      out[i] = s;
+      if (a + i < n_) s = s + (sample(a + i) - mean_);
+    }
+  }
+
+  std::size_t n_;
+  Lanes mean_;
+  std::vector<Lanes> check_;
+};
+
+AllanCurve curve_of(const std::vector<std::size_t>& ms, const std::vector<Lanes>& acc, int lane,
+                    std::size_t n, double rate_hz) {
+  AllanCurve c;
+  c.sample_rate_hz = rate_hz;
+  c.n = n;
+  for (std::size_t i = 0; i < ms.size(); ++i) {
+    const double dm = static_cast<double>(ms[i]);
+    const double terms = static_cast<double>(n - 2 * ms[i] + 1);
+    c.m.push_back(ms[i]);
     c.tau_s.push_back(dm / rate_hz);
-    c.adev.push_back(std::sqrt(acc / (2.0 * dm * dm * static_cast<double>(terms))));
+    c.adev.push_back(std::sqrt(acc[i][lane] / (2.0 * dm * dm * terms)));
     c.rel_error.push_back(1.0 / std::sqrt(2.0 * (static_cast<double>(n) / dm - 1.0)));
   }
   return c;
+}
+
+}  // namespace
+
+AllanCurve allan_deviation(const double* y, std::size_t n, double rate_hz, int points_per_octave) {
+  check_allan_input(n, rate_hz, points_per_octave);
+  const auto sample = [y](std::size_t k) { return Lanes{{y[k], 0.0}, {0.0, 0.0}}; };
+  const std::vector<std::size_t> ms = cluster_sizes(n, points_per_octave);
+  return curve_of(ms, ClusterSums(sample, n).sums(sample, ms), 0, n, rate_hz);
 }
 
 AllanCurve allan_deviation(const std::vector<double>& y, double rate_hz, int points_per_octave) {
@@ -59,12 +201,14 @@ AllanCurve allan_deviation(const std::vector<double>& y, double rate_hz, int poi
 }
 
 std::array<AllanCurve, 3> allan_deviation(const Readings& r, int points_per_octave) {
+  const std::size_t n = r.size();
+  check_allan_input(n, r.sample_rate_hz, points_per_octave);
+  const Vec3* y = r.y_mps2.data();
+  const auto sample = [y](std::size_t k) { return Lanes{{y[k](0), y[k](1)}, {y[k](2), 0.0}}; };
+  const std::vector<std::size_t> ms = cluster_sizes(n, points_per_octave);
+  const std::vector<Lanes> acc = ClusterSums(sample, n).sums(sample, ms);
   std::array<AllanCurve, 3> out;
-  std::vector<double> axis(r.size());
-  for (int i = 0; i < 3; ++i) {
-    for (std::size_t k = 0; k < r.size(); ++k) axis[k] = r.y_mps2[k](i);
-    out[static_cast<std::size_t>(i)] = allan_deviation(axis, r.sample_rate_hz, points_per_octave);
-  }
+  for (int i = 0; i < 3; ++i) out[static_cast<std::size_t>(i)] = curve_of(ms, acc, i, n, r.sample_rate_hz);
   return out;
 }
 

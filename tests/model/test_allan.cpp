@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
@@ -7,6 +8,7 @@
 
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/model/allan.hpp"
+#include "accelbench/model/rng.hpp"
 
 using namespace accelbench;
 using namespace accelbench::model;
@@ -170,5 +172,78 @@ TEST(Allan, PerAxisFromReadings) {
     const NoiseFit f = fit_noise(curves[static_cast<std::size_t>(i)]);
     ASSERT_TRUE(f.white_noise_density);
     EXPECT_NEAR(*f.white_noise_density / p.noise.noise_density_mps2_rthz(i), 1.0, 0.10);
+  }
+}
+
+namespace {
+
+// The defining formula over the whole array of cumulative sums (the header's equation as first
+// implemented): allan_deviation rebuilds S tile by tile instead and must match it to the bit.
+std::vector<double> whole_array_adev(const std::vector<double>& y, int points_per_octave) {
+  const std::size_t n = y.size();
+  double mean = 0.0;
+  for (std::size_t k = 0; k < n; ++k) mean += y[k];
+  mean /= static_cast<double>(n);
+  std::vector<double> S(n + 1);
+  S[0] = 0.0;
+  for (std::size_t k = 0; k < n; ++k) S[k + 1] = S[k] + (y[k] - mean);
+  std::vector<double> adev;
+  std::size_t last = 0;
+  for (int step = 0;; ++step) {
+    const auto m =
+        static_cast<std::size_t>(std::llround(std::exp2(static_cast<double>(step) / points_per_octave)));
+    if (m > n / 4) break;
+    if (m == last) continue;
+    last = m;
+    const std::size_t terms = n - 2 * m + 1;
+    double acc = 0.0;
+    for (std::size_t j = 0; j < terms; ++j) {
+      const double d = S[j + 2 * m] - 2.0 * S[j + m] + S[j];
+      acc += d * d;
+    }
+    const double dm = static_cast<double>(m);
+    adev.push_back(std::sqrt(acc / (2.0 * dm * dm * static_cast<double>(terms))));
+  }
+  return adev;
+}
+
+// White noise plus a slow drift (large cumulative sums, where a re-associated sum would differ).
+std::vector<double> drifting_series(std::size_t n, std::uint64_t seed) {
+  RandomStream rng(seed, 0, "allan-test");
+  std::vector<double> y(n);
+  for (std::size_t k = 0; k < n; ++k) y[k] = 9.80665 + 1e-6 * static_cast<double>(k) + 0.02 * rng.normal();
+  return y;
+}
+
+}  // namespace
+
+TEST(Allan, TiledSumsAreTheWholeArrayFormulaToTheBit) {
+  // n/4 above the tile (8192 terms): both the shared rebuild (m <= tile) and the far segments
+  // (m > tile, from checkpoints not on a tile boundary) are used; n not a multiple of either.
+  for (const std::size_t n : {std::size_t{8}, std::size_t{1001}, std::size_t{100'003}}) {
+    const std::vector<double> y = drifting_series(n, 11 + n);
+    const AllanCurve c = allan_deviation(y, 200.0, 4);
+    const std::vector<double> ref = whole_array_adev(y, 4);
+    ASSERT_EQ(c.adev.size(), ref.size()) << n << " samples";
+    for (std::size_t k = 0; k < ref.size(); ++k)
+      EXPECT_EQ(c.adev[k], ref[k]) << n << " samples, m = " << c.m[k];
+  }
+}
+
+TEST(ParallelDeterminism, AllanOfALongRecordIsTheWholeArrayFormulaPerAxis) {
+  // Past 2^20 samples two threads take alternate cluster sizes; each axis a lane of its own.
+  const std::size_t n = (std::size_t{1} << 20) + 77;
+  Readings r;
+  r.sample_rate_hz = 100.0;
+  std::array<std::vector<double>, 3> axis;
+  for (int i = 0; i < 3; ++i)
+    axis[static_cast<std::size_t>(i)] = drifting_series(n, 100 + static_cast<std::uint64_t>(i));
+  for (std::size_t k = 0; k < n; ++k) r.y_mps2.emplace_back(axis[0][k], axis[1][k], axis[2][k]);
+  const auto curves = allan_deviation(r, 2);
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::vector<double> ref = whole_array_adev(axis[i], 2);
+    ASSERT_EQ(curves[i].adev.size(), ref.size());
+    for (std::size_t k = 0; k < ref.size(); ++k)
+      EXPECT_EQ(curves[i].adev[k], ref[k]) << "axis " << i << ", m = " << curves[i].m[k];
   }
 }

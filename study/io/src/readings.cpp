@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "accelbench/study/sys/text.hpp"
+#include "readings_split.hpp"
 #include "text_input.hpp"
 
 namespace accelbench::study {
@@ -226,39 +228,73 @@ Recording read_recording(const std::string& path, DataFormat format, const ReadO
   rec.unit = opt.unit;
   ReadReport& rep = rec.report;
   model::Readings& r = rec.readings;
-  LineReader in(path);
+  const bool euroc = format == DataFormat::euroc;
+  ReadOptions o = opt;
+  o.keep_gyro = opt.keep_gyro && euroc;
+  // A long EuRoC file is read in two halves at once: the second on a thread of its own
+  // (detail::TailPart), appended after the first when it read cleanly and its first stamp
+  // follows the first half's last; else this thread reads it too, the one-thread way.
+  const std::uint64_t cut =
+      euroc && opt.two_thread_min_bytes > 0 ? detail::middle_line_start(path, opt.two_thread_min_bytes) : 0;
+  std::unique_ptr<detail::TailPart> tail;
+  if (cut > 0) tail = std::make_unique<detail::TailPart>(path, cut, o);
+  LineReader in(path, 0, cut > 0 ? cut : UINT64_MAX, 0);
   const std::size_t cap = in.estimated_lines();
   r.t_ns.reserve(cap);
   r.y_mps2.reserve(cap);
-  const bool euroc = format == DataFormat::euroc;
-  if (opt.keep_gyro && euroc) rec.gyro_radps.reserve(cap);
-  ReadOptions o = opt;
-  o.keep_gyro = opt.keep_gyro && euroc;
+  if (o.keep_gyro) rec.gyro_radps.reserve(cap);
   std::vector<std::string_view> f;
-  std::string_view line;
   std::size_t prev_line = 0;
-  while (in.next(line)) {
-    const std::string_view t = detail::trim(line);
-    if (t.empty() || comment_line(t, format)) continue;  // EuRoC: the header (and comments)
-    ++rep.data_lines;
-    if (r.t_ns.size() == r.t_ns.capacity()) {
-      // The first buffer's lines were shorter than the rest: grow to what the file holds at
-      // the density read so far, not by doubling (a double-size copy at the end of a long file).
-      const std::size_t more = in.estimated_rows(r.t_ns.size());
-      r.t_ns.reserve(more);
-      r.y_mps2.reserve(more);
-      if (o.keep_gyro) rec.gyro_radps.reserve(more);
+  const auto read_lines = [&](LineReader& lines) {
+    std::string_view line;
+    while (lines.next(line)) {
+      const std::string_view t = detail::trim(line);
+      if (t.empty() || comment_line(t, format)) continue;  // EuRoC: the header (and comments)
+      ++rep.data_lines;
+      if (r.t_ns.size() == r.t_ns.capacity()) {
+        // The first buffer's lines were shorter than the rest: grow to what the file holds at
+        // the density read so far, not by doubling (a double-size copy at the end of a long file).
+        const std::size_t more = lines.estimated_rows(r.t_ns.size());
+        r.t_ns.reserve(more);
+        r.y_mps2.reserve(more);
+        if (o.keep_gyro) rec.gyro_radps.reserve(more);
+      }
+      try {
+        if (euroc) {
+          std::int64_t t_ns = 0;
+          Vec3 w, a;
+          if (detail::euroc_fast_row(t, o, r.t_ns.empty() ? nullptr : &r.t_ns.back(), t_ns, w, a)) {
+            r.t_ns.push_back(t_ns);
+            r.y_mps2.push_back(a);
+            if (o.keep_gyro) rec.gyro_radps.push_back(w);
+            prev_line = lines.line_number();
+            ++rep.rows;
+            continue;
+          }
+        }
+        detail::split_fields(t, euroc, f);
+        if (euroc)
+          euroc_row(lines, f, o, rec, prev_line);
+        else
+          imutk_row(lines, f, o, rec, prev_line);
+        ++rep.rows;
+      } catch (const BadLine& b) {
+        if (!opt.skip_bad_lines) throw Error(b.message);
+        note_skip(rep, b.message);
+      }
     }
-    try {
-      detail::split_fields(t, euroc, f);
-      if (euroc)
-        euroc_row(in, f, o, rec, prev_line);
-      else
-        imutk_row(in, f, o, rec, prev_line);
-      ++rep.rows;
-    } catch (const BadLine& b) {
-      if (!opt.skip_bad_lines) throw Error(b.message);
-      note_skip(rep, b.message);
+  };
+  read_lines(in);
+  if (tail) {
+    if (tail->finish() &&
+        (tail->rows() == 0 || r.t_ns.empty() || opt.rate_hz > 0 || tail->first_t_ns() > r.t_ns.back())) {
+      rep.data_lines += tail->data_lines();
+      rep.rows += tail->rows();
+      tail->move_into(rec);
+    } else {
+      tail.reset();
+      LineReader rest(path, cut, UINT64_MAX, in.line_number());
+      read_lines(rest);
     }
   }
   if (r.size() == 0)

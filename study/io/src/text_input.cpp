@@ -35,19 +35,34 @@ constexpr std::size_t kBufferBytes = std::size_t{1} << 20;
 
 }  // namespace
 
-LineReader::LineReader(const std::string& path) : path_(path) {
-  fd_ = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd_ < 0) throw Error("cannot read '" + path + "': " + std::strerror(errno));
+LineReader::LineReader(const std::string& path) : path_(path) { open_at(0, UINT64_MAX); }
+
+LineReader::LineReader(const std::string& path, std::uint64_t begin, std::uint64_t end,
+                       std::size_t lines_before)
+    : path_(path), line_(lines_before) {
+  open_at(begin, end);
+}
+
+void LineReader::open_at(std::uint64_t begin, std::uint64_t end) {
+  fd_ = ::open(path_.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd_ < 0) throw Error("cannot read '" + path_ + "': " + std::strerror(errno));
   struct stat st {};
   if (::fstat(fd_, &st) != 0) {
     const int e = errno;
     ::close(fd_);
-    throw Error("cannot read '" + path + "': " + std::strerror(e));
+    throw Error("cannot read '" + path_ + "': " + std::strerror(e));
   }
   if (S_ISDIR(st.st_mode)) {
     ::close(fd_);
-    throw_directory(path);
+    throw_directory(path_);
   }
+  left_ = end == UINT64_MAX ? UINT64_MAX : end - begin;
+  if (begin > 0 && ::lseek(fd_, static_cast<off_t>(begin), SEEK_SET) < 0) {
+    const int e = errno;
+    ::close(fd_);
+    throw Error("cannot read '" + path_ + "': " + std::strerror(e));
+  }
+  consumed_ = begin;
   buf_.resize(kBufferBytes);
   try {
     fill();
@@ -56,7 +71,8 @@ LineReader::LineReader(const std::string& path) : path_(path) {
     throw;
   }
   // Skip a UTF-8 byte-order mark (spreadsheet exports write one).
-  if (end_ - begin_ >= 3 && std::memcmp(buf_.data() + begin_, "\xEF\xBB\xBF", 3) == 0) begin_ += 3;
+  if (begin == 0 && end_ - begin_ >= 3 && std::memcmp(buf_.data() + begin_, "\xEF\xBB\xBF", 3) == 0)
+    begin_ += 3;
   // The first buffer's mean line length scales the file size into a line count (5 % spare: the
   // vectors then rarely grow, and reserved pages that are never written cost no memory).
   const std::size_t first = end_ - begin_;
@@ -80,13 +96,19 @@ void LineReader::fill() {
     begin_ = 0;
   }
   while (!eof_ && end_ < buf_.size()) {
-    const ssize_t n = ::read(fd_, buf_.data() + end_, buf_.size() - end_);
+    const std::size_t want = static_cast<std::size_t>(std::min<std::uint64_t>(buf_.size() - end_, left_));
+    if (want == 0) {
+      eof_ = true;
+      break;
+    }
+    const ssize_t n = ::read(fd_, buf_.data() + end_, want);
     if (n < 0) {
       if (errno == EINTR) continue;
       throw Error("cannot read '" + path_ + "': " + std::strerror(errno));
     }
     if (n == 0) eof_ = true;
     end_ += static_cast<std::size_t>(n);
+    if (left_ != UINT64_MAX) left_ -= static_cast<std::uint64_t>(n);
   }
 }
 
@@ -128,6 +150,26 @@ std::size_t LineReader::estimated_rows(std::size_t rows) const {
   if (size_ == 0 || consumed_ == 0) return 2 * rows + 16;
   const double density = static_cast<double>(rows) / static_cast<double>(consumed_);
   return std::max(at_least, static_cast<std::size_t>(density * static_cast<double>(size_) * 1.05) + 16);
+}
+
+std::uint64_t middle_line_start(const std::string& path, std::uint64_t min_bytes) {
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return 0;
+  struct stat st {};
+  std::uint64_t cut = 0;
+  if (::fstat(fd, &st) == 0 && S_ISREG(st.st_mode) && static_cast<std::uint64_t>(st.st_size) >= min_bytes) {
+    const auto size = static_cast<std::uint64_t>(st.st_size);
+    std::vector<char> b(kMaxLineBytes);
+    const std::uint64_t mid = size / 2;
+    const ssize_t n = ::pread(fd, b.data(), b.size(), static_cast<off_t>(mid));
+    if (n > 0) {
+      const auto* nl = static_cast<const char*>(std::memchr(b.data(), '\n', static_cast<std::size_t>(n)));
+      if (nl && mid + static_cast<std::uint64_t>(nl - b.data()) + 1 < size)
+        cut = mid + static_cast<std::uint64_t>(nl - b.data()) + 1;
+    }
+  }
+  ::close(fd);
+  return cut;
 }
 
 std::string read_small_file(const std::string& path) {

@@ -23,6 +23,10 @@ inline constexpr std::size_t kMaxLineBytes = std::size_t{1} << 20;
 class LineReader {
  public:
   explicit LineReader(const std::string& path);
+  /// Bytes [begin, end) of the file only (begin at a line start; end past its last line's LF
+  /// or at the end of the file), the first line numbered lines_before + 1; no byte-order mark
+  /// is looked for unless begin is 0. Estimates are of the whole file.
+  LineReader(const std::string& path, std::uint64_t begin, std::uint64_t end, std::size_t lines_before);
   ~LineReader();
   LineReader(const LineReader&) = delete;
   LineReader& operator=(const LineReader&) = delete;
@@ -41,6 +45,7 @@ class LineReader {
   std::size_t estimated_rows(std::size_t rows) const;
 
  private:
+  void open_at(std::uint64_t begin, std::uint64_t end);
   void fill();
   std::string path_;
   int fd_ = -1;
@@ -51,7 +56,13 @@ class LineReader {
   std::size_t estimate_ = 0;
   std::uint64_t size_ = 0;      // of a regular file, else 0
   std::uint64_t consumed_ = 0;  // bytes before buf_[begin_]
+  std::uint64_t left_ = 0;      // bytes still to read from the file (UINT64_MAX: to its end)
 };
+
+/// Where a file of at least min_bytes may be cut in two for reading the halves apart: just past
+/// the first LF at or after its middle; 0 when it is shorter, not a regular file or unreadable,
+/// or has no LF within kMaxLineBytes of the middle.
+std::uint64_t middle_line_start(const std::string& path, std::uint64_t min_bytes);
 
 /// A small file whole (a result JSON, a YAML): LineReader's errors (missing, a directory).
 std::string read_small_file(const std::string& path);

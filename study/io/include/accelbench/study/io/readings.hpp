@@ -12,7 +12,8 @@
 //           the mean readings.
 //
 // Every reader streams: the file is read line by line through a fixed buffer straight into the
-// arrays (reserved from the file size), so memory is about the readings themselves. A UTF-8
+// arrays (reserved from the file size), so memory is about the readings themselves. A long EuRoC
+// file is read in two halves at once (ReadOptions::two_thread_min_bytes). A UTF-8
 // byte-order mark at the start of a file is skipped; CR LF line ends are accepted.
 //
 // Units of the acceleration columns (--units): mps2 (m/s², the default), g (× 9.80665 on
@@ -26,6 +27,7 @@
 // skip_bad_lines such lines are skipped instead and counted in ReadReport (the caller reports
 // the count). A directory, a missing file and a file that is not text are errors naming it.
 #include <cstddef>
+#include <cstdint>
 #include <string>
 #include <vector>
 
@@ -78,6 +80,9 @@ struct ReadOptions {
   /// static-interval detector, whose windows and gap test read the stamps.
   bool retime_bursty = false;
   bool keep_gyro = false;  ///< EuRoC: keep the gyro columns in Recording::gyro_radps
+  /// EuRoC files at least this long are read in two halves at once (two threads; the same
+  /// readings, messages and counts as one thread); 0: always one thread.
+  std::uint64_t two_thread_min_bytes = std::uint64_t{64} << 20;
 };
 /// ReadOptions for --units (parse_input_units) and --skip-bad-lines.
 ReadOptions read_options_for(const std::string& units, bool skip_bad_lines = false);
