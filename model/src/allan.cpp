@@ -66,7 +66,7 @@ std::vector<std::size_t> cluster_sizes(std::size_t n, int points_per_octave) {
 /// long records.
 class ClusterSums {
  public:
-  static constexpr std::size_t kTile = 8192, kCheck = 256;
+  static constexpr std::size_t kTile = 8192, kCheck = 256, kAhead = 64;
 
   template <class Sample>
   ClusterSums(Sample sample, std::size_t n) : n_(n) {
@@ -111,6 +111,9 @@ class ClusterSums {
             Lanes p = far1[i], q = far2[i];
             const std::size_t k1 = J + m, k2 = J + 2 * m;
             for (std::size_t j = 0;; ++j) {
+              // The far stream is new to the cache at every tile, and its tile is too short for
+              // the hardware prefetcher to ramp up.
+              sample.prefetch(k2 + j + kAhead);
               const Lanes d = q - 2.0 * p + s0[j];
               a = a + d * d;
               if (j + 1 == len) break;
@@ -171,6 +174,25 @@ class ClusterSums {
   std::vector<Lanes> check_;
 };
 
+/// Sample k of one series in lane 0; prefetch(k) asks for it early (k past the end is ignored).
+struct SeriesSamples {
+  const double* y;
+  std::size_t n;
+  Lanes operator()(std::size_t k) const { return Lanes{{y[k], 0.0}, {0.0, 0.0}}; }
+  void prefetch(std::size_t k) const {
+    if (k < n) __builtin_prefetch(y + k);
+  }
+};
+/// Sample k of a triad, x, y, z in lanes 0, 1, 2.
+struct TriadSamples {
+  const Vec3* y;
+  std::size_t n;
+  Lanes operator()(std::size_t k) const { return Lanes{{y[k](0), y[k](1)}, {y[k](2), 0.0}}; }
+  void prefetch(std::size_t k) const {
+    if (k < n) __builtin_prefetch(y[k].data());
+  }
+};
+
 AllanCurve curve_of(const std::vector<std::size_t>& ms, const std::vector<Lanes>& acc, int lane,
                     std::size_t n, double rate_hz) {
   AllanCurve c;
@@ -191,7 +213,7 @@ AllanCurve curve_of(const std::vector<std::size_t>& ms, const std::vector<Lanes>
 
 AllanCurve allan_deviation(const double* y, std::size_t n, double rate_hz, int points_per_octave) {
   check_allan_input(n, rate_hz, points_per_octave);
-  const auto sample = [y](std::size_t k) { return Lanes{{y[k], 0.0}, {0.0, 0.0}}; };
+  const SeriesSamples sample{y, n};
   const std::vector<std::size_t> ms = cluster_sizes(n, points_per_octave);
   return curve_of(ms, ClusterSums(sample, n).sums(sample, ms), 0, n, rate_hz);
 }
@@ -204,7 +226,7 @@ std::array<AllanCurve, 3> allan_deviation(const Readings& r, int points_per_octa
   const std::size_t n = r.size();
   check_allan_input(n, r.sample_rate_hz, points_per_octave);
   const Vec3* y = r.y_mps2.data();
-  const auto sample = [y](std::size_t k) { return Lanes{{y[k](0), y[k](1)}, {y[k](2), 0.0}}; };
+  const TriadSamples sample{y, n};
   const std::vector<std::size_t> ms = cluster_sizes(n, points_per_octave);
   const std::vector<Lanes> acc = ClusterSums(sample, n).sums(sample, ms);
   std::array<AllanCurve, 3> out;
