@@ -1,10 +1,10 @@
 #include "readings_split.hpp"
 
+#include <sys/mman.h>
+
 #include <charconv>
 #include <cmath>
-#ifdef __GLIBC__
-#include <malloc.h>
-#endif
+#include <new>
 
 #include "text_input.hpp"
 
@@ -113,11 +113,21 @@ void TailPart::move_into(Recording& rec) {
   }
   blocks_.clear();
   rows_ = 0;
-#ifdef __GLIBC__
-  // Blocks below malloc's mmap threshold were freed into this thread's heap, where they stay
-  // resident until trimmed: give them back before the caller allocates more.
-  malloc_trim(0);
-#endif
 }
+
+template <class T>
+T* TailPart::Pages<T>::allocate(std::size_t n) {
+  void* p = ::mmap(nullptr, n * sizeof(T), PROT_READ | PROT_WRITE, MAP_PRIVATE | MAP_ANONYMOUS, -1, 0);
+  if (p == MAP_FAILED) throw std::bad_alloc();
+  return static_cast<T*>(p);
+}
+
+template <class T>
+void TailPart::Pages<T>::deallocate(T* p, std::size_t n) {
+  ::munmap(p, n * sizeof(T));
+}
+
+template struct TailPart::Pages<std::int64_t>;
+template struct TailPart::Pages<Vec3>;
 
 }  // namespace accelbench::study::detail

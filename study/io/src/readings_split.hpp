@@ -42,9 +42,22 @@ class TailPart {
   void move_into(Recording& rec);
 
  private:
+  /// Pages straight from mmap, back to the system at once when freed (malloc would keep blocks
+  /// below its mmap threshold in this thread's heap, resident while the copy grows the arrays).
+  template <class T>
+  struct Pages {
+    using value_type = T;
+    Pages() = default;
+    template <class U>
+    Pages(const Pages<U>&) {}
+    T* allocate(std::size_t n);
+    void deallocate(T* p, std::size_t n);
+    bool operator==(const Pages&) const { return true; }
+    bool operator!=(const Pages&) const { return false; }
+  };
   struct Block {
-    std::vector<std::int64_t> t;
-    std::vector<Vec3> y, gyro;
+    std::vector<std::int64_t, Pages<std::int64_t>> t;
+    std::vector<Vec3, Pages<Vec3>> y, gyro;
   };
   void run();
   std::string path_;
