@@ -49,8 +49,9 @@ struct Outcome {
 };
 
 Outcome read_with(const std::string& path, std::uint64_t two_thread_min_bytes, bool skip,
-                  bool keep_gyro = true) {
+                  bool keep_gyro = true, double rate_hz = 0.0) {
   ReadOptions o;
+  o.rate_hz = rate_hz;
   o.two_thread_min_bytes = two_thread_min_bytes;
   o.skip_bad_lines = skip;
   o.keep_gyro = keep_gyro;
@@ -138,6 +139,12 @@ TEST(ParallelRead, BadLinesAroundTheCutGiveTheOneThreadMessagesAndCounts) {
       for (const bool skip : {false, true}) {
         const std::string what = fmt::format("bad line {} at cut {:+}, skip {}", b, at, skip);
         const Outcome one = read_with(p, 0, skip), two = read_with(p, 1, skip);
+        if (b == 2) {  // --rate: stamps may go back, on either side of the cut
+          const Outcome r1 = read_with(p, 0, skip, true, 200.0), r2 = read_with(p, 1, skip, true, 200.0);
+          EXPECT_EQ(r1.error, "") << what;
+          EXPECT_EQ(r1.rec.readings.size(), n) << what;
+          expect_same(r1, r2, what + ", --rate");
+        }
         if (b < 4) {
           if (skip) {
             EXPECT_EQ(one.rec.report.skipped, 1u) << what;
