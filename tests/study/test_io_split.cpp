@@ -111,41 +111,50 @@ TEST(ParallelRead, BadLinesAroundTheCutGiveTheOneThreadMessagesAndCounts) {
   for (auto& l : good) l = padded(l);
   const std::size_t header = std::string(kEurocHeader).size() + 1, size = header + n * (width + 1);
   const std::size_t cut_line = (size / 2 - header + width) / (width + 1);  // index of the line after the cut
+  // {} is the line's own stamp (so only the named fault is one), {2} that of two rows before.
   const std::vector<std::string> bad = {
-      "1403636579758555392,0.1,0.2,x,9.8,0.1,0.2",     // not a number (gyro)
-      "1403636579758555392,0.1,0.2,0.3,9.8,0.1",       // six fields
-      "",                                              // stamp goes back (set below)
-      "1403636579758555392,0.1,0.2,0.3,inf,0.1,0.2",   // not finite
-      "# a comment",                                   // skipped, not bad
-      "",                                              // blank
-      "+1403636579758555392,0.1,0.2,0.3,9.8,0.1,0.2",  // valid, read by the general path only
+      "{},0.1,0.2,x,9.8,0.1,0.2",      // not a number (gyro)
+      "{},0.1,0.2,0.3,9.8,0.1",        // six fields
+      "{2},0.1,0.2,0.3,9.8,0.1,0.2",   // stamp goes back (after the cut: the joining test)
+      "{},0.1,0.2,0.3,inf,0.1,0.2",    // not finite
+      "# a comment",                   // skipped, not bad
+      "",                              // blank
+      "+{},0.1,0.2,0.3,9.8,0.1,0.2",   // valid, read by the general path only
+      "{},0.1,0.2,1e999,9.8,0.1,0.2",  // gyro out of range
+      "{},0.1,0.2,0.3,9.8,0.1,0.2 3",  // a blank inside a field
   };
   std::size_t cases = 0;
   for (std::size_t b = 0; b < bad.size(); ++b)
     for (int at = -3; at <= 3; ++at) {
       std::vector<std::string> lines = good;
       const auto k = static_cast<std::size_t>(static_cast<int>(cut_line) + at);
-      lines[k] = padded(bad[b]);
-      // the stamp of two rows before; on the line after the cut only the joining test sees it
-      if (b == 2)
-        lines[k] = padded(
-            fmt::format("{},0.1,0.2,0.3,9.8,0.1,0.2", 1'403'636'579'758'555'392LL + 5'000'000LL * (k - 2)));
-      if (b == 6)
-        lines[k] =
-            padded(fmt::format("+{},0.1,0.2,0.3,9.8,0.1,0.2", 1'403'636'579'758'555'392LL + 5'000'000LL * k));
+      const auto stamp = [](std::size_t row) {
+        return 1'403'636'579'758'555'392LL + 5'000'000LL * static_cast<long long>(row);
+      };
+      std::string line = bad[b];
+      for (const auto& [key, value] :
+           {std::pair<std::string, long long>{"{2}", stamp(k - 2)}, {"{}", stamp(k)}})
+        if (const auto at_key = line.find(key); at_key != std::string::npos)
+          line.replace(at_key, key.size(), std::to_string(value));
+      lines[k] = padded(line);
       const std::string p = (d / fmt::format("bad_{}_{}.csv", b, at + 3)).string();
       write_file_atomic(p, text_of(lines));
       ASSERT_EQ(fs::file_size(p), size);
       for (const bool skip : {false, true}) {
         const std::string what = fmt::format("bad line {} at cut {:+}, skip {}", b, at, skip);
         const Outcome one = read_with(p, 0, skip), two = read_with(p, 1, skip);
+        // gyro columns not kept: only checked (a faster path of its own), as strictly
+        const Outcome one_ng = read_with(p, 0, skip, false);
+        expect_same(one_ng, read_with(p, 1, skip, false), what + ", no gyro");
+        EXPECT_EQ(one_ng.error, one.error) << what;
+        EXPECT_EQ(one_ng.rec.report.first_skipped, one.rec.report.first_skipped) << what;
         if (b == 2) {  // --rate: stamps may go back, on either side of the cut
           const Outcome r1 = read_with(p, 0, skip, true, 200.0), r2 = read_with(p, 1, skip, true, 200.0);
           EXPECT_EQ(r1.error, "") << what;
           EXPECT_EQ(r1.rec.readings.size(), n) << what;
           expect_same(r1, r2, what + ", --rate");
         }
-        if (b < 4) {
+        if (b < 4 || b > 6) {
           if (skip) {
             EXPECT_EQ(one.rec.report.skipped, 1u) << what;
           } else {

@@ -34,12 +34,38 @@ bool euroc_fast_row(std::string_view t, const ReadOptions& opt, const std::int64
     p = res.ptr;
     return true;
   };
+  // A gyro value not kept is only checked: a plain decimal ('-', digits, '.' and digits, 'e' and
+  // at most two digits), at most 100 digits, is one from_chars reads as a finite number within
+  // 1e±199, so it is not converted; anything else is converted after all (or left to the
+  // general path).
+  const auto plain = [&] {
+    const char* q = p;
+    if (q != end && *q == '-') ++q;
+    const char* const digits = q;
+    while (q != end && *q >= '0' && *q <= '9') ++q;
+    if (q == digits) return false;
+    if (q != end && *q == '.') {
+      const char* const frac = ++q;
+      while (q != end && *q >= '0' && *q <= '9') ++q;
+      if (q == frac) return false;
+    }
+    if (q - digits > 101) return false;
+    if (q != end && (*q == 'e' || *q == 'E')) {
+      ++q;
+      if (q != end && (*q == '+' || *q == '-')) ++q;
+      const char* const exp = q;
+      while (q != end && *q >= '0' && *q <= '9') ++q;
+      if (q == exp || q - exp > 2) return false;
+    }
+    p = q;
+    return true;
+  };
   blanks();
   const auto ts = std::from_chars(p, end, t_ns, 10);
   if (ts.ec != std::errc() || ts.ptr == p) return false;
   p = ts.ptr;
   for (Eigen::Index i = 0; i < 3; ++i)
-    if (!comma() || !number(w(i))) return false;
+    if (!comma() || !((!opt.keep_gyro && plain()) || number(w(i)))) return false;
   for (Eigen::Index i = 0; i < 3; ++i) {
     if (!comma() || !number(a(i))) return false;
     a(i) *= opt.unit_mps2;
