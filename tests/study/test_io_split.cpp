@@ -96,6 +96,18 @@ TEST(ParallelRead, CleanFileGivesTheOneThreadReadings) {
   ASSERT_EQ(one.rec.readings.size(), 5000u);
   expect_same(one, two, "clean file");
   expect_same(read_with(p, 0, false, false), read_with(p, 1, false, false), "clean file, no gyro");
+  // CR LF line ends: the cut is past an LF, the CR stays with the first half's last line.
+  std::string crlf;
+  for (const char c : text_of(good_lines(5000))) {
+    if (c == '\n') crlf += '\r';
+    crlf += c;
+  }
+  const std::string q = (d / "crlf.csv").string();
+  write_file_atomic(q, crlf);
+  const Outcome one_crlf = read_with(q, 0, false);
+  ASSERT_EQ(one_crlf.error, "");
+  expect_same(one_crlf, read_with(q, 1, false), "CR LF");
+  EXPECT_EQ(one_crlf.rec.readings.t_ns, one.rec.readings.t_ns);
 }
 
 TEST(ParallelRead, BadLinesAroundTheCutGiveTheOneThreadMessagesAndCounts) {
