@@ -7,6 +7,7 @@
 #include <memory>
 
 #include "accelbench/study/engine/simulate_output.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "commands.hpp"
 #include "output_flags.hpp"
 
@@ -22,8 +23,8 @@ int run_simulate(SimulateOptions o) {
   o.req.force = o.flags.force;
   o.req.max_memory = o.flags.max_memory;
   const study::SimulateSummary s = study::write_simulation(o.req);
-  fmt::print("simulated {} (trial {}, seed {}): {} poses, {} samples at {} Hz over {:.1f} s\n", s.name,
-             s.trial, s.seed, s.poses, s.samples, s.sample_rate_hz, s.duration_s);
+  fmt::print("simulated {} (trial {}, seed {}): {} poses, {} samples at {} Hz over {:.1f} s\n",
+             study::printable(s.name), s.trial, s.seed, s.poses, s.samples, s.sample_rate_hz, s.duration_s);
   fmt::print("wrote {}/: imu.csv truth.csv injected.yaml schedule.csv scenario.json{}\n", s.out_dir,
              s.plotted ? " readings.png readings.svg" : "");
   if (!s.plotted) fmt::print(stderr, "accelbench simulate: no plot: {}\n", s.plot_message);

@@ -1,4 +1,4 @@
-// docs/security-outputs.md end to end, through the built CLI run by argv: every command with
+// docs/security.md (output directories) end to end, through the built CLI run by argv: every command with
 // hostile names (spaces, quotes, a newline, `../`, $(...) and backticks) in its paths and in the
 // scenario leaves everything outside its --out as it was; two runs into one --out; a failed run
 // into an interrupted study; --force and stale figures; simulate killed mid-way; apply onto its
@@ -212,10 +212,18 @@ TEST(HostileNames, Regress) {
                 {Bench::real(out), Bench::real(base)});
   // comparing, without --out: a temporary directory of its own, outside this tree, removed after
   b.expect_only({"regress", b.scenario_plain_name.string(), "--baseline", base}, {});
-  // a scenario name with '/' would write outside --out: refused, nothing written
+  // a scenario name with '/' and '..': its study directory is a safe name directly inside --out
+  const std::string out2 = out + "2";
   b.expect_only(
-      {"regress", b.scenario.string(), "--baseline", base, "--update", "--trials", "2", "--out", out + "2"},
-      {}, 1);
+      {"regress", b.scenario.string(), "--baseline", base, "--update", "--trials", "2", "--out", out2},
+      {Bench::real(out2), Bench::real(base)});
+  std::vector<std::string> dirs;
+  for (const auto& e : fs::directory_iterator(Bench::real(out2)))
+    if (e.is_directory()) dirs.push_back(e.path().filename().string());
+  ASSERT_EQ(dirs.size(), 1u);
+  EXPECT_EQ(dirs[0].find('/'), std::string::npos);
+  EXPECT_EQ(dirs[0].rfind("evil", 0), 0u) << dirs[0];
+  EXPECT_TRUE(fs::exists(Bench::real(out2) / dirs[0] / "summary.json"));
 }
 
 TEST(HostileNames, Merge) {
@@ -237,11 +245,18 @@ TEST(HostileNames, Slurm) {
   const Bench b("h_slurm");
   // #SBATCH lines take no whitespace or quotes: the rest of the hostile set
   const std::string out = (b.root / "in" / ".." / "slurm$(touch${IFS}PWNED)`touch${IFS}PWNED2`;x").string();
-  b.expect_only({"slurm", b.scenario.string(), "--shards", "2", "--trials", "4", "--out", out},
+  // the scenario's path goes into the scripts' bodies, quoted: every hostile byte but a control
+  // character (a control character in any Slurm value is refused: the last case)
+  const fs::path scenario = b.root / "in" / "s we'ird \"q\" $(touch PWNED) `touch PWNED2` ;x" / "s.yaml";
+  fs::create_directories(scenario.parent_path());
+  fs::copy_file(b.scenario, scenario);
+  b.expect_only({"slurm", scenario.string(), "--shards", "2", "--trials", "4", "--out", out},
                 {Bench::real(out)});
   EXPECT_TRUE(fs::exists(Bench::real(out) / "slurm" / "array.sbatch"));
   // the full hostile name: refused by name, nothing written
-  b.expect_only({"slurm", b.scenario.string(), "--shards", "2", "--out", b.out("slurm")}, {}, 1);
+  b.expect_only({"slurm", scenario.string(), "--shards", "2", "--out", b.out("slurm")}, {}, 1);
+  // a newline in the scenario's path: refused, nothing written
+  b.expect_only({"slurm", b.scenario.string(), "--shards", "2", "--trials", "4", "--out", out + "2"}, {}, 1);
 }
 
 // ---- one --out, one process -------------------------------------------------------------------

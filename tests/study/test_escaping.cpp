@@ -21,8 +21,10 @@
 #include "accelbench/study/engine/registry.hpp"
 #include "accelbench/study/io/calibration_report.hpp"
 #include "accelbench/study/io/result.hpp"
+#include "accelbench/study/io/trials_csv.hpp"
 #include "accelbench/study/plot/plot.hpp"
 #include "accelbench/study/scale/slurm.hpp"
+#include "accelbench/study/scale/sweep.hpp"
 #include "accelbench/study/scenario/draws.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/quote.hpp"
@@ -273,6 +275,148 @@ TEST(StudyPlots, MethodNamedByHostileTextWritesOnlyInsideTheOutputDirectory) {
     const auto rel = fs::relative(e.path(), d.path).string();
     EXPECT_TRUE(rel == "a" || rel == "a/b" || rel.rfind("a/b/out", 0) == 0) << rel;
   }
+}
+
+// ---- CSV -------------------------------------------------------------------------------------
+
+// A CSV row split as a spreadsheet or Python's csv module splits it (RFC 4180 quotes).
+std::vector<std::string> rfc4180_fields(const std::string& line) {
+  std::vector<std::string> out(1);
+  bool inq = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char c = line[i];
+    if (inq && c == '"' && i + 1 < line.size() && line[i + 1] == '"') {
+      out.back() += '"';
+      ++i;
+    } else if (c == '"') {
+      inq = !inq;
+    } else if (c == ',' && !inq) {
+      out.emplace_back();
+    } else {
+      out.back() += c;
+    }
+  }
+  return out;
+}
+
+TEST(CsvField, OneFieldNoFormulaAndReadsBack) {
+  for (const std::string& t : hostile_strings("/nonexistent/CANARY")) {
+    const std::string f = csv_field(t);
+    EXPECT_EQ(f.find_first_of("\r\n"), std::string::npos) << printable(t);
+    const auto fields = rfc4180_fields("x," + f + ",y");
+    ASSERT_EQ(fields.size(), 3u) << printable(t) << " -> " << printable(f);
+    // What a spreadsheet sees never starts a formula.
+    if (!fields[1].empty()) {
+      EXPECT_EQ(std::string("=+-@\t\r").find(fields[1][0]), std::string::npos) << printable(t);
+    }
+    if (t.find_first_of("\r\n") == std::string::npos) {
+      EXPECT_EQ(csv_text(fields[1]), t) << printable(t);
+    }
+  }
+  EXPECT_EQ(csv_field("=HYPERLINK(\"http://x\")"), "\"'=HYPERLINK(\"\"http://x\"\")\"");
+  EXPECT_EQ(csv_field("+1"), "'+1");
+  EXPECT_EQ(csv_field("'quoted"), "''quoted");
+  EXPECT_EQ(csv_text("''quoted"), "'quoted");
+  EXPECT_EQ(csv_field("known_pose"), "known_pose");
+}
+
+TEST(CsvField, TrialsCsvNamesAndReasonsReadBackThroughTheReader) {
+  ScratchDir d("csv-trials");
+  const std::vector<std::string> names = {"=cmd|' /C calc'!A0", "-2+3", "@SUM(A1)", "'lead", "a,b", "q\"q"};
+  TrialResult t;
+  t.trial = 0;
+  for (const auto& n : names) {
+    MethodResult ok;
+    ok.method = n;
+    ok.ok = true;
+    ParamResult p;
+    p.name = n;
+    p.estimate = 1.5;
+    ok.params.push_back(p);
+    t.methods.push_back(ok);
+    MethodResult failed;
+    failed.method = n + "!";
+    failed.reason = n;
+    t.methods.push_back(failed);
+  }
+  const fs::path path = d.path / "trials.csv";
+  {
+    std::ofstream out(path);
+    out << kTrialsCsvHeader << "\n" << format_trial_rows(t);
+  }
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  while (std::getline(in, line)) {
+    const auto f = rfc4180_fields(line);
+    ASSERT_EQ(f.size(), 11u) << line;
+    for (std::size_t i : {1u, 2u, 10u})
+      if (!f[i].empty()) {
+        EXPECT_EQ(std::string("=+-@").find(f[i][0]), std::string::npos) << line;
+      }
+  }
+  std::vector<TrialResult> back;
+  read_trials_csv(path.string(), [&](const TrialResult& r) { back.push_back(r); });
+  ASSERT_EQ(back.size(), 1u);
+  ASSERT_EQ(back[0].methods.size(), t.methods.size());
+  for (std::size_t i = 0; i < t.methods.size(); ++i) {
+    EXPECT_EQ(back[0].methods[i].method, t.methods[i].method);
+    EXPECT_EQ(back[0].methods[i].reason, t.methods[i].reason);
+    if (t.methods[i].ok) {
+      EXPECT_EQ(back[0].methods[i].params.at(0).name, t.methods[i].params[0].name);
+    }
+  }
+}
+
+TEST(CsvField, SweepCsvKeepsAHostileMethodNameInOneField) {
+  ScratchDir d("csv-sweep");
+  const std::string name = "=1+1,\"x\"\nnext";
+  Registry reg;
+  reg.add(std::make_shared<NamedEstimator>(name));
+  SweepOptions o;
+  o.scenario_path = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/six_position.yaml";
+  o.axes = {parse_vary("sensor.noise.noise_density_ug_rthz=250:500:2")};
+  o.trials = 2;
+  o.methods = {"known_pose", name};
+  o.registry = &reg;
+  o.out_dir = (d.path / "out").string();
+  const auto r = run_sweep(o);
+  ASSERT_TRUE(r.complete);
+  std::ifstream in(r.csv_path);
+  std::string line;
+  std::getline(in, line);
+  const std::size_t width = rfc4180_fields(line).size();
+  int hostile_rows = 0;
+  while (std::getline(in, line)) {
+    const auto f = rfc4180_fields(line);
+    ASSERT_EQ(f.size(), width) << line;
+    if (f[2] != "known_pose") {
+      EXPECT_EQ(f[2], "'=1+1,\"x\" next") << line;
+      ++hostile_rows;
+    }
+  }
+  EXPECT_EQ(hostile_rows, 2 * 3);  // two points, three parameters
+}
+
+TEST(SummaryTable, NamesAndReasonsReachTheTerminalWithoutControlBytes) {
+  const std::string esc = "\x1b]0;title\x07\x1b[2J\r";
+  nlohmann::ordered_json s;
+  s["scenario_name"] = "scen" + esc;
+  s["seed"] = 1;
+  s["trials"] = 2;
+  s["complete"] = true;
+  nlohmann::ordered_json m;
+  m["trials"] = 2;
+  m["failures"] = 1;
+  m["failure_reasons"] = {{"why" + esc, 1}};
+  m["failure_examples"] = {{"why" + esc, "example" + esc}};
+  m["parameters"] = {{"b0" + esc, {{"rmse", 1.0}}}};
+  s["methods"] = {{"meth" + esc, m}};
+  const std::string table = format_summary_table(s);
+  for (char c : table)
+    EXPECT_FALSE(static_cast<unsigned char>(c) < 0x20 && c != '\n') << "control byte " << int(c);
+  EXPECT_THAT(table, HasSubstr("meth\\x1B]0;title\\x07\\x1B[2J\\r"));
+  EXPECT_THAT(table, HasSubstr("scen\\x1B"));
 }
 
 // ---- YAML ------------------------------------------------------------------------------------

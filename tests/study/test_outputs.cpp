@@ -1,4 +1,4 @@
-// The data-safety guarantees of docs/security-outputs.md at library level: output directories as
+// The data-safety guarantees of docs/security.md (output directories) at library level: output directories as
 // transactions (lock, contents, staging), output files, memory limits, honest summaries, messages.
 #include <fcntl.h>
 #include <gmock/gmock.h>

@@ -11,6 +11,7 @@
 #include <fstream>
 
 #include "accelbench/model/types.hpp"
+#include "accelbench/study/sys/quote.hpp"
 
 namespace accelbench::study {
 
@@ -24,23 +25,6 @@ nlohmann::ordered_json json_number(double v) {
   if (!std::isfinite(v)) return nullptr;
   return v;
 }
-
-namespace {
-
-std::string csv_field(const std::string& s) {
-  bool quote = false;
-  for (char c : s)
-    if (c == ',' || c == '"' || c == '\n' || c == '\r') quote = true;
-  if (!quote) return s;
-  std::string q = "\"";
-  for (char c : s) {
-    if (c == '"') q += '"';
-    q += (c == '\n' || c == '\r') ? ' ' : c;
-  }
-  return q + "\"";
-}
-
-}  // namespace
 
 std::string format_trial_rows(const TrialResult& t) {
   std::string out;
@@ -161,12 +145,12 @@ std::uint64_t read_trials_csv(const std::string& path,
       cur.trial = trial;
       have = true;
     }
-    const std::string& method = f[1];
+    const std::string method = csv_text(f[1]);
     if (f[3] == "failed") {
       MethodResult m;
       m.method = method;
       m.ok = false;
-      m.reason = f[10];
+      m.reason = csv_text(f[10]);
       cur.methods.push_back(std::move(m));
       continue;
     }
@@ -179,7 +163,7 @@ std::uint64_t read_trials_csv(const std::string& path,
       cur.methods.push_back(std::move(m));
     }
     ParamResult p;
-    p.name = f[2];
+    p.name = csv_text(f[2]);
     p.truth = parse_num(f[4], where);
     p.estimate = parse_num(f[5], where);
     p.std_error = parse_num(f[6], where);

@@ -119,7 +119,7 @@ SweepResult run_sweep(const SweepOptions& o) {
   res.points = grid.size();
   res.csv_path = (fs::path(o.out_dir) / "sweep.csv").string();
   std::string csv = "point";
-  for (const auto& a : o.axes) csv += "," + a.key;
+  for (const auto& a : o.axes) csv += "," + csv_field(a.key);
   csv +=
       ",method,parameter,group,trials,failures,truth_mean,mean_error,sd_error,rmse,crlb_sd,efficiency,"
       "coverage95\n";
@@ -181,8 +181,9 @@ SweepResult run_sweep(const SweepOptions& o) {
       for (const auto& [p, pj] : mj.at("parameters").items()) {
         csv += fmt::format("{}", k);
         for (double v : pt.values) csv += "," + format_double(v);
-        csv += fmt::format(",{},{},{},{},{}", m, p, calib::parameter_group(p),
-                           mj.at("trials").get<std::uint64_t>(), mj.at("failures").get<std::uint64_t>());
+        csv +=
+            fmt::format(",{},{},{},{},{}", csv_field(m), csv_field(p), csv_field(calib::parameter_group(p)),
+                        mj.at("trials").get<std::uint64_t>(), mj.at("failures").get<std::uint64_t>());
         for (const char* key :
              {"truth_mean", "mean_error", "sd_error", "rmse", "crlb_sd", "efficiency", "coverage95"})
           csv += "," + format_double(num(pj, key));

@@ -275,6 +275,24 @@ std::string file_name_component(std::string_view text) {
   return base + fmt::format("-{:08x}", static_cast<std::uint32_t>(fnv1a64(text) ^ (fnv1a64(text) >> 32)));
 }
 
+std::string csv_field(std::string_view text) {
+  std::string s;
+  if (!text.empty() && std::string_view("=+-@\t\r'").find(text.front()) != std::string_view::npos) s = "'";
+  s += text;
+  if (s.find_first_of(",\"\n\r") == std::string::npos) return s;
+  std::string q = "\"";
+  for (char c : s) {
+    if (c == '"') q += '"';
+    q += (c == '\n' || c == '\r') ? ' ' : c;
+  }
+  return q + "\"";
+}
+
+std::string csv_text(std::string_view field) {
+  if (!field.empty() && field.front() == '\'') field.remove_prefix(1);
+  return std::string(field);
+}
+
 std::string printable(std::string_view text) {
   std::string out;
   for (std::size_t i = 0; i < text.size();) {

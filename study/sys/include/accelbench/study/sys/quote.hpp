@@ -11,6 +11,7 @@
 //   a YAML scalar (injected.yaml, Kalibr)     yaml_scalar
 //   a line comment (#) of any of them         comment_text
 //   one component of a file name              file_name_component
+//   a text field of a CSV file                 csv_field (csv_text reads it back)
 //   an error message naming such a string     printable
 //
 // docs/security.md says what each guarantees and which test holds it.
@@ -77,6 +78,15 @@ std::string comment_text(std::string_view text);
 /// texts give different components (an unchanged text never has the hashed form's suffix;
 /// two hashed ones differ unless their 32-bit hash tags collide).
 std::string file_name_component(std::string_view text);
+
+/// text as one field of a CSV row (trials.csv, sweep.csv): as it is when it holds no ',', '"',
+/// CR or LF; otherwise in double quotes with '"' doubled and CR, LF as spaces (a row stays one
+/// line). Text that a spreadsheet would evaluate as a formula (first byte = + - @, tab or CR)
+/// gets a leading apostrophe, and so does text that starts with one, so csv_text can strip it
+/// again: csv_text(unquoted csv_field(t)) == t for every t without CR or LF.
+std::string csv_field(std::string_view text);
+/// The text of a CSV field already unquoted by the row splitter: one leading apostrophe removed.
+std::string csv_text(std::string_view field);
 
 /// text for an error message: printable bytes and valid UTF-8 as they are, \\ for a backslash,
 /// \n \t \r, and \xNN for every other control byte and every byte that is not UTF-8.
