@@ -1,12 +1,19 @@
 // accelbench calibrate --data FILE [--format euroc|imutk|table] [--units mps2|g|counts] [--method M ...|all]
-//                      [--schedule SCHEDULE.csv|SCENARIO.yaml] [--set k=v ...] [--rate HZ] [--keep-stamps]
-//                      [--no-plots] --out DIR
-// Detects static intervals, runs the methods, writes DIR/<method>.json (+ <method>.imu.yaml and
-// <method>.imu_tk.calib for a triad correction), DIR/calibration.json (what ran, what failed and
-// why) and DIR/intervals.png/svg (unless --no-plots); prints the clock of the file's stamps and a
-// table with the injected value where known (injected.yaml beside the data, or --injected).
+//                      [--schedule SCHEDULE.csv|SCENARIO.yaml|faces] [--set k=v ...] [--rate HZ]
+//                      [--keep-stamps]
+//                      [--robust huber|cauchy] [--robust-scale SIGMA] [--exclude-flagged] [--no-plots] --out
+//                      DIR
+// Detects static intervals, runs the methods (default: the orientation-free model ladder, and
+// with known poses every known-pose method the data support as well), writes DIR/<method>.json
+// (+ <method>.imu.yaml and <method>.imu_tk.calib for a triad correction), DIR/calibration.json
+// (what ran, what failed and why, the primary result, its residual table, leave-one-out and
+// verdict) and DIR/intervals.* and residuals.* (unless --no-plots); prints the clock of the
+// file's stamps, a table per method with the injected value where known (injected.yaml beside
+// the data, or --injected), the primary result's residual table and the verdict.
 #include <fmt/core.h>
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
 #include <memory>
 
@@ -17,6 +24,7 @@
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/writers.hpp"  // also sim::simulate (a scenario's nominal plan), via sim/rig.hpp
 #include "accelbench/study/plot/plot.hpp"
+#include "accelbench/study/plot/study_plots.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/quote.hpp"
@@ -36,6 +44,9 @@ struct CalibrateOptions {
   std::vector<std::string> sets;
   double gravity_mps2 = 0.0;
   double window_s = 0.0, min_interval_s = 0.0, trim_s = -1.0, threshold_factor = -1.0;
+  std::string robust = "none";
+  double robust_scale_sigma = 3.0;
+  bool exclude_flagged = false;
   OutputFlags flags;
   bool no_plots = false;
 };
@@ -47,7 +58,7 @@ bool is_yaml(const std::string& p) {
 
 void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, int axis,
                  study::ReadingsUnit unit) {
-  fmt::print("  {:<14} {:>16} {:>13} {:<14}{}\n", "parameter", "estimate", "std error", "unit",
+  fmt::print("  {:<14} {:>16} {:>13} {:<14}{}\n", "parameter", "estimate", study::std_error_header(e), "unit",
              truth ? fmt::format(" {:>16} {:>8}", "injected", "z") : "");
   for (const study::ParameterRow& r : study::parameter_rows(e, truth, axis, unit)) {
     std::string extra;
@@ -59,7 +70,9 @@ void print_table(const calib::Estimate& e, const study::InjectedTruth* truth, in
   }
   fmt::print("  residual rms {:.4g} {}, {} intervals, condition number {:.3g}\n", e.residual_rms_mps2,
              study::unit_label(unit), e.intervals.size(), e.observability.condition_number);
-  for (const auto& n : e.notes) fmt::print("  note: {}\n", n);
+  for (const auto& n : e.notes)
+    if (!(e.model_selection && n.rfind("rung ", 0) == 0)) fmt::print("  note: {}\n", n);  // rungs below
+  fmt::print("{}", study::fit_quality_text(e));
 }
 
 void plot_intervals(const model::Readings& r, const std::vector<calib::StaticInterval>& iv,
@@ -80,13 +93,17 @@ int run_calibrate(const CalibrateOptions& o) {
   const study::InputUnits units = o.in.input_units();
   const study::DataFormat format = o.in.resolved_format();
   study::PipelineConfig cfg;
-  cfg.methods = o.methods.empty() ? std::vector<std::string>{"all"} : o.methods;
+  cfg.methods = o.methods;
   bool explicit_methods = !o.methods.empty() && !(o.methods.size() == 1 && o.methods[0] == "all");
 
-  // Nominal poses: a schedule file, or a scenario (whose nominal plan is simulated).
+  // Nominal poses: the six faces matched by direction, a schedule file, or a scenario (whose
+  // nominal plan is simulated).
   std::vector<calib::NominalWindow> windows;
   std::optional<study::Scenario> scenario;
-  if (!o.schedule.empty()) {
+  if (o.schedule == "faces") {
+    if (!o.sets.empty()) throw Error("--set needs a scenario (--schedule SCENARIO.yaml)");
+    cfg.faces = true;
+  } else if (!o.schedule.empty()) {
     if (is_yaml(o.schedule)) {
       scenario = study::load_scenario(o.schedule, o.sets);
       cfg = [&] {
@@ -108,6 +125,21 @@ int run_calibrate(const CalibrateOptions& o) {
   if (o.min_interval_s > 0) cfg.detector.min_interval_s = o.min_interval_s;
   if (o.trim_s >= 0) cfg.detector.trim_s = o.trim_s;
   if (o.threshold_factor >= 0) cfg.detector.threshold_factor = o.threshold_factor;
+  cfg.robust_loss = o.robust == "huber"    ? calib::RobustLoss::huber
+                    : o.robust == "cauchy" ? calib::RobustLoss::cauchy
+                                           : calib::RobustLoss::none;
+  if (!(o.robust_scale_sigma > 0) || !std::isfinite(o.robust_scale_sigma))
+    throw Error("--robust-scale: must be a positive number of noise sd (got " +
+                fmt::format("{}", o.robust_scale_sigma) + ")");
+  cfg.robust_scale_sigma = o.robust_scale_sigma;
+  cfg.exclude_flagged = o.exclude_flagged;
+  // Default methods: the model ladder always (the richest orientation-free model the data
+  // determine); with known poses also every known-pose method the data support.
+  const auto default_methods = [&](bool poses_known) {
+    if (cfg.methods.empty())
+      cfg.methods = poses_known ? std::vector<std::string>{"all", "orientation_free_ladder"}
+                                : std::vector<std::string>{"orientation_free_ladder"};
+  };
 
   study::ReadReport rep;
   study::PipelineResult res;
@@ -122,7 +154,11 @@ int run_calibrate(const CalibrateOptions& o) {
     if (o.in.rate_hz > 0) throw Error("--rate re-times a time series; " + o.in.data + " is a pose table");
     const study::PoseTable tab = study::read_pose_table(o.in.data, ropt, &rep);
     cfg.noise_from_residuals = !(tab.has_sd && tab.has_samples);
-    res = study::run_pipeline_table(study::observations_of(tab), cfg);
+    const std::vector<calib::PoseObservation> obs = study::observations_of(tab);
+    default_methods(cfg.faces || (!obs.empty() && std::all_of(obs.begin(), obs.end(), [](const auto& p) {
+                      return p.up_B.has_value();
+                    })));
+    res = study::run_pipeline_table(obs, cfg);
     fmt::print("{}: {} poses (pose table{})\n", o.in.data, tab.size(),
                cfg.noise_from_residuals ? ", noise from the residuals" : "");
   } else {
@@ -133,11 +169,17 @@ int run_calibrate(const CalibrateOptions& o) {
     print_clock("calibrate", rec);
     readings = std::move(rec.readings);
     src.sample_rate_hz = readings.sample_rate_hz;
+    default_methods(cfg.faces || !windows.empty());
     res = study::run_pipeline(readings, windows.empty() ? nullptr : &windows, cfg);
     fmt::print("{}: {} samples at {:.6g} Hz, {} static intervals{}\n", o.in.data, readings.size(),
                readings.sample_rate_hz, res.intervals.size(),
-               windows.empty() ? " (poses unknown)" : fmt::format(", {} nominal poses", windows.size()));
+               cfg.faces         ? " (poses: the six faces, by direction)"
+               : windows.empty() ? " (poses unknown)"
+                                 : fmt::format(", {} nominal poses", windows.size()));
   }
+  if (res.faces) fmt::print("{}", study::faces_text(*res.faces));
+  if (!res.faces_failure.empty())
+    fmt::print(stderr, "accelbench calibrate: --schedule faces: {}\n", res.faces_failure);
   print_skipped(o.in.data, rep);
   if (!res.detect_failure.empty())
     fmt::print(stderr, "accelbench calibrate: static-interval detection failed: {}\n", res.detect_failure);
@@ -153,7 +195,7 @@ int run_calibrate(const CalibrateOptions& o) {
   const study::OutputDir out_dir =
       open_output_dir(o.flags, o.out, study::calibrate_outputs(), {o.in.data, o.schedule, inj_path});
   study::CalibrationRun summary{
-      o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true, {}};
+      o.in.data, src.format, res.intervals.size(), res.detect_failure, {}, units.unit, true, {}, {}, {}, {}};
   int ok = 0, failed_explicit = 0;
   if (res.outcomes.empty())
     throw Error("no calibration method supports these data" +
@@ -186,13 +228,34 @@ int run_calibrate(const CalibrateOptions& o) {
       if (explicit_methods) ++failed_explicit;
     }
   }
+  // The primary result and its check: residual table, leave-one-out, verdict.
+  std::vector<const calib::Estimate*> estimates;
+  for (const auto& oc : res.outcomes) estimates.push_back(oc.ok() ? &*oc.estimate : nullptr);
+  summary.primary = study::choose_primary(estimates);
+  std::optional<study::CheckReport> check;
+  if (summary.primary->index >= 0) {
+    const study::MethodOutcome& po = res.outcomes[static_cast<std::size_t>(summary.primary->index)];
+    fmt::print("\nprimary result: {}\n", summary.primary->reason);
+    if (po.input && po.estimate->linear) {
+      check = study::check_report(*po.estimate, *po.input, po.interval_of_pose, units.unit);
+      summary.check = &*check;
+      fmt::print("\nper-interval check of {} (norm error of each interval mean in noise sd):\n{}", po.method,
+                 study::residual_table_text(*check));
+    }
+  }
+  if (res.faces) summary.faces = &*res.faces;
   study::write_file_atomic((fs::path(o.out) / "calibration.json").string(),
                            study::calibration_json(summary).dump(2) + "\n");
+  const std::string data_name = study::gnuplot_enhanced_escape(fs::path(o.in.data).filename().string());
   if (format != study::DataFormat::table && readings.size() > 0 && !o.no_plots)
     plot_intervals(readings, res.intervals, (fs::path(o.out) / "intervals").string(),
-                   study::gnuplot_enhanced_escape(fs::path(o.in.data).filename().string()) +
-                       ": readings and detected static intervals (shaded)",
-                   units.unit);
+                   data_name + ": readings and detected static intervals (shaded)", units.unit);
+  if (check && !o.no_plots) {
+    const auto r = study::plot::render(study::residuals_figure(*check, data_name + ": residuals per pose"),
+                                       (fs::path(o.out) / "residuals").string());
+    if (!r.rendered) fmt::print(stderr, "accelbench calibrate: no plot: {}\n", r.message);
+  }
+  if (check) fmt::print("\nverdict: {}\n", check->verdict.text);
   if (ok == 0) throw Error("every method failed (see above)");
   return failed_explicit > 0 ? kExitFailure : kExitOk;
 }
@@ -207,9 +270,18 @@ void register_calibrate(CLI::App& app, Runner& run) {
       ->required();
   o->in.add_options(sub, false, true);
   sub->add_option("--method,-m", o->methods,
-                  "method(s) to run, or all (default all: every method the data support)");
+                  "method(s) to run, or all (every method of calib::method_names() the data support); "
+                  "default: orientation_free_ladder, and with known poses all as well");
   sub->add_option("--schedule,-s", o->schedule,
-                  "nominal poses: schedule.csv (from simulate) or a scenario YAML");
+                  "nominal poses: schedule.csv (from simulate), a scenario YAML, or faces (the six "
+                  "+-axis faces matched to the intervals by direction; a file named faces: ./faces)");
+  sub->add_option("--robust", o->robust,
+                  "robust loss on each pose's residual: none, huber or cauchy (default none)")
+      ->check(CLI::IsMember({"none", "huber", "cauchy"}));
+  sub->add_option("--robust-scale", o->robust_scale_sigma,
+                  "scale of the robust loss in noise sd of the pose mean (default 3)");
+  sub->add_flag("--exclude-flagged", o->exclude_flagged,
+                "re-fit without the intervals the diagnostics flag (one at a time, reported)");
   sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")
       ->expected(1)
       ->take_all();
@@ -221,7 +293,8 @@ void register_calibrate(CLI::App& app, Runner& run) {
   sub->add_option("--min-interval-s", o->min_interval_s, "shortest static interval kept");
   sub->add_option("--trim-s", o->trim_s, "cut from both ends of each interval");
   sub->add_option("--threshold-factor", o->threshold_factor, "detector threshold factor (0 = automatic)");
-  sub->add_flag("--no-plots", o->no_plots, "do not write the intervals figure (intervals.dat/.gp/.png/.svg)");
+  sub->add_flag("--no-plots", o->no_plots,
+                "do not write the figures (intervals.* and residuals*: .dat/.gp/.png/.svg)");
   add_output_flags(sub, o->flags);
   sub->callback([&run, o] { run = [o] { return run_calibrate(*o); }; });
 }

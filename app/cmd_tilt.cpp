@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <memory>
 
+#include "accelbench/calib/calibrate.hpp"
 #include "accelbench/study/io/outputs.hpp"
 #include "accelbench/study/io/result.hpp"
 #include "accelbench/study/io/tilt_report.hpp"  // also calib::detect_static, via calib/intervals.hpp
@@ -75,10 +76,11 @@ int run_tilt(const TiltOptions& o) {
         "note: the raw roll and pitch are of the readings in counts, ADC offset included: only the "
         "calibrated "
         "ones are tilts\n");
-  if (cal.method == "orientation_free")
+  if (!calib::needs_known_poses(cal.method))
     fmt::print(
-        "note: orientation_free calibrates in the triad's own frame; its tilt is relative to that frame, not "
-        "the body's\n");
+        "note: {} calibrates in the triad's own frame; its tilt is relative to that frame, not "
+        "the body's\n",
+        cal.method);
   if (!o.out.empty()) {
     const study::OutputDir out_dir =
         open_output_dir(o.flags, o.out, study::tilt_outputs(), {o.in.data, o.calib, truth_path});

@@ -7,6 +7,7 @@ calib::CalibInput make_calib_input(const TrialContext& ctx, bool known_poses) {
   in.intervals = ctx.intervals;
   in.gravity_mps2 = ctx.gravity_mps2;
   in.pose_sd_rad = ctx.pose_sd_rad;
+  in.diagnostics = false;  // a trial needs the estimate alone; the checks cost as much as the fit
   in.poses = known_poses ? calib::observations(ctx.intervals, ctx.association, ctx.windows)
                          : calib::observations(ctx.intervals);
   return in;

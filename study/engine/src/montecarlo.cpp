@@ -461,6 +461,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
     s.builtin.push_back(!registered && n.rfind("external:", 0) != 0);
   }
   s.pipeline = pipeline_config(s.scenario);
+  s.pipeline.diagnostics = false;  // trials need the estimate alone (the checks cost as much as the fit)
   s.pipeline.methods.clear();
   for (std::size_t i = 0; i < s.estimators.size(); ++i)
     if (s.builtin[i]) s.pipeline.methods.push_back(s.method_names[i]);

@@ -59,8 +59,6 @@ const MethodOutcome* PipelineResult::find(const std::string& method) const {
 
 namespace {
 
-bool needs_no_poses(const std::string& method) { return method == "orientation_free"; }
-
 /// A timestamp gap longer than a dwell that covers (part of) a pose's window: that pose was
 /// not recorded, so the association of intervals with poses cannot be trusted.
 std::string gap_failure(const model::Readings& r, const std::vector<calib::NominalWindow>& windows) {
@@ -86,13 +84,24 @@ std::string gap_failure(const model::Readings& r, const std::vector<calib::Nomin
   return "";
 }
 
-/// Inputs shared by the methods: one with nominal directions (when known), one without.
+/// Inputs shared by the methods: one with nominal directions (when known), one without, and
+/// for faces one with each face's repeats pooled (the closed forms).
 struct Inputs {
-  calib::CalibInput with_poses;
-  calib::CalibInput without_poses;
+  using Ptr = std::shared_ptr<calib::CalibInput>;
+  Ptr with_poses = std::make_shared<calib::CalibInput>();
+  Ptr without_poses = std::make_shared<calib::CalibInput>();
+  Ptr pooled;  ///< faces only
+  std::vector<std::size_t> interval_of_pose_with, interval_of_pose_without;
   bool have_poses = false;
-  const calib::CalibInput& for_method(const std::string& m) const {
-    return (needs_no_poses(m) || !have_poses) ? without_poses : with_poses;
+  bool closed_form(const std::string& m) const { return m == "two_point" || m == "planar_four"; }
+  const Ptr& for_method(const std::string& m) const {
+    if (!calib::needs_known_poses(m) || !have_poses) return without_poses;
+    return pooled && closed_form(m) ? pooled : with_poses;
+  }
+  const std::vector<std::size_t>& interval_of_pose(const std::string& m) const {
+    static const std::vector<std::size_t> none;
+    const Ptr& p = for_method(m);
+    return p == without_poses ? interval_of_pose_without : p == with_poses ? interval_of_pose_with : none;
   }
 };
 
@@ -101,6 +110,10 @@ void base(calib::CalibInput& in, const PipelineConfig& c) {
   in.noise_from_residuals = c.noise_from_residuals;
   in.axis = c.two_point_axis;
   in.pose_sd_rad = c.pose_sd_rad;
+  in.robust_loss = c.robust_loss;
+  in.robust_scale_sigma = c.robust_scale_sigma;
+  in.exclude_flagged = c.exclude_flagged;
+  in.diagnostics = c.diagnostics;
 }
 
 void run_methods(const Inputs& inputs, const model::Readings* readings, const PipelineConfig& c,
@@ -110,7 +123,7 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
     if (m == "all") {
       for (const auto& b : calib::method_names())
         if (std::find(methods.begin(), methods.end(), b) == methods.end() &&
-            calib::supports(b, inputs.for_method(b)))
+            calib::supports(b, *inputs.for_method(b)))
           methods.push_back(b);
     } else if (std::find(methods.begin(), methods.end(), m) == methods.end()) {
       methods.push_back(m);
@@ -123,14 +136,18 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
     try {
       if (!res.detect_failure.empty()) {
         o.failure = "static-interval detection failed: " + res.detect_failure;
+      } else if (!res.faces_failure.empty() && calib::needs_known_poses(m)) {
+        o.failure = "faces not assigned: " + res.faces_failure;
       } else if (m.rfind("external:", 0) == 0) {
         if (!c.external)
           o.failure = m + ": external estimators run only inside a study (accelbench run)";
         else
-          o.estimate = c.external(m, inputs.for_method(m), readings);
+          o.estimate = c.external(m, *inputs.for_method(m), readings);
       } else {
-        o.estimate = calib::estimate(m, inputs.for_method(m));
+        o.estimate = calib::estimate(m, *inputs.for_method(m));
       }
+      o.input = inputs.for_method(m);
+      o.interval_of_pose = inputs.interval_of_pose(m);
     } catch (const std::bad_alloc&) {
       throw;  // out of memory is the run's failure, not the method's
     } catch (const std::exception& e) {
@@ -147,8 +164,8 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
                             const PipelineConfig& c) {
   PipelineResult res;
   Inputs in;
-  base(in.with_poses, c);
-  base(in.without_poses, c);
+  base(*in.with_poses, c);
+  base(*in.without_poses, c);
   try {
     res.intervals = calib::detect_static(readings, c.detector);
   } catch (const std::bad_alloc&) {
@@ -157,15 +174,35 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
     res.detect_failure = e.what();
   }
   if (res.detect_failure.empty()) {
-    in.without_poses.intervals = res.intervals;
-    in.without_poses.poses = calib::observations(res.intervals);
+    in.without_poses->intervals = res.intervals;
+    in.without_poses->poses = calib::observations(res.intervals);
+    for (std::size_t i = 0; i < res.intervals.size(); ++i) in.interval_of_pose_without.push_back(i);
     if (windows && !windows->empty()) res.detect_failure = gap_failure(readings, *windows);
   }
   if (res.detect_failure.empty()) {
-    if (windows && !windows->empty()) {
+    if (c.faces) {
+      try {
+        calib::FaceOptions fo;
+        fo.drop_far = true;  // listed in faces.unassigned, never silently
+        res.faces = calib::assign_faces(res.intervals, fo);
+        in.with_poses->intervals = res.intervals;
+        in.with_poses->poses = res.faces->poses;
+        in.interval_of_pose_with = res.faces->interval_of_pose;
+        in.pooled = std::make_shared<calib::CalibInput>(*in.with_poses);
+        in.pooled->poses = calib::merge_repeats(*res.faces);
+        in.have_poses = true;
+      } catch (const std::bad_alloc&) {
+        throw;
+      } catch (const std::exception& e) {  // the known-pose methods fail with it; the rest stands
+        res.faces_failure = e.what();
+      }
+    } else if (windows && !windows->empty()) {
       res.association = calib::associate(res.intervals, *windows);
-      in.with_poses.intervals = res.intervals;
-      in.with_poses.poses = calib::observations(res.intervals, res.association, *windows);
+      in.with_poses->intervals = res.intervals;
+      in.with_poses->poses = calib::observations(res.intervals, res.association, *windows);
+      for (std::size_t p = 0; p < windows->size() && p < res.association.interval_of_pose.size(); ++p)
+        if (res.association.interval_of_pose[p] >= 0)
+          in.interval_of_pose_with.push_back(static_cast<std::size_t>(res.association.interval_of_pose[p]));
       in.have_poses = true;
     }
   }
@@ -176,13 +213,30 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
 PipelineResult run_pipeline_table(const std::vector<calib::PoseObservation>& poses, const PipelineConfig& c) {
   PipelineResult res;
   Inputs in;
-  base(in.with_poses, c);
-  base(in.without_poses, c);
-  in.with_poses.poses = poses;
+  base(*in.with_poses, c);
+  base(*in.without_poses, c);
+  in.with_poses->poses = poses;
   in.have_poses = std::all_of(poses.begin(), poses.end(),
                               [](const calib::PoseObservation& p) { return p.up_B.has_value(); });
-  in.without_poses.poses = poses;
-  for (auto& p : in.without_poses.poses) p.up_B.reset();
+  if (c.faces) {
+    try {
+      calib::FaceOptions fo;
+      fo.drop_far = true;
+      res.faces = calib::assign_faces(poses, fo);
+      in.with_poses->poses = res.faces->poses;
+      in.interval_of_pose_with = res.faces->interval_of_pose;
+      in.pooled = std::make_shared<calib::CalibInput>(*in.with_poses);
+      in.pooled->poses = calib::merge_repeats(*res.faces);
+      in.have_poses = true;
+    } catch (const std::bad_alloc&) {
+      throw;
+    } catch (const std::exception& e) {
+      res.faces_failure = e.what();
+      in.have_poses = false;
+    }
+  }
+  in.without_poses->poses = poses;
+  for (auto& p : in.without_poses->poses) p.up_B.reset();
   run_methods(in, nullptr, c, res);
   return res;
 }

@@ -1,5 +1,6 @@
 #include "accelbench/study/engine/registry.hpp"
 
+#include "accelbench/calib/calibrate.hpp"
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/engine/external_estimator.hpp"
 
@@ -11,7 +12,7 @@ class Builtin final : public Estimator {
  public:
   explicit Builtin(std::string name) : name_(std::move(name)) {}
   std::string name() const override { return name_; }
-  bool known_poses() const override { return name_ != "orientation_free"; }
+  bool known_poses() const override { return calib::needs_known_poses(name_); }
   calib::Estimate estimate(const calib::CalibInput& input) const override {
     return calib::estimate(name_, input);
   }

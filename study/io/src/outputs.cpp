@@ -72,10 +72,14 @@ const OutputKind& simulate_outputs() {
 
 const OutputKind& calibrate_outputs() {
   static const OutputKind k = [] {
-    OutputKind o{"calibrate", std::vector<std::string>{"calibration.json"} + figure("intervals"), {}, false};
-    for (const auto& m : calib::method_names()) {
+    OutputKind o{"calibrate",
+                 std::vector<std::string>{"calibration.json"} + figure("intervals") + figure("residuals"),
+                 {},
+                 false};
+    for (const auto& m : calib::extended_method_names()) {
       o.outputs.push_back(result_file_name(m));
       o.outputs.push_back(kalibr_file_name(m));
+      o.outputs.push_back(imu_tk_file_name(m));
     }
     return o;
   }();

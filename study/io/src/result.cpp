@@ -9,6 +9,7 @@
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/calib/parameters.hpp"
 #include "accelbench/model/misalignment.hpp"
+#include "accelbench/study/io/calibration_check.hpp"
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
@@ -164,9 +165,19 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
     cov.push_back(row);
   }
   j["covariance"] = {{"order", e.names}, {"matrix", cov}};
+  // The covariance scaled by chi2/dof beside it; "fit_quality.primary_covariance" says which to quote.
+  if (e.covariance_scaled.rows() == e.values.size() && e.values.size() > 0) {
+    json cs = json::array();
+    for (Eigen::Index r = 0; r < e.covariance_scaled.rows(); ++r) {
+      json row = json::array();
+      for (Eigen::Index c = 0; c < e.covariance_scaled.cols(); ++c) row.push_back(e.covariance_scaled(r, c));
+      cs.push_back(row);
+    }
+    j["covariance_scaled"] = {{"order", e.names}, {"matrix", cs}};
+  }
   if (e.linear) {
     j["linear"] = {{"M", mat_json(e.linear->M)}, {"bias", vec_json(e.linear->b_mps2)}};
-    if (e.method == "orientation_free")
+    if (!calib::needs_known_poses(e.method))
       j["linear"]["frame"] =
           "the triad's own frame (z along sensor z, y in the sensor y-z plane), not the body frame";
   }
@@ -181,6 +192,7 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
   j["residual_rms"] = e.residual_rms_mps2;
   j["chi2"] = e.chi2;
   j["dof"] = e.dof;
+  j["fit_quality"] = fit_quality_json(e);
   j["iterations"] = e.iterations;
   j["observability"] = {{"ok", e.observability.ok},
                         {"undetermined", e.observability.undetermined},
@@ -219,8 +231,8 @@ std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz, ReadingsUn
   } else {
     s += "# C_i_b = accelerometers.C_i_b (body -> IMU), accelbench's M = M C_i_b. SI units.\n";
   }
-  if (e.method == "orientation_free")
-    s += "# orientation_free: C_i_b is the triad's own frame, not a body mounting.\n";
+  if (!calib::needs_known_poses(e.method))
+    s += "# " + e.method + ": C_i_b is the triad's own frame, not a body mounting.\n";
   // Keys not estimated are left out (not .nan, not 0): Kalibr stops and asks for a missing key,
   // while a 0 random walk or noise density would be taken as measured.
   s += "# Not estimated, so left out: accelerometer_random_walk (a static calibration does not see it; "

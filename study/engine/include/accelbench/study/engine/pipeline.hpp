@@ -4,17 +4,22 @@
 //   readings ─► calib::detect_static ─► intervals ─► calib::associate (with nominal windows)
 //            ─► per method: CalibInput ─► calib::estimate(method, input) ─► Estimate | failure
 //
-// Known-pose methods get the associated intervals with their nominal up_B; orientation_free
-// gets every detected interval without directions (the poses are unknown to it). A failing
+// Known-pose methods (calib::needs_known_poses) get the associated intervals with their nominal
+// up_B; the orientation-free family gets every detected interval without directions (the poses
+// are unknown to it). With faces, the nominal poses are the six ±axis faces matched to the
+// intervals by direction (calib::assign_faces: any order, repeats allowed; the closed forms
+// two_point and planar_four get each face's repeats pooled, calib::merge_repeats). A failing
 // method (unsupported input, unobservable, failed solve) is recorded with its reason and never
 // stops the others; a detector failure fails every method with the detector's reason.
 // No I/O, no global state: safe to call from several threads at once.
 #include <functional>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
 
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/calib/faces.hpp"
 #include "accelbench/model/readings.hpp"
 #include "accelbench/study/scenario/scenario.hpp"
 
@@ -29,6 +34,15 @@ struct PipelineConfig {
   double pose_sd_rad = 0.0;           ///< pose_refine prior (scenario's positioning error)
   bool noise_from_residuals = false;  ///< for tables without sd and n
   int two_point_axis = -1;
+  /// Nominal poses from the readings: the six ±axis faces (calib::assign_faces, far intervals
+  /// left out and listed in PipelineResult::faces), instead of windows.
+  bool faces = false;
+  /// CalibInput's disturbed-pose handling and diagnostics (a Monte Carlo study turns the
+  /// diagnostics off: they cost about as much as the fit and its trials need the estimate alone).
+  calib::RobustLoss robust_loss = calib::RobustLoss::none;
+  double robust_scale_sigma = 3.0;
+  bool exclude_flagged = false;
+  bool diagnostics = true;
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>
@@ -48,12 +62,18 @@ struct MethodOutcome {
   std::string method;
   std::optional<calib::Estimate> estimate;  ///< set on success
   std::string failure;                      ///< the reason, when estimate is empty
+  /// What the method was given (leave-one-out and the verdict re-use it) and, per pose of it,
+  /// the detected interval it came from (empty for a table: pose k is row k).
+  std::shared_ptr<const calib::CalibInput> input;
+  std::vector<std::size_t> interval_of_pose;
   bool ok() const { return estimate.has_value(); }
 };
 
 struct PipelineResult {
   std::vector<calib::StaticInterval> intervals;
-  calib::Association association;       ///< empty without nominal windows
+  calib::Association association;              ///< empty without nominal windows
+  std::optional<calib::FaceAssignment> faces;  ///< with PipelineConfig::faces
+  std::string faces_failure;            ///< why the faces could not be assigned (known-pose methods fail)
   std::string detect_failure;           ///< non-empty when detection failed
   std::vector<MethodOutcome> outcomes;  ///< one per method run, in order
   /// The outcome of a method, or nullptr.

@@ -25,7 +25,8 @@ const OutputKind& slurm_outputs();
 OutputKind regress_outputs(const std::vector<std::string>& scenario_keys);
 /// simulate: imu.csv, truth.csv, injected.yaml, schedule.csv, scenario.json, readings.*
 const OutputKind& simulate_outputs();
-/// calibrate: calibration.json, METHOD.json and METHOD.imu.yaml per method, intervals.*
+/// calibrate: calibration.json, METHOD.json, METHOD.imu.yaml and METHOD.imu_tk.calib per method
+/// (calib::extended_method_names()), intervals.*, residuals.*
 const OutputKind& calibrate_outputs();
 /// tilt: tilt.csv, tilt.json
 const OutputKind& tilt_outputs();

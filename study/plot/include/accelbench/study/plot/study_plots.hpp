@@ -6,6 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "accelbench/study/io/calibration_check.hpp"
+#include "accelbench/study/plot/plot.hpp"
+
 namespace accelbench::study {
 
 struct TiltTable {
@@ -26,5 +29,10 @@ struct TiltTable {
 /// data and scripts are written.
 std::vector<std::string> write_study_plots(const std::string& dir, const nlohmann::ordered_json& summary,
                                            const std::string& trials_csv, const TiltTable& tilt);
+
+/// calibrate's residuals figure: per pose of the primary fit, the norm error of its interval mean
+/// before (raw readings, m/s² only) and after the correction in noise-σ units, the ±3 σ band
+/// dashed, flagged poses marked. title is markup (escape the names in it).
+plot::Figure residuals_figure(const CheckReport& report, const std::string& title);
 
 }  // namespace accelbench::study
