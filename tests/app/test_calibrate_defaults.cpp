@@ -113,21 +113,23 @@ const json* method_entry(const json& cal, const std::string& m) {
   return nullptr;
 }
 
-/// Per-axis gains (row norms of M) and bias of the truth: the bias_gain rung's parameters.
-void expect_bias_gain_near_truth(const json& r, const model::Deterministic& det, double n_se) {
+/// The largest |estimate − truth| / SE over the bias_gain rung's parameters (per-axis gains =
+/// row norms of M, biases), with the white covariance (scaled: the primary one).
+double max_z_bias_gain(const json& r, const model::Deterministic& det, bool scaled) {
   const model::LinearCalibration t = model::linear_part(det);
   const auto& order = r["covariance"]["order"];
-  const auto& cov = r["fit_quality"]["primary_covariance"] == "scaled" ? r["covariance_scaled"]["matrix"]
-                                                                        : r["covariance"]["matrix"];
-  ASSERT_EQ(order.size(), 6u) << r.dump();
-  for (std::size_t i = 0; i < 6; ++i) {
+  const auto& cov = scaled ? r["covariance_scaled"]["matrix"] : r["covariance"]["matrix"];
+  EXPECT_EQ(order.size(), 6u) << r.dump();
+  double worst = 0.0;
+  for (std::size_t i = 0; i < order.size(); ++i) {
     const std::string name = order[i];
     const double se = std::sqrt(static_cast<double>(cov[i][i]));
     const double est = r["values"][name]["value"];
     const double truth = name.rfind("gain", 0) == 0 ? t.M.row(static_cast<int>(name[4] - '0')).norm()
-                                                   : t.b_mps2(static_cast<int>(name[1] - '0'));
-    EXPECT_LT(std::abs(est - truth), n_se * se) << name << " est " << est << " truth " << truth;
+                                                    : t.b_mps2(static_cast<int>(name[1] - '0'));
+    worst = std::max(worst, std::abs(est - truth) / se);
   }
+  return worst;
 }
 
 }  // namespace
@@ -168,8 +170,8 @@ TEST(CalibrateDefaults, NineOrMoreDirectionsSelectTheRungTheDataNeed) {
   nonorth.M_dev(0, 2) = 0.0035;
   for (const bool inject : {true, false}) {
     const fs::path d = out_dir(inject ? "nonorth" : "orth");
-    const fs::path imu =
-        write_recording(d, synth::synthesize(spec_of(synth::dodecahedron(), inject ? nonorth : orthogonal(), 5)));
+    const fs::path imu = write_recording(
+        d, synth::synthesize(spec_of(synth::dodecahedron(), inject ? nonorth : orthogonal(), 5)));
     const CliRun cal = run("calibrate --data " + q(imu) + " --no-plots --out " + q(d / "cal"));
     ASSERT_EQ(cal.code, 0) << cal.output;
     const json c = read_json(d / "cal" / "calibration.json");
@@ -190,9 +192,10 @@ TEST(CalibrateDefaults, NineOrMoreDirectionsSelectTheRungTheDataNeed) {
 
 TEST(CalibrateDefaults, KnownPosesRunEveryMethodAndTheLadderAndNameThePrimary) {
   const fs::path d = out_dir("known");
-  const fs::path imu = write_recording(d, synth::synthesize(spec_of(synth::dodecahedron(), synth::linear_sensor(), 9)));
-  const CliRun cal =
-      run("calibrate --data " + q(imu) + " --schedule " + q(d / "schedule.csv") + " --no-plots --out " + q(d / "cal"));
+  const fs::path imu =
+      write_recording(d, synth::synthesize(spec_of(synth::dodecahedron(), synth::linear_sensor(), 9)));
+  const CliRun cal = run("calibrate --data " + q(imu) + " --schedule " + q(d / "schedule.csv") +
+                         " --no-plots --out " + q(d / "cal"));
   ASSERT_EQ(cal.code, 0) << cal.output;
   const json c = read_json(d / "cal" / "calibration.json");
   ASSERT_TRUE(method_entry(c, "known_pose"));
@@ -238,7 +241,8 @@ TEST(CalibrateDefaults, ScheduleFacesGivesKnownPoseTwelveParametersFromShuffledF
 TEST(CalibrateDefaults, ScheduleFacesReportsMissingFaces) {
   const fs::path d = out_dir("faces_missing");
   const std::vector<Vec3> f = synth::six_position();
-  const fs::path imu = write_recording(d, synth::synthesize(spec_of({f[0], f[1], f[4], f[5]}, orthogonal(), 4)));
+  const fs::path imu =
+      write_recording(d, synth::synthesize(spec_of({f[0], f[1], f[4], f[5]}, orthogonal(), 4)));
   const CliRun cal = run("calibrate --data " + q(imu) + " --schedule faces --no-plots --out " + q(d / "cal"));
   EXPECT_THAT(cal.output, HasSubstr("faces: missing +y -y"));
   const json c = read_json(d / "cal" / "calibration.json");
@@ -285,14 +289,19 @@ TEST(CalibrateDefaults, DisturbedPoseIsFlaggedNamedAndRobustOrExclusionRecover) 
   }
   EXPECT_TRUE(printed) << plain.output;
   EXPECT_THAT(plain.output, HasSubstr("interval(s) 7"));
-  // the plain fit is pulled away; robust and exclusion bring it back within 3 SE
+  // the plain fit is pulled away beyond 3 white-noise SE (its misfit makes the scaled SE primary,
+  // and those do hold the truth); robust and exclusion bring it back within 3 white SE
+  const json pr = read_json(d / "plain" / "orientation_free_ladder.json");
+  EXPECT_TRUE(pr["fit_quality"]["misfit"].get<bool>());
+  EXPECT_GT(max_z_bias_gain(pr, orthogonal(), false), 3.0);
+  EXPECT_LT(max_z_bias_gain(pr, orthogonal(), true), 3.0);
   for (const std::string opt : {"--robust huber", "--exclude-flagged"}) {
     const fs::path o = d / (opt == "--robust huber" ? "huber" : "excl");
     const CliRun cal = run("calibrate --data " + q(imu) + " " + opt + " --no-plots --out " + q(o));
     ASSERT_EQ(cal.code, 0) << cal.output;
     const json r = read_json(o / "orientation_free_ladder.json");
     ASSERT_EQ(r["fit_quality"]["model_selection"]["selected"], "bias_gain") << cal.output;
-    expect_bias_gain_near_truth(r, orthogonal(), 3.0);
+    EXPECT_LT(max_z_bias_gain(r, orthogonal(), false), 3.0) << opt;
     if (opt == "--exclude-flagged") {
       EXPECT_EQ(r["fit_quality"]["excluded_poses"], json({7}));
       EXPECT_THAT(cal.output, HasSubstr("EXCLUDED"));
@@ -323,6 +332,20 @@ TEST(CalibrateDefaults, NonlinearityGivesMisfitScaledErrorsAndTheTruthWithinThem
   EXPECT_EQ(r["fit_quality"]["primary_covariance"], "scaled");
   ASSERT_TRUE(r.contains("covariance_scaled"));
   EXPECT_THAT(cal.output, HasSubstr("scaled SE"));
+  {  // the printed row of M00 quotes the scaled SE
+    std::istringstream lines(cal.output);
+    bool seen = false;
+    for (std::string l; std::getline(lines, l);) {
+      std::istringstream f(l);
+      std::string name;
+      double value = 0, se = 0;
+      if (!(f >> name >> value >> se) || name != "M00") continue;
+      const double scaled = std::sqrt(r["covariance_scaled"]["matrix"][0][0].get<double>());
+      EXPECT_NEAR(se, scaled, 1e-3 * scaled) << l;
+      seen = true;
+    }
+    EXPECT_TRUE(seen) << cal.output;
+  }
   EXPECT_THAT(cal.output, HasSubstr("MISFIT"));
   EXPECT_THAT(cal.output, HasSubstr("nonlinearity or cross-coupling"));
   const model::LinearCalibration t = model::linear_part(det);
@@ -335,7 +358,8 @@ TEST(CalibrateDefaults, NonlinearityGivesMisfitScaledErrorsAndTheTruthWithinThem
     const double truth = n[0] == 'M' ? t.M(n[1] - '0', n[2] - '0') : t.b_mps2(n[1] - '0');
     const double err = std::abs(r["values"][n]["value"].get<double>() - truth);
     EXPECT_LT(err, 3 * std::sqrt(cs[i][i].get<double>())) << n;
-    EXPECT_NEAR(cs[i][i].get<double>(), chi2_dof * cw[i][i].get<double>(), 1e-9 * cs[i][i].get<double>()) << n;
+    EXPECT_NEAR(cs[i][i].get<double>(), chi2_dof * cw[i][i].get<double>(), 1e-9 * cs[i][i].get<double>())
+        << n;
   }
 }
 
@@ -343,7 +367,8 @@ TEST(CalibrateDefaults, NonlinearityGivesMisfitScaledErrorsAndTheTruthWithinThem
 
 TEST(CalibrateDefaults, ResidualTableAndVerdictInCalibrationJsonAndFigureUnlessNoPlots) {
   const fs::path d = out_dir("check");
-  const fs::path imu = write_recording(d, synth::synthesize(spec_of(synth::dodecahedron(), synth::linear_sensor(), 3)));
+  const fs::path imu =
+      write_recording(d, synth::synthesize(spec_of(synth::dodecahedron(), synth::linear_sensor(), 3)));
   const std::string args = "calibrate --data " + q(imu) + " --schedule " + q(d / "schedule.csv");
   const CliRun with = run(args + " --out " + q(d / "with"));
   ASSERT_EQ(with.code, 0) << with.output;

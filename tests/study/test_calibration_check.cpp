@@ -20,7 +20,8 @@ namespace synth = accelbench::calib::test;
 
 namespace {
 
-calib::Estimate fake(const std::string& method, int parameters, bool misfit, bool ill, bool undetermined = false) {
+calib::Estimate fake(const std::string& method, int parameters, bool misfit, bool ill,
+                     bool undetermined = false) {
   calib::Estimate e;
   e.method = method;
   e.values = Eigen::VectorXd::Zero(parameters);
@@ -82,12 +83,13 @@ TEST(CalibrationCheck, ResidualRowsFollowTheirEquations) {
     const auto& p = in.poses[k];
     const Vec3 var = p.sd_mps2.cwiseAbs2() / p.samples;
     const Vec3 u = p.mean_mps2.normalized();
-    EXPECT_NEAR(*r.rows[k].before_sigma, (p.mean_mps2.norm() - in.gravity_mps2) / std::sqrt(u.cwiseAbs2().dot(var)),
-                1e-9);
+    EXPECT_NEAR(*r.rows[k].before_sigma,
+                (p.mean_mps2.norm() - in.gravity_mps2) / std::sqrt(u.cwiseAbs2().dot(var)), 1e-9);
     const Mat3 Mi = e.linear->M.inverse();
     const Vec3 f = Mi * (p.mean_mps2 - e.linear->b_mps2);
     const Vec3 d = (Mi.transpose() * f.normalized());
-    EXPECT_NEAR(r.rows[k].after_sigma, (f.norm() - in.gravity_mps2) / std::sqrt(d.cwiseAbs2().dot(var)), 1e-9);
+    EXPECT_NEAR(r.rows[k].after_sigma, (f.norm() - in.gravity_mps2) / std::sqrt(d.cwiseAbs2().dot(var)),
+                1e-9);
     EXPECT_EQ(*r.rows[k].interval, 100 + k);
     ASSERT_TRUE(r.rows[k].loo_sigma);
   }
@@ -169,8 +171,17 @@ TEST(CalibrationCheck, FacesAndPrimaryInCalibrationJson) {
 
   const calib::Estimate e = calib::estimate("known_pose", dodecahedron_table(2));
   const CheckReport r = check_report(e, dodecahedron_table(2), {}, ReadingsUnit::mps2);
-  CalibrationRun run{"d.csv", "euroc", 20, "", {{"known_pose", &e, ""}, {"orientation_free", nullptr, "x"}},
-                     ReadingsUnit::mps2, true, {}, PrimaryChoice{0, "because"}, &a, &r};
+  CalibrationRun run{"d.csv",
+                     "euroc",
+                     20,
+                     "",
+                     {{"known_pose", &e, ""}, {"orientation_free", nullptr, "x"}},
+                     ReadingsUnit::mps2,
+                     true,
+                     {},
+                     PrimaryChoice{0, "because"},
+                     &a,
+                     &r};
   const nlohmann::json j = calibration_json(run);
   EXPECT_EQ(j["primary"]["method"], "known_pose");
   EXPECT_EQ(j["primary"]["reason"], "because");

@@ -157,8 +157,9 @@ json check_json(const CheckReport& r) {
   const calib::Verdict& v = r.verdict;
   return {{"method", r.method},
           {"residuals",
-           {{"units", "noise sd of the interval mean's norm (before: raw readings, m/s^2 only; after: "
-                      "corrected)"},
+           {{"units",
+             "noise sd of the interval mean's norm (before: raw readings, m/s^2 only; after: "
+             "corrected)"},
             {"rows", rows}}},
           {"leave_one_out",
            {{"rms_sigma", num(r.loo.rms_sigma)}, {"undetermined", r.loo.undetermined}, {"poses", loo}}},
@@ -196,23 +197,25 @@ std::string residual_table_text(const CheckReport& r, std::size_t max_rows) {
                               "time [s]", "direction", "before[σ]", "after[σ]", "loo[σ]", "flag");
   for (std::size_t i : shown) {
     const ResidualRow& x = r.rows[i];
-    const std::string flag = x.excluded  ? "EXCLUDED"
-                             : x.flagged ? fmt::format("FLAGGED (p = {:.2g})", x.p_value)
+    const std::string flag = x.excluded                ? "EXCLUDED"
+                             : x.flagged               ? fmt::format("FLAGGED (p = {:.2g})", x.p_value)
                              : x.robust_weight < 0.999 ? fmt::format("weight {:.3g}", x.robust_weight)
                                                        : std::string();
-    s += fmt::format("  {:>4} {:>8} {:>18} {:<24} {:>10} {:>10} {:>9}  {}\n", x.pose,
-                     x.interval ? std::to_string(*x.interval) : std::string("-"),
-                     x.end_s > x.start_s ? fmt::format("{:.2f}-{:.2f}", x.start_s, x.end_s) : std::string("-"),
-                     x.direction, x.before_sigma ? g4(*x.before_sigma) : std::string("-"), g4(x.after_sigma),
-                     x.loo_sigma ? g4(*x.loo_sigma) : std::string("-"), flag);
+    s +=
+        fmt::format("  {:>4} {:>8} {:>18} {:<24} {:>10} {:>10} {:>9}  {}\n", x.pose,
+                    x.interval ? std::to_string(*x.interval) : std::string("-"),
+                    x.end_s > x.start_s ? fmt::format("{:.2f}-{:.2f}", x.start_s, x.end_s) : std::string("-"),
+                    x.direction, x.before_sigma ? g4(*x.before_sigma) : std::string("-"), g4(x.after_sigma),
+                    x.loo_sigma ? g4(*x.loo_sigma) : std::string("-"), flag);
   }
   if (shown.size() < r.rows.size())
     s += fmt::format("  ({} of {} poses shown: the flagged and the worst; all in calibration.json)\n",
                      shown.size(), r.rows.size());
   if (r.loo.poses.size() > 0)
     s += fmt::format("  leave-one-pose-out prediction error: rms {} σ{}\n", g4(r.loo.rms_sigma),
-                     r.loo.undetermined ? fmt::format(" ({} poses undetermined without them)", r.loo.undetermined)
-                                        : std::string());
+                     r.loo.undetermined
+                         ? fmt::format(" ({} poses undetermined without them)", r.loo.undetermined)
+                         : std::string());
   return s;
 }
 

@@ -9,8 +9,8 @@ namespace {
 
 // Aggregate initialisation: GCC 12's -Wrestrict misfires on assigning literals member by member.
 plot::Series band(double x1, double y, std::string title) {
-  return plot::Series{std::move(title), {0.0, x1}, {y, y}, std::string("lines"), std::string("#7f8c8d"), 1.0,
-                      std::string("2")};
+  return plot::Series{std::move(title),       {0.0, x1}, {y, y},          std::string("lines"),
+                      std::string("#7f8c8d"), 1.0,       std::string("2")};
 }
 
 plot::Series points(std::string title, std::string color) {

@@ -38,12 +38,12 @@ struct PrimaryChoice {
 PrimaryChoice choose_primary(const std::vector<const calib::Estimate*>& estimates);
 
 struct ResidualRow {
-  std::size_t pose = 0;                ///< index into the fit's CalibInput::poses
-  std::optional<std::size_t> interval;  ///< the detected interval it came from
-  double start_s = 0.0, end_s = 0.0;   ///< interval times (0 for a table)
-  std::string direction;               ///< nominal face or direction, else the calibrated one
-  std::optional<double> before_sigma;  ///< e₀ (readings in m/s² only)
-  double after_sigma = 0.0;            ///< e₁
+  std::size_t pose = 0;                   ///< index into the fit's CalibInput::poses
+  std::optional<std::size_t> interval;    ///< the detected interval it came from
+  double start_s = 0.0, end_s = 0.0;      ///< interval times (0 for a table)
+  std::string direction;                  ///< nominal face or direction, else the calibrated one
+  std::optional<double> before_sigma;     ///< e₀ (readings in m/s² only)
+  double after_sigma = 0.0;               ///< e₁
   double statistic = 0.0, p_value = 1.0;  ///< the fit's interval check (0, 1 when unavailable)
   std::optional<double> loo_sigma;        ///< leave-one-out prediction error (re-fitted)
   bool flagged = false;
