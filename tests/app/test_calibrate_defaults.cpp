@@ -147,6 +147,8 @@ TEST(CalibrateDefaults, SixFacesWithARepeatGiveTheBiasGainRungAndSayWhy) {
   EXPECT_THAT(cal.output, HasSubstr("rung bias_gain_orthogonality (9 parameters, 6 directions)"));
   EXPECT_THAT(cal.output, Not(HasSubstr("FAILED")));
   EXPECT_THAT(cal.output, Not(HasSubstr("undetermined:")));
+  // the check names the parameters that rest on one pose (each face seen once or twice)
+  EXPECT_THAT(cal.output, ::testing::ContainsRegex("check: gain[0-2], b[0-2] rest on pose [0-9]"));
   const json c = read_json(d / "cal" / "calibration.json");
   ASSERT_EQ(c["methods"].size(), 1u) << c.dump(2);
   const json& m = c["methods"][0];

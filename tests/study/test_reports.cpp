@@ -401,8 +401,15 @@ TEST(CalibrationReport, SummaryJsonPerMethod) {
   EXPECT_EQ(j.size(), 6u);
   const auto& m = j.at("methods");
   ASSERT_EQ(m.size(), 3u);
-  EXPECT_EQ(m[0].dump(), R"({"method":"two_point","ok":true,"result":"two_point.json"})");
-  EXPECT_EQ(m[1].dump(),
+  // each ok method also carries its fit quality and whether it is the primary one (none chosen here)
+  nlohmann::json m0 = m[0], m1 = m[1];
+  EXPECT_EQ(m0.at("fit_quality"), fit_quality_json(single));
+  EXPECT_EQ(m1.at("fit_quality"), fit_quality_json(lin));
+  EXPECT_FALSE(m0.at("primary").get<bool>());
+  EXPECT_FALSE(m1.at("primary").get<bool>());
+  for (auto* x : {&m0, &m1}) x->erase("fit_quality"), x->erase("primary");
+  EXPECT_EQ(m0.dump(), R"({"method":"two_point","ok":true,"result":"two_point.json"})");
+  EXPECT_EQ(m1.dump(),
             R"({"kalibr":"known_pose.imu.yaml","method":"known_pose","ok":true,"result":"known_pose.json"})");
   EXPECT_EQ(m[2].dump(),
             R"({"failure":"planar_four: the four positions are needed","method":"planar_four","ok":false})");
