@@ -8,6 +8,9 @@ set(_tsan_suites_model ParallelDeterminism)
 set(_tsan_suites_sim ParallelSim)
 set(_tsan_suites_study ParallelMonteCarlo ParallelMonteCarloExternal ParallelRegress)
 add_custom_target(tsan_tests)
+# Suites too long for the sanitizer stage (scripts/test.sh runs ctest -LE slow there): label
+# <area>_slow, which -L slow and -LE slow both match.
+set(_slow_suites_app RealCorpusSlow)
 add_dependencies(tsan_tests accelbench)
 
 # One test executable per folder of the house plan: tests/<area>/*.cpp -> test_<area>.
@@ -34,6 +37,12 @@ function(accelbench_test_area area)
       PROPERTIES LABELS ${area}_tsan)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}" PROPERTIES LABELS ${area})
     add_dependencies(tsan_tests test_${area})
+  elseif(DEFINED _slow_suites_${area})
+    list(TRANSFORM _slow_suites_${area} APPEND ".*" OUTPUT_VARIABLE _patterns)
+    list(JOIN _patterns ":" _filter)
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
+      PROPERTIES LABELS ${area}_slow TIMEOUT 900)
+    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}" PROPERTIES LABELS ${area})
   else()
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
   endif()
@@ -47,6 +56,12 @@ accelbench_test_area(app accelbench::study nlohmann_json::nlohmann_json yaml-cpp
 if(TARGET test_app)
   add_dependencies(test_app accelbench)
 endif()
+
+# Writes the real-data corpus (tests/support/real_corpus.hpp) for the figures of docs/real-data.md.
+add_executable(write_real_corpus support/write_real_corpus.cpp)
+target_link_libraries(write_real_corpus PRIVATE accelbench::model)
+target_include_directories(write_real_corpus PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+accelbench_warnings(write_real_corpus)
 
 # Shell-level tests (install/consumer, CLI, scripts): tests/cmake/*.cmake and tests/shell/*.sh
 file(GLOB _shell CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shell/*.sh")

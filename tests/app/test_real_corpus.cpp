@@ -1,0 +1,195 @@
+// The real-data corpus (tests/support/real_corpus.hpp) through the built CLI with default options:
+// each class is written with its truth, `calibrate --data F --out D` (plus --units where the
+// file is in g or counts) calibrates it, and every parameter of the primary result is within
+// 3 standard errors of the truth (scaled by √(χ²/dof) where the misfit is significant), and no
+// output says "undetermined".
+//
+// Which result is primary: calibration.json's `primary` (a method name, or the method entry
+// marked `primary: true`). Where the summary names none (the CLI before the ladder became the
+// default without poses), the test calibrates again with `--method orientation_free_ladder`, the
+// method that default is to run.
+//
+// The comparison is frame-invariant: orientation-free methods fix the frame (U upper
+// triangular), so the gains (row norms of M), the angles between the axes and the bias are
+// compared, as model::intrinsic_of gives them for the truth (docs/calibration.md §3).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
+#include "app/cli_harness.hpp"
+#include "support/real_corpus.hpp"
+
+namespace fs = std::filesystem;
+using namespace accelbench;
+using nlohmann::json;
+
+namespace {
+
+constexpr double kMisfitP = 1e-3;  // docs/calibration.md §6: a significant misfit scales the SE
+constexpr double kSeLimit = 3.0;
+
+fs::path case_dir(const std::string& name) {
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("corpus_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
+}
+
+json read_json(const fs::path& p) { return json::parse(harness::slurp(p)); }
+
+/// P(χ²(k) ≥ x) by Wilson–Hilferty (as calib/ takes χ² quantiles), enough to tell p < 1e-3.
+double chi2_upper_p(double x, double k) {
+  if (k <= 0) return 1.0;
+  const double h = 2.0 / (9.0 * k), z = (std::cbrt(x / k) - (1 - h)) / std::sqrt(h);
+  return 0.5 * std::erfc(z / std::sqrt(2.0));
+}
+
+/// The primary method named by calibration.json, if it names one.
+std::optional<std::string> primary_of(const json& summary) {
+  if (summary.contains("primary") && summary["primary"].is_string()) return summary["primary"].get<std::string>();
+  if (summary.contains("methods"))
+    for (const json& m : summary["methods"])
+      if (m.value("primary", false)) return m.value("method", std::string());
+  return std::nullopt;
+}
+
+struct Calibrated {
+  std::string method;
+  json result;
+  std::string output;  ///< everything calibrate printed (both runs where there were two)
+};
+
+std::vector<std::string> calibrate_argv(const fs::path& data, const corpus::CaseTruth& t, const fs::path& out,
+                                        const std::vector<std::string>& extra) {
+  std::vector<std::string> a = {ACCELBENCH_EXE, "calibrate", "--data", data.string()};
+  a.insert(a.end(), extra.begin(), extra.end());
+  if (!t.units_option.empty()) {
+    a.push_back(t.units_option.substr(0, t.units_option.find(' ')));
+    a.push_back(t.units_option.substr(t.units_option.find(' ') + 1));
+  }
+  a.push_back("--out");
+  a.push_back(out.string());
+  return a;
+}
+
+Calibrated calibrate(const fs::path& data, const corpus::CaseTruth& t, const fs::path& dir,
+                     const std::vector<std::string>& extra) {
+  Calibrated c;
+  const fs::path out = dir / "default";
+  const harness::Proc r = harness::run(calibrate_argv(data, t, out, extra), dir);
+  c.output = r.out;
+  const fs::path summary_file = out / "calibration.json";
+  const json summary = fs::exists(summary_file) ? read_json(summary_file) : json::object();
+  if (const auto p = primary_of(summary)) {
+    EXPECT_EQ(r.code, 0) << r.out;
+    c.method = *p;
+    c.result = read_json(out / (c.method + ".json"));
+    return c;
+  }
+  // Before the ladder is the default, the default (orientation_free alone without poses) may
+  // refuse what the ladder calibrates (fewer than 9 directions): its exit code is not asserted.
+  c.method = "orientation_free_ladder";
+  std::vector<std::string> a = calibrate_argv(data, t, dir / "ladder", extra);
+  a.insert(a.end(), {"--method", c.method});
+  const harness::Proc l = harness::run(a, dir);
+  c.output += l.out;
+  EXPECT_EQ(l.code, 0) << l.out;
+  c.result = read_json(dir / "ladder" / (c.method + ".json"));
+  return c;
+}
+
+/// The truth of a parameter name of the result (intrinsic names, or M/b of a known-pose fit).
+std::optional<double> truth_of(const std::string& name, const corpus::CaseTruth& t) {
+  const model::Intrinsic& in = t.intrinsic;
+  if (name.size() == 5 && name.rfind("gain", 0) == 0) return in.gain(name[4] - '0');
+  if (name.size() == 2 && name[0] == 'b') return in.bias_mps2(name[1] - '0');
+  if (name == "angle_xy") return in.angle_xy_rad;
+  if (name == "angle_xz") return in.angle_xz_rad;
+  if (name == "angle_yz") return in.angle_yz_rad;
+  if (name.size() == 3 && name[0] == 'M') return t.linear.M(name[1] - '0', name[2] - '0');
+  return std::nullopt;
+}
+
+struct Comparison {
+  double chi2_per_dof = 0, p = 1, factor = 1;
+  int compared = 0;
+  std::vector<std::string> failures;  ///< "name est truth se z"
+  std::string table;
+};
+
+Comparison compare(const Calibrated& c, const corpus::CaseTruth& t) {
+  Comparison out;
+  const json& j = c.result;
+  const double chi2 = j.value("chi2", 0.0), dof = j.value("dof", 0.0);
+  out.chi2_per_dof = dof > 0 ? chi2 / dof : 0;
+  out.p = j.contains("chi2_p_value") && j["chi2_p_value"].is_number() ? j["chi2_p_value"].get<double>()
+                                                                       : chi2_upper_p(chi2, dof);
+  const bool misfit = out.p < kMisfitP && out.chi2_per_dof > 1;
+  out.factor = misfit ? std::sqrt(out.chi2_per_dof) : 1.0;
+  std::ostringstream tab;
+  for (const auto& [name, v] : j["values"].items()) {
+    const auto truth = truth_of(name, t);
+    if (!truth) continue;
+    // the white-noise SE: where the result also gives its own, take the one not yet scaled
+    const json se_j = v.contains("std_error_unscaled") ? v["std_error_unscaled"] : v["std_error"];
+    const double est = v["value"].get<double>();
+    const double se = se_j.is_number() ? se_j.get<double>() * out.factor : std::nan("");
+    const double z = (est - *truth) / se;
+    ++out.compared;
+    tab << "  " << name << " est " << est << " truth " << *truth << " se " << se << " z " << z << "\n";
+    if (!(std::abs(z) <= kSeLimit)) out.failures.push_back(name + " z=" + std::to_string(z));
+  }
+  out.table = tab.str();
+  return out;
+}
+
+/// Removes the recording however the test ends (the long one is ~270 MB).
+struct RemoveOnExit {
+  fs::path path;
+  ~RemoveOnExit() {
+    std::error_code ec;
+    fs::remove(path, ec);
+  }
+};
+
+void check_case(const corpus::CaseSpec& spec, const std::vector<std::string>& extra = {}) {
+  const fs::path dir = case_dir(spec.name);
+  const fs::path file = dir / corpus::file_name(spec);
+  const RemoveOnExit remove{file};
+  const corpus::CaseTruth truth = corpus::write_case(spec, file);
+  const Calibrated cal = calibrate(file, truth, dir, extra);
+  ASSERT_FALSE(cal.result.is_null()) << cal.output;
+  const Comparison cmp = compare(cal, truth);
+  const std::string what = spec.name + " (" + cal.method + ", chi2/dof " + std::to_string(cmp.chi2_per_dof) +
+                           ", SE factor " + std::to_string(cmp.factor) + ")\n" + cmp.table;
+  // at least the six of the bias_gain rung: bias and gains
+  EXPECT_GE(cmp.compared, 6) << what << cal.output;
+  EXPECT_TRUE(cmp.failures.empty()) << what;
+  EXPECT_TRUE(cal.result["observability"].value("ok", false)) << what;
+  EXPECT_TRUE(cal.result["observability"]["undetermined"].empty()) << what;
+  EXPECT_EQ(cal.output.find("undetermined"), std::string::npos) << what << cal.output;
+}
+
+}  // namespace
+
+namespace accelbench::corpus {
+void PrintTo(const CaseSpec& c, std::ostream* os) { *os << c.name; }
+}  // namespace accelbench::corpus
+
+class RealCorpus : public ::testing::TestWithParam<corpus::CaseSpec> {};
+
+TEST_P(RealCorpus, CalibratesWithinThreeStandardErrorsOfTheTruth) { check_case(GetParam()); }
+
+INSTANTIATE_TEST_SUITE_P(Classes, RealCorpus, ::testing::ValuesIn(corpus::corpus_cases()),
+                         [](const auto& info) { return info.param.name; });
+
+// 10⁷ samples of uint16 counts at 1 kHz (~270 MB of text), labelled slow (tests/CMakeLists.txt).
+// --no-plots: the intervals figure plots every sample (for this file a 440 MB intervals.dat, a
+// 450 MB svg and four minutes of gnuplot); the calibration itself takes seconds.
+TEST(RealCorpusSlow, TenMillionSamples) { check_case(corpus::ten_million_case(), {"--no-plots"}); }
