@@ -52,7 +52,8 @@ double chi2_upper_p(double x, double k) {
 
 /// The primary method named by calibration.json, if it names one.
 std::optional<std::string> primary_of(const json& summary) {
-  if (summary.contains("primary") && summary["primary"].is_string()) return summary["primary"].get<std::string>();
+  if (summary.contains("primary") && summary["primary"].is_string())
+    return summary["primary"].get<std::string>();
   if (summary.contains("methods"))
     for (const json& m : summary["methods"])
       if (m.value("primary", false)) return m.value("method", std::string());
@@ -129,7 +130,7 @@ Comparison compare(const Calibrated& c, const corpus::CaseTruth& t) {
   const double chi2 = j.value("chi2", 0.0), dof = j.value("dof", 0.0);
   out.chi2_per_dof = dof > 0 ? chi2 / dof : 0;
   out.p = j.contains("chi2_p_value") && j["chi2_p_value"].is_number() ? j["chi2_p_value"].get<double>()
-                                                                       : chi2_upper_p(chi2, dof);
+                                                                      : chi2_upper_p(chi2, dof);
   const bool misfit = out.p < kMisfitP && out.chi2_per_dof > 1;
   out.factor = misfit ? std::sqrt(out.chi2_per_dof) : 1.0;
   std::ostringstream tab;
@@ -174,6 +175,7 @@ void check_case(const corpus::CaseSpec& spec, const std::vector<std::string>& ex
   EXPECT_TRUE(cal.result["observability"].value("ok", false)) << what;
   EXPECT_TRUE(cal.result["observability"]["undetermined"].empty()) << what;
   EXPECT_EQ(cal.output.find("undetermined"), std::string::npos) << what << cal.output;
+  if (!::testing::Test::HasFailure()) fs::remove_all(dir);  // kept to look at when something failed
 }
 
 }  // namespace

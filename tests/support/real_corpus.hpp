@@ -46,29 +46,29 @@ enum class Clock { clean, jittered, bursty };
 struct CaseSpec {
   std::string name;
   std::uint64_t seed = 1;
-  std::vector<Vec3> up_B;       ///< the poses' up directions (sensor-body axes), in order
-  bool hand_held = false;       ///< 0.5–1 s pauses with tremor instead of bench dwells
-  double dwell_s = 3.0;         ///< bench dwell
-  double move_s = 1.5;          ///< bench turn (hand-held: 0.6–1.2 s)
-  double rest_s = 2.0;          ///< extra rest before the first pose's dwell
-  double tremor_g = 0.01;       ///< hand-held tremor rms, rotation and acceleration each
-  double noise_mg = 1.5;        ///< white-noise rms per axis at the output rate
+  std::vector<Vec3> up_B;  ///< the poses' up directions (sensor-body axes), in order
+  bool hand_held = false;  ///< 0.5–1 s pauses with tremor instead of bench dwells
+  double dwell_s = 3.0;    ///< bench dwell
+  double move_s = 1.5;     ///< bench turn (hand-held: 0.6–1.2 s)
+  double rest_s = 2.0;     ///< extra rest before the first pose's dwell
+  double tremor_g = 0.01;  ///< hand-held tremor rms, rotation and acceleration each
+  double noise_mg = 1.5;   ///< white-noise rms per axis at the output rate
   double rate_hz = 100.0;
   Encoding encoding = Encoding::euroc_mps2;
-  int bits = 16;                ///< counts: ADC width
-  double full_scale_g = 2.0;    ///< counts: ±range; LSB = full_scale_g g / 2^(bits−1)
+  int bits = 16;              ///< counts: ADC width
+  double full_scale_g = 2.0;  ///< counts: ±range; LSB = full_scale_g g / 2^(bits−1)
   Clock clock = Clock::clean;
-  int disturbed_pose = -1;      ///< index of the pose whose dwell gets a bump
-  double bump_g = 0.002;         ///< along the pose's up: a press on the table, too slow to see
+  int disturbed_pose = -1;            ///< index of the pose whose dwell gets a bump
+  double bump_g = 0.002;              ///< along the pose's up: a press on the table, too slow to see
   double cross_coupling_per_g = 0.0;  ///< Kip = −2 Kio per g of input: x_i gains k u_i u_p / g
   int time_decimals = 6;              ///< text files: digits of the time in s
 };
 
 struct CaseTruth {
-  model::SensorParams sensor;      ///< SI, as simulated
-  model::LinearCalibration linear; ///< in the file's units (m/s² or counts)
-  model::Intrinsic intrinsic;      ///< of `linear`
-  std::string units_option;        ///< what the user must say: "", "--units g", "--units counts"
+  model::SensorParams sensor;       ///< SI, as simulated
+  model::LinearCalibration linear;  ///< in the file's units (m/s² or counts)
+  model::Intrinsic intrinsic;       ///< of `linear`
+  std::string units_option;         ///< what the user must say: "", "--units g", "--units counts"
   std::size_t samples = 0;
   std::size_t poses = 0;
 };
@@ -275,7 +275,8 @@ inline void write_line(std::FILE* f, const CaseSpec& c, std::int64_t t_ns, const
       std::fprintf(f, "%lld,0,0,0,%.9g,%.9g,%.9g\n", static_cast<long long>(t_ns), y(0), y(1), y(2));
       break;
     case Encoding::text_g:
-      std::fprintf(f, "%.*f %.8f %.8f %.8f\n", c.time_decimals, units::ns_to_s(t_ns), y(0) / kG, y(1) / kG, y(2) / kG);
+      std::fprintf(f, "%.*f %.8f %.8f %.8f\n", c.time_decimals, units::ns_to_s(t_ns), y(0) / kG, y(1) / kG,
+                   y(2) / kG);
       break;
     default: {
       long long cnt[3];
@@ -320,9 +321,9 @@ inline CaseTruth write_case(const CaseSpec& c, const fs::path& file) {
   const std::int64_t chunk = 1'000'000;
   for (std::int64_t k0 = 0; k0 < n; k0 += chunk) {
     const std::int64_t k1 = std::min(n, k0 + chunk);
-    const model::Readings r = model::simulate_readings(
-        truth.sensor, motion_of(c, plan, k0, k1),
-        model::TrialKey{c.seed, static_cast<std::uint64_t>(k0 / chunk)});
+    const model::Readings r =
+        model::simulate_readings(truth.sensor, motion_of(c, plan, k0, k1),
+                                 model::TrialKey{c.seed, static_cast<std::uint64_t>(k0 / chunk)});
     // a bursty logger's stamps replace the sensor's (no drops there: sample i is index k0 + i)
     for (std::size_t i = 0; i < r.size(); ++i)
       write_line(f, c, host_stamps.empty() ? r.t_ns[i] : host_stamps[static_cast<std::size_t>(k0) + i],

@@ -31,9 +31,9 @@ int main(int argc, char** argv) {
       const model::Intrinsic& in = t.intrinsic;
       std::fprintf(f, "file %s\nunits %s\nsamples %zu\nposes %zu\n", corpus::file_name(c).c_str(),
                    t.units_option.empty() ? "mps2" : t.units_option.substr(8).c_str(), t.samples, t.poses);
-      std::fprintf(f, "gain %.10g %.10g %.10g\nangles_rad %.10g %.10g %.10g\nbias %.10g %.10g %.10g\n", in.gain(0),
-                   in.gain(1), in.gain(2), in.angle_xy_rad, in.angle_xz_rad, in.angle_yz_rad, in.bias_mps2(0),
-                   in.bias_mps2(1), in.bias_mps2(2));
+      std::fprintf(f, "gain %.10g %.10g %.10g\nangles_rad %.10g %.10g %.10g\nbias %.10g %.10g %.10g\n",
+                   in.gain(0), in.gain(1), in.gain(2), in.angle_xy_rad, in.angle_xz_rad, in.angle_yz_rad,
+                   in.bias_mps2(0), in.bias_mps2(1), in.bias_mps2(2));
       std::fclose(f);
       std::printf("%s: %zu samples\n", c.name.c_str(), t.samples);
     }
