@@ -14,6 +14,7 @@
 // compared, as model::intrinsic_of gives them for the truth (docs/calibration.md §3).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -195,3 +196,74 @@ INSTANTIATE_TEST_SUITE_P(Classes, RealCorpus, ::testing::ValuesIn(corpus::corpus
 // --no-plots: the intervals figure plots every sample (for this file a 440 MB intervals.dat, a
 // 450 MB svg and four minutes of gnuplot); the calibration itself takes seconds.
 TEST(RealCorpusSlow, TenMillionSamples) { check_case(corpus::ten_million_case(), {"--no-plots"}); }
+
+// The corpus is what it claims to be: the bursty logger's stamps, the tremor's size, counts
+// within the ADC's range with the noise at least about one count, every case seeded.
+TEST(RealCorpusGenerator, BurstyStampsHaveTwoMillisecondStepsAndGapsOf50To500Ms) {
+  const std::vector<std::int64_t> t = corpus::bursty_stamps(20000, 100.0, 7);
+  std::vector<std::int64_t> steps;
+  for (std::size_t k = 1; k < t.size(); ++k) steps.push_back(t[k] - t[k - 1]);
+  ASSERT_TRUE(std::all_of(steps.begin(), steps.end(), [](std::int64_t s) { return s > 0; }));
+  std::vector<std::int64_t> sorted = steps;
+  std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(sorted.size() / 2),
+                   sorted.end());
+  EXPECT_EQ(sorted[sorted.size() / 2], 2'000'000);
+  std::int64_t longest = 0;
+  for (const auto s : steps) longest = std::max(longest, s);
+  EXPECT_GT(longest, 50'000'000);
+  EXPECT_LE(longest, 500'000'001);  // 0.5 s, rounded to ns
+  const double mean_rate = (t.size() - 1) / units::ns_to_s(t.back() - t.front());
+  EXPECT_NEAR(mean_rate, 100.0, 1.0);
+}
+
+TEST(RealCorpusGenerator, TremorHasTheRequestedRms) {
+  const corpus::Tremor tremor(5, "tremor", 0.01);
+  Vec3 ss = Vec3::Zero();
+  const int n = 200000;  // 200 s at 1 kHz
+  for (int k = 0; k < n; ++k) ss += tremor.at(k * 1e-3).cwiseAbs2();
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(std::sqrt(ss(i) / n), 0.01, 0.0005) << i;
+}
+
+TEST(RealCorpusGenerator, CountsFitTheAdcAndTheNoiseIsAtLeastAboutOneCount) {
+  for (const corpus::CaseSpec& c : corpus::corpus_cases()) {
+    if (!corpus::is_counts(c.encoding)) continue;
+    const model::SensorParams p = corpus::sensor_of(c);
+    const double lsb = p.acq.resolution_mps2,
+                 sigma = p.noise.noise_density_mps2_rthz(0) * std::sqrt(c.rate_hz);
+    EXPECT_GE(sigma / lsb, 0.9) << c.name;
+    const fs::path dir = case_dir("adc_" + c.name), file = dir / corpus::file_name(c);
+    const RemoveOnExit remove{file};
+    corpus::write_case(c, file);
+    const double lo = c.encoding == corpus::Encoding::counts_unsigned ? 0 : -std::ldexp(1.0, c.bits - 1);
+    const double hi = lo + std::ldexp(1.0, c.bits) - 1;
+    std::ifstream in(file);
+    std::size_t lines = 0;
+    for (std::string l; std::getline(in, l);) {
+      if (l.empty() || l[0] == '#') continue;
+      std::istringstream f(l);
+      double t = 0, x = 0, y = 0, z = 0;
+      ASSERT_TRUE(f >> t >> x >> y >> z) << l;
+      for (const double v : {x, y, z}) {
+        ASSERT_EQ(v, std::round(v)) << c.name << ": " << l;
+        ASSERT_GE(v, lo) << c.name << ": " << l;
+        ASSERT_LE(v, hi) << c.name << ": " << l;
+      }
+      ++lines;
+    }
+    EXPECT_GT(lines, 1000u) << c.name;
+    fs::remove_all(dir);
+  }
+}
+
+TEST(RealCorpusGenerator, EachCaseIsSeeded) {
+  const corpus::CaseSpec c = corpus::corpus_cases().front();
+  const fs::path dir = case_dir("seeded");
+  corpus::write_case(c, dir / "a.csv");
+  corpus::write_case(c, dir / "b.csv");
+  EXPECT_EQ(harness::slurp(dir / "a.csv"), harness::slurp(dir / "b.csv"));
+  corpus::CaseSpec other = c;
+  ++other.seed;
+  corpus::write_case(other, dir / "c.csv");
+  EXPECT_NE(harness::slurp(dir / "a.csv"), harness::slurp(dir / "c.csv"));
+  fs::remove_all(dir);
+}

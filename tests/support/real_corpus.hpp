@@ -263,7 +263,7 @@ inline std::vector<std::int64_t> bursty_stamps(std::size_t n, double rate_hz, st
       t[k] = stamp;
       stamp += 2'000'000;
     }
-    arrival_s = std::max(arrival_s, units::ns_to_s(stamp));
+    arrival_s = std::max(arrival_s, units::ns_to_s(stamp - 2'000'000));  // the next batch after this one
   }
   return t;
 }
