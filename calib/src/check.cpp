@@ -98,7 +98,8 @@ LeaveOneOut leave_one_pose_out(const std::string& method, const CalibInput& in) 
 Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& targets) {
   Verdict v;
   const FitDiagnostics& D = e.diagnostics;
-  v.consistent_with_noise = !e.misfit && D.flagged.empty();
+  // Only a fit with residual freedom and known noise can be tested against the noise floor.
+  v.consistent_with_noise = std::isfinite(e.chi2_per_dof) && !e.misfit && D.flagged.empty();
   // Directions seen, in the sensor frame (the triad's own for orientation-free fits).
   const std::vector<Vec3> u = pose_directions(e, in);
   for (const Vec3& f : six_faces()) {
@@ -192,8 +193,13 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
     t = "Not consistent with the noise floor: chi2/dof = " + fmt(e.chi2_per_dof) +
         " (p = " + fmt(e.chi2_p_value) + "); the quoted errors are scaled by " +
         fmt(std::sqrt(e.chi2_per_dof)) + ". ";
-  } else {
+  } else if (!D.flagged.empty()) {
     t = "Interval(s) flagged as disturbed: " + std::to_string(D.flagged.size()) + ". ";
+  } else {
+    t = "Not tested against the noise floor: " +
+        std::string(e.dof <= 0 ? "as many parameters as equations, so the fit is exact and nothing checks it"
+                               : "no noise information (the residuals set the noise)") +
+        "; record more directions or repeat poses. ";
   }
   if (!v.worst_parameter.empty())
     t += "Worst parameter against its target: " + v.worst_parameter + " (SE " + fmt(v.worst_ratio) +

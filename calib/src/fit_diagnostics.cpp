@@ -209,6 +209,16 @@ void set_goodness_of_fit(Estimate& e, bool noise_known) {
   e.misfit = e.chi2_p_value < kMisfitP && e.chi2_per_dof > 1.0;
   if (e.covariance.rows() > 0) e.covariance_scaled = e.covariance * std::max(1.0, e.chi2_per_dof);
   e.primary = e.misfit ? CovarianceKind::scaled : CovarianceKind::white;
+  // A fit far better than the noise allows: the intervals' sd hold more than the noise of their
+  // means (motion within the dwells, e.g. hand tremor, or noise correlated over the dwell). The
+  // white-noise standard errors are then pessimistic; nothing is scaled down.
+  if (e.chi2_p_value > 1.0 - kMisfitP && e.chi2_per_dof < 1.0)
+    e.notes.push_back("chi2/dof = " + model::num(e.chi2_per_dof, 3) +
+                      " is far below 1 (a fit this good has probability " +
+                      model::num(1.0 - e.chi2_p_value, 2) +
+                      "): the intervals' sd overstate the noise of their means (motion within the dwells "
+                      "such as hand tremor, or noise correlated over the dwell), so the standard errors "
+                      "are pessimistic");
 }
 
 void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {

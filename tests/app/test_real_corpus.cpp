@@ -5,9 +5,9 @@
 // output says "undetermined".
 //
 // Which result is primary: calibration.json's `primary` (a method name, or the method entry
-// marked `primary: true`). Where the summary names none (the CLI before the ladder became the
-// default without poses), the test calibrates again with `--method orientation_free_ladder`, the
-// method that default is to run.
+// marked `primary: true`); a default run that names none, or exits non-zero, fails. The
+// standard errors compared are the ones the result quotes (the scaled covariance's where its
+// fit_quality says the misfit is significant, checked against χ² and dof here).
 //
 // The comparison is frame-invariant: orientation-free methods fix the frame (U upper
 // triangular), so the gains (row norms of M), the angles between the axes and the bias are
@@ -88,21 +88,14 @@ Calibrated calibrate(const fs::path& data, const corpus::CaseTruth& t, const fs:
   c.output = r.out;
   const fs::path summary_file = out / "calibration.json";
   const json summary = fs::exists(summary_file) ? read_json(summary_file) : json::object();
-  if (const auto p = primary_of(summary)) {
-    EXPECT_EQ(r.code, 0) << r.out;
-    c.method = *p;
-    c.result = read_json(out / (c.method + ".json"));
+  EXPECT_EQ(r.code, 0) << r.out;
+  const auto p = primary_of(summary);
+  if (!p) {
+    ADD_FAILURE() << "calibration.json names no primary result\n" << r.out;
     return c;
   }
-  // Before the ladder is the default, the default (orientation_free alone without poses) may
-  // refuse what the ladder calibrates (fewer than 9 directions): its exit code is not asserted.
-  c.method = "orientation_free_ladder";
-  std::vector<std::string> a = calibrate_argv(data, t, dir / "ladder", extra);
-  a.insert(a.end(), {"--method", c.method});
-  const harness::Proc l = harness::run(a, dir);
-  c.output += l.out;
-  EXPECT_EQ(l.code, 0) << l.out;
-  c.result = read_json(dir / "ladder" / (c.method + ".json"));
+  c.method = *p;
+  c.result = read_json(out / (c.method + ".json"));
   return c;
 }
 
@@ -133,15 +126,28 @@ Comparison compare(const Calibrated& c, const corpus::CaseTruth& t) {
   out.p = j.contains("chi2_p_value") && j["chi2_p_value"].is_number() ? j["chi2_p_value"].get<double>()
                                                                       : chi2_upper_p(chi2, dof);
   const bool misfit = out.p < kMisfitP && out.chi2_per_dof > 1;
+  // The standard errors the result itself quotes: the scaled covariance's where it says the
+  // misfit is significant ("fit_quality.primary_covariance": "scaled"), else the white-noise ones.
+  const bool quotes_scaled =
+      j.contains("fit_quality") && j["fit_quality"].value("primary_covariance", "") == "scaled";
+  const bool has_scaled = j.contains("covariance_scaled");
+  if (has_scaled) {
+    EXPECT_EQ(quotes_scaled, misfit) << "the result's misfit flag disagrees with chi2 and dof";
+  }
   out.factor = misfit ? std::sqrt(out.chi2_per_dof) : 1.0;
   std::ostringstream tab;
   for (const auto& [name, v] : j["values"].items()) {
     const auto truth = truth_of(name, t);
     if (!truth) continue;
-    // the white-noise SE: where the result also gives its own, take the one not yet scaled
-    const json se_j = v.contains("std_error_unscaled") ? v["std_error_unscaled"] : v["std_error"];
     const double est = v["value"].get<double>();
-    const double se = se_j.is_number() ? se_j.get<double>() * out.factor : std::nan("");
+    double se = std::nan("");
+    if (quotes_scaled && has_scaled) {
+      const auto& order = j["covariance_scaled"]["order"];
+      for (std::size_t i = 0; i < order.size(); ++i)
+        if (order[i] == name) se = std::sqrt(j["covariance_scaled"]["matrix"][i][i].get<double>());
+    } else if (v["std_error"].is_number()) {
+      se = v["std_error"].get<double>() * (has_scaled ? 1.0 : out.factor);
+    }
     const double z = (est - *truth) / se;
     ++out.compared;
     tab << "  " << name << " est " << est << " truth " << *truth << " se " << se << " z " << z << "\n";
@@ -175,7 +181,12 @@ void check_case(const corpus::CaseSpec& spec, const std::vector<std::string>& ex
   EXPECT_TRUE(cmp.failures.empty()) << what;
   EXPECT_TRUE(cal.result["observability"].value("ok", false)) << what;
   EXPECT_TRUE(cal.result["observability"]["undetermined"].empty()) << what;
-  EXPECT_EQ(cal.output.find("undetermined"), std::string::npos) << what << cal.output;
+  // No refusal or result calls a parameter undetermined ("rest on pose k: undetermined without
+  // it" is the single-pose check, a fact about one pose, not a refusal).
+  const std::string fact = "undetermined without it";
+  for (std::size_t at = cal.output.find("undetermined"); at != std::string::npos;
+       at = cal.output.find("undetermined", at + 1))
+    EXPECT_EQ(cal.output.compare(at, fact.size(), fact), 0) << what << cal.output;
   if (!::testing::Test::HasFailure()) fs::remove_all(dir);  // kept to look at when something failed
 }
 

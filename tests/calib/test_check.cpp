@@ -30,6 +30,18 @@ CalibInput exact_table(const std::vector<Vec3>& dirs, double n, bool with_up) {
   return in;
 }
 
+TEST(Verdict, AnExactFitIsNotCalledConsistent) {
+  // Six faces for the six parameters of bias + gain: as many equations as unknowns, nothing
+  // left to test the fit with, so the verdict must not claim it agrees with the noise.
+  const CalibInput in = exact_table(test::six_position(), 200, false);
+  const Estimate e = orientation_free_gain(in);
+  ASSERT_EQ(e.dof, 0);
+  const Verdict v = verdict(e, in, VerdictTargets{});
+  EXPECT_FALSE(v.consistent_with_noise);
+  EXPECT_THAT(v.text, HasSubstr("Not tested against the noise floor"));
+  EXPECT_THAT(v.text, ::testing::Not(HasSubstr("Consistent with the noise floor")));
+}
+
 TEST(Verdict, NoiseLimitedDwellAdviceReachesTheTarget) {
   const CalibInput in = exact_table(test::dodecahedron(), 200, true);
   VerdictTargets targets;

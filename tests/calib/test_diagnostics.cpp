@@ -19,6 +19,7 @@ using test::kG;
 using ::testing::AllOf;
 using ::testing::Contains;
 using ::testing::HasSubstr;
+using ::testing::Not;
 
 const double kSigma = 1e-3 * kG;  // per sample
 const int kN = 500;
@@ -114,6 +115,34 @@ TEST(Misfit, ConsistentDataAreNotFlagged) {
     EXPECT_LE(misfit, 3) << method;
     EXPECT_LE(flagged, 8) << method;
   }
+}
+
+TEST(Misfit, AFitFarBetterThanTheNoiseSaysSoAndScalesNothing) {
+  // The intervals' sd four times their noise (motion within the dwells): χ²/dof ≈ 1/16, far in
+  // the lower tail; the note says the standard errors are pessimistic, nothing is scaled, and the
+  // estimate is the one of the honest table.
+  for (const std::string method : {"known_pose", "orientation_free"}) {
+    const CalibInput honest =
+        test::noisy_table(truth(), test::dodecahedron(), kSigma, kN, 64, 0, method == "known_pose");
+    CalibInput inflated = honest;
+    for (auto& p : inflated.poses) p.sd_mps2 *= 4.0;
+    const Estimate a = estimate(method, honest), b = estimate(method, inflated);
+    EXPECT_NEAR(b.chi2_per_dof, a.chi2_per_dof / 16.0, 1e-9 * a.chi2_per_dof) << method;
+    EXPECT_FALSE(b.misfit);
+    EXPECT_EQ(b.primary, CovarianceKind::white);
+    EXPECT_THAT(b.notes, Contains(HasSubstr("far below 1"))) << method;
+    EXPECT_THAT(a.notes, Not(Contains(HasSubstr("far below 1")))) << method;
+    EXPECT_TRUE(b.values.isApprox(a.values, 1e-9)) << method;
+  }
+  // Consistent tables: the note's rate is 1e-3, so at most 3 of 200 (P(≥ 4) < 1e-4).
+  int notes = 0;
+  for (int t = 0; t < 200; ++t) {
+    const Estimate e = estimate("known_pose", test::noisy_table(truth(), test::dodecahedron(), kSigma, kN, 63,
+                                                                static_cast<std::uint64_t>(t), true));
+    notes += std::any_of(e.notes.begin(), e.notes.end(),
+                         [](const std::string& n) { return n.find("far below 1") != std::string::npos; });
+  }
+  EXPECT_LE(notes, 3);
 }
 
 // A table with pose k displaced by 20 σ of its mean: along x with known directions, along the

@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cmath>
 #include <csignal>
 #include <filesystem>
@@ -124,6 +125,38 @@ TEST(Plot, HistogramDensityIntegratesToOne) {
   double count = 0;
   for (double c : plot::bin(h).heights) count += c;
   EXPECT_EQ(count, 1000.0);
+}
+
+TEST(Plot, ReadingsFigureOfALongRecordKeepsEverySpikeInABoundedSize) {
+  model::Readings r;
+  const std::size_t n = 1'000'003;  // not a multiple of the bucket count
+  r.sample_rate_hz = 1000;
+  for (std::size_t k = 0; k < n; ++k) {
+    r.t_ns.push_back(static_cast<std::int64_t>(k) * 1'000'000);
+    r.y_mps2.push_back(Vec3(std::sin(k * 1e-4), 0.0, 9.8));
+  }
+  r.y_mps2[123'457](0) = 50.0;   // a spike up on x
+  r.y_mps2[876'543](2) = -30.0;  // and one down on z
+  const plot::Figure f = plot::readings_figure(r, "t", {});
+  ASSERT_EQ(f.panels.size(), 3u);
+  for (const auto& p : f.panels) {
+    ASSERT_EQ(p.series.size(), 1u);
+    EXPECT_LE(p.series[0].x.size(), plot::kMaxPlottedSamples);
+    EXPECT_GE(p.series[0].x.size(), plot::kMaxPlottedSamples / 2);
+    EXPECT_TRUE(std::is_sorted(p.series[0].x.begin(), p.series[0].x.end()));
+  }
+  const auto& x = f.panels[0].series[0];
+  const auto& z = f.panels[2].series[0];
+  EXPECT_EQ(*std::max_element(x.y.begin(), x.y.end()), 50.0);
+  EXPECT_EQ(*std::min_element(z.y.begin(), z.y.end()), -30.0);
+  const auto at = std::find(x.y.begin(), x.y.end(), 50.0) - x.y.begin();
+  EXPECT_DOUBLE_EQ(x.x[static_cast<std::size_t>(at)], 123.457);  // at its own time
+  // the sine's extremes are kept too (the envelope spans [-1, 1] apart from the spike)
+  EXPECT_NEAR(*std::min_element(x.y.begin(), x.y.end()), -1.0, 1e-6);
+  // a record up to the limit is drawn sample by sample
+  r.t_ns.resize(1000);
+  r.y_mps2.resize(1000);
+  EXPECT_EQ(plot::readings_figure(r, "t", {}).panels[0].series[0].x.size(), 1000u);
 }
 
 TEST(Plot, RendersPngAndSvgOrSaysWhyNot) {

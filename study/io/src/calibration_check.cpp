@@ -214,7 +214,8 @@ std::string residual_table_text(const CheckReport& r, std::size_t max_rows) {
   if (r.loo.poses.size() > 0)
     s += fmt::format("  leave-one-pose-out prediction error: rms {} σ{}\n", g4(r.loo.rms_sigma),
                      r.loo.undetermined
-                         ? fmt::format(" ({} poses undetermined without them)", r.loo.undetermined)
+                         ? fmt::format(" ({} poses not left out: the rest would not determine the model)",
+                                       r.loo.undetermined)
                          : std::string());
   return s;
 }

@@ -254,8 +254,11 @@ Figure readings_figure(const model::Readings& readings, const std::string& title
   fig.title = title;
   fig.height_px = 900;
   const std::int64_t t0 = readings.size() ? readings.t_ns.front() : 0;
-  std::vector<double> t(readings.size());
-  for (std::size_t k = 0; k < readings.size(); ++k) t[k] = units::ns_to_s(readings.t_ns[k] - t0);
+  // Samples shown per axis: every one up to kMaxPlottedSamples; beyond, per bucket of samples its
+  // lowest and highest (in time order), so a figure of hours at 1 kHz stays a few MB and still
+  // shows every spike and every step.
+  const std::size_t n = readings.size();
+  const std::size_t buckets = n > kMaxPlottedSamples ? kMaxPlottedSamples / 2 : 0;
   const char* axis[3] = {"x", "y", "z"};
   const char* color[3] = {"#c0392b", "#27ae60", "#2e86c1"};
   for (int i = 0; i < 3; ++i) {
@@ -267,9 +270,28 @@ Figure readings_figure(const model::Readings& readings, const std::string& title
       p.shades.push_back({units::ns_to_s(start_ns - t0), units::ns_to_s(end_ns - t0), shade_color});
     Series s;
     s.title = axis[i];
-    s.x = t;
-    s.y.resize(readings.size());
-    for (std::size_t k = 0; k < readings.size(); ++k) s.y[k] = readings.y_mps2[k](i);
+    const auto add = [&](std::size_t k) {
+      s.x.push_back(units::ns_to_s(readings.t_ns[k] - t0));
+      s.y.push_back(readings.y_mps2[k](i));
+    };
+    if (buckets == 0) {
+      s.x.reserve(n);
+      s.y.reserve(n);
+      for (std::size_t k = 0; k < n; ++k) add(k);
+    } else {
+      s.x.reserve(2 * buckets);
+      s.y.reserve(2 * buckets);
+      for (std::size_t b = 0; b < buckets; ++b) {
+        const std::size_t begin = b * n / buckets, end = (b + 1) * n / buckets;
+        std::size_t lo = begin, hi = begin;
+        for (std::size_t k = begin; k < end; ++k) {
+          if (readings.y_mps2[k](i) < readings.y_mps2[lo](i)) lo = k;
+          if (readings.y_mps2[k](i) > readings.y_mps2[hi](i)) hi = k;
+        }
+        add(std::min(lo, hi));
+        if (hi != lo) add(std::max(lo, hi));
+      }
+    }
     s.color = color[i];
     p.series.push_back(std::move(s));
   }

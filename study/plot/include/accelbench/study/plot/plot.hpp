@@ -95,6 +95,10 @@ struct Script {
 };
 Script gnuplot_script(const Figure& figure, const std::string& stem);
 
+/// Readings figures show every sample up to this many; a longer record is shown by the lowest and
+/// highest sample of each of kMaxPlottedSamples / 2 equal buckets.
+inline constexpr std::size_t kMaxPlottedSamples = 200'000;
+
 /// The readings over time, one panel per axis (m/s² against seconds from the first sample),
 /// titled with title (markup: escape the names in it),
 /// with the given time windows (ns, the readings' clock) shaded: the picture `simulate` draws
