@@ -21,8 +21,7 @@ for truth in "$work"/corpus/*.truth; do
   units="$(sed -n 's/^units //p' "$truth")"
   args=(calibrate --data "$work/corpus/$file" --out "$work/$name")
   [ "$units" = mps2 ] || args+=(--units "$units")
-  # today's default runs the methods that need no poses; the ladder is what it is to become
-  "$exe" "${args[@]}" --method orientation_free_ladder >"$work/$name.log" 2>&1 || true
+  "$exe" "${args[@]}" >"$work/$name.log" 2>&1 || true
   sed "s|$work/corpus/||g; s|$work/||g" "$work/$name.log" >"$out/$name.txt"
   if [ -f "$work/$name/intervals.png" ]; then
     cp "$work/$name/intervals.png" "$out/$name.png"
