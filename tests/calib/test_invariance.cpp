@@ -8,6 +8,7 @@
 #include <cmath>
 
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/calib/intervals.hpp"
 #include "accelbench/calib/parameters.hpp"
 #include "synth.hpp"
 
@@ -124,6 +125,38 @@ TEST(Invariance, RawCountsWithMidScaleOffset) {
   const Ladder L = orientation_free_ladder(faces);
   EXPECT_EQ(L.selected.model_selection->selected, "bias_gain");
   EXPECT_NEAR(L.selected.value("b2"), offset(2) + 415.0 * truth.b_mps2(2), 5 * L.selected.std_errors()(5));
+}
+
+// The static-interval detector on the same recording in other units and with an offset: readings
+// 10^k y + c (k = -3..4, |c| up to 100 radii of the data's gravity sphere, signs mixed) give the
+// same intervals, sample for sample, and their means and sd mapped back to 1e-9 of g.
+TEST(Invariance, StaticIntervalsDoNotDependOnUnitOrOffset) {
+  test::SynthSpec spec;
+  spec.up_B = test::dodecahedron();
+  spec.det = test::linear_sensor();
+  spec.sigma_mps2 = Vec3::Constant(2e-3 * kG);
+  spec.seed = 7;
+  const model::Readings y = test::synthesize(spec).readings;
+  const DetectorConfig cfg;
+  const std::vector<StaticInterval> ref = detect_static(y, cfg);
+  ASSERT_GE(ref.size(), spec.up_B.size());
+  for (int k = -3; k <= 4; ++k) {
+    const double a = std::pow(10.0, k);
+    for (const Vec3& c_g : {Vec3(0, 0, 0), Vec3(100, -100, 57), Vec3(-3, 0.5, 100)}) {
+      const Vec3 c = c_g * kG * a;
+      SCOPED_TRACE("k = " + std::to_string(k) + ", offset " + std::to_string(c_g(0)) + " g-radii");
+      model::Readings z = y;
+      for (auto& v : z.y_mps2) v = a * v + c;
+      const std::vector<StaticInterval> got = detect_static(z, cfg);
+      ASSERT_EQ(got.size(), ref.size());
+      for (std::size_t i = 0; i < ref.size(); ++i) {
+        EXPECT_EQ(got[i].begin, ref[i].begin) << i;
+        EXPECT_EQ(got[i].end, ref[i].end) << i;
+        EXPECT_LE(((got[i].mean_mps2 - c) / a - ref[i].mean_mps2).norm(), 1e-9 * kG) << i;
+        EXPECT_LE((got[i].sd_mps2 / a - ref[i].sd_mps2).norm(), 1e-9 * kG) << i;
+      }
+    }
+  }
 }
 
 }  // namespace

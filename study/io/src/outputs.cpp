@@ -126,17 +126,18 @@ long long count_lines(const std::string& path, long long* bytes) {
   return lines + (last != '\n' ? 1 : 0);
 }
 
-// Measured on a 2.8 million-line EuRoC file (261 MB): the reader peaks at 2.6 times the file,
-// about 240 B per line (the text, a string per line, the parsed sample of 41 B). The constants
-// below round that up.
-constexpr double kTextCopies = 2.0;   // the file's bytes, and its lines as strings
-constexpr double kBytesPerRow = 112;  // per line: string header and heap overhead, parsed sample
+// The readers stream (no whole-file text, no vector of lines; the two-thread EuRoC read maps
+// and releases blocks as it copies them): what grows with the file is the parsed samples,
+// 32 B a line (stamp + Vec3), which vector growth may double for a moment, and the clock
+// statistics' 4-B step. Measured on the 10-million-line bench file (1.45 GB of EuRoC text):
+// calibrate and allan peak at 354 MiB, 36 B a line over the process; 64 B a line bounds it.
+constexpr double kBytesPerRow = 64;
 
 double extra_bytes_per_row(const std::string& command) {
-  if (command == "calibrate") return 160;  // detector statistics per sample, the interval plot's data
-  if (command == "apply") return 160;      // the corrected readings and their CSV text
-  if (command == "allan") return 48;       // the longest static part, copied
-  if (command == "tilt") return 48;        // the calibrated readings
+  if (command == "calibrate") return 16;  // interval membership and the plot's bucket (bounded)
+  if (command == "apply") return 112;     // the gyro columns passed through, the corrected copy
+  if (command == "allan") return 48;      // the longest static part, copied
+  if (command == "tilt") return 48;       // the calibrated readings
   return 0;
 }
 
@@ -150,9 +151,8 @@ MemoryEstimate data_memory_estimate(const std::string& command, const std::vecto
     const long long lines = count_lines(files[i], &bytes);
     if (lines < 0) continue;
     const double per_row = kBytesPerRow + (i == 0 ? extra_bytes_per_row(command) : 0.0);
-    e.parts.push_back({fmt::format("'{}': {} B of text x {:g} + {} lines x {:g} B", files[i], bytes,
-                                   kTextCopies, lines, per_row),
-                       kTextCopies * static_cast<double>(bytes) + per_row * static_cast<double>(lines)});
+    e.parts.push_back({fmt::format("'{}' ({} B): {} lines x {:g} B", files[i], bytes, lines, per_row),
+                       per_row * static_cast<double>(lines)});
   }
   e.knobs = "split the record into shorter files";
   return e;
