@@ -224,7 +224,13 @@ Verdict verdict(const Estimate& e, const CalibInput& in, const VerdictTargets& t
       t += " brings every parameter to its target. ";
     } else {
       t += "Every parameter meets its target; the dwell could be " + fmt(v.dwell_factor) + "x as long";
-      if (std::isfinite(v.dwell_s)) t += " (" + fmt(v.dwell_s) + " s)";
+      // Detection, not the noise, sets the shortest dwell: a window, two trims and the minimum
+      // interval of the default detector are about 1.5 s, so advise no less than 2 s.
+      if (std::isfinite(v.dwell_s))
+        t += v.dwell_s >= kMinAdvisedDwell_s ? " (" + fmt(v.dwell_s) + " s)"
+                                             : " (the noise allows " + fmt(v.dwell_s) +
+                                                   " s, but finding the static intervals needs about " +
+                                                   fmt(kMinAdvisedDwell_s) + " s per pose)";
       t += ". ";
     }
   }

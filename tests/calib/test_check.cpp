@@ -78,6 +78,15 @@ TEST(Verdict, DwellInSecondsFromTheIntervals) {
   EXPECT_GT(v.current_dwell_s, 3.0);  // 5 s dwells less the trimmed ends
   EXPECT_NEAR(v.dwell_s, v.current_dwell_s * v.dwell_factor, 1e-9 * v.dwell_s);
   EXPECT_THAT(v.text, HasSubstr(" s instead of "));
+  // Loose targets: the noise would allow a dwell shorter than detection needs, and the advice
+  // never goes below kMinAdvisedDwell_s.
+  VerdictTargets loose;
+  loose.bias_mps2 = 1.0;
+  loose.gain = 1.0;
+  loose.angle_rad = 1.0;
+  const Verdict l = verdict(known_pose(in), in, loose);
+  ASSERT_LT(l.dwell_s, kMinAdvisedDwell_s);
+  EXPECT_THAT(l.text, HasSubstr("finding the static intervals needs about 2 s per pose"));
 }
 
 TEST(Verdict, GeometryLimitedAsksForDirectionsNotTime) {

@@ -58,6 +58,10 @@ struct LeaveOneOut {
 };
 LeaveOneOut leave_one_pose_out(const std::string& method, const CalibInput& input);
 
+/// The shortest dwell the verdict advises: the default detector's window, trims and minimum
+/// interval need about 1.5 s of rest per pose (docs/real-data.md recommends 2 s).
+inline constexpr double kMinAdvisedDwell_s = 2.0;
+
 /// Targets the dwell advice aims at, per parameter group (parameters.hpp), in physical units
 /// whatever the readings' unit: bias in m/s² (converted by the fitted gain of its axis), gain
 /// and M entries relative to the axis gain, angles in rad.
