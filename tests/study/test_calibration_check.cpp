@@ -10,6 +10,8 @@
 #include "accelbench/calib/faces.hpp"
 #include "accelbench/study/io/calibration_check.hpp"
 #include "accelbench/study/io/calibration_report.hpp"
+#include "accelbench/study/plot/study_plots.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "calib/synth.hpp"
 
 using namespace accelbench;
@@ -151,6 +153,31 @@ TEST(CalibrationCheck, FitQualityTextAndJsonSayWhenTheErrorsAreScaled) {
   }());
   EXPECT_THAT(fit_quality_text(lad), HasSubstr("rung bias_gain (6 parameters, 20 directions) SELECTED"));
   EXPECT_EQ(fit_quality_json(lad)["model_selection"]["rungs"].size(), 2u);
+}
+
+TEST(CalibrationCheck, ResidualsFigureShowsTheMethodLiterallyAndTheBandsInsideTheFrame) {
+  CheckReport r;
+  r.method = "known_pose";
+  for (std::size_t k = 0; k < 5; ++k) {
+    ResidualRow row;
+    row.pose = k;
+    row.after_sigma = k == 2 ? 6.0 : 0.5;
+    row.flagged = k == 2;
+    row.before_sigma = 100.0 * static_cast<double>(k);
+    r.rows.push_back(row);
+  }
+  const plot::Figure f = residuals_figure(r, "t");
+  ASSERT_EQ(f.panels.size(), 2u);
+  const plot::Panel& after = f.panels[0];
+  // '_' is a subscript in gnuplot's enhanced text: the name goes through the escape
+  EXPECT_NE(after.title.find(gnuplot_enhanced_escape("known_pose")), std::string::npos) << after.title;
+  EXPECT_NE(gnuplot_enhanced_escape("known_pose"), "known_pose");
+  ASSERT_TRUE(after.xrange && after.yrange);
+  EXPECT_LT(after.xrange->first, 0.0);
+  EXPECT_GT(after.xrange->second, 4.0);
+  EXPECT_LT(after.yrange->first, -3.0);  // the -3 sd line is inside the frame
+  EXPECT_GT(after.yrange->second, 6.0);  // and so is the flagged point
+  EXPECT_EQ(f.panels[1].xrange, after.xrange);
 }
 
 TEST(CalibrationCheck, FacesAndPrimaryInCalibrationJson) {
