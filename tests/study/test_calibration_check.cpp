@@ -180,6 +180,26 @@ TEST(CalibrationCheck, ResidualsFigureShowsTheMethodLiterallyAndTheBandsInsideTh
   EXPECT_EQ(f.panels[1].xrange, after.xrange);
 }
 
+TEST(CalibrationCheck, LeaveOneOutIsSkippedAndSaysSoBeyondItsPoseLimit) {
+  // A table of more poses than kMaxLeaveOneOutPoses: the check names why it has no re-fits, the
+  // rows stay; at the limit the re-fits are there.
+  const auto lin = model::linear_part(calib::test::linear_sensor());
+  const std::size_t n = kMaxLeaveOneOutPoses + 1;
+  calib::CalibInput in = calib::test::noisy_table(lin, calib::test::fibonacci(static_cast<int>(n)),
+                                                  1e-3 * calib::test::kG, 200, 5, 0, true);
+  const calib::Estimate e = calib::estimate("known_pose", in);
+  const CheckReport big = check_report(e, in, {}, ReadingsUnit::mps2);
+  EXPECT_EQ(big.rows.size(), n);
+  EXPECT_TRUE(big.loo.poses.empty());
+  EXPECT_NE(big.loo_skipped.find("not computed for 101 poses"), std::string::npos) << big.loo_skipped;
+  EXPECT_TRUE(check_json(big)["leave_one_out"].contains("skipped"));
+  in.poses.pop_back();
+  const calib::Estimate e2 = calib::estimate("known_pose", in);
+  const CheckReport at = check_report(e2, in, {}, ReadingsUnit::mps2);
+  EXPECT_EQ(at.loo.poses.size(), kMaxLeaveOneOutPoses);
+  EXPECT_TRUE(at.loo_skipped.empty());
+}
+
 TEST(CalibrationCheck, FacesAndPrimaryInCalibrationJson) {
   calib::FaceAssignment a;
   a.count = {2, 1, 0, 0, 1, 1};

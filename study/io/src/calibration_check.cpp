@@ -116,11 +116,20 @@ CheckReport check_report(const calib::Estimate& e, const calib::CalibInput& in,
     r.rows.push_back(row);
   }
   const std::string refit = e.model_selection ? e.model_selection->selected_method : e.method;
-  try {
-    r.loo = calib::leave_one_pose_out(refit, in);
-    for (const calib::PosePrediction& pp : r.loo.poses)
-      if (pp.determined && pp.pose < r.rows.size()) r.rows[pp.pose].loo_sigma = pp.error_norm_sigma;
-  } catch (const Error&) {  // a method without a re-fit form: the rest of the check stands
+  // One re-fit per pose, each over all the others: quadratic in the poses. Beyond
+  // kMaxLeaveOneOutPoses (a long record cut into hundreds of intervals) the re-fits would cost
+  // more than the read; the per-interval check above (the deletion statistic) covers each pose.
+  if (in.poses.size() > kMaxLeaveOneOutPoses) {
+    r.loo_skipped =
+        fmt::format("not computed for {} poses (more than {}): the per-interval check stands for it",
+                    in.poses.size(), kMaxLeaveOneOutPoses);
+  } else {
+    try {
+      r.loo = calib::leave_one_pose_out(refit, in);
+      for (const calib::PosePrediction& pp : r.loo.poses)
+        if (pp.determined && pp.pose < r.rows.size()) r.rows[pp.pose].loo_sigma = pp.error_norm_sigma;
+    } catch (const Error&) {  // a method without a re-fit form: the rest of the check stands
+    }
   }
   r.verdict = calib::verdict(e, in);
   return r;
@@ -161,8 +170,10 @@ json check_json(const CheckReport& r) {
              "noise sd of the interval mean's norm (before: raw readings, m/s^2 only; after: "
              "corrected)"},
             {"rows", rows}}},
-          {"leave_one_out",
-           {{"rms_sigma", num(r.loo.rms_sigma)}, {"undetermined", r.loo.undetermined}, {"poses", loo}}},
+          {"leave_one_out", r.loo_skipped.empty() ? json{{"rms_sigma", num(r.loo.rms_sigma)},
+                                                         {"undetermined", r.loo.undetermined},
+                                                         {"poses", loo}}
+                                                  : json{{"skipped", r.loo_skipped}}},
           {"verdict",
            {{"consistent_with_noise", v.consistent_with_noise},
             {"limited_by", v.limited_by},
@@ -211,6 +222,7 @@ std::string residual_table_text(const CheckReport& r, std::size_t max_rows) {
   if (shown.size() < r.rows.size())
     s += fmt::format("  ({} of {} poses shown: the flagged and the worst; all in calibration.json)\n",
                      shown.size(), r.rows.size());
+  if (!r.loo_skipped.empty()) s += "  leave-one-pose-out prediction error: " + r.loo_skipped + "\n";
   if (r.loo.poses.size() > 0)
     s += fmt::format("  leave-one-pose-out prediction error: rms {} σ{}\n", g4(r.loo.rms_sigma),
                      r.loo.undetermined

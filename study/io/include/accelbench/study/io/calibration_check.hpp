@@ -51,10 +51,14 @@ struct ResidualRow {
   double robust_weight = 1.0;
 };
 
+/// Leave-one-pose-out re-fits are computed up to this many poses (their cost is quadratic).
+inline constexpr std::size_t kMaxLeaveOneOutPoses = 100;
+
 struct CheckReport {
   std::string method;  ///< the primary method
   std::vector<ResidualRow> rows;
   calib::LeaveOneOut loo;
+  std::string loo_skipped;  ///< why loo was not computed (more than kMaxLeaveOneOutPoses poses)
   calib::Verdict verdict;
 };
 
