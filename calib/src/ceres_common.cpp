@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common.hpp"
+#include "fit_diagnostics.hpp"
 
 namespace accelbench::calib::detail {
 
@@ -71,6 +72,19 @@ std::string robust_name(const CalibInput& in) {
       break;
   }
   return "";
+}
+
+void finish_fit(Estimate& e, const CalibInput& in, bool robust, const std::vector<double>& rho,
+                const Normalisation& nz) {
+  if (robust) {
+    e.diagnostics.robust_loss = robust_name(in);
+    e.diagnostics.robust_weight = rho;
+    describe_diagnostics(e);
+  }
+  nz.restore(e);
+  if (!nz.identity())
+    e.notes.push_back("solved on the means normalised by the data, (m - c)/q with c = " + fmt(nz.centre) +
+                      ", q = " + fmt(nz.scale) + " (input units)");
 }
 
 }  // namespace accelbench::calib::detail

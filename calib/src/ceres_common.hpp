@@ -5,8 +5,10 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/calib/normalisation.hpp"
 #include "accelbench/calib/residuals.hpp"
 
 namespace accelbench::calib::detail {
@@ -33,5 +35,11 @@ ceres::LossFunction* robust_loss(const CalibInput& in);
 double robust_weight(const CalibInput& in, double s);
 /// "huber (scale 3 sigma)", "" for none.
 std::string robust_name(const CalibInput& in);
+
+/// The end of a fit on normalised means: with a robust loss, its name and each pose's weight rho
+/// into the diagnostics; the estimate mapped back to the input's units (nz.restore), and a note
+/// saying so when the normalisation was not the identity.
+void finish_fit(Estimate& e, const CalibInput& in, bool robust, const std::vector<double>& rho,
+                const Normalisation& nz);
 
 }  // namespace accelbench::calib::detail

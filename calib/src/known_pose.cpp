@@ -191,15 +191,7 @@ Estimate known_pose_fit(const CalibInput& original) {
     }
     detail::diagnose(e, lin, !in.noise_from_residuals);
   }
-  if (robust) {
-    e.diagnostics.robust_loss = detail::robust_name(in);
-    e.diagnostics.robust_weight = rho;
-    detail::describe_diagnostics(e);
-  }
-  nz.restore(e);
-  if (!nz.identity())
-    e.notes.push_back("solved on the means normalised by the data, (m - c)/q with c = " + fmt(nz.centre) +
-                      ", q = " + fmt(nz.scale) + " (input units)");
+  detail::finish_fit(e, in, robust, rho, nz);
   return e;
 }
 

@@ -10,6 +10,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -199,6 +200,42 @@ inline std::size_t lines_of(const fs::path& p) {
   std::size_t n = 0;
   for (std::string l; std::getline(in, l);) ++n;
   return n;
+}
+
+// ---- through /bin/sh, for the tests whose arguments are plain paths and words -------------------
+
+/// What a command printed (stdout and stderr together) and its exit status (-1: no exit).
+struct CliRun {
+  int code = -1;
+  std::string output;
+};
+
+/// A word for /bin/sh in single quotes (the tests' paths and values hold no single quote).
+inline std::string q(const std::string& s) { return "'" + s + "'"; }
+inline std::string q(const char* s) { return q(std::string(s)); }
+inline std::string q(const fs::path& p) { return q(p.string()); }
+
+/// Runs `accelbench ARGS 2>&1` through /bin/sh; ARGS are already quoted with q where needed.
+inline CliRun run_cli(const std::string& args) {
+  CliRun r;
+  const std::string cmd = q(ACCELBENCH_EXE) + " " + args + " 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return r;
+  char buf[4096];
+  std::size_t n;
+  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+  const int st = ::pclose(p);
+  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
+  return r;
+}
+
+/// An empty directory ACCELBENCH_BINARY_DIR/test_out/PREFIX_NAME_PID (removed first if there).
+inline fs::path fresh_test_dir(const std::string& prefix, const std::string& name) {
+  const fs::path d =
+      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / (prefix + "_" + name + "_" + std::to_string(::getpid()));
+  fs::remove_all(d);
+  fs::create_directories(d);
+  return d;
 }
 
 }  // namespace harness

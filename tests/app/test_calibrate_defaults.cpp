@@ -22,6 +22,7 @@
 #include "accelbench/sim/schedule.hpp"
 #include "accelbench/study/io/writers.hpp"
 #include "calib/synth.hpp"
+#include "cli_harness.hpp"
 
 namespace fs = std::filesystem;
 using namespace accelbench;
@@ -32,39 +33,10 @@ namespace synth = accelbench::calib::test;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-std::string q(const std::string& s) {
-  std::string r(1, '\'');
-  r.append(s);
-  r.push_back('\'');
-  return r;
-}
-std::string q(const fs::path& p) { return q(p.string()); }
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = q(std::string(ACCELBENCH_EXE)) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int st = ::pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path out_dir(const std::string& name) {
-  const fs::path d =
-      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("caldef_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using harness::CliRun;
+using harness::q;
+CliRun run(const std::string& args) { return harness::run_cli(args); }
+fs::path out_dir(const std::string& name) { return harness::fresh_test_dir("caldef", name); }
 
 json read_json(const fs::path& p) {
   std::ifstream f(p);

@@ -15,39 +15,18 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli_harness.hpp"
+
 namespace fs = std::filesystem;
 using nlohmann::json;
 using ::testing::HasSubstr;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-std::string q(const std::string& s) { return "'" + s + "'"; }
-
-CliRun run(const std::string& args) {
-  CliRun r;
-  const std::string cmd = q(ACCELBENCH_EXE) + " " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int st = ::pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path out_dir(const std::string& name) {
-  const fs::path d =
-      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("cmd_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using harness::CliRun;
+using harness::q;
+CliRun run(const std::string& args) { return harness::run_cli(args); }
+fs::path out_dir(const std::string& name) { return harness::fresh_test_dir("cmd", name); }
 
 std::string scenario(const std::string& name) {
   return (fs::path(ACCELBENCH_SOURCE_DIR) / "scenarios" / name).string();

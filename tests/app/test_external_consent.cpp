@@ -12,49 +12,23 @@
 #include <fstream>
 #include <sstream>
 
+#include "cli_harness.hpp"
+
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
 namespace {
 
-struct CliRun {
-  int code = -1;
-  std::string output;  // stdout and stderr
-};
-
-CliRun cli(const std::string& args) {
-  CliRun r;
-  const std::string cmd = "'" + std::string(ACCELBENCH_EXE) + "' " + args + " 2>&1";
-  FILE* p = ::popen(cmd.c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-  const int st = ::pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path d =
-      fs::path(ACCELBENCH_BINARY_DIR) / "test_out" / ("consent_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(d);
-  fs::create_directories(d);
-  return d;
-}
+using harness::CliRun;
+using harness::q;
+CliRun cli(const std::string& args) { return harness::run_cli(args); }
+fs::path fresh_dir(const std::string& name) { return harness::fresh_test_dir("consent", name); }
 
 std::string read_text(const fs::path& p) {
   std::ifstream f(p);
   std::stringstream s;
   s << f.rdbuf();
   return s.str();
-}
-
-std::string quoted(const fs::path& p) {
-  std::string q(1, '\'');
-  q += p.string();
-  q += '\'';
-  return q;
 }
 
 fs::path write_scenario(const fs::path& dir) {
@@ -79,7 +53,7 @@ void expect_refused(const CliRun& r, const std::string& command) {
 
 TEST(ExternalConsentCli, EveryStudyCommandRefusesWithoutTheFlag) {
   const fs::path d = fresh_dir("refuse");
-  const std::string s = quoted(write_scenario(d));
+  const std::string s = q(write_scenario(d));
   expect_refused(cli("run " + s + " --out '" + (d / "run").string() + "'"), "run");
   EXPECT_FALSE(fs::exists(d / "run"));
   expect_refused(cli("sweep " + s + " --vary sensor.noise.noise_density_ug_rthz=500:1000:2 --out '" +
@@ -101,7 +75,7 @@ TEST(ExternalConsentCli, EveryStudyCommandRefusesWithoutTheFlag) {
 
 TEST(ExternalConsentCli, SlurmPassesTheConsentToEveryShard) {
   const fs::path d = fresh_dir("slurm");
-  const std::string s = quoted(write_scenario(d));
+  const std::string s = q(write_scenario(d));
   const auto r = cli("slurm " + s + " --shards 2 --allow-external --out '" + (d / "study").string() + "'");
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_THAT(read_text(d / "study" / "slurm" / "array.sbatch"), HasSubstr(" --allow-external "));

@@ -105,6 +105,28 @@ struct Inputs {
   }
 };
 
+// --schedule faces: the intervals (or a table's poses) matched to the six faces, far ones left
+// out and listed in faces.unassigned, never silently; the repeats of a face pooled for the
+// closed-form methods. A failure fails the known-pose methods with its reason; the rest stands.
+template <class Source>
+void use_faces(const Source& source, Inputs& in, PipelineResult& res) {
+  try {
+    calib::FaceOptions fo;
+    fo.drop_far = true;
+    res.faces = calib::assign_faces(source, fo);
+    in.with_poses->poses = res.faces->poses;
+    in.interval_of_pose_with = res.faces->interval_of_pose;
+    in.pooled = std::make_shared<calib::CalibInput>(*in.with_poses);
+    in.pooled->poses = calib::merge_repeats(*res.faces);
+    in.have_poses = true;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    res.faces_failure = e.what();
+    in.have_poses = false;
+  }
+}
+
 void base(calib::CalibInput& in, const PipelineConfig& c) {
   in.gravity_mps2 = c.gravity_mps2;
   in.noise_from_residuals = c.noise_from_residuals;
@@ -181,21 +203,8 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
   }
   if (res.detect_failure.empty()) {
     if (c.faces) {
-      try {
-        calib::FaceOptions fo;
-        fo.drop_far = true;  // listed in faces.unassigned, never silently
-        res.faces = calib::assign_faces(res.intervals, fo);
-        in.with_poses->intervals = res.intervals;
-        in.with_poses->poses = res.faces->poses;
-        in.interval_of_pose_with = res.faces->interval_of_pose;
-        in.pooled = std::make_shared<calib::CalibInput>(*in.with_poses);
-        in.pooled->poses = calib::merge_repeats(*res.faces);
-        in.have_poses = true;
-      } catch (const std::bad_alloc&) {
-        throw;
-      } catch (const std::exception& e) {  // the known-pose methods fail with it; the rest stands
-        res.faces_failure = e.what();
-      }
+      in.with_poses->intervals = res.intervals;
+      use_faces(res.intervals, in, res);
     } else if (windows && !windows->empty()) {
       res.association = calib::associate(res.intervals, *windows);
       in.with_poses->intervals = res.intervals;
@@ -219,21 +228,7 @@ PipelineResult run_pipeline_table(const std::vector<calib::PoseObservation>& pos
   in.have_poses = std::all_of(poses.begin(), poses.end(),
                               [](const calib::PoseObservation& p) { return p.up_B.has_value(); });
   if (c.faces) {
-    try {
-      calib::FaceOptions fo;
-      fo.drop_far = true;
-      res.faces = calib::assign_faces(poses, fo);
-      in.with_poses->poses = res.faces->poses;
-      in.interval_of_pose_with = res.faces->interval_of_pose;
-      in.pooled = std::make_shared<calib::CalibInput>(*in.with_poses);
-      in.pooled->poses = calib::merge_repeats(*res.faces);
-      in.have_poses = true;
-    } catch (const std::bad_alloc&) {
-      throw;
-    } catch (const std::exception& e) {
-      res.faces_failure = e.what();
-      in.have_poses = false;
-    }
+    use_faces(poses, in, res);
   }
   in.without_poses->poses = poses;
   for (auto& p : in.without_poses->poses) p.up_B.reset();
