@@ -1,11 +1,20 @@
 #pragma once
 // Small distribution helpers for the detector, the observability checks and the fit diagnostics
 // (no extra dependency).
+#include <math.h>  // lgamma_r
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 
 namespace accelbench::calib::stats {
+
+/// ln Γ(x) for x > 0, thread-safe: std::lgamma writes the sign into the global signgam, a data
+/// race when studies calibrate on several threads; lgamma_r returns the same value.
+inline double log_gamma(double x) {
+  int sign = 0;
+  return ::lgamma_r(x, &sign);
+}
 
 /// Standard normal quantile Φ⁻¹(p) by bisection on erfc (robust in the far tails; |error| < 1e-12).
 inline double normal_quantile(double p) {
@@ -68,7 +77,7 @@ inline double normal_upper_quantile(double q) {
 inline double gamma_q(double a, double x) {
   if (!(a > 0.0) || !(x >= 0.0)) return std::numeric_limits<double>::quiet_NaN();
   if (x == 0.0) return 1.0;
-  const double log_prefactor = -x + a * std::log(x) - std::lgamma(a);
+  const double log_prefactor = -x + a * std::log(x) - log_gamma(a);
   if (x < a + 1.0) {
     double sum = 1.0 / a, term = sum, ap = a;
     for (int n = 0; n < 10000; ++n) {
@@ -108,7 +117,7 @@ inline double beta_i(double a, double b, double x) {
   if (!(x > 0.0)) return 0.0;
   if (!(x < 1.0)) return 1.0;
   const double log_front =
-      std::lgamma(a + b) - std::lgamma(a) - std::lgamma(b) + a * std::log(x) + b * std::log1p(-x);
+      log_gamma(a + b) - log_gamma(a) - log_gamma(b) + a * std::log(x) + b * std::log1p(-x);
   const auto cf = [](double aa, double bb, double xx) {
     const double tiny = 1e-300;
     double c = 1.0, d = 1.0 - (aa + bb) * xx / (aa + 1.0);
