@@ -4,8 +4,11 @@
 #   ./scripts/test.sh --sanitize  AddressSanitizer + UBSan build in build-asan/, full suite
 #   ./scripts/test.sh --tsan      ThreadSanitizer build in build-tsan/, the parallel study tests
 #   ./scripts/test.sh --fuzz      libFuzzer targets (clang), bounded run from the seed corpus
+#   ./scripts/test.sh --ci        every CI stage in order (scripts/ci.sh; what .ci/run runs)
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/common.sh"
 cd "$ACCELBENCH_ROOT"
+
+if [ "${1:-}" = "--ci" ]; then exec "$ACCELBENCH_ROOT/scripts/ci.sh"; fi
 
 mode="release"
 [ "${1:-}" = "--sanitize" ] && mode="asan"
