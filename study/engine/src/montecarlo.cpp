@@ -9,6 +9,7 @@
 #include <cmath>
 #include <condition_variable>
 #include <filesystem>
+#include <map>
 #include <mutex>
 #include <new>
 #include <thread>
@@ -25,6 +26,7 @@
 #include "accelbench/study/engine/pipeline.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
 #include "accelbench/study/engine/trial.hpp"
+#include "accelbench/study/engine/truth.hpp"
 #include "accelbench/study/io/outputs.hpp"
 #include "accelbench/study/io/trials_csv.hpp"
 #include "accelbench/study/plot/study_plots.hpp"
@@ -134,18 +136,6 @@ nlohmann::ordered_json without_timing(nlohmann::ordered_json s) {
 
 namespace {
 
-bool is_intrinsic_set(const std::vector<std::string>& names) {
-  for (const auto& n : names)
-    if (n == "gain0" || n == "angle_xy") return true;
-  return false;
-}
-
-int index_in(const auto& names, const std::string& n) {
-  for (std::size_t i = 0; i < names.size(); ++i)
-    if (names[i] == n) return static_cast<int>(i);
-  return -1;
-}
-
 /// Shared, read-only state of a study.
 struct Study {
   Scenario scenario;  // seed and trials resolved
@@ -186,101 +176,53 @@ double interval_temperature(const model::Readings& r, const calib::StaticInterva
   return sc.sensor.temperature.start_c;
 }
 
-struct TrialTruth {
-  model::SensorParams params;
-  model::LinearCalibration linear;
-  Eigen::Matrix<double, 12, 1> linear_vec;
-  Eigen::Matrix<double, 9, 1> intrinsic_vec;
-};
+/// The truth side of every detected interval of a trial.
+std::vector<TruthInterval> truth_intervals(const Study& s, const TrialTruth& truth,
+                                           const model::Readings& readings,
+                                           const std::vector<calib::StaticInterval>& intervals,
+                                           const calib::Association& assoc) {
+  std::vector<TruthInterval> out(intervals.size());
+  for (std::size_t k = 0; k < intervals.size(); ++k) {
+    const auto& iv = intervals[k];
+    auto& t = out[k];
+    t.detected = &iv;
+    t.f_B_mps2 = truth_mean_f(s, iv.start_ns, iv.end_ns);
+    t.samples = static_cast<double>(iv.samples);
+    t.temperature_c = interval_temperature(readings, iv, s.scenario);
+    t.sigma_mps2 = white_noise_sigma(truth.params, t.f_B_mps2, s.scenario.rig.gravity_mps2, t.temperature_c);
+  }
+  for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
+    const int k = assoc.interval_of_pose[p];
+    if (k >= 0) out[static_cast<std::size_t>(k)].pose = static_cast<int>(p);
+  }
+  return out;
+}
 
-/// Lazily computed bounds of one trial (shared by the methods of that trial).
-struct TrialBounds {
-  const Study& s;
-  const TrialTruth& truth;
-  const model::Readings& readings;
-  const std::vector<calib::StaticInterval>& intervals;
-  const calib::Association& assoc;
-  TrialBounds(const Study& s_, const TrialTruth& t_, const model::Readings& r_,
-              const std::vector<calib::StaticInterval>& i_, const calib::Association& a_)
-      : s(s_), truth(t_), readings(r_), intervals(i_), assoc(a_) {}
-  bool have12 = false, have_ik = false, have_if = false;
-  std::optional<Eigen::MatrixXd> c12, c_intr_known, c_intr_free;
-
-  CrlbInterval to_crlb(const calib::StaticInterval& iv) const {
-    CrlbInterval c;
-    c.f_B_mps2 = truth_mean_f(s, iv.start_ns, iv.end_ns);
-    c.samples = static_cast<double>(iv.samples);
-    c.sigma_mps2 = white_noise_sigma(truth.params, c.f_B_mps2, s.scenario.rig.gravity_mps2,
-                                     interval_temperature(readings, iv, s.scenario));
-    return c;
-  }
-  const std::optional<Eigen::MatrixXd>& known12() {
-    if (!have12) {
-      have12 = true;
-      std::vector<CrlbInterval> ivs;
-      for (int k : assoc.interval_of_pose)
-        if (k >= 0) ivs.push_back(to_crlb(intervals[static_cast<std::size_t>(k)]));
-      c12 = crlb_known_pose(ivs);
-    }
-    return c12;
-  }
-  const std::optional<Eigen::MatrixXd>& intrinsic_known() {
-    if (!have_ik) {
-      have_ik = true;
-      if (known12()) {
-        const Eigen::Matrix<double, 9, 12> J = calib::intrinsic_jacobian(truth.linear);
-        c_intr_known = Eigen::MatrixXd(J * *c12 * J.transpose());
-      }
-    }
-    return c_intr_known;
-  }
-  const std::optional<Eigen::MatrixXd>& intrinsic_free() {
-    if (!have_if) {
-      have_if = true;
-      std::vector<CrlbInterval> ivs;
-      for (const auto& iv : intervals) ivs.push_back(to_crlb(iv));
-      try {
-        c_intr_free = crlb_orientation_free(truth.linear, ivs);
-      } catch (const Error&) {
-        c_intr_free.reset();
-      }
-    }
-    return c_intr_free;
-  }
-};
-
-MethodResult compare(const calib::Estimate& e, const Estimator& est, TrialBounds& bounds) {
+MethodResult compare(const calib::Estimate& e, const Estimator& est, const TruthContext& ctx) {
   MethodResult m;
   m.method = est.name();
   m.ok = true;
-  const bool intr = is_intrinsic_set(e.names);
-  const auto& names_lin = model::linear_names();
-  const auto& names_intr = model::Intrinsic::names();
-  const std::optional<Eigen::MatrixXd>* bound = nullptr;
-  const bool known = est.bound_with_known_poses(intr);
-  if (intr)
-    bound = known ? &bounds.intrinsic_known() : &bounds.intrinsic_free();
-  else if (known)
-    bound = &bounds.known12();
   const bool have_cov = e.covariance.rows() == static_cast<Eigen::Index>(e.names.size()) &&
                         e.covariance.cols() == static_cast<Eigen::Index>(e.names.size());
+  std::optional<TruthAndBound> tb;
+  if (const TruthFamily* family = family_for(m.method, e))
+    tb = family->evaluate(m.method, e, est.bound_with_known_poses(is_intrinsic_set(e.names)), ctx);
   std::vector<int> err_idx;
   for (std::size_t i = 0; i < e.names.size(); ++i) {
+    const auto ii = static_cast<Eigen::Index>(i);
     ParamResult p;
     p.name = e.names[i];
-    p.estimate =
-        i < static_cast<std::size_t>(e.values.size()) ? e.values[static_cast<Eigen::Index>(i)] : kNaN;
+    p.estimate = ii < e.values.size() ? e.values[ii] : kNaN;
     if (have_cov) {
-      const double v = e.covariance(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(i));
+      const double v = e.covariance(ii, ii);
       p.std_error = v >= 0 ? std::sqrt(v) : kNaN;
     }
-    const int k = intr ? index_in(names_intr, p.name) : index_in(names_lin, p.name);
-    if (k >= 0) {
-      p.truth = intr ? bounds.truth.intrinsic_vec[k] : bounds.truth.linear_vec[k];
+    if (tb && ii < tb->truth.size() && !std::isnan(tb->truth[ii])) {
+      p.truth = tb->truth[ii];
       p.error = p.estimate - p.truth;
       if (std::isfinite(p.error)) err_idx.push_back(static_cast<int>(i));
-      if (bound && bound->has_value()) {
-        const double v = (**bound)(k, k);
+      if (tb->bound && ii < tb->bound->rows()) {
+        const double v = (*tb->bound)(ii, ii);
         p.crlb_sd = v >= 0 ? std::sqrt(v) : kNaN;
       }
     }
@@ -329,6 +271,7 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   try {
     TrialData data = simulate_trial(s.scenario, s.truth, t);
     truth.params = std::move(data.params);
+    truth.turn_on_bias_mps2 = data.turn_on_bias_mps2;
     truth.linear = model::linear_part(truth.params.det);
     truth.linear.b_mps2 += data.turn_on_bias_mps2;
     truth.linear_vec = model::to_vector(truth.linear);
@@ -357,7 +300,17 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
     fail_all(std::string("detection: ") + e.what());
     return out;
   }
-  TrialBounds bounds(s, truth, readings, intervals, assoc);
+  const std::vector<TruthInterval> truth_ivs = truth_intervals(s, truth, readings, intervals, assoc);
+  std::map<std::string, std::optional<Eigen::MatrixXd>> bound_cache;
+  const TruthContext truth_ctx{s.scenario,
+                               truth,
+                               readings,
+                               truth_ivs,
+                               assoc.interval_of_pose,
+                               s.truth.sim.truth.motion,
+                               s.truth.sim.nominal,
+                               s.scenario.rig.gravity_mps2,
+                               bound_cache};
   const TrialContext ctx{readings,
                          intervals,
                          assoc,
@@ -395,7 +348,7 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
       }
       if (e.values.size() != static_cast<Eigen::Index>(e.names.size()))
         throw Error(fmt::format("estimate has {} names but {} values", e.names.size(), e.values.size()));
-      out.methods.push_back(compare(e, est, bounds));
+      out.methods.push_back(compare(e, est, truth_ctx));
       if (tilt && e.linear && est.known_poses()) {
         for (auto& row : *tilt) {
           const auto& iv =

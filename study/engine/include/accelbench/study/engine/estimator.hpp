@@ -9,9 +9,10 @@
 //                           external_estimator.hpp, never the other way round)
 //
 // An estimator is shared by every worker thread: estimate() and run_trial() must be const and
-// thread-safe. Its parameters are compared with the truth by name: M00..M22, b0..b2
-// (12-parameter linear model) and gain0..2, angle_xy, angle_xz, angle_yz, b0..b2 (intrinsic
-// set); other names are reported with their estimates and no error.
+// thread-safe. Its parameters are compared with the truth by the truth family that claims the
+// estimate (engine/truth.hpp): e.g. M00..M22, b0..b2 (12-parameter linear model) and gain0..2,
+// angle_xy, angle_xz, angle_yz, b0..b2 (intrinsic set); an estimate no family claims is
+// reported with its estimates and no error.
 #include <atomic>
 #include <cstdint>
 #include <string>

@@ -1,0 +1,27 @@
+#include "accelbench/study/engine/truth.hpp"
+
+#include "truth_families.hpp"
+
+namespace accelbench::study {
+
+const std::vector<TruthFamily>& truth_families() {
+  // Claim order: specific families first, the linear catch-all last.
+  static const std::vector<TruthFamily> families = {
+      linear_family(),
+  };
+  return families;
+}
+
+const TruthFamily* family_for(const std::string& method, const calib::Estimate& estimate) {
+  for (const auto& f : truth_families())
+    if (f.claims(method, estimate)) return &f;
+  return nullptr;
+}
+
+bool is_intrinsic_set(const std::vector<std::string>& names) {
+  for (const auto& n : names)
+    if (n == "gain0" || n == "angle_xy") return true;
+  return false;
+}
+
+}  // namespace accelbench::study
