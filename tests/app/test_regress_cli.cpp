@@ -1,0 +1,80 @@
+// accelbench regress through the command line: each exit code (0 nothing worse, 1 bad input,
+// 3 worse, 4 pairing broken) and --update (refuses an existing baseline without --overwrite,
+// leaves nothing but the baseline behind).
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli_harness.hpp"
+
+namespace fs = std::filesystem;
+using ::testing::HasSubstr;
+
+namespace {
+
+using harness::q;
+const std::string kScenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
+const std::string kShipped = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/baselines/regress_dodecahedron.json";
+
+harness::CliRun regress(const std::string& baseline, const std::string& extra) {
+  return harness::run_cli("regress " + q(kScenario) + " --baseline " + q(baseline) + " --threads 2 " + extra);
+}
+
+}  // namespace
+
+TEST(RegressCli, ShippedBaselinePassesUnchangedAndFailsForALongerTrim) {
+  auto r = regress(kShipped, "");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("paired comparison"));
+  EXPECT_THAT(r.output, HasSubstr("nothing worse"));
+  r = regress(kShipped, "--set calibration.detector.trim_s=0.3");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("rmse ratio"));
+}
+
+TEST(RegressCli, UpdateRefusesToOverwriteWithoutTheFlagAndPairingBreaksOnAScheduleChange) {
+  const fs::path d = harness::fresh_test_dir("regress", "update");
+  const std::string base = (d / "b.json").string();
+  auto r = regress(base, "--update --trials 30");
+  ASSERT_EQ(r.code, 0) << r.output;
+  const auto b = nlohmann::json::parse(harness::slurp(base));
+  EXPECT_EQ(b["accelbench_regression_baseline"], 2);
+  EXPECT_EQ(b["scenarios"]["seed_3d_dodecahedron"]["methods"]["known_pose"]["trial_errors"]["b0"].size(), 30u);
+  std::vector<std::string> files;
+  for (const auto& e : fs::directory_iterator(d)) files.push_back(e.path().filename().string());
+  EXPECT_EQ(files, std::vector<std::string>{"b.json"});  // written in place of a temporary, no leftovers
+
+  const std::string before = harness::slurp(base);
+  r = regress(base, "--update --trials 30 --set calibration.detector.trim_s=0.3");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("--overwrite"));
+  EXPECT_EQ(harness::slurp(base), before);
+
+  r = regress(base, "");  // the baseline's 30 trials and seed
+  EXPECT_EQ(r.code, 0) << r.output;
+  r = regress(base, "--set calibration.detector.trim_s=1.2");
+  EXPECT_EQ(r.code, 3) << r.output;
+  r = regress(base, "--set schedule.dwell_s=5.5");
+  EXPECT_EQ(r.code, 4) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("pairing broken"));
+
+  r = regress(base, "--update --overwrite --trials 30 --set calibration.detector.trim_s=1.2");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(harness::slurp(base), before);
+  r = regress(base, "--set calibration.detector.trim_s=1.2");
+  EXPECT_EQ(r.code, 0) << r.output;
+}
+
+TEST(RegressCli, HostileBaselineIsBadInputNamingFileAndKey) {
+  const fs::path d = harness::fresh_test_dir("regress", "hostile");
+  auto b = nlohmann::ordered_json::parse(harness::slurp(kShipped));
+  b["scenarios"]["seed_3d_dodecahedron"]["methods"]["orientation_free"]["truth_sum"][5] = true;
+  const std::string path = (d / "b.json").string();
+  std::ofstream(path) << b.dump();
+  const auto r = regress(path, "");
+  EXPECT_EQ(r.code, 1) << r.output;
+  EXPECT_THAT(r.output, HasSubstr(path));
+  EXPECT_THAT(r.output, HasSubstr("methods.orientation_free.truth_sum[5]"));
+}
