@@ -214,9 +214,9 @@ TEST(HostileNames, Regress) {
   b.expect_only({"regress", b.scenario_plain_name.string(), "--baseline", base}, {});
   // a scenario name with '/' and '..': its study directory is a safe name directly inside --out
   const std::string out2 = out + "2";
-  b.expect_only(
-      {"regress", b.scenario.string(), "--baseline", base, "--update", "--trials", "2", "--out", out2},
-      {Bench::real(out2), Bench::real(base)});
+  b.expect_only({"regress", b.scenario.string(), "--baseline", base, "--update", "--overwrite", "--trials",
+                 "2", "--out", out2},
+                {Bench::real(out2), Bench::real(base)});
   std::vector<std::string> dirs;
   for (const auto& e : fs::directory_iterator(Bench::real(out2)))
     if (e.is_directory()) dirs.push_back(e.path().filename().string());

@@ -16,7 +16,8 @@ namespace {
 
 using harness::q;
 const std::string kScenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
-const std::string kShipped = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/baselines/regress_dodecahedron.json";
+const std::string kShipped =
+    std::string(ACCELBENCH_SOURCE_DIR) + "/tests/baselines/regress_dodecahedron.json";
 
 harness::CliRun regress(const std::string& baseline, const std::string& extra) {
   return harness::run_cli("regress " + q(kScenario) + " --baseline " + q(baseline) + " --threads 2 " + extra);
@@ -41,7 +42,8 @@ TEST(RegressCli, UpdateRefusesToOverwriteWithoutTheFlagAndPairingBreaksOnASchedu
   ASSERT_EQ(r.code, 0) << r.output;
   const auto b = nlohmann::json::parse(harness::slurp(base));
   EXPECT_EQ(b["accelbench_regression_baseline"], 2);
-  EXPECT_EQ(b["scenarios"]["seed_3d_dodecahedron"]["methods"]["known_pose"]["trial_errors"]["b0"].size(), 30u);
+  EXPECT_EQ(b["scenarios"]["seed_3d_dodecahedron"]["methods"]["known_pose"]["trial_errors"]["b0"].size(),
+            30u);
   std::vector<std::string> files;
   for (const auto& e : fs::directory_iterator(d)) files.push_back(e.path().filename().string());
   EXPECT_EQ(files, std::vector<std::string>{"b.json"});  // written in place of a temporary, no leftovers

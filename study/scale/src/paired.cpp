@@ -59,7 +59,8 @@ PairedMethod compare_paired(const std::vector<std::string>& names,
   std::vector<std::size_t> rows;  // parameters with a truth in some trial of both
   for (std::size_t p = 0; p < names.size(); ++p) {
     bool any = false;
-    for (std::size_t t = 0; t < trials && !any; ++t) any = std::isfinite(base[p][t]) && std::isfinite(current[p][t]);
+    for (std::size_t t = 0; t < trials && !any; ++t)
+      any = std::isfinite(base[p][t]) && std::isfinite(current[p][t]);
     if (any) rows.push_back(p);
   }
   std::vector<std::size_t> paired;

@@ -292,7 +292,9 @@ RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline,
                std::max(std::exp(0.5 * z.z_combined * pm.se_log_mse_ratio), 1 + gate.min_change)});
       } else {
         r.notes.push_back(
-            fmt::format("{} / {}: {} paired trial(s): too few for the paired test", sc, m, pm.n));
+            pm.parameters.empty()
+                ? fmt::format("{} / {}: no parameter with a finite truth: nothing to pair", sc, m)
+                : fmt::format("{} / {}: {} paired trial(s): too few for the paired test", sc, m, pm.n));
       }
       for (const auto& pp : pm.parameters) {
         const auto& bp = bm["parameters"][pp.name];

@@ -49,10 +49,10 @@ PairedMethod compare_paired(const std::vector<std::string>& names,
                             const std::vector<std::vector<double>>& current);
 
 struct PairedGate {
-  double alpha = 1e-3;            ///< family-wise false-alarm rate per run
-  double min_change = 0.005;      ///< relative RMSE change (and |bias| change / RMSE₀) below which
-                                  ///< nothing is flagged: a different rounding path is no loss
-  double min_correlation = 0.7;   ///< median error correlation below which pairing is broken
+  double alpha = 1e-3;           ///< family-wise false-alarm rate per run
+  double min_change = 0.005;     ///< relative RMSE change (and |bias| change / RMSE₀) below which
+                                 ///< nothing is flagged: a different rounding path is no loss
+  double min_correlation = 0.7;  ///< median error correlation below which pairing is broken
 };
 
 struct PairedThresholds {
