@@ -35,38 +35,49 @@ TEST(RegressCli, ShippedBaselinePassesUnchangedAndFailsForALongerTrim) {
   EXPECT_THAT(r.output, HasSubstr("rmse ratio"));
 }
 
-TEST(RegressCli, UpdateRefusesToOverwriteWithoutTheFlagAndPairingBreaksOnAScheduleChange) {
-  const fs::path d = harness::fresh_test_dir("regress", "update");
+namespace {
+/// A fresh 20-trial baseline of the dodecahedron, written by --update.
+std::string small_baseline(const std::string& name) {
+  const fs::path d = harness::fresh_test_dir("regress", name);
   const std::string base = (d / "b.json").string();
-  auto r = regress(base, "--update --trials 30");
-  ASSERT_EQ(r.code, 0) << r.output;
+  const auto r = regress(base, "--update --trials 20");
+  EXPECT_EQ(r.code, 0) << r.output;
+  return base;
+}
+}  // namespace
+
+TEST(RegressCli, UpdateWritesTheBaselineAndRefusesToOverwriteWithoutTheFlag) {
+  const std::string base = small_baseline("update");
   const auto b = nlohmann::json::parse(harness::slurp(base));
   EXPECT_EQ(b["accelbench_regression_baseline"], 2);
   EXPECT_EQ(b["scenarios"]["seed_3d_dodecahedron"]["methods"]["known_pose"]["trial_errors"]["b0"].size(),
-            30u);
+            20u);
   std::vector<std::string> files;
-  for (const auto& e : fs::directory_iterator(d)) files.push_back(e.path().filename().string());
+  for (const auto& e : fs::directory_iterator(fs::path(base).parent_path()))
+    files.push_back(e.path().filename().string());
   EXPECT_EQ(files, std::vector<std::string>{"b.json"});  // written in place of a temporary, no leftovers
 
   const std::string before = harness::slurp(base);
-  r = regress(base, "--update --trials 30 --set calibration.detector.trim_s=0.3");
+  auto r = regress(base, "--update --trials 20 --set calibration.detector.trim_s=1.2");
   EXPECT_EQ(r.code, 1) << r.output;
   EXPECT_THAT(r.output, HasSubstr("--overwrite"));
   EXPECT_EQ(harness::slurp(base), before);
+  r = regress(base, "--update --overwrite --trials 20 --set calibration.detector.trim_s=1.2");
+  EXPECT_EQ(r.code, 0) << r.output;
+  EXPECT_NE(harness::slurp(base), before);
+  r = regress(base, "--set calibration.detector.trim_s=1.2");  // the new baseline is the reference
+  EXPECT_EQ(r.code, 0) << r.output;
+}
 
-  r = regress(base, "");  // the baseline's 30 trials and seed
+TEST(RegressCli, ExitCodesForPassWorseAndBrokenPairing) {
+  const std::string base = small_baseline("codes");
+  auto r = regress(base, "");  // the baseline's 20 trials and seed
   EXPECT_EQ(r.code, 0) << r.output;
   r = regress(base, "--set calibration.detector.trim_s=1.2");
   EXPECT_EQ(r.code, 3) << r.output;
   r = regress(base, "--set schedule.dwell_s=5.5");
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_THAT(r.output, HasSubstr("pairing broken"));
-
-  r = regress(base, "--update --overwrite --trials 30 --set calibration.detector.trim_s=1.2");
-  EXPECT_EQ(r.code, 0) << r.output;
-  EXPECT_NE(harness::slurp(base), before);
-  r = regress(base, "--set calibration.detector.trim_s=1.2");
-  EXPECT_EQ(r.code, 0) << r.output;
 }
 
 TEST(RegressCli, HostileBaselineIsBadInputNamingFileAndKey) {
