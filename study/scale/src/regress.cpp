@@ -272,10 +272,11 @@ RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline,
       if (!broken.empty()) {
         r.pairing_broken = true;
         r.notes.push_back(fmt::format("{} / {}: pairing broken: {}", sc, m, broken));
-        unpaired_method(sc, m, bm, cm, N, sigma, unpaired_info, compared);
+        std::size_t counted_above = 0;  // its parameters are already in `compared`
+        unpaired_method(sc, m, bm, cm, N, sigma, unpaired_info, counted_above);
         continue;
       }
-      if (pm.n >= 2 && pm.se_log_mse_ratio >= 0) {
+      if (pm.n >= 2) {
         RegressChange c;
         c.scenario = sc;
         c.method = m;
