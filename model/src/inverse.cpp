@@ -22,23 +22,9 @@ Vec3 InverseModel::specific_force(const Vec3& y, double theta_c, const Vec3& ome
   // Linear start: remove bias and temperature bias, undo M.
   Vec3 f = M_inv_ * (y - model_.K0() - d_.TB_mps2_per_K * dtheta);
   if (model_.is_linear()) return f;
-  const Mat3& TC = model_.TC();
-  const Vec3& K1 = model_.K1();
   for (int step = 0; step < max_steps_; ++step) {
-    Vec3 u;
-    const Vec3 r = model_.output<double>(f, omega_B, alpha_B, theta_c, &u) - y;
-    Mat3 dx_du = Mat3::Identity();
-    Vec3 dy_dx;
-    for (int i = 0; i < 3; ++i) {
-      const int p = (i + 1) % 3, o = (i + 2) % 3;
-      dx_du(i, i) = 1 + 2 * d_.K2_per_mps2(i) * u(i) + 3 * d_.K3_per_mps2sq(i) * u(i) * u(i) +
-                    d_.Kip_per_mps2(i) * u(p) + d_.Kio_per_mps2(i) * u(o);
-      dx_du(i, p) = d_.Kip_per_mps2(i) * u(i);
-      dx_du(i, o) = d_.Kio_per_mps2(i) * u(i);
-      const double sgn = u(i) > 0 ? 1.0 : (u(i) < 0 ? -1.0 : 0.0);
-      dy_dx(i) = K1(i) * (1 + d_.dK1_asym(i) * sgn + d_.TSF_per_K(i) * dtheta);
-    }
-    const Mat3 J = dy_dx.asDiagonal() * dx_du * TC;
+    const Vec3 r = model_.output<double>(f, omega_B, alpha_B, theta_c) - y;
+    const Mat3 J = jacobian(f, theta_c, omega_B, alpha_B);
     const Vec3 delta = J.lu().solve(r);
     f -= delta;
     if (!(delta.norm() > 1e-15 * (1.0 + f.norm()))) return f;  // converged (or exactly zero step)
@@ -51,6 +37,24 @@ Vec3 InverseModel::specific_force(const Vec3& y, double theta_c, const Vec3& ome
      << ") m/s²: residual " << r.norm() << " after " << max_steps_
      << " Newton steps; expected a reading inside the range where the nonlinear terms are invertible";
   throw Error(os.str());
+}
+
+Mat3 InverseModel::jacobian(const Vec3& f_B, double theta_c, const Vec3& omega_B, const Vec3& alpha_B) const {
+  const double dtheta = theta_c - d_.theta0_c;
+  Vec3 u;
+  model_.output<double>(f_B, omega_B, alpha_B, theta_c, &u);
+  Mat3 dx_du = Mat3::Identity();
+  Vec3 dy_dx;
+  for (int i = 0; i < 3; ++i) {
+    const int p = (i + 1) % 3, o = (i + 2) % 3;
+    dx_du(i, i) = 1 + 2 * d_.K2_per_mps2(i) * u(i) + 3 * d_.K3_per_mps2sq(i) * u(i) * u(i) +
+                  d_.Kip_per_mps2(i) * u(p) + d_.Kio_per_mps2(i) * u(o);
+    dx_du(i, p) = d_.Kip_per_mps2(i) * u(i);
+    dx_du(i, o) = d_.Kio_per_mps2(i) * u(i);
+    const double sgn = u(i) > 0 ? 1.0 : (u(i) < 0 ? -1.0 : 0.0);
+    dy_dx(i) = model_.K1()(i) * (1 + d_.dK1_asym(i) * sgn + d_.TSF_per_K(i) * dtheta);
+  }
+  return dy_dx.asDiagonal() * dx_du * model_.TC();
 }
 
 std::vector<Vec3> InverseModel::specific_force(const Readings& r) const {

@@ -76,5 +76,38 @@ TEST(Covariance, OrientationFreeMarginalisesTheDirections) {
         << e.names[static_cast<std::size_t>(j)];
 }
 
+TEST(Covariance, IntrinsicJacobianMatchesCentralDifferences) {
+  // ∂(intrinsic)/∂(M row-major, b) of calibrate.hpp against central differences of
+  // model::intrinsic_of, at misaligned triads with gains off 1 and axes up to ~20° off
+  // orthogonal. h = 1e-6: truncation h²·∂³ ≈ 1e-12, rounding ε/h ≈ 1e-10; tolerance 1e-8
+  // against entries of order 1. Caught when broken: the angle row's denominator ‖a‖ sinθ
+  // replaced by sinθ (wrong by the gain, ~5 %), the cosθ â term dropped, the b̂/â roles of the
+  // second block swapped, gain_i's row r̂_i replaced by r_i.
+  model::RandomStream rng(5, 1, "intrinsic-jacobian");
+  for (int trial = 0; trial < 20; ++trial) {
+    model::LinearCalibration c;
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) c.M(i, j) = (i == j ? 1.0 : 0.0) + 0.15 * rng.normal();
+    c.b_mps2 = Vec3(rng.normal(), rng.normal(), rng.normal());
+    const Eigen::Matrix<double, 9, 12> J = intrinsic_jacobian(c);
+    const double h = 1e-6;
+    for (int p = 0; p < 12; ++p) {
+      model::LinearCalibration cp = c, cm = c;
+      if (p < 9) {
+        cp.M(p / 3, p % 3) += h;
+        cm.M(p / 3, p % 3) -= h;
+      } else {
+        cp.b_mps2(p - 9) += h;
+        cm.b_mps2(p - 9) -= h;
+      }
+      const Eigen::Matrix<double, 9, 1> col =
+          (model::intrinsic_of(cp).vector() - model::intrinsic_of(cm).vector()) / (2 * h);
+      for (int q = 0; q < 9; ++q)
+        EXPECT_NEAR(J(q, p), col(q), 1e-8)
+            << "trial " << trial << " d" << model::Intrinsic::names()[q] << "/d" << model::linear_names()[p];
+    }
+  }
+}
+
 }  // namespace
 }  // namespace accelbench::calib

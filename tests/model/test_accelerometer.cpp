@@ -360,6 +360,63 @@ TEST(Forward, DecimatedMotionGivesBitIdenticalReadings) {
   EXPECT_EQ(model::decimate_for(p, m).size(), m.size());
 }
 
+TEST(Forward, TurnOnBiasSpreadOverTrialsIsTheConfiguredSd) {
+  // One draw per trial, key (seed, trial): over N = 4000 trials the sample variance of each
+  // axis against the configured sd². (N−1)s²/σ² is χ²(N−1), so s²/σ² has sd √(2/(N−1)) =
+  // 0.0224; allowance 4 sd. The mean has sd σ/√N; allowance 4 sd. The axes are independent
+  // streams: correlation sd 1/√N, allowance 4/√N. Caught when broken: the sd applied as a
+  // variance (σ² instead of σ: 100× too small here), one stream shared by the three axes
+  // (correlation 1), the trial left out of the key (every trial the same bias: s² = 0).
+  SensorParams p;
+  p.noise.turn_on_bias_sd_mps2 = Vec3(0.01, 0.05, 0.002);
+  const int N = 4000;
+  std::vector<Vec3> b(N);
+  for (int t = 0; t < N; ++t)
+    b[static_cast<std::size_t>(t)] = model::turn_on_bias(p, {20240611, static_cast<std::uint64_t>(t)});
+  Vec3 mean = Vec3::Zero();
+  for (const auto& v : b) mean += v / N;
+  Eigen::Matrix3d cov = Eigen::Matrix3d::Zero();
+  for (const auto& v : b) cov += (v - mean) * (v - mean).transpose() / (N - 1);
+  for (int i = 0; i < 3; ++i) {
+    const double sd = p.noise.turn_on_bias_sd_mps2(i);
+    EXPECT_NEAR(cov(i, i) / (sd * sd), 1.0, 4 * std::sqrt(2.0 / (N - 1))) << "axis " << i;
+    EXPECT_NEAR(mean(i), 0.0, 4 * sd / std::sqrt(static_cast<double>(N))) << "axis " << i;
+    for (int j = i + 1; j < 3; ++j)
+      EXPECT_NEAR(cov(i, j) / std::sqrt(cov(i, i) * cov(j, j)), 0.0, 4 / std::sqrt(static_cast<double>(N)))
+          << "axes " << i << ", " << j;
+  }
+}
+
+TEST(Forward, AntiAliasFilterRunsAtThePhysicsRateBeforeDecimation) {
+  // Physics 1000 Hz, output 100 Hz, first-order Butterworth at 20 Hz, a unit step at physics
+  // sample 5 (the filter starts in steady state on the first sample, 0). By hand: the bilinear
+  // first-order section y_n = b0 (x_n + x_{n−1}) + p y_{n−1}, K = tan(π f_c/f_phys),
+  // b0 = K/(1+K), p = (1−K)/(1+K), has step response y_n = 1 − (1 − b0) p^(n−5) for n ≥ 5,
+  // and output sample k is physics sample 10k. Caught when broken: the filter designed at the
+  // output rate (K = tan(π·20/100)), output k taken from physics sample 10k + 9, the filter
+  // applied after decimation.
+  SensorParams p;
+  p.acq.sample_rate_hz = 100;
+  p.acq.antialias_order = 1;
+  p.acq.antialias_bandwidth_hz = 20;
+  model::MotionSeries m;
+  m.dt_ns = 1'000'000;
+  for (int n = 0; n < 400; ++n) m.f_B_mps2.emplace_back(n >= 5 ? 1.0 : 0.0, 0.0, n >= 5 ? -2.0 : 0.0);
+  const auto r = model::simulate_readings(p, m, {});
+  ASSERT_EQ(r.size(), 40u);
+  const double K = std::tan(units::kPi * 20.0 / 1000.0), b0 = K / (1 + K), pole = (1 - K) / (1 + K);
+  EXPECT_EQ(r.y_mps2[0], Vec3::Zero());
+  for (std::size_t k = 1; k < r.size(); ++k) {
+    const double step = 1 - (1 - b0) * std::pow(pole, static_cast<double>(10 * k - 5));
+    EXPECT_NEAR(r.y_mps2[k](0), step, 1e-12) << "output sample " << k;
+    EXPECT_NEAR(r.y_mps2[k](2), -2 * step, 1e-12) << "output sample " << k;
+    EXPECT_EQ(r.y_mps2[k](1), 0.0);
+  }
+  // The response is not yet settled at output 1 (physics 5 samples after the step): the
+  // figure above is the filter's, not the step's.
+  EXPECT_LT(r.y_mps2[1](0), 0.8);
+}
+
 // ---- bad input -----------------------------------------------------------------------------
 
 namespace {

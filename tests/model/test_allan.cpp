@@ -71,6 +71,45 @@ TEST(Allan, WhiteNoiseIsExactOnAConstantAndScalesAsOneOverRootTau) {
   EXPECT_EQ(c1.m.back(), 256u);  // octaves up to n/4
 }
 
+TEST(Allan, WhiteNoiseSlopeIsMinusOneHalfWithinItsError) {
+  // The 1/√τ scaling the test above names, on generated white noise: per seed, the weighted
+  // least-squares slope of ln σ against ln τ over the octaves with rel_error ≤ 5 % (weights
+  // 1/rel_error²; σ's relative error is the error of ln σ). The octaves share samples, so the
+  // per-seed slope's error is taken from its spread over S = 20 seeds, not from the fit: the
+  // mean slope must be −1/2 within 4 sd/√S, and that sd must be small enough (< 0.02) for the
+  // check to mean something. Caught when broken: σ² normalised by 2m(n−2m+1) instead of
+  // 2m²(n−2m+1) (slope 0), τ = (m − 1)/f_s (slope bends at small m), a slope of −0.45
+  // (a 10 % error in the exponent is 25 sd here).
+  const int S = 20;
+  std::vector<double> slope;
+  for (int seed = 1; seed <= S; ++seed) {
+    const auto y = noise_axis0(only_axis0(1e-3, 0, 0, 0), 100.0, 200, static_cast<std::uint64_t>(seed));
+    const AllanCurve c = allan_deviation(y, 100.0);
+    double sw = 0, sx = 0, sy = 0, sxx = 0, sxy = 0;
+    int used = 0;
+    for (std::size_t k = 0; k < c.m.size(); ++k) {
+      if (c.rel_error[k] > 0.05) continue;
+      const double w = 1 / (c.rel_error[k] * c.rel_error[k]), x = std::log(c.tau_s[k]),
+                   v = std::log(c.adev[k]);
+      sw += w;
+      sx += w * x;
+      sy += w * v;
+      sxx += w * x * x;
+      sxy += w * x * v;
+      ++used;
+    }
+    ASSERT_GE(used, 6) << "seed " << seed;
+    slope.push_back((sw * sxy - sx * sy) / (sw * sxx - sx * sx));
+  }
+  double mean = 0, var = 0;
+  for (double s : slope) mean += s / S;
+  for (double s : slope) var += (s - mean) * (s - mean) / (S - 1);
+  const double sd = std::sqrt(var);
+  if (verbose()) std::printf("white-noise Allan slope: mean %+.5f, sd over seeds %.5f\n", mean, sd);
+  EXPECT_LT(sd, 0.02);
+  EXPECT_NEAR(mean, -0.5, 4 * sd / std::sqrt(static_cast<double>(S)));
+}
+
 TEST(Allan, FitReadsAnExactCurve) {
   // σ² = N²/τ + (0.664 B)² + K² τ/3 sampled on a fine grid with tiny errors.
   const double N = 1e-3, B = 2e-4, K = 1e-6;
@@ -96,7 +135,10 @@ TEST(Allan, FitReadsAnExactCurve) {
 
 // Allan deviation of generated noise recovers the model's N, σ_GM (with τ_c) and K, each in
 // its own τ region, at every seed and both sample rates. Record lengths: the coefficient's
-// region must hold points with rel_error ≲ 2 % so that 10 % is > 4 sd (see each test).
+// region must hold points with rel_error ≲ 2 % (see each test). Tolerances: about 5 × the rms
+// relative error observed over the 10 (seed, rate) cases of each test (ACCELBENCH_ALLAN_VERBOSE
+// prints them), rounded up; where that would be looser than the earlier 10 % the 10 % stays
+// (τ_c: rms 3.2 %, K(+N): rms 1.9 %).
 TEST(Allan, RecoversWhiteNoiseDensity) {
   // 500 s: the white run starts at m = 1 (rel_error ≈ 0.3 % at 100 Hz).
   const double N = 1e-3;
@@ -104,7 +146,7 @@ TEST(Allan, RecoversWhiteNoiseDensity) {
     for (std::uint64_t seed : kSeeds) {
       const auto y = noise_axis0(only_axis0(N, 0, 0, 0), rate, 500, seed);
       const NoiseFit f = fit_noise(allan_deviation(y, rate));
-      expect_within(f.white_noise_density, N, 0.10, "N", rate, seed);
+      expect_within(f.white_noise_density, N, 0.01, "N", rate, seed);  // rms 0.16 %
       EXPECT_FALSE(f.random_walk) << "pure white noise shows no +1/2 region";
       EXPECT_FALSE(f.bias_instability);
       EXPECT_FALSE(f.gauss_markov_sd);
@@ -118,7 +160,7 @@ TEST(Allan, RecoversRandomWalk) {
     for (std::uint64_t seed : kSeeds) {
       const auto y = noise_axis0(only_axis0(0, 0, 0, K), rate, 1000, seed);
       const NoiseFit f = fit_noise(allan_deviation(y, rate));
-      expect_within(f.random_walk, K, 0.10, "K", rate, seed);
+      expect_within(f.random_walk, K, 0.03, "K", rate, seed);  // rms 0.54 %
       EXPECT_FALSE(f.white_noise_density);
     }
 }
@@ -131,9 +173,9 @@ TEST(Allan, RecoversGaussMarkovInstabilityAndCorrelationTime) {
     for (std::uint64_t seed : kSeeds) {
       const auto y = noise_axis0(only_axis0(N, B, tau_c, 0), rate, 4000, seed);
       const NoiseFit f = fit_noise(allan_deviation(y, rate, 4));
-      expect_within(f.gauss_markov_sd, B, 0.10, "B_GM", rate, seed);
-      expect_within(f.gauss_markov_tau_s, tau_c, 0.10, "tau_c", rate, seed);
-      expect_within(f.white_noise_density, N, 0.10, "N(+GM)", rate, seed);
+      expect_within(f.gauss_markov_sd, B, 0.06, "B_GM", rate, seed);          // rms 1.1 %
+      expect_within(f.gauss_markov_tau_s, tau_c, 0.10, "tau_c", rate, seed);  // rms 3.2 %
+      expect_within(f.white_noise_density, N, 0.01, "N(+GM)", rate, seed);    // rms 0.14 %
       EXPECT_FALSE(f.random_walk) << "the rise of a bump is not a random walk";
       EXPECT_FALSE(f.bias_instability);
     }
@@ -147,8 +189,8 @@ TEST(Allan, RecoversWhiteAndRandomWalkTogether) {
     for (std::uint64_t seed : kSeeds) {
       const auto y = noise_axis0(only_axis0(N, 0, 0, K), rate, 5000, seed);
       const NoiseFit f = fit_noise(allan_deviation(y, rate));
-      expect_within(f.white_noise_density, N, 0.10, "N(+K)", rate, seed);
-      expect_within(f.random_walk, K, 0.10, "K(+N)", rate, seed);
+      expect_within(f.white_noise_density, N, 0.005, "N(+K)", rate, seed);  // rms 0.06 %
+      expect_within(f.random_walk, K, 0.10, "K(+N)", rate, seed);           // rms 1.9 %
       EXPECT_FALSE(f.bias_instability) << "a bare crossover is not a floor";
     }
 }

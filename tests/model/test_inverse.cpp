@@ -87,3 +87,41 @@ TEST(Inverse, RollPitchConvention) {
   }
   EXPECT_NEAR(tilt_error_rad(Vec3(0, 0, 1), Vec3(0, std::sin(0.01), std::cos(0.01))), 0.01, 1e-15);
 }
+
+TEST(Inverse, NewtonJacobianMatchesCentralDifferences) {
+  // The Newton step's J = ∂g/∂f (inverse.hpp) against central differences of the forward model,
+  // with every nonlinear, asymmetric, thermal and size-effect term on. Step h = 1e-4 m/s²: the
+  // truncation error is h²/6 · ∂³g ≈ 1e-8 · 6K3 ≈ 1e-12 and the rounding ε|g|/h ≈ 1e-10, so
+  // 1e-8 leaves room for both while a wrong entry of the size of one term (Kip_i u_i ≈ 5e-3 at
+  // 10 m/s²) is far outside it. Caught when broken: ∂x_i/∂u_p set to 0 (the Kip cross term),
+  // the sign of δK1 flipped, TSF's (θ−θ0) factor dropped.
+  RandomStream r(9, 2, "inverse-test");
+  for (int trial = 0; trial < 50; ++trial) {
+    Deterministic d = random_linear(r);
+    d.K2_per_mps2 = random_vec(r, 1e-3);
+    d.K3_per_mps2sq = random_vec(r, 1e-5);
+    d.Kip_per_mps2 = random_vec(r, 5e-4);
+    d.Kio_per_mps2 = random_vec(r, 5e-4);
+    d.dK1_asym = random_vec(r, 1e-2);
+    d.TB_mps2_per_K = random_vec(r, 1e-3);
+    d.TSF_per_K = random_vec(r, 1e-3);
+    d.size_effect_r_B_m[0] = random_vec(r, 0.01);
+    Vec3 f = random_vec(r, 15.0).cwiseMax(-39.0).cwiseMin(39.0);
+    // Keep each axis's input away from u = 0, where δK1 sgn(u) makes g non-differentiable.
+    for (int i = 0; i < 3; ++i)
+      if (std::abs(f[i]) < 1.0) f[i] = f[i] < 0 ? -1.0 : 1.0;
+    const Vec3 w = random_vec(r, 1.0), a = random_vec(r, 2.0);
+    const double theta = 25.0 + 10.0 * r.normal();
+    const InverseModel inv(d);
+    const Mat3 J = inv.jacobian(f, theta, w, a);
+    const double h = 1e-4;
+    for (int j = 0; j < 3; ++j) {
+      const Vec3 e = h * Vec3::Unit(j);
+      const Vec3 col = (deterministic_output<double>(d, f + e, w, a, theta) -
+                        deterministic_output<double>(d, f - e, w, a, theta)) /
+                       (2 * h);
+      for (int i = 0; i < 3; ++i)
+        EXPECT_NEAR(J(i, j), col[i], 1e-8) << "trial " << trial << " J(" << i << "," << j << ")";
+    }
+  }
+}

@@ -37,6 +37,9 @@ class InverseModel {
   /// does not converge (a reading outside the range where the nonlinear model is invertible).
   Vec3 specific_force(const Vec3& y_mps2, double temperature_c, const Vec3& omega_B = Vec3::Zero(),
                       const Vec3& alpha_B = Vec3::Zero()) const;
+  /// J = ∂g/∂f at f_B (the formula above): the Newton step's matrix.
+  Mat3 jacobian(const Vec3& f_B, double temperature_c, const Vec3& omega_B = Vec3::Zero(),
+                const Vec3& alpha_B = Vec3::Zero()) const;
   /// For a whole record; uses its temperature column when there is one, else θ0.
   std::vector<Vec3> specific_force(const Readings& r) const;
 
