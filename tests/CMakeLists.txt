@@ -11,6 +11,7 @@ add_custom_target(tsan_tests)
 # Suites too long for the sanitizer stage (scripts/test.sh runs ctest -LE slow there): label
 # <area>_slow, which -L slow and -LE slow both match.
 set(_slow_suites_app RealCorpusSlow)
+set(_slow_suites_study MonteCarloAccuracySlow)
 add_dependencies(tsan_tests accelbench)
 
 # One test executable per folder of the house plan: tests/<area>/*.cpp -> test_<area>.
@@ -28,6 +29,8 @@ function(accelbench_test_area area)
     ACCELBENCH_EXE="$<TARGET_FILE:accelbench>"
     ACCELBENCH_VERSION="${PROJECT_VERSION}")
   accelbench_warnings(test_${area})
+  # An area may have both: the tsan suites, the slow suites, and the rest, each test in one.
+  set(_rest "")
   if(DEFINED _tsan_suites_${area})
     list(TRANSFORM _tsan_suites_${area} APPEND ".*" OUTPUT_VARIABLE _patterns)
     list(JOIN _patterns ":" _filter)
@@ -35,13 +38,18 @@ function(accelbench_test_area area)
     # ctest -L takes a regular expression, so -L tsan and -L <area> both select these.
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
       PROPERTIES LABELS ${area}_tsan)
-    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}" PROPERTIES LABELS ${area})
     add_dependencies(tsan_tests test_${area})
-  elseif(DEFINED _slow_suites_${area})
+    list(APPEND _rest ${_patterns})
+  endif()
+  if(DEFINED _slow_suites_${area})
     list(TRANSFORM _slow_suites_${area} APPEND ".*" OUTPUT_VARIABLE _patterns)
     list(JOIN _patterns ":" _filter)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
       PROPERTIES LABELS ${area}_slow TIMEOUT 900)
+    list(APPEND _rest ${_patterns})
+  endif()
+  if(_rest)
+    list(JOIN _rest ":" _filter)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}" PROPERTIES LABELS ${area})
   else()
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})
@@ -55,6 +63,8 @@ accelbench_test_area(study accelbench::study nlohmann_json::nlohmann_json yaml-c
 accelbench_test_area(app accelbench::study nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)
 if(TARGET test_app)
   add_dependencies(test_app accelbench)
+  # forkpty (the progress bar on a pseudo-terminal): libutil, part of libc since glibc 2.34.
+  target_link_libraries(test_app PRIVATE util)
 endif()
 
 # Writes the real-data corpus (tests/support/real_corpus.hpp) for the figures of docs/real-data.md.
@@ -71,6 +81,13 @@ foreach(script ${_shell})
   set_tests_properties(shell.${_name} PROPERTIES
     ENVIRONMENT "ACCELBENCH_EXE=$<TARGET_FILE:accelbench>;ACCELBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR};ACCELBENCH_BINARY_DIR=${PROJECT_BINARY_DIR}"
     LABELS shell SKIP_RETURN_CODE 77)
+endforeach()
+
+# The benchmarks, once each, small and untimed (bench/smoke.hpp): CI sees that they build and run.
+get_property(_benches GLOBAL PROPERTY ACCELBENCH_BENCHES)
+foreach(_b ${_benches})
+  add_test(NAME bench.${_b} COMMAND ${_b} --benchmark_min_time=0.001)
+  set_tests_properties(bench.${_b} PROPERTIES ENVIRONMENT "ACCELBENCH_BENCH_SMOKE=1" LABELS bench)
 endforeach()
 
 add_test(NAME install.consumer

@@ -7,6 +7,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <Eigen/LU>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -217,6 +218,39 @@ TEST(RealInputs, ApplyWithImuTkFileEqualsApplyWithJsonAndKeepsGyroColumns) {
   const auto r_in = study::read_recording(rec.imu.string(), study::DataFormat::euroc, o);
   const auto r_out = study::read_recording((d / "json.csv").string(), study::DataFormat::euroc, o);
   EXPECT_EQ(r_in.gyro_radps, r_out.gyro_radps);
+}
+
+TEST(RealInputs, ApplyWritesTheInverseModelOfTheCalibrationItReads) {
+  // Every output row of `apply` against f = M⁻¹ (y − b) computed here from the input row and the
+  // calibration JSON's linear block (an LU solve here), to rounding; the
+  // correction is far from the identity. Caught when broken: M applied instead of M⁻¹, the bias subtracted
+  // after the inverse, M⁻ᵀ, rows shifted by one.
+  const Recorded& rec = recorded();
+  const fs::path d = out_dir("apply_inverse");
+  ASSERT_EQ(run("calibrate --data " + q(rec.imu) + " --schedule " + q(rec.schedule) +
+                " --method known_pose --no-plots --out " + q(d / "cal"))
+                .code,
+            0);
+  const CliRun a = run("apply --calib " + q(d / "cal" / "known_pose.json") + " --data " + q(rec.imu) +
+                       " --out " + q(d / "out.csv"));
+  ASSERT_EQ(a.code, 0) << a.output;
+  const auto cal = study::read_result_json((d / "cal" / "known_pose.json").string());
+  const model::Readings in = study::read_euroc(rec.imu.string());
+  const model::Readings out = study::read_euroc((d / "out.csv").string());
+  ASSERT_EQ(in.size(), out.size());
+  ASSERT_GT(in.size(), 1000u);
+  // Solved here, not through model::corrected_specific_force (what apply calls).
+  const Eigen::PartialPivLU<Mat3> lu(cal.linear.M);
+  std::vector<Vec3> expect;
+  for (const Vec3& y : in.y_mps2) expect.push_back(lu.solve(y - cal.linear.b_mps2));
+  double worst = 0;
+  for (std::size_t k = 0; k < in.size(); ++k) {
+    ASSERT_EQ(out.t_ns[k], in.t_ns[k]) << "row " << k;
+    worst = std::max(worst, (out.y_mps2[k] - expect[k]).norm() / (1.0 + expect[k].norm()));
+  }
+  EXPECT_LT(worst, 1e-14);
+  // The correction is not the identity (else the comparison above would say little).
+  EXPECT_GT((in.y_mps2[in.size() / 2] - out.y_mps2[in.size() / 2]).norm(), 0.1);
 }
 
 // ---- --no-plots, --rate ----------------------------------------------------------------------

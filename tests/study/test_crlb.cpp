@@ -4,11 +4,18 @@
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
 
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/scenario/loader.hpp"
 #include "calib/synth.hpp"
 
 using namespace accelbench;
@@ -184,4 +191,216 @@ TEST(Crlb, OrientationFreeMatchesMaximumLikelihoodScatter) {
     EXPECT_NEAR(mse / (*C)(p, p), 1.0, 4 * std::sqrt(2.0 / (N - 1)))
         << model::Intrinsic::names()[static_cast<std::size_t>(p)];
   }
+}
+
+namespace {
+
+// Fisher information Jᵀ W J of the interval means over the parameters x, with J by central
+// differences of means(x) (3 per interval, axis-major within an interval).
+template <class Means>
+Eigen::MatrixXd numerical_information(const Means& means, const Eigen::VectorXd& x,
+                                      const std::vector<CrlbInterval>& ivs) {
+  const auto K = static_cast<Eigen::Index>(ivs.size());
+  Eigen::MatrixXd J(3 * K, x.size());
+  for (Eigen::Index j = 0; j < x.size(); ++j) {
+    const double h = 1e-6 * std::max(1.0, std::abs(x(j)));
+    Eigen::VectorXd xp = x, xm = x;
+    xp(j) += h;
+    xm(j) -= h;
+    J.col(j) = (means(xp) - means(xm)) / (2 * h);
+  }
+  Eigen::VectorXd w(3 * K);
+  for (Eigen::Index k = 0; k < K; ++k)
+    for (int i = 0; i < 3; ++i) {
+      const double s = ivs[static_cast<std::size_t>(k)].sigma_mps2[i];
+      w(3 * k + i) = ivs[static_cast<std::size_t>(k)].samples / (s * s);
+    }
+  return J.transpose() * w.asDiagonal() * J;
+}
+
+}  // namespace
+
+TEST(Crlb, KnownPoseEqualsTheNumericalInformationInverse) {
+  // Independent of the analytic ∂m/∂(M, b): central differences of m_k = M f_k + b over the 12
+  // parameters, unequal σ per axis and per interval, inverted in full. Caught when broken: the
+  // weight of axis i taken from another axis, b's column placed at 3i+3 instead of 9+i.
+  auto ivs = intervals(dodecahedron(), 300, Vec3(0.05, 0.09, 0.14));
+  for (std::size_t k = 0; k < ivs.size(); ++k) {
+    ivs[k].samples += 17.0 * static_cast<double>(k);
+    ivs[k].sigma_mps2 *= 1.0 + 0.05 * static_cast<double>(k % 4);
+  }
+  const auto truth = misaligned_truth();
+  Eigen::VectorXd x(12);
+  for (int p = 0; p < 9; ++p) x(p) = truth.M(p / 3, p % 3);
+  x.tail<3>() = truth.b_mps2;
+  const auto means = [&](const Eigen::VectorXd& p) {
+    Mat3 M;
+    for (int q = 0; q < 9; ++q) M(q / 3, q % 3) = p(q);
+    Eigen::VectorXd m(3 * static_cast<Eigen::Index>(ivs.size()));
+    for (std::size_t k = 0; k < ivs.size(); ++k)
+      m.segment<3>(3 * static_cast<Eigen::Index>(k)) = M * ivs[k].f_B_mps2 + p.tail<3>();
+    return m;
+  };
+  const Eigen::MatrixXd expect = numerical_information(means, x, ivs).inverse();
+  const auto C = study::crlb_known_pose(ivs);
+  ASSERT_TRUE(C.has_value());
+  for (int r = 0; r < 12; ++r)
+    for (int c = 0; c < 12; ++c)
+      EXPECT_NEAR((*C)(r, c), expect(r, c), 1e-6 * std::sqrt(expect(r, r) * expect(c, c))) << r << "," << c;
+}
+
+TEST(Crlb, CanonicalTriadHasTheAnglesItIsBuiltFrom) {
+  // The triad the orientation-free bound differentiates: unit rows whose pairwise angles are the
+  // arguments (read back by model::intrinsic_of, an independent formula), x along e_x, y in xy.
+  for (const Vec3& a : {Vec3(1.5, 1.6, 1.45), Vec3(1.2, 1.9, 1.7), Vec3(M_PI / 2, M_PI / 2, M_PI / 2)}) {
+    model::LinearCalibration c;
+    c.M = study::canonical_triad(a[0], a[1], a[2]);
+    const auto in = model::intrinsic_of(c);
+    EXPECT_NEAR(in.angle_xy_rad, a[0], 1e-12);
+    EXPECT_NEAR(in.angle_xz_rad, a[1], 1e-12);
+    EXPECT_NEAR(in.angle_yz_rad, a[2], 1e-12);
+    EXPECT_LT((in.gain - Vec3::Ones()).norm(), 1e-12);
+    EXPECT_EQ(c.M(0, 1), 0.0);
+    EXPECT_EQ(c.M(0, 2), 0.0);
+    EXPECT_EQ(c.M(1, 2), 0.0);
+    EXPECT_GT(c.M(2, 2), 0.0);
+  }
+}
+
+TEST(Crlb, OrientationFreeEqualsTheFullInformationInverse) {
+  // Independent of the bound's analytic Jacobian and its Schur complement: the parameters are
+  // the 9 intrinsic ones plus each interval's direction as two spherical angles (polar,
+  // azimuth), m_k = diag(k) T(angles) |f_k| u_k + b; the (9 + 2K)² information by central
+  // differences, inverted in full, its 9×9 corner. Unequal σ per axis and per interval.
+  // Tolerance 1e-5 relative (difference steps of 1e-6, condition number ~1e3). Caught when
+  // broken: the gain column J(i, i) = v_i instead of (T v)_i, the Schur term added instead of
+  // subtracted, one tangent direction dropped (a 1-column nuisance block).
+  auto ivs = intervals(dodecahedron(), 300, Vec3(0.05, 0.09, 0.14));
+  for (std::size_t k = 0; k < ivs.size(); ++k) {
+    ivs[k].samples += 17.0 * static_cast<double>(k);
+    ivs[k].sigma_mps2 *= 1.0 + 0.05 * static_cast<double>(k % 4);
+  }
+  const auto truth = misaligned_truth();
+  const model::Intrinsic in = model::intrinsic_of(truth);
+  const Mat3 KT =
+      in.gain.asDiagonal() * study::canonical_triad(in.angle_xy_rad, in.angle_xz_rad, in.angle_yz_rad);
+  const Mat3 R = KT.inverse() * truth.M;  // the triad's rotation, absorbed into the directions
+  const auto K = static_cast<Eigen::Index>(ivs.size());
+  Eigen::VectorXd x(9 + 2 * K);
+  x.head<9>() = in.vector();
+  for (Eigen::Index k = 0; k < K; ++k) {
+    const Vec3 u = (R * ivs[static_cast<std::size_t>(k)].f_B_mps2).normalized();
+    x(9 + 2 * k) = std::acos(u.z());
+    x(9 + 2 * k + 1) = std::atan2(u.y(), u.x());
+  }
+  const auto means = [&](const Eigen::VectorXd& p) {
+    const Mat3 KTp = p.head<3>().asDiagonal() * study::canonical_triad(p(3), p(4), p(5));
+    Eigen::VectorXd m(3 * K);
+    for (Eigen::Index k = 0; k < K; ++k) {
+      const double th = p(9 + 2 * k), ph = p(9 + 2 * k + 1);
+      const Vec3 u(std::sin(th) * std::cos(ph), std::sin(th) * std::sin(ph), std::cos(th));
+      m.segment<3>(3 * k) = KTp * (ivs[static_cast<std::size_t>(k)].f_B_mps2.norm() * u) + p.segment<3>(6);
+    }
+    return m;
+  };
+  // The model reproduces the true means at x (else the comparison is at another point).
+  const Eigen::VectorXd m0 = means(x);
+  for (Eigen::Index k = 0; k < K; ++k)
+    ASSERT_LT((m0.segment<3>(3 * k) - truth.forward(ivs[static_cast<std::size_t>(k)].f_B_mps2)).norm(),
+              1e-12);
+  const Eigen::MatrixXd expect = numerical_information(means, x, ivs).inverse().topLeftCorner(9, 9);
+  const auto C = study::crlb_orientation_free(truth, ivs);
+  ASSERT_TRUE(C.has_value());
+  for (int r = 0; r < 9; ++r)
+    for (int c = 0; c < 9; ++c)
+      EXPECT_NEAR((*C)(r, c), expect(r, c), 1e-5 * std::sqrt(expect(r, r) * expect(c, c)))
+          << model::Intrinsic::names()[static_cast<std::size_t>(r)] << ","
+          << model::Intrinsic::names()[static_cast<std::size_t>(c)];
+}
+
+TEST(Crlb, EachCaveatAppearsExactlyWhenItsTermIsOn) {
+  // The white-noise bound is a bound only without coloured noise, filtering, quantization,
+  // spikes, timing faults and defects outside the linear model: each term switched on alone
+  // gives exactly its own caveat, and white noise with the linear defects gives none (the
+  // summary's crlb.is_bound is caveats.empty()). Caught when broken: a term's check dropped,
+  // the spike caveat raised on rate alone (size 0 is no spike), white noise reported as a caveat.
+  model::SensorParams base;
+  base.noise.noise_density_mps2_rthz = Vec3::Constant(1e-3);
+  base.det.K0_mps2 = Vec3(0.1, -0.2, 0.3);
+  base.det.M_dev(0, 1) = 0.01;
+  base.noise.turn_on_bias_sd_mps2 = Vec3::Constant(1e-3);  // a per-trial draw: still white within a trial
+  EXPECT_TRUE(study::crlb_caveats(base).empty());
+  using Set = std::function<void(model::SensorParams&)>;
+  const std::vector<std::pair<std::string, Set>> terms = {
+      {"bias instability (coloured noise)",
+       [](model::SensorParams& s) {
+         s.noise.bias_instability_mps2[1] = 1e-4;
+         s.noise.bias_instability_tau_s[1] = 10;
+       }},
+      {"bias random walk (coloured noise)",
+       [](model::SensorParams& s) { s.noise.random_walk_mps3_rthz[2] = 1e-5; }},
+      {"anti-alias filter (correlated samples)",
+       [](model::SensorParams& s) {
+         s.acq.antialias_order = 2;
+         s.acq.antialias_bandwidth_hz = 20;
+       }},
+      {"quantization", [](model::SensorParams& s) { s.acq.resolution_mps2 = 1e-3; }},
+      {"spikes (non-Gaussian noise)",
+       [](model::SensorParams& s) {
+         s.noise.spike_rate_hz = 0.1;
+         s.noise.spike_size_mps2 = 1.0;
+       }},
+      {"timing jitter or dropped samples", [](model::SensorParams& s) { s.acq.timestamp_jitter_s = 1e-5; }},
+      {"timing jitter or dropped samples", [](model::SensorParams& s) { s.acq.drop_probability = 0.01; }},
+  };
+  for (const auto& [caveat, set] : terms) {
+    model::SensorParams s = base;
+    set(s);
+    EXPECT_EQ(study::crlb_caveats(s), std::vector<std::string>{caveat});
+  }
+  const std::string nonlinear =
+      "defects outside the linear model (nonlinear, asymmetric or temperature terms)";
+  const std::vector<Vec3 model::Deterministic::*> defects = {
+      &model::Deterministic::dK1_asym,      &model::Deterministic::K2_per_mps2,
+      &model::Deterministic::K3_per_mps2sq, &model::Deterministic::Kip_per_mps2,
+      &model::Deterministic::Kio_per_mps2,  &model::Deterministic::TB_mps2_per_K,
+      &model::Deterministic::TSF_per_K};
+  for (const auto field : defects) {
+    model::SensorParams s = base;
+    (s.det.*field)[0] = 1e-4;
+    EXPECT_EQ(study::crlb_caveats(s), std::vector<std::string>{nonlinear});
+  }
+  // Spike rate without a size, or a size without a rate, adds no outliers.
+  model::SensorParams s = base;
+  s.noise.spike_rate_hz = 0.1;
+  EXPECT_TRUE(study::crlb_caveats(s).empty());
+}
+
+TEST(Crlb, SummarySaysWhetherTheBoundIsABound) {
+  // summary.json's crlb block: is_bound true and no caveats for the default scenario (white
+  // noise, linear defects); with a bias random walk on, is_bound false, that caveat alone and
+  // the note that crlb_sd is the white-noise figure. Caught when broken: is_bound written as
+  // true whatever the caveats, the caveats of the scenario's sensor not passed to the summary.
+  const std::string dodeca = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
+  const auto crlb_of = [&](const std::vector<std::string>& sets, const std::string& name) {
+    const std::filesystem::path d =
+        std::filesystem::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "crlb" / name;
+    std::filesystem::remove_all(d);
+    study::RunOptions o;
+    o.trials = 2;
+    o.out_dir = d.string();
+    o.plots = false;
+    o.methods = {"known_pose"};
+    study::run_study(study::load_scenario(dodeca, sets), o);
+    return study::read_summary((d / "summary.json").string())["crlb"];
+  };
+  const auto white = crlb_of({}, "white");
+  EXPECT_TRUE(white["is_bound"].get<bool>()) << white.dump();
+  EXPECT_TRUE(white["caveats"].empty()) << white.dump();
+  EXPECT_FALSE(white.contains("note")) << white.dump();
+  const auto walk = crlb_of({"sensor.noise.random_walk_ug_per_s_rthz=10"}, "walk");
+  EXPECT_FALSE(walk["is_bound"].get<bool>()) << walk.dump();
+  EXPECT_EQ(walk["caveats"], nlohmann::json::array({"bias random walk (coloured noise)"})) << walk.dump();
+  ASSERT_TRUE(walk.contains("note")) << walk.dump();
+  EXPECT_NE(walk["note"].get<std::string>().find("not a bound"), std::string::npos) << walk.dump();
 }

@@ -10,6 +10,8 @@
 #include <csignal>
 #include <filesystem>
 #include <fstream>
+#include <string>
+#include <vector>
 
 #include "accelbench/model/types.hpp"
 #include "accelbench/study/plot/plot.hpp"
@@ -55,20 +57,28 @@ TEST(AtomicWrite, TemporaryNeverHasTheFinalNameAndLivesBesideIt) {
 }
 
 TEST(AtomicWrite, FailingWriteLeavesOldFileIntact) {
-  if (::geteuid() == 0) GTEST_SKIP() << "root ignores directory permissions";
+  // The temporary cannot be created: a file of someone else's already has the name the next
+  // temporary will take (".<name>.tmp.<pid>.<n>", n counting up per call), so the O_EXCL open
+  // fails, as root too (a read-only directory would not stop root). Caught when broken: writing
+  // in place (old content lost), opening the temporary without O_EXCL (the stranger's file is
+  // overwritten and renamed over the result), removing a temporary it did not create.
   const fs::path d = fresh_dir("atomic_fail");
   const std::string p = (d / "keep.csv").string();
   write_file_atomic(p, "old content");
-  ::chmod(d.c_str(), 0555);  // the temporary cannot be created
+  const std::string probe = temp_path_for(p);
+  const std::size_t dot = probe.rfind('.');
+  const std::string next = probe.substr(0, dot + 1) + std::to_string(std::stoul(probe.substr(dot + 1)) + 1);
+  { std::ofstream(next) << "not ours"; }
   try {
     write_file_atomic(p, "new content");
     ADD_FAILURE() << "expected an error";
   } catch (const Error& e) {
     EXPECT_THAT(e.what(), HasSubstr(p));
+    EXPECT_THAT(e.what(), HasSubstr("File exists"));
   }
-  ::chmod(d.c_str(), 0755);
   EXPECT_EQ(read_file(p), "old content");
-  EXPECT_EQ(names_in(d), std::vector<std::string>{"keep.csv"});
+  EXPECT_EQ(read_file(next), "not ours");
+  EXPECT_EQ(names_in(d), (std::vector<std::string>{fs::path(next).filename().string(), "keep.csv"}));
 }
 
 TEST(AtomicWrite, WriteFailingMidwayLeavesOldFileIntact) {

@@ -3,8 +3,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
+#include <yaml-cpp/yaml.h>
 
 #include <filesystem>
+#include <sstream>
 
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/misalignment.hpp"
@@ -310,6 +312,73 @@ TEST(ResultFormat, TwoPointFlatAndKalibrFragment) {
   EXPECT_THAT(y, HasSubstr("accelerometer_noise_density: 0.01"));  // sd 0.1 / sqrt(100)
   const model::KalibrForm k = model::kalibr_of(lin.linear->M);
   EXPECT_TRUE((k.M_k * k.C_i_b).isApprox(lin.linear->M, 1e-12));
+}
+
+TEST(ResultFormat, KalibrFragmentEveryLine) {
+  // Every line of the fragment: comments start with '#', and the YAML is exactly imu0 with
+  // model, rostopic, update_rate, accelerometer_noise_density and accelerometers {M, C_i_b,
+  // bias}, nothing else (no accelerometer_random_walk: not estimated). The numbers read back
+  // to the estimate: M lower-triangular, C_i_b a rotation, M C_i_b = accelbench's M, bias = b,
+  // noise density = mean interval sd / √rate. Caught when broken: M and C_i_b swapped, M_k
+  // written transposed (upper-triangular), the noise density divided by the rate instead of its
+  // root, the sd of only the first axis or interval used, a 0 written for the random walk.
+  calib::Estimate e = fake_linear_estimate();
+  e.linear->M << 1.01, 0.02, -0.01, 0.005, 0.99, 0.03, 0.01, -0.02, 1.02;
+  calib::StaticInterval iv2 = e.intervals[0];
+  iv2.sd_mps2 = Vec3(0.2, 0.3, 0.4);
+  e.intervals.push_back(iv2);
+  const std::string text = kalibr_imu_yaml(e, 200.0);
+  std::istringstream lines(text);
+  std::string line;
+  int comments = 0, keys = 0;
+  bool in_yaml = false;
+  while (std::getline(lines, line)) {
+    ASSERT_FALSE(line.empty()) << "blank line in the fragment";
+    if (line[0] == '#') {
+      EXPECT_FALSE(in_yaml) << "comment after the YAML started: " << line;
+      ++comments;
+      continue;
+    }
+    in_yaml = true;
+    ++keys;
+  }
+  EXPECT_GE(comments, 4);
+  EXPECT_EQ(keys, 9)
+      << text;  // imu0, model, rostopic, update_rate, noise density, accelerometers, M, C_i_b, bias
+  const YAML::Node root = YAML::Load(text);
+  ASSERT_TRUE(root.IsMap());
+  EXPECT_EQ(root.size(), 1u);
+  const YAML::Node imu = root["imu0"];
+  ASSERT_TRUE(imu.IsMap());
+  std::vector<std::string> imu_keys, acc_keys;
+  for (const auto& kv : imu) imu_keys.push_back(kv.first.as<std::string>());
+  EXPECT_EQ(imu_keys, (std::vector<std::string>{"model", "rostopic", "update_rate",
+                                                "accelerometer_noise_density", "accelerometers"}));
+  for (const auto& kv : imu["accelerometers"]) acc_keys.push_back(kv.first.as<std::string>());
+  EXPECT_EQ(acc_keys, (std::vector<std::string>{"M", "C_i_b", "bias"}));
+  EXPECT_EQ(imu["model"].as<std::string>(), "scale-misalignment");
+  EXPECT_EQ(imu["rostopic"].as<std::string>(), "/imu0");
+  EXPECT_EQ(imu["update_rate"].as<double>(), 200.0);
+  const double sd_mean = (0.1 * 3 + 0.2 + 0.3 + 0.4) / 6;
+  EXPECT_DOUBLE_EQ(imu["accelerometer_noise_density"].as<double>(), sd_mean / std::sqrt(200.0));
+  const auto mat = [](const YAML::Node& n) {
+    Mat3 m;
+    EXPECT_EQ(n.size(), 3u);
+    for (int r = 0; r < 3; ++r)
+      for (int c = 0; c < 3; ++c) m(r, c) = n[r][c].as<double>();
+    return m;
+  };
+  const Mat3 Mk = mat(imu["accelerometers"]["M"]), C = mat(imu["accelerometers"]["C_i_b"]);
+  EXPECT_EQ(Mk(0, 1), 0.0);
+  EXPECT_EQ(Mk(0, 2), 0.0);
+  EXPECT_EQ(Mk(1, 2), 0.0);
+  EXPECT_LT((C * C.transpose() - Mat3::Identity()).norm(), 1e-12);
+  EXPECT_NEAR(C.determinant(), 1.0, 1e-12);
+  EXPECT_LT((Mk * C - e.linear->M).norm(), 1e-12);
+  const YAML::Node b = imu["accelerometers"]["bias"];
+  ASSERT_EQ(b.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(b[i].as<double>(), e.linear->b_mps2[i]);
+  EXPECT_EQ(text.find("random_walk:"), std::string::npos);
 }
 
 TEST(ResultFormat, InjectedValuesMatchParameterNames) {

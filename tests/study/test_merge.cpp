@@ -133,3 +133,57 @@ TEST_F(MergeRefusals, FailedShardIsReportedNotDropped) {
   EXPECT_TRUE(has(e, "cut")) << e;
   EXPECT_TRUE(has(e, "trials")) << e;
 }
+
+TEST_F(MergeRefusals, DifferentTrialCounts) {
+  // Shard 2/2 of a 6-trial study with shard 1/2 of an 8-trial one: the trial ranges do not
+  // tile one study. Caught when broken: the trials_requested comparison dropped.
+  const auto t8 = root() / "t8";
+  study::RunOptions o;
+  o.trials = 8;
+  o.seed = 5;
+  o.shard = {1, 2};
+  o.out_dir = t8.string();
+  o.plots = false;
+  o.methods = {"known_pose"};
+  study::run_study(study::load_scenario(kDodeca), o);
+  const auto e = merge_error({t8.string(), shard("a2", 2, 2)});
+  EXPECT_TRUE(has(e, "trial counts")) << e;
+  EXPECT_TRUE(has(e, "8 vs 6")) << e;
+  EXPECT_TRUE(has(e, "t8")) << e;
+  EXPECT_FALSE(fs::exists(root() / "out")) << "--out touched before the shards were checked";
+}
+
+TEST_F(MergeRefusals, MissingTrialsCsv) {
+  // A shard with its summary but no trials.csv (deleted, or the copy stopped): refused by name
+  // before --out is touched. Caught when broken: the check for trials.csv dropped (the merge
+  // would then fail later, with --out already created, or merge the other shard alone).
+  const auto gone = copy(shard("a2", 2, 2), "nocsv");
+  fs::remove(fs::path(gone) / "trials.csv");
+  const auto e = merge_error({shard("a1", 1, 2), gone});
+  EXPECT_TRUE(has(e, "nocsv")) << e;
+  EXPECT_TRUE(has(e, "no trials.csv")) << e;
+  EXPECT_FALSE(fs::exists(root() / "out")) << "--out touched before the shards were checked";
+}
+
+TEST_F(MergeRefusals, OutIsOneOfTheShards) {
+  // `merge a1 a2 --out a2` would overwrite a shard's trials.csv while reading it. Caught when
+  // broken: the equivalence check dropped (the shard's files would be replaced by the merge).
+  const auto a1 = shard("a1", 1, 2), a2 = shard("a2", 2, 2);
+  const std::string before = study::read_file(a2 + "/trials.csv");
+  try {
+    study::merge_shards({a1, a2}, a2);
+    ADD_FAILURE() << "merge into a shard accepted";
+  } catch (const Error& e) {
+    EXPECT_TRUE(has(e.what(), "is one of the shards")) << e.what();
+    EXPECT_TRUE(has(e.what(), a2)) << e.what();
+  }
+  EXPECT_EQ(study::read_file(a2 + "/trials.csv"), before);
+  // The same directory spelt another way is still the shard.
+  try {
+    study::merge_shards({a1, a2}, (fs::path(a2) / ".." / "a2").string());
+    ADD_FAILURE() << "merge into a shard (other spelling) accepted";
+  } catch (const Error& e) {
+    EXPECT_TRUE(has(e.what(), "is one of the shards")) << e.what();
+  }
+  EXPECT_EQ(study::read_file(a2 + "/trials.csv"), before);
+}

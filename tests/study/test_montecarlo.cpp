@@ -231,6 +231,11 @@ TEST(MonteCarloAccuracy, DodecahedronMeetsEfficiencyAndCoverage) {
       EXPECT_GE(eff, 1.0 - 3 * se_eff) << method << " " << p;
       EXPECT_GE(cov, 0.93 - 3 * se_cov) << method << " " << p;
       EXPECT_LE(cov, 0.97 + 3 * se_cov) << method << " " << p;
+      // The reported standard errors against the scatter they describe: the sample sd of N
+      // errors has relative sd 1/√(2(N−1)) = 0.0158; 4 of them (6.3 %). Caught when broken: an
+      // SE inflated by 10 % (coverage alone moves by 0.015 then, inside its allowance).
+      const double ratio = pj["sd_error"].get<double>() / pj["se_rms"].get<double>();
+      EXPECT_NEAR(ratio, 1.0, 4 / std::sqrt(2.0 * (N - 1))) << method << " " << p << ": sd/SE";
     }
   }
 }

@@ -86,3 +86,35 @@ TEST(MonteCarloExternal, PlaceholdersAndResultForms) {
                    nlohmann::json::parse(R"({"parameters": {"M": [1,2], "bias": [1,2,3]}})"), "x"),
                Error);
 }
+
+TEST(MonteCarloExternal, NonZeroExitAndNoResultAreCountedFailuresWithReasons) {
+  // A program that writes a well-formed result but exits 3, and one that exits 0 and writes
+  // nothing: every trial a counted failure with its reason, the run itself complete. Caught
+  // when broken: the exit status ignored (the identity result of exit3 would be accepted and
+  // scored), a missing result file read as an empty estimate, stderr left out of the reason.
+  auto sc = study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
+  sc.calibration.external = {{"exit3", "sh " + kTests + "external_exit3.sh {out}"},
+                             {"silent", "sh " + kTests + "external_silent.sh"}};
+  const fs::path out = fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "external_exit";
+  fs::remove_all(out);
+  study::RunOptions o;
+  o.trials = 2;
+  o.threads = 1;
+  o.out_dir = out.string();
+  o.plots = false;
+  o.allow_external = true;
+  o.methods = {"known_pose", "external:exit3", "external:silent"};
+  const auto r = study::run_study(sc, o);
+  ASSERT_TRUE(r.complete);
+  const auto& m = r.summary["methods"];
+  EXPECT_EQ(m["known_pose"]["failures"], 0);
+  for (const char* method : {"external:exit3", "external:silent"}) {
+    EXPECT_EQ(m[method]["failures"], 2) << m[method].dump();
+    ASSERT_EQ(m[method]["failure_reasons"].size(), 1u) << m[method].dump();
+  }
+  const std::string exit3 = m["external:exit3"]["failure_reasons"].begin().key();
+  EXPECT_NE(exit3.find("exit status 3"), std::string::npos) << exit3;
+  EXPECT_NE(exit3.find("solver diverged"), std::string::npos) << exit3;
+  const std::string silent = m["external:silent"]["failure_reasons"].begin().key();
+  EXPECT_NE(silent.find("no result file written"), std::string::npos) << silent;
+}
