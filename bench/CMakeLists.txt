@@ -12,5 +12,7 @@ foreach(src ${_benches})
   add_executable(${_name} ${src})
   target_link_libraries(${_name} PRIVATE ${_bench_deps_${_area}} benchmark::benchmark)
   target_compile_definitions(${_name} PRIVATE ACCELBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(${_name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   accelbench_warnings(${_name})
+  set_property(GLOBAL APPEND PROPERTY ACCELBENCH_BENCHES ${_name})  # tests/CMakeLists.txt runs each once
 endforeach()

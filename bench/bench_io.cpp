@@ -21,18 +21,21 @@
 #include "accelbench/model/allan.hpp"
 #include "accelbench/study/io/readings.hpp"
 #include "accelbench/study/io/writers.hpp"
+#include "smoke.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr std::size_t kSamples = 10'000'000;
+const std::size_t kSamples = bench::size<std::size_t>(10'000'000, 100'000);
 constexpr double kRate_hz = 200.0;
 
 std::string bench_file() {
   if (const char* p = std::getenv("ACCELBENCH_BENCH_IO_FILE")) return p;
-  return (fs::temp_directory_path() / "accelbench-bench-io" / "euroc_10M.csv").string();
+  return (fs::temp_directory_path() / "accelbench-bench-io" /
+          (bench::smoke() ? "euroc_smoke.csv" : "euroc_10M.csv"))
+      .string();
 }
 
 /// Deterministic white noise (LCG + Box-Muller): the same file on every machine.
@@ -109,7 +112,12 @@ static void BM_ReadEuroc10M(benchmark::State& state) {
   state.counters["readings_MiB"] =
       static_cast<double>(rows) * (sizeof(std::int64_t) + sizeof(Vec3)) / 1048576.0;
 }
-BENCHMARK(BM_ReadEuroc10M)->Arg(1)->Arg(0)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_ReadEuroc10M)
+    ->Arg(1)
+    ->Arg(0)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(bench::size(3, 1))
+    ->UseRealTime();
 
 /// The file's readings, read once for the analyses below.
 const model::Readings& bench_readings() {
@@ -130,7 +138,7 @@ static void BM_AllanDeviation10M(benchmark::State& state) {
   }
   state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
-BENCHMARK(BM_AllanDeviation10M)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_AllanDeviation10M)->Unit(benchmark::kMillisecond)->Iterations(bench::size(3, 1))->UseRealTime();
 
 // The static-interval detector of `calibrate` (and of allan's static check).
 static void BM_DetectStatic10M(benchmark::State& state) {
@@ -140,6 +148,6 @@ static void BM_DetectStatic10M(benchmark::State& state) {
   state.counters["intervals"] = static_cast<double>(found);
   state.counters["peak_rss_MiB"] = peak_rss_mib();
 }
-BENCHMARK(BM_DetectStatic10M)->Unit(benchmark::kMillisecond)->Iterations(3)->UseRealTime();
+BENCHMARK(BM_DetectStatic10M)->Unit(benchmark::kMillisecond)->Iterations(bench::size(3, 1))->UseRealTime();
 
 BENCHMARK_MAIN();

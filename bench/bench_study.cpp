@@ -8,6 +8,7 @@
 #include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/scenario/loader.hpp"
+#include "smoke.hpp"
 
 using namespace accelbench;
 
@@ -15,7 +16,7 @@ static void BM_MonteCarloDodecahedron(benchmark::State& state) {
   const auto sc =
       study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
   const auto out = std::filesystem::temp_directory_path() / "accelbench-bench-study";
-  const int trials = 2000;
+  const int trials = bench::size(2000, 10);
   double loop_s = 0, n = 0;
   for (auto _ : state) {
     study::RunOptions o;
@@ -34,7 +35,35 @@ BENCHMARK(BM_MonteCarloDodecahedron)
     ->Arg(1)
     ->Arg(2)
     ->Unit(benchmark::kMillisecond)
-    ->Iterations(2)
+    ->Iterations(bench::size(2, 1))
+    ->UseRealTime();
+
+// What `accelbench run scenarios/seed_3d_dodecahedron.yaml --no-plots` does (the default scenario,
+// its 200 trials, one thread): the truth simulation, the trials, trials.csv and summary.json.
+// trials_per_s is over the whole run's wall time, the figure a user waits for.
+static void BM_RunDefaultScenario(benchmark::State& state) {
+  const auto sc =
+      study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
+  const auto out = std::filesystem::temp_directory_path() / "accelbench-bench-run";
+  double n = 0;
+  for (auto _ : state) {
+    study::RunOptions o;
+    o.trials = bench::size(sc.montecarlo.trials, 10);
+    o.threads = static_cast<int>(state.range(0));
+    o.out_dir = out.string();
+    o.plots = false;
+    o.force = true;
+    const auto r = study::run_study(sc, o);
+    n += static_cast<double>(r.trials_done);
+  }
+  state.counters["trials_per_s"] = benchmark::Counter(n, benchmark::Counter::kIsRate);
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_RunDefaultScenario)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(bench::size(3, 1))
     ->UseRealTime();
 
 static void BM_CrlbOrientationFree20(benchmark::State& state) {
