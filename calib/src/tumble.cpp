@@ -10,6 +10,8 @@
 // the chosen θ) is aliased onto them. Parameters that depend on an unseen or aliased column are
 // refused by name. Inverting: K1 = (c1 − 3 c3)/g, K3 = 4 c3/(K1 g³), δ = s1/(K1 g),
 // Kjp = 2 s2/(K1 g²), and with Kpp = 0 (stated assumption) K2 = 2 c2/(K1 g²), K0 = c0 − c2.
+#include "accelbench/calib/tumble.hpp"
+
 #include <Eigen/Dense>
 #include <functional>
 
@@ -19,6 +21,39 @@ namespace accelbench::calib {
 
 using detail::fmt;
 using detail::join;
+
+double tumble_angle(const Vec3& up_B, int j, int p) {
+  return std::atan2(up_B.dot(Vec3::Unit(p)), up_B.dot(Vec3::Unit(j)));
+}
+
+Eigen::Matrix<double, 1, kTumbleColumns> tumble_row(double th) {
+  Eigen::Matrix<double, 1, kTumbleColumns> r;
+  r << 1, std::cos(th), std::sin(th), std::cos(2 * th), std::sin(2 * th), std::cos(3 * th);
+  return r;
+}
+
+std::array<HarmonicSeen, kTumbleColumns> tumble_columns_seen(const Eigen::MatrixXd& X) {
+  std::array<HarmonicSeen, kTumbleColumns> out{};
+  const Eigen::Index K = X.rows();
+  Eigen::MatrixXd Qb(K, 0);
+  for (int c = 0; c < kTumbleColumns; ++c) {
+    Eigen::VectorXd v = X.col(c);
+    const double n0 = v.norm();
+    if (n0 <= 1e-9 * std::sqrt(static_cast<double>(K))) {
+      out[static_cast<std::size_t>(c)] = HarmonicSeen::unseen;
+      continue;
+    }
+    if (Qb.cols() > 0) v -= Qb * (Qb.transpose() * v);
+    if (v.norm() <= 1e-9 * n0) {
+      out[static_cast<std::size_t>(c)] = HarmonicSeen::aliased;
+      continue;
+    }
+    Qb.conservativeResize(Eigen::NoChange, Qb.cols() + 1);
+    Qb.col(Qb.cols() - 1) = v.normalized();
+    out[static_cast<std::size_t>(c)] = HarmonicSeen::seen;
+  }
+  return out;
+}
 
 Estimate ieee1293_tumble(const CalibInput& in) {
   const std::string method = "ieee1293_tumble";
@@ -79,32 +114,21 @@ Estimate ieee1293_tumble(const CalibInput& in) {
     const std::string sj = std::to_string(j);
     const std::string cross = (p == (j + 1) % 3 ? "Kip_" : "Kio_") + sj;
     const std::string delta = "delta_" + sj + "_" + std::to_string(p);
-    Eigen::MatrixXd X(static_cast<Eigen::Index>(K), 6);
-    for (std::size_t k = 0; k < K; ++k) {
-      const double th =
-          std::atan2(in.poses[k].up_B->dot(Vec3::Unit(p)), in.poses[k].up_B->dot(Vec3::Unit(j)));
-      X.row(static_cast<Eigen::Index>(k)) << 1, std::cos(th), std::sin(th), std::cos(2 * th),
-          std::sin(2 * th), std::cos(3 * th);
-    }
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(K), kTumbleColumns);
+    for (std::size_t k = 0; k < K; ++k)
+      X.row(static_cast<Eigen::Index>(k)) = tumble_row(tumble_angle(*in.poses[k].up_B, j, p));
     // Which harmonics the pose set separates (Gram–Schmidt in order of priority).
-    std::array<bool, 6> seen{};
+    const auto what = tumble_columns_seen(X);
+    std::array<bool, kTumbleColumns> seen{};
     std::vector<int> cols;
-    Eigen::MatrixXd Qb(static_cast<Eigen::Index>(K), 0);
-    for (int c = 0; c < 6; ++c) {
-      Eigen::VectorXd v = X.col(c);
-      const double n0 = v.norm();
-      if (n0 <= 1e-9 * std::sqrt(static_cast<double>(K))) {
+    for (int c = 0; c < kTumbleColumns; ++c) {
+      const auto h = what[static_cast<std::size_t>(c)];
+      if (h == HarmonicSeen::unseen)
         reasons.push_back("axis " + sj + ": " + col_name[c] + " is zero at every pose (unseen)");
-        continue;
-      }
-      if (Qb.cols() > 0) v -= Qb * (Qb.transpose() * v);
-      if (v.norm() <= 1e-9 * n0) {
+      if (h == HarmonicSeen::aliased)
         reasons.push_back("axis " + sj + ": " + col_name[c] + " aliases onto lower harmonics at these " +
                           std::to_string(K) + " angles");
-        continue;
-      }
-      Qb.conservativeResize(Eigen::NoChange, Qb.cols() + 1);
-      Qb.col(Qb.cols() - 1) = v.normalized();
+      if (h != HarmonicSeen::seen) continue;
       seen[static_cast<std::size_t>(c)] = true;
       cols.push_back(c);
     }

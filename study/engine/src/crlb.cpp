@@ -21,10 +21,6 @@ Mat3 canonical_triad(double a_xy, double a_xz, double a_yz) {
   return T;
 }
 
-namespace {
-
-/// Inverse of a symmetric positive-definite information matrix, or nullopt when it is
-/// singular or so ill-conditioned that the bound would be numerical noise.
 std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& info) {
   // Scale to unit diagonal first: parameters of different units (gain vs m/s²) otherwise
   // make the condition number meaningless.
@@ -39,8 +35,6 @@ std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& info) {
       es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
   return Eigen::MatrixXd(s.asDiagonal() * inv_scaled * s.asDiagonal());
 }
-
-}  // namespace
 
 std::optional<Eigen::MatrixXd> crlb_known_pose(const std::vector<CrlbInterval>& intervals) {
   Eigen::MatrixXd info = Eigen::MatrixXd::Zero(12, 12);

@@ -43,6 +43,11 @@ struct CrlbInterval {
 /// plane, row z with a positive z component. Throws Error for angles that admit no triad.
 Mat3 canonical_triad(double angle_xy_rad, double angle_xz_rad, double angle_yz_rad);
 
+/// Inverse of a symmetric positive-definite information matrix (scaled to unit diagonal
+/// first), or nullopt when it is singular or so ill-conditioned (smallest scaled eigenvalue
+/// below 1e-12 of the largest) that the bound would be numerical noise.
+std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& information);
+
 /// 12×12 CRLB covariance over [M row-major, b] (order of model::linear_names()).
 /// nullopt when the intervals do not determine the 12 parameters.
 std::optional<Eigen::MatrixXd> crlb_known_pose(const std::vector<CrlbInterval>& intervals);
