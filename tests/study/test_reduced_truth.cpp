@@ -106,14 +106,14 @@ void expect_equal(const calib::Estimate& e, const Eigen::VectorXd& truth, const 
   }
 }
 
-// Inverse of Jᵀ W J with J = ∂means/∂params by central differences (relative step 1e-6: the
+// Inverse of Jᵀ W J with J = ∂means/∂params by central differences (step 1e-6 × max(|θ|, 0.1): the
 // models are smooth, truncation ~1e-12 relative) of forward(params) → means stacked per axis.
 Eigen::MatrixXd numerical_bound(const std::function<Eigen::VectorXd(const Eigen::VectorXd&)>& forward,
                                 const Eigen::VectorXd& theta, const Eigen::VectorXd& w) {
   const Eigen::VectorXd m0 = forward(theta);
   Eigen::MatrixXd J(m0.size(), theta.size());
   for (Eigen::Index c = 0; c < theta.size(); ++c) {
-    const double h = 1e-6 * std::max(std::abs(theta(c)), 1e-6);
+    const double h = 1e-6 * std::max(std::abs(theta(c)), 0.1);
     Eigen::VectorXd tp = theta, tm = theta;
     tp(c) += h;
     tm(c) -= h;
@@ -148,8 +148,8 @@ TEST(ReducedTruth, TwoPointEqualsTheNoiseFreeEstimateForEveryDefect) {
   d.K0_mps2(2) = -0.7;
   const auto tb =
       study::two_point_truth_bound(d, kTurnOn, reduced_poses({Vec3::UnitZ(), -Vec3::UnitZ()}), 2, g);
-  EXPECT_NEAR(tb.truth(0), 1.006075411, 1e-15);
-  EXPECT_NEAR(tb.truth(1), -0.7 + kTurnOn(2), 1e-15);
+  EXPECT_NEAR(tb.truth(0), 1.006075411, 1e-14);  // means of ~g: rounding 1e-15 g
+  EXPECT_NEAR(tb.truth(1), -0.7 + kTurnOn(2), 1e-13);
 }
 
 TEST(ReducedTruth, TwoPointBoundIsTheInverseInformation) {

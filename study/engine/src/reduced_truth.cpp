@@ -1,6 +1,7 @@
 #include "accelbench/study/engine/reduced_truth.hpp"
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <limits>

@@ -4,6 +4,11 @@
 
 namespace accelbench::study {
 
+/// The reduced estimators in their own parameterisations (engine/reduced_truth.hpp):
+/// two_point (k, b), planar_four (k_a, b_a, alpha_a), ieee1293_tumble (K0_i, K1_i, K3_i or
+/// K1eff_i, K2_i, Kip_i/Kio_i, delta_i_p). Claims by method name.
+TruthFamily reduced_family();
+
 /// The 12-parameter linear model (M00..M22, b0..b2) and its intrinsic set (gain0..2,
 /// angle_xy, angle_xz, angle_yz, b0..b2): truth from the linear part of the sensor, the
 /// known-pose or orientation-free bound (engine/crlb.hpp). The catch-all: last in the list.
