@@ -84,21 +84,35 @@ Estimate ieee1293_tumble(const CalibInput& in) {
   double rss_all = 0.0;
   int dof_all = 0;
 
-  // The tumble axis itself sees no input: only K0 is determined.
+  // The tumble axis sees no input nominally, but its own misalignment toward the plane puts
+  // g (t·e_j cos θ + t·e_p sin θ) on it: fitting only a constant would leave that signal in a
+  // mean whose weights are estimated, inflating its scatter. So 1, cos θ, sin θ are fitted and
+  // K0 is the constant; the two slopes are nuisance.
   {
-    double sw = 0.0, swm = 0.0;
+    const int j0 = (k_axis + 1) % 3, p0 = 3 - j0 - k_axis;
+    const Eigen::Index nk = 3;
+    if (static_cast<Eigen::Index>(K) <= nk && in.noise_from_residuals)
+      throw Error(method + ": noise_from_residuals with " + std::to_string(K) +
+                  " poses leaves the tumble axis no residual freedom");
+    Eigen::MatrixXd A(static_cast<Eigen::Index>(K), nk);
+    Eigen::VectorXd y(static_cast<Eigen::Index>(K));
     for (std::size_t k = 0; k < K; ++k) {
-      sw += w[k](k_axis);
-      swm += w[k](k_axis) * in.poses[k].mean_mps2(k_axis);
+      const double sw = std::sqrt(w[k](k_axis));
+      A.row(static_cast<Eigen::Index>(k)) =
+          sw * tumble_row(tumble_angle(*in.poses[k].up_B, j0, p0)).head<3>();
+      y(static_cast<Eigen::Index>(k)) = sw * in.poses[k].mean_mps2(k_axis);
     }
-    const double mean = swm / sw;
-    double rss = 0.0;
-    for (std::size_t k = 0; k < K; ++k)
-      rss += w[k](k_axis) * std::pow(in.poses[k].mean_mps2(k_axis) - mean, 2);
-    double var = 1.0 / sw;
-    if (in.noise_from_residuals) var *= rss / static_cast<double>(K - 1);
+    Eigen::HouseholderQR<Eigen::MatrixXd> qr(A);
+    const Eigen::VectorXd coef = qr.solve(y);
+    const Eigen::MatrixXd R = qr.matrixQR().topLeftCorner(nk, nk).triangularView<Eigen::Upper>();
+    const Eigen::MatrixXd Rinv = R.triangularView<Eigen::Upper>().solve(Eigen::MatrixXd::Identity(nk, nk));
+    double var = (Rinv * Rinv.transpose())(0, 0);
+    if (!std::isfinite(var) || !(std::abs(R(nk - 1, nk - 1)) > 1e-9 * std::abs(R(0, 0))))
+      throw Error(method + ": the poses do not separate the tumble axis's constant from its cos θ and sin θ");
+    if (in.noise_from_residuals)
+      var *= (A * coef - y).squaredNorm() / static_cast<double>(static_cast<Eigen::Index>(K) - nk);
     e.names.push_back("K0_" + sk);
-    values.push_back(mean);
+    values.push_back(coef(0));
     Eigen::MatrixXd c(1, 1);
     c(0, 0) = var;
     cov_blocks.emplace_back(static_cast<int>(values.size()) - 1, c);

@@ -247,7 +247,7 @@ TEST(ReducedTruth, TumbleHarmonicsOfAnAlignedAxisAreTheSpecTable) {
 TEST(ReducedTruth, TumbleBoundIsTheInverseInformation) {
   // The estimator's measurement model in its own parameters (per in-plane axis j):
   //   c3 = K1 K3 g³/4, c1 = K1 g + 3 c3, s1 = K1 δ g, s2 = K1 K_x g²/2, c2 = K1 K2 g²/2,
-  //   c0 = K0 + c2, means = X c; the tumble axis's mean is K0.
+  //   c0 = K0 + c2, means = X c; the tumble axis's means are K0 + a cos θ + b sin θ.
   const auto cases = defect_cases();
   const model::Deterministic& det = cases.back().second;
   const std::vector<Vec3> up = calib::test::tumble(12);
@@ -264,8 +264,10 @@ TEST(ReducedTruth, TumbleBoundIsTheInverseInformation) {
     Eigen::VectorXd m(3 * K);
     for (int j : {0, 1, 2}) {
       for (Eigen::Index k = 0; k < K; ++k) {
-        if (j == 1) {
-          m(K * j + k) = t(idx("K0_1"));
+        if (j == 1) {  // the tumble axis: K0 and its slopes toward the plane (nuisance, last)
+          const double th =
+              std::atan2(up[static_cast<std::size_t>(k)](0), up[static_cast<std::size_t>(k)](2));
+          m(K * j + k) = t(idx("K0_1")) + t(13) * std::cos(th) + t(14) * std::sin(th);
           continue;
         }
         const int pp = 2 - j;
@@ -285,7 +287,10 @@ TEST(ReducedTruth, TumbleBoundIsTheInverseInformation) {
   Eigen::VectorXd w(3 * K);
   for (int j = 0; j < 3; ++j)
     for (Eigen::Index k = 0; k < K; ++k) w(K * j + k) = p[static_cast<std::size_t>(k)].weight(j);
-  expect_close_matrix(*tb.bound, numerical_bound(forward, tb.truth, w), 1e-6);
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(15);
+  theta.head(13) = tb.truth;
+  // The marginal bound of the 13 is the leading block of the inverse with the nuisance in.
+  expect_close_matrix(*tb.bound, numerical_bound(forward, theta, w).topLeftCorner(13, 13), 1e-6);
 }
 
 TEST(ReducedTruth, RefusesWhatThePosesDoNotDefine) {

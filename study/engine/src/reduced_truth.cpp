@@ -219,8 +219,8 @@ ReducedTruthBound tumble_truth_bound(const model::Deterministic& det, const Vec3
   Eigen::MatrixXd bound = Eigen::MatrixXd::Zero(n, n);
   bool have_bound = true;
   for (int i = 0; i < 3; ++i) {
-    // Angles: axis i against its plane partner; the tumble axis uses the first in-plane pair
-    // (it reports only its constant term, which any angle origin gives).
+    // Angles: axis i against its plane partner; the tumble axis uses the first in-plane pair,
+    // as the estimator does.
     const int j = i == k_axis ? (k_axis + 1) % 3 : i;
     const int p = 3 - j - k_axis;
     std::vector<Eigen::Index> mine;  // name indices of this axis
@@ -251,7 +251,7 @@ ReducedTruthBound tumble_truth_bound(const model::Deterministic& det, const Vec3
     // The columns the estimator fits: only the constant for the tumble axis.
     std::vector<int> cols;
     if (i == k_axis) {
-      cols = {0};
+      cols = {0, 1, 2};  // the constant and the axis's own misalignment toward the plane
     } else {
       const auto seen = calib::tumble_columns_seen(X7.leftCols(calib::kTumbleColumns));
       for (int c = 0; c < calib::kTumbleColumns; ++c)
