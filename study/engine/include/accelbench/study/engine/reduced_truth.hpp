@@ -29,7 +29,7 @@
 //   are its own inversion of them: K1 = (c1 − 3 c3)/g, K3 = 4 c3/(K1 g³), K1eff = c1/g,
 //   δ = s1/(K1 g), K_cross = 2 s2/(K1 g²), K2 = 2 c2/(K1 g²), K0 = c0 − c2. So with
 //   misalignment K1 is the input-axis projection K1' A (1 + 3 K3 g² B²), δ ≈ B/A, and the
-//   cross-coupling picks up K2 A B. The tumble axis k reports the constant of its fit of
+//   cross-coupling picks up 2 K2 A B. The tumble axis k reports the constant of its fit of
 //   1, cos θ, sin θ (its own misalignment toward the plane as nuisance).
 //   Asymmetry δK1 (a square wave in θ) is outside the polynomial and outside the estimator's
 //   model: it is left out of the truth, so it shows as error.
