@@ -3,6 +3,7 @@
 
 #include <algorithm>
 
+#include "accelbench/calib/noise.hpp"
 #include "common.hpp"
 
 namespace accelbench::calib {
@@ -18,12 +19,15 @@ const std::vector<std::string>& extended_method_names() {
     std::vector<std::string> n = method_names();
     n.push_back("orientation_free_gain");
     n.push_back("orientation_free_ladder");
+    n.push_back("noise");
     return n;
   }();
   return names;
 }
 
-bool needs_known_poses(const std::string& method) { return method.rfind("orientation_free", 0) != 0; }
+bool needs_known_poses(const std::string& method) {
+  return method.rfind("orientation_free", 0) != 0 && method != "noise";
+}
 
 namespace {
 
@@ -58,6 +62,7 @@ bool supports(const std::string& method, const CalibInput& in) {
   if (method == "pose_refine") return all_up(in) && in.poses.size() >= 4 && in.pose_sd_rad > 0.0;
   if (method == "orientation_free") return in.poses.size() >= 9;
   if (method == "orientation_free_gain" || method == "orientation_free_ladder") return in.poses.size() >= 6;
+  if (method == "noise") return in.noise_statistics != nullptr;
   if (method == "ieee1293_tumble") {
     if (!all_up(in) || in.poses.size() < 3) return false;
     for (int a = 0; a < 3; ++a) {
@@ -80,6 +85,13 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
   if (method == "pose_refine") return pose_refine(in);
   if (method == "orientation_free_gain") return orientation_free_gain(in);
   if (method == "orientation_free_ladder") return orientation_free_ladder(in).selected;
+  if (method == "noise") {
+    if (!in.noise_statistics)
+      throw Error("noise: needs the readings of the static intervals (a time series), not a table of means");
+    Estimate e = noise_estimate(*in.noise_statistics);
+    e.intervals = in.intervals;
+    return e;
+  }
   throw Error("unknown calibration method '" + method + "'; known: " + detail::join(extended_method_names()));
 }
 

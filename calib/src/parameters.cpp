@@ -7,6 +7,10 @@ namespace {
 bool starts(std::string_view s, std::string_view prefix) { return s.substr(0, prefix.size()) == prefix; }
 
 std::string unit_of(std::string_view n) {
+  // noise coefficients (noise.hpp): N_x white density, B_x bias instability, K_x random walk
+  if (starts(n, "N_")) return "m/s^2/rtHz";
+  if (starts(n, "B_")) return "m/s^2";
+  if (starts(n, "K_")) return "m/s^3/rtHz";
   if (starts(n, "angle_") || starts(n, "alpha_") || starts(n, "delta")) return "rad";
   if (starts(n, "b") || starts(n, "K0")) return "m/s^2";
   if (starts(n, "K2") || starts(n, "Kip") || starts(n, "Kio")) return "1/(m/s^2)";
@@ -19,6 +23,7 @@ std::string group_of(std::string_view n) {
   if (n.size() == 2 && n[0] == 'b') return "bias";
   if (starts(n, "gain")) return "gain";
   if (starts(n, "angle_")) return "angle";
+  if (starts(n, "N_") || starts(n, "B_") || starts(n, "K_")) return "noise";
   return "other";
 }
 

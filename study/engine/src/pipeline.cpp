@@ -6,6 +6,7 @@
 #include <new>
 #include <sstream>
 
+#include "accelbench/calib/noise.hpp"
 #include "accelbench/sim/rig.hpp"
 
 namespace accelbench::study {
@@ -200,6 +201,10 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
     in.without_poses->poses = calib::observations(res.intervals);
     for (std::size_t i = 0; i < res.intervals.size(); ++i) in.interval_of_pose_without.push_back(i);
     if (windows && !windows->empty()) res.detect_failure = gap_failure(readings, *windows);
+    // The noise method reads the samples themselves, once: only when it is asked for.
+    if (std::find(c.methods.begin(), c.methods.end(), "noise") != c.methods.end())
+      in.without_poses->noise_statistics =
+          std::make_shared<const calib::NoiseStatistics>(calib::noise_statistics(readings, res.intervals));
   }
   if (res.detect_failure.empty()) {
     if (c.faces) {

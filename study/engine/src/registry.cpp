@@ -24,7 +24,8 @@ class Builtin final : public Estimator {
 }  // namespace
 
 std::shared_ptr<const Estimator> builtin_estimator(const std::string& method) {
-  const auto& known = calib::method_names();
+  // The opt-in methods too (the ladder rungs, noise): a scenario lists them by name.
+  const auto& known = calib::extended_method_names();
   for (const auto& m : known)
     if (m == method) return std::make_shared<Builtin>(method);
   std::string list;

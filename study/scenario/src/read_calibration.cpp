@@ -9,8 +9,10 @@
 namespace accelbench::study {
 
 const std::vector<std::string>& known_method_names() {
-  static const std::vector<std::string> names = {"two_point",        "planar_four",     "known_pose",
-                                                 "orientation_free", "ieee1293_tumble", "pose_refine"};
+  static const std::vector<std::string> names = {"two_point", "planar_four", "known_pose", "orientation_free",
+                                                 "ieee1293_tumble", "pose_refine",
+                                                 // opt-in: never part of `all` (calib::method_names)
+                                                 "noise"};
   return names;
 }
 

@@ -29,6 +29,9 @@
 //                    from the table's positioning error                                  [M00..M22, b0..b2]
 //   orientation_free_gain    the ladder's rung "bias_gain": m_k = g K u_k + b, K = diag(gain),
 //                    u_k ∈ S² unknown; 6 parameters, needs 6 distinct directions     [gain0..2, b0..b2]
+//   noise            each axis's white-noise density from the residuals of every static interval, and
+//                    bias instability and random walk from the initial rest (noise.hpp); opt-in
+//                                                                                   [N_x.., B_x.., K_x..]
 //   orientation_free_ladder  the richest rung of {bias_gain, bias_gain_orthogonality (= orientation_free)}
 //                    the data determine and need (orientation_free_ladder below)
 //
@@ -40,6 +43,7 @@
 // known_pose, orientation_free and the ladder's rungs; see diagnostics.hpp.
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -48,6 +52,8 @@
 #include "accelbench/calib/intervals.hpp"
 
 namespace accelbench::calib {
+
+struct NoiseStatistics;  // noise.hpp
 
 /// One static pose reduced to its mean (a row of the paper's tables).
 struct PoseObservation {
@@ -121,6 +127,9 @@ struct CalibInput {
   /// a known_pose fit itself); χ²/dof, its p-value and the scaled covariance are always given.
   /// exclude_flagged needs them and turns them on.
   bool diagnostics = true;
+  /// noise: the residuals and the rest's Allan curve, computed from the readings
+  /// (noise_statistics); unset for a table of means, which the method cannot use.
+  std::shared_ptr<const NoiseStatistics> noise_statistics;
 };
 
 /// Every method name `all` runs, in a fixed order (studies and their recorded outputs are held

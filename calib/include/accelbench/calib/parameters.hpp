@@ -7,6 +7,7 @@
 //   angle_*, alpha_*, delta*   angles, rad
 //   K2*, Kip*, Kio*  second-order and cross-coupling coefficients, 1/(m/s²)
 //   K3*              third-order coefficients, 1/(m/s²)²
+//   N_*, B_*, K_*    noise density m/s²/√Hz, bias instability m/s², random walk m/s³/√Hz (noise.hpp)
 #include <string>
 #include <string_view>
 
@@ -14,7 +15,7 @@ namespace accelbench::calib {
 
 struct ParameterInfo {
   std::string unit;   ///< SI unit as printed ("m/s^2", "rad", "1", ...)
-  std::string group;  ///< "bias", "scale", "misalignment", "gain", "angle" or "other"
+  std::string group;  ///< "bias", "scale", "misalignment", "gain", "angle", "noise" or "other"
 };
 
 ParameterInfo parameter_info(std::string_view name);

@@ -1,0 +1,77 @@
+#pragma once
+// The method "noise": each axis's noise coefficients as estimands, from the readings.
+//
+// White noise density N_i (m/s²/√Hz), from every static interval. Within interval k (n_k
+// samples y_j at times t_j) the reading is f + drift + e_j with e_j white of sd σ_i; the
+// slow processes (bias instability, random walk, temperature) move within a few seconds by
+// far less than σ and are, over one interval, a line. So each interval is fitted with its own
+// line (mean and slope, p = 2) and the residual sums are pooled:
+//
+//   s_i² = Σ_k RSS_ik / Σ_k (n_k − 2),   E[s_i²] = σ_i² exactly under a line + white noise,
+//   var(s_i²) = 2σ_i⁴ / Σ_k (n_k − 2)   (Gaussian), N̂_i = s_i / √f_s,
+//   var(N̂_i) = N_i² / (2 Σ_k (n_k − 2))  (delta method: dN/d(s²) = 1/(2 N f_s)).
+//
+// Why residuals about a line: the plain pooled variance (p = 1) is biased by any drift within
+// an interval; half the variance of first differences is unbiased under drift too, but its
+// variance is 1.5× that of the line residuals (neighbouring differences are correlated), which
+// misses an efficiency of 1.10. The line costs one degree of freedom per interval.
+//
+// Bias instability B_i and random walk K_i, from the Allan deviation (model/allan.hpp) of the
+// initial rest: the first detected interval when it starts within NoiseOptions::rest_start_s
+// of the record. fit_noise reads K off the +1/2 slope and B as the Gauss–Markov σ of a bump
+// (the sensor model's bias instability is that process); each is given only where the curve
+// shows it with every point used within max_rel_error, which needs about
+// 9 τ of record for a reading at τ (rel_error ≈ 1/√(2 (n/m − 1)) ≤ 0.25): K (read from τ ≥ 3 s
+// up) needs a rest of ≥ 30 s and a random walk above the white noise there (K² τ/3 > N²/τ);
+// B needs ≥ 9 × 1.9 τ_c. Otherwise they are listed as undetermined with the reason. Their
+// standard errors are the curve's rel_error at the reading (the Allan reading is no efficient
+// estimator; no bound is claimed for them).
+#include <array>
+#include <optional>
+#include <vector>
+
+#include "accelbench/calib/estimate.hpp"
+#include "accelbench/calib/intervals.hpp"
+#include "accelbench/model/allan.hpp"
+#include "accelbench/model/readings.hpp"
+
+namespace accelbench::calib {
+
+/// One interval's residuals about its own line, per axis.
+struct IntervalResiduals {
+  double samples = 0;               ///< n_k
+  Vec3 rss_mps2sq = Vec3::Zero();   ///< Σ_j (y_j − a − b t_j)², least-squares line per axis
+  static constexpr int kFitted = 2;  ///< mean and slope
+};
+
+/// The per-axis residual sum of squares of samples [s.begin, s.end) about their least-squares
+/// line in time (two-pass, centred). Intervals with fewer than 3 samples give rss 0, samples 0.
+IntervalResiduals interval_residuals(const model::Readings& readings, const StaticInterval& s);
+
+struct NoiseOptions {
+  double rest_start_s = 1.0;        ///< the first interval is the initial rest if it starts this early
+  double min_rest_s = 10.0;         ///< shorter rests are not read for B and K
+  double max_rel_error = 0.25;      ///< Allan points beyond this are not trusted (fit_noise)
+};
+
+/// What the noise method needs of the readings, computed once from them and the intervals.
+struct NoiseStatistics {
+  double sample_rate_hz = 0.0;
+  std::vector<IntervalResiduals> intervals;  ///< one per detected interval
+  double rest_s = 0.0;                       ///< length of the initial rest (0: none)
+  std::optional<std::array<model::AllanCurve, 3>> rest_allan;  ///< when rest_s ≥ min_rest_s
+  NoiseOptions options;
+};
+
+NoiseStatistics noise_statistics(const model::Readings& readings, const std::vector<StaticInterval>& intervals,
+                                 const NoiseOptions& options = {});
+
+/// The estimate: names N_x, N_y, N_z (m/s²/√Hz), then B_x.. (m/s²) and K_x.. (m/s³/√Hz) where
+/// determined; covariance diagonal (the axes' residuals are independent). Throws Error when
+/// the intervals leave no residual freedom.
+Estimate noise_estimate(const NoiseStatistics& stats);
+
+/// The pooled residual freedom Σ_k (n_k − 2) of the statistics.
+double noise_dof(const NoiseStatistics& stats);
+
+}  // namespace accelbench::calib

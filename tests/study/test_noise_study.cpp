@@ -1,0 +1,77 @@
+// The noise method in a study: truth and bound from the "noise" truth family, accuracy against
+// the variance bound at 2,000 trials, and the scenarios' outputs unchanged unless listed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+
+using namespace accelbench;
+namespace fs = std::filesystem;
+
+namespace {
+
+const std::string kDodeca = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
+
+fs::path scratch(const std::string& name) {
+  const fs::path p = fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "noise_study" / name;
+  fs::remove_all(p);
+  fs::create_directories(p);
+  return p;
+}
+
+study::RunResult run(const study::Scenario& sc, const fs::path& out, int trials, std::vector<std::string> methods) {
+  study::RunOptions o;
+  o.trials = trials;
+  o.threads = 2;
+  o.out_dir = out.string();
+  o.plots = false;
+  o.methods = std::move(methods);
+  return study::run_study(sc, o);
+}
+
+// seed_3d_dodecahedron (white noise 1000 ug/rtHz, no filter, no quantization): the model of
+// the noise method holds. Efficiency = RMSE/bound has relative SE 1/sqrt(2N); coverage has
+// binomial SE sqrt(0.95*0.05/N). Targets: efficiency <= 1.10, coverage in [0.93, 0.97], each
+// within 3 SE; efficiency below 1 by more than 3 SE would mean the bound is wrong.
+TEST(NoiseAccuracySlow, DodecahedronWhiteNoiseDensityMeetsTheBound) {
+  const auto sc = study::load_scenario(kDodeca);
+  const int N = 2000;
+  const auto r = run(sc, scratch("accuracy"), N, {"noise"});
+  ASSERT_TRUE(r.complete);
+  const double se_eff = 1.0 / std::sqrt(2.0 * N), se_cov = std::sqrt(0.95 * 0.05 / N);
+  const auto& m = r.summary["methods"]["noise"];
+  EXPECT_EQ(m["failures"], 0);
+  for (const char* p : {"N_x", "N_y", "N_z"}) {
+    const auto& pj = m["parameters"][p];
+    ASSERT_TRUE(pj["efficiency"].is_number()) << p;
+    const double eff = pj["efficiency"].get<double>(), cov = pj["coverage95"].get<double>();
+    // The truth is the scenario's density (1000 ug/rtHz in m/s^2/rtHz).
+    EXPECT_NEAR(pj["truth_mean"].get<double>(), 1000e-6 * 9.80665, 1e-12) << p;
+    EXPECT_LE(eff, 1.10 + 3 * se_eff * eff) << p;
+    EXPECT_GE(eff, 1.0 - 3 * se_eff) << p;
+    EXPECT_GE(cov, 0.93 - 3 * se_cov) << p;
+    EXPECT_LE(cov, 0.97 + 3 * se_cov) << p;
+  }
+  // The scenario's 2 s rest does not show B or K: they are not reported (never guessed).
+  EXPECT_FALSE(m["parameters"].contains("B_x"));
+  EXPECT_FALSE(m["parameters"].contains("K_x"));
+}
+
+TEST(NoiseStudy, TruthAndBoundAtFewTrials) {
+  const auto sc = study::load_scenario(kDodeca);
+  const auto r = run(sc, scratch("few"), 20, {"noise", "known_pose"});
+  ASSERT_TRUE(r.complete);
+  const auto& n = r.summary["methods"]["noise"]["parameters"]["N_y"];
+  ASSERT_TRUE(n["crlb_sd"].is_number());
+  // Bound N/sqrt(2 D), D = sum of (n_k - 2) over about 20 intervals of ~4.5 s at 100 Hz.
+  const double N = 1000e-6 * 9.80665;
+  EXPECT_GT(n["crlb_sd"].get<double>(), N / std::sqrt(2.0 * 20 * 700));
+  EXPECT_LT(n["crlb_sd"].get<double>(), N / std::sqrt(2.0 * 20 * 300));
+  // known_pose beside it keeps its own truth and bound.
+  EXPECT_TRUE(r.summary["methods"]["known_pose"]["parameters"]["M00"]["efficiency"].is_number());
+}
+
+}  // namespace
