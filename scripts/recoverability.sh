@@ -88,12 +88,26 @@ fmt3() { awk -v x="$1" 'BEGIN { if (x == "null" || x == "") print "none"; else p
 table="$work/table.md"
 : >"$table"
 total_s=0
-while IFS=$'\t' read -r term field scenario method params overrides reason; do
+# quote CHECK: what an estimator says, from its result of one simulated trial of the scenario.
+quote() {  # scenario/method
+  local sc="${1%%/*}" m="${1#*/}" d="$work/check_${1//\//_}"
+  [ -f "scenarios/$sc.yaml" ] || { echo "(no scenario $sc)"; return; }
+  "$exe" simulate "scenarios/$sc.yaml" --trial 0 --out "$d/sim" >/dev/null 2>&1 &&
+    "$exe" calibrate --data "$d/sim/imu.csv" --schedule "$d/sim/schedule.csv" --method "$m" --no-plots \
+      --out "$d/cal" >/dev/null 2>&1 ||
+    { echo "(calibrate $m failed)"; return; }
+  jq -r '(.notes + [.observability.reason]) | map(select(. != null and . != "")) | join("; ")' "$d/cal/$m.json"
+}
+
+while IFS=$'\t' read -r term field scenario method params overrides reason check; do
   case "$term" in '' | '#'*) continue ;; esac
   cell_study="–"
   cell_fig=""
   if [ "$scenario" = "-" ]; then
     cell_fig="not recoverable: $reason"
+    if [ "${check:--}" != "-" ]; then
+      cell_fig="$cell_fig. \`${check%%/*}\` / \`${check#*/}\` says: \"$(quote "$check" | sed 's/|/\\|/g')\""
+    fi
   elif [ ! -f "scenarios/$scenario.yaml" ]; then
     cell_study="\`$scenario\` / \`$method\`"
     cell_fig="not yet recovered: no scenario $scenario on this branch"
