@@ -11,6 +11,7 @@ add_custom_target(tsan_tests)
 # Suites too long for the sanitizer stage (scripts/test.sh runs ctest -LE slow there): label
 # <area>_slow, which -L slow and -LE slow both match.
 set(_slow_suites_app RealCorpusSlow)
+set(_slow_suites_study NoiseAccuracySlow)
 add_dependencies(tsan_tests accelbench)
 
 # One test executable per folder of the house plan: tests/<area>/*.cpp -> test_<area>.
@@ -28,6 +29,8 @@ function(accelbench_test_area area)
     ACCELBENCH_EXE="$<TARGET_FILE:accelbench>"
     ACCELBENCH_VERSION="${PROJECT_VERSION}")
   accelbench_warnings(test_${area})
+  # An area may have both: tsan suites, slow suites, and the rest (neither).
+  set(_excluded "")
   if(DEFINED _tsan_suites_${area})
     list(TRANSFORM _tsan_suites_${area} APPEND ".*" OUTPUT_VARIABLE _patterns)
     list(JOIN _patterns ":" _filter)
@@ -35,13 +38,18 @@ function(accelbench_test_area area)
     # ctest -L takes a regular expression, so -L tsan and -L <area> both select these.
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
       PROPERTIES LABELS ${area}_tsan)
-    gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}" PROPERTIES LABELS ${area})
+    list(APPEND _excluded ${_patterns})
     add_dependencies(tsan_tests test_${area})
-  elseif(DEFINED _slow_suites_${area})
+  endif()
+  if(DEFINED _slow_suites_${area})
     list(TRANSFORM _slow_suites_${area} APPEND ".*" OUTPUT_VARIABLE _patterns)
     list(JOIN _patterns ":" _filter)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "${_filter}"
       PROPERTIES LABELS ${area}_slow TIMEOUT 900)
+    list(APPEND _excluded ${_patterns})
+  endif()
+  if(_excluded)
+    list(JOIN _excluded ":" _filter)
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 TEST_FILTER "-${_filter}" PROPERTIES LABELS ${area})
   else()
     gtest_discover_tests(test_${area} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${area})

@@ -39,7 +39,8 @@ IntervalResiduals interval_residuals(const model::Readings& r, const StaticInter
     syy += dy.cwiseProduct(dy);
   }
   out.samples = static_cast<double>(n);
-  for (int i = 0; i < 3; ++i) out.rss_mps2sq[i] = std::max(0.0, syy[i] - (stt > 0.0 ? sty[i] * sty[i] / stt : 0.0));
+  for (int i = 0; i < 3; ++i)
+    out.rss_mps2sq[i] = std::max(0.0, syy[i] - (stt > 0.0 ? sty[i] * sty[i] / stt : 0.0));
   return out;
 }
 
@@ -93,7 +94,8 @@ double rel_error_near(const model::AllanCurve& c, double tau_s) {
 Estimate noise_estimate(const NoiseStatistics& st) {
   const double dof = noise_dof(st);
   if (!(dof > 0.0))
-    throw Error("noise: the static intervals leave no residual freedom (" + std::to_string(st.intervals.size()) +
+    throw Error("noise: the static intervals leave no residual freedom (" +
+                std::to_string(st.intervals.size()) +
                 " intervals, each needs at least 3 samples for its line)");
   if (!(st.sample_rate_hz > 0.0) || !std::isfinite(st.sample_rate_hz))
     throw Error("noise: the readings' sample rate " + detail::fmt(st.sample_rate_hz) + " Hz: expected > 0");
@@ -147,7 +149,8 @@ Estimate noise_estimate(const NoiseStatistics& st) {
             "rest, a random-walk slope about 9 tau of rest beyond the white-noise crossover)";
   }
   e.values = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
-  e.covariance = Eigen::VectorXd::Map(variances.data(), static_cast<Eigen::Index>(variances.size())).asDiagonal();
+  e.covariance =
+      Eigen::VectorXd::Map(variances.data(), static_cast<Eigen::Index>(variances.size())).asDiagonal();
   e.dof = static_cast<int>(dof);
   e.observability.ok = true;
   e.observability.undetermined = undetermined;

@@ -97,7 +97,7 @@ TEST(NoiseMethod, UnbiasedAndVarianceMatchesTheBoundUnderDrift) {
   const double dof = K * (n - 2.0);
   double sum = 0, sum2 = 0, cover = 0;
   for (int t = 0; t < reps; ++t) {
-    const Synth s = synth(100 + static_cast<std::uint64_t>(t), K, n, rate, Vec3::Constant(sigma), 0.05);
+    const Synth s = synth(100 + static_cast<std::uint64_t>(t), K, n, rate, Vec3::Constant(sigma), 0.5);
     const Estimate e = noise_estimate(noise_statistics(s.r, s.intervals));
     const double ratio = e.values[0] * e.values[0] * rate / (sigma * sigma);  // s²/σ²
     sum += ratio;

@@ -22,7 +22,8 @@ fs::path scratch(const std::string& name) {
   return p;
 }
 
-study::RunResult run(const study::Scenario& sc, const fs::path& out, int trials, std::vector<std::string> methods) {
+study::RunResult run(const study::Scenario& sc, const fs::path& out, int trials,
+                     std::vector<std::string> methods) {
   study::RunOptions o;
   o.trials = trials;
   o.threads = 2;

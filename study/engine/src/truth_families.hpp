@@ -4,6 +4,10 @@
 
 namespace accelbench::study {
 
+/// The noise method's N_*, B_*, K_* (calib/noise.hpp): truth from the trial's noise
+/// parameters as the pooled residual variance sees them, the bound of a variance estimate.
+TruthFamily noise_family();
+
 /// The 12-parameter linear model (M00..M22, b0..b2) and its intrinsic set (gain0..2,
 /// angle_xy, angle_xz, angle_yz, b0..b2): truth from the linear part of the sensor, the
 /// known-pose or orientation-free bound (engine/crlb.hpp). The catch-all: last in the list.

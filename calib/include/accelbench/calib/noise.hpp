@@ -39,8 +39,8 @@ namespace accelbench::calib {
 
 /// One interval's residuals about its own line, per axis.
 struct IntervalResiduals {
-  double samples = 0;               ///< n_k
-  Vec3 rss_mps2sq = Vec3::Zero();   ///< Σ_j (y_j − a − b t_j)², least-squares line per axis
+  double samples = 0;                ///< n_k
+  Vec3 rss_mps2sq = Vec3::Zero();    ///< Σ_j (y_j − a − b t_j)², least-squares line per axis
   static constexpr int kFitted = 2;  ///< mean and slope
 };
 
@@ -49,21 +49,22 @@ struct IntervalResiduals {
 IntervalResiduals interval_residuals(const model::Readings& readings, const StaticInterval& s);
 
 struct NoiseOptions {
-  double rest_start_s = 1.0;        ///< the first interval is the initial rest if it starts this early
-  double min_rest_s = 10.0;         ///< shorter rests are not read for B and K
-  double max_rel_error = 0.25;      ///< Allan points beyond this are not trusted (fit_noise)
+  double rest_start_s = 1.0;    ///< the first interval is the initial rest if it starts this early
+  double min_rest_s = 10.0;     ///< shorter rests are not read for B and K
+  double max_rel_error = 0.25;  ///< Allan points beyond this are not trusted (fit_noise)
 };
 
 /// What the noise method needs of the readings, computed once from them and the intervals.
 struct NoiseStatistics {
   double sample_rate_hz = 0.0;
-  std::vector<IntervalResiduals> intervals;  ///< one per detected interval
-  double rest_s = 0.0;                       ///< length of the initial rest (0: none)
+  std::vector<IntervalResiduals> intervals;                    ///< one per detected interval
+  double rest_s = 0.0;                                         ///< length of the initial rest (0: none)
   std::optional<std::array<model::AllanCurve, 3>> rest_allan;  ///< when rest_s ≥ min_rest_s
   NoiseOptions options;
 };
 
-NoiseStatistics noise_statistics(const model::Readings& readings, const std::vector<StaticInterval>& intervals,
+NoiseStatistics noise_statistics(const model::Readings& readings,
+                                 const std::vector<StaticInterval>& intervals,
                                  const NoiseOptions& options = {});
 
 /// The estimate: names N_x, N_y, N_z (m/s²/√Hz), then B_x.. (m/s²) and K_x.. (m/s³/√Hz) where
