@@ -17,6 +17,7 @@ exe="$root/build/app/accelbench"
 trials=2000
 threads=2
 work=""
+reuse=0  # --reuse: keep a study of --work whose complete summary.json is there (same rows, same order)
 out="$root/docs/recoverability.md"
 rows="$root/scripts/recoverability.tsv"
 while [ $# -gt 0 ]; do
@@ -25,6 +26,7 @@ while [ $# -gt 0 ]; do
     --trials) trials="$2"; shift 2 ;;
     --threads) threads="$2"; shift 2 ;;
     --work) work="$2"; shift 2 ;;
+    --reuse) reuse=1; shift ;;
     --out) out="$2"; shift 2 ;;
     --rows) rows="$2"; shift 2 ;;
     *) echo "recoverability: unknown option '$1'" >&2; exit 2 ;;
@@ -69,6 +71,10 @@ run_study() {  # scenario method overrides -> sets $study (directory) or run_err
   fi
   local t0 t1
   t0="$(date +%s)"
+  if [ "$reuse" = 1 ] && [ "$(jq -r .complete "$study/summary.json" 2>/dev/null)" = true ]; then
+    run_seconds[$key]=0
+    return
+  fi
   if ! "$exe" "${args[@]}" >"$study.log" 2>&1; then
     run_error[$key]="$(grep -m1 -iE 'error|unknown' "$study.log" || head -n1 "$study.log")"
   fi
@@ -104,9 +110,12 @@ while IFS=$'\t' read -r term field scenario method params overrides reason check
   cell_study="–"
   cell_fig=""
   if [ "$scenario" = "-" ]; then
-    cell_fig="not recoverable: $reason"
+    case "$reason" in
+      "no estimator"*) cell_fig="not yet recovered: $reason" ;;
+      *) cell_fig="not recoverable: $reason" ;;
+    esac
     if [ "${check:--}" != "-" ]; then
-      cell_fig="$cell_fig. \`${check%%/*}\` / \`${check#*/}\` says: \"$(quote "$check" | sed 's/|/\\|/g')\""
+      cell_fig="$cell_fig. \`${check%%/*}\` / \`${check#*/}\` says: \"$(quote "$check")\""
     fi
   elif [ ! -f "scenarios/$scenario.yaml" ]; then
     cell_study="\`$scenario\` / \`$method\`"
@@ -117,7 +126,7 @@ while IFS=$'\t' read -r term field scenario method params overrides reason check
     cell_study="\`$scenario\` / \`$method\`"
     [ "$overrides" != "-" ] && cell_study="$cell_study with \`${overrides// ; /\`, \`}\`"
     if [ -n "${run_error[$key]:-}" ]; then
-      cell_fig="not yet recovered: the study does not run: ${run_error[$key]//|/\\|}"
+      cell_fig="not yet recovered: the study does not run: ${run_error[$key]}"
     else
       parts=()
       missing=()
@@ -131,7 +140,11 @@ while IFS=$'\t' read -r term field scenario method params overrides reason check
         elif [ "$eff" = "null" ] && [ "$reason" = "-" ]; then
           missing+=("$p (no bound)")
         else
-          parts+=("$p $(fmt3 "$eff") / $(fmt3 "$cov")")
+          if [ "$eff" = "null" ]; then  # no bound: the relative rmse instead
+            parts+=("$p rmse/truth $(awk -v r="$rmse" -v t="$truth" 'BEGIN { printf "%.3f", r / t }') / $(fmt3 "$cov")")
+          else
+            parts+=("$p $(fmt3 "$eff") / $(fmt3 "$cov")")
+          fi
         fi
         unset eff cov n truth rmse
       done
@@ -145,7 +158,7 @@ while IFS=$'\t' read -r term field scenario method params overrides reason check
       [ "$reason" != "-" ] && cell_fig="$cell_fig ($reason)"
     fi
   fi
-  printf '| %s | `%s` | %s | %s |\n' "$term" "$field" "$cell_study" "$cell_fig" >>"$table"
+  printf '| %s | `%s` | %s | %s |\n' "$term" "$field" "$cell_study" "${cell_fig//|/\\|}" >>"$table"
 done <"$rows"
 for k in "${!run_seconds[@]}"; do total_s=$((total_s + run_seconds[$k])); done
 
@@ -159,7 +172,8 @@ for k in "${!run_seconds[@]}"; do total_s=$((total_s + run_seconds[$k])); done
   echo "Figures per parameter: efficiency (rmse / Cramér–Rao sd; 1 is the bound) / coverage95 (share"
   echo "of trials with |error| ≤ 1.96 × the estimator's own standard error). At $trials trials the"
   echo "sampling allowance is ± $eff_allow on the efficiency and ± $cov_allow on the coverage"
-  echo "(0.95 ± $cov_allow). \"not yet recovered\" says what is missing on this branch; \"not"
+  echo "(0.95 ± $cov_allow). Where no bound is claimed (B, K) the figure is rmse/truth instead of the"
+  echo "efficiency. \"not yet recovered\" says what is missing on this branch; \"not"
   echo "recoverable\" says why no schedule of this bench can."
   echo
   echo "| term | field | scenario / method | efficiency / coverage95 per parameter |"

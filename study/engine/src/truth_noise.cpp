@@ -44,7 +44,8 @@ TruthFamily noise_family() {
   f.evaluate = [](const std::string&, const calib::Estimate& e, bool, const TruthContext& ctx) {
     const model::SensorParams& p = ctx.truth.params;
     const double fs = p.acq.sample_rate_hz;
-    const double q2 = p.acq.resolution_mps2 > 0.0 ? p.acq.resolution_mps2 * p.acq.resolution_mps2 / 12.0 : 0.0;
+    const double q2 =
+        p.acq.resolution_mps2 > 0.0 ? p.acq.resolution_mps2 * p.acq.resolution_mps2 / 12.0 : 0.0;
     // Pooled over the detected intervals with the estimator's weights.
     Vec3 s2 = Vec3::Zero(), s4 = Vec3::Zero();
     double dof = 0.0;
