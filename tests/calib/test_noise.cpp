@@ -59,7 +59,7 @@ TEST(NoiseMethod, LineResidualsRemoveDriftExactly) {
   for (const auto& iv : s.intervals) {
     const IntervalResiduals r = interval_residuals(s.r, iv);
     EXPECT_EQ(r.samples, 200.0);
-    EXPECT_LT(r.rss_mps2sq.maxCoeff(), 1e-18);
+    EXPECT_LT(r.rss_mps2sq.maxCoeff(), 1e-12);  // rounding; a plain variance here is about 17
   }
 }
 
