@@ -11,7 +11,7 @@ add_custom_target(tsan_tests)
 # Suites too long for the sanitizer stage (scripts/test.sh runs ctest -LE slow there): label
 # <area>_slow, which -L slow and -LE slow both match.
 set(_slow_suites_app RealCorpusSlow ReducedAccuracySlow)
-set(_slow_suites_study MonteCarloAccuracySlow)
+set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow)
 add_dependencies(tsan_tests accelbench)
 
 # One test executable per folder of the house plan: tests/<area>/*.cpp -> test_<area>.

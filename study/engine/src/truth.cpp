@@ -8,6 +8,7 @@ const std::vector<TruthFamily>& truth_families() {
   // Claim order: specific families first, the linear catch-all last.
   static const std::vector<TruthFamily> families = {
       reduced_family(),
+      noise_family(),
       linear_family(),
   };
   return families;
