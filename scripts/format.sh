@@ -21,6 +21,13 @@ if [ "${1:-}" = "--check" ]; then
   fi
   echo "format: ${#files[@]} files formatted"
 else
-  "$cf" --style=file -i "${files[@]}"
-  echo "format: reformatted ${#files[@]} files"
+  # Only the files that differ are rewritten: an unchanged file keeps its mtime (no rebuild).
+  n=0
+  for f in "${files[@]}"; do
+    if ! "$cf" --style=file "$f" | cmp -s - "$f"; then
+      "$cf" --style=file -i "$f"
+      n=$((n + 1))
+    fi
+  done
+  echo "format: reformatted $n of ${#files[@]} files"
 fi
