@@ -162,8 +162,12 @@ int run_calibrate(const CalibrateOptions& o) {
     fmt::print("{}: {} poses (pose table{})\n", o.in.data, tab.size(),
                cfg.noise_from_residuals ? ", noise from the residuals" : "");
   } else {
-    study::Recording rec = o.in.read_recording(true);
+    // The gyro columns are kept only for the spin methods (their rate source).
+    const bool spin = std::any_of(cfg.methods.begin(), cfg.methods.end(),
+                                  [](const std::string& m) { return m.rfind("spin_", 0) == 0; });
+    study::Recording rec = o.in.read_recording(true, spin);
     rep = rec.report;
+    if (spin && rec.timing == study::Timing::file) rec.readings.gyro_radps = std::move(rec.gyro_radps);
     src.clock = rec.clock;
     src.timing = rec.timing;
     print_clock("calibrate", rec);

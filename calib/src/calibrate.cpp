@@ -18,6 +18,8 @@ const std::vector<std::string>& extended_method_names() {
     std::vector<std::string> n = method_names();
     n.push_back("orientation_free_gain");
     n.push_back("orientation_free_ladder");
+    n.push_back("spin_lever_arm");
+    n.push_back("spin_size_effect");
     return n;
   }();
   return names;
@@ -58,6 +60,8 @@ bool supports(const std::string& method, const CalibInput& in) {
   if (method == "pose_refine") return all_up(in) && in.poses.size() >= 4 && in.pose_sd_rad > 0.0;
   if (method == "orientation_free") return in.poses.size() >= 9;
   if (method == "orientation_free_gain" || method == "orientation_free_ladder") return in.poses.size() >= 6;
+  if (method == "spin_lever_arm" || method == "spin_size_effect")
+    return all_up(in) && in.poses.size() >= 4 && !in.spins.empty();
   if (method == "ieee1293_tumble") {
     if (!all_up(in) || in.poses.size() < 3) return false;
     for (int a = 0; a < 3; ++a) {
@@ -80,6 +84,8 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
   if (method == "pose_refine") return pose_refine(in);
   if (method == "orientation_free_gain") return orientation_free_gain(in);
   if (method == "orientation_free_ladder") return orientation_free_ladder(in).selected;
+  if (method == "spin_lever_arm") return spin_lever_arm(in);
+  if (method == "spin_size_effect") return spin_size_effect(in);
   throw Error("unknown calibration method '" + method + "'; known: " + detail::join(extended_method_names()));
 }
 

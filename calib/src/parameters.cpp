@@ -11,6 +11,7 @@ std::string unit_of(std::string_view n) {
   if (starts(n, "b") || starts(n, "K0")) return "m/s^2";
   if (starts(n, "K2") || starts(n, "Kip") || starts(n, "Kio")) return "1/(m/s^2)";
   if (starts(n, "K3")) return "1/(m/s^2)^2";
+  if (starts(n, "lever_") || starts(n, "size_")) return "m";
   return "1";
 }
 
@@ -19,6 +20,8 @@ std::string group_of(std::string_view n) {
   if (n.size() == 2 && n[0] == 'b') return "bias";
   if (starts(n, "gain")) return "gain";
   if (starts(n, "angle_")) return "angle";
+  if (starts(n, "lever_")) return "lever_arm";
+  if (starts(n, "size_")) return "size_effect";
   return "other";
 }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "accelbench/sim/rig.hpp"
+#include "accelbench/study/engine/spin_windows.hpp"
 
 namespace accelbench::study {
 
@@ -16,6 +17,7 @@ PipelineConfig pipeline_config(const Scenario& s) {
   c.detector = s.calibration.detector;
   c.gravity_mps2 = s.rig.gravity_mps2;
   c.pose_sd_rad = s.schedule.positioning_error_deg_rms * units::kDegToRad;
+  if (!s.schedule.spins.empty()) c.spins = spin_windows(s.schedule, sim::plan(s.rig, s.schedule, s.seed));
   return c;
 }
 
@@ -91,6 +93,7 @@ struct Inputs {
   Ptr with_poses = std::make_shared<calib::CalibInput>();
   Ptr without_poses = std::make_shared<calib::CalibInput>();
   Ptr pooled;  ///< faces only
+  std::string spin_failure;  ///< why the spin segments could not be measured (the spin methods fail)
   std::vector<std::size_t> interval_of_pose_with, interval_of_pose_without;
   bool have_poses = false;
   bool closed_form(const std::string& m) const { return m == "two_point" || m == "planar_four"; }
@@ -127,6 +130,25 @@ void use_faces(const Source& source, Inputs& in, PipelineResult& res) {
   }
 }
 
+bool is_spin_method(const std::string& m) { return m.rfind("spin_", 0) == 0; }
+
+// The steady spins, measured only when a spin method runs (a schedule whose spins do not suit
+// the estimators must not touch the other methods).
+void use_spins(const model::Readings& readings, const PipelineConfig& c, Inputs& in) {
+  if (std::none_of(c.methods.begin(), c.methods.end(), is_spin_method)) return;
+  if (c.spins.empty()) {
+    in.spin_failure = "the schedule has no spins (schedule.spins, or --schedule SCENARIO.yaml)";
+    return;
+  }
+  try {
+    in.with_poses->spins = calib::spin_observations(readings, c.spins, c.detector.trim_s);
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    in.spin_failure = e.what();
+  }
+}
+
 void base(calib::CalibInput& in, const PipelineConfig& c) {
   in.gravity_mps2 = c.gravity_mps2;
   in.noise_from_residuals = c.noise_from_residuals;
@@ -160,6 +182,8 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
         o.failure = "static-interval detection failed: " + res.detect_failure;
       } else if (!res.faces_failure.empty() && calib::needs_known_poses(m)) {
         o.failure = "faces not assigned: " + res.faces_failure;
+      } else if (is_spin_method(m) && !inputs.spin_failure.empty()) {
+        o.failure = "spin segments: " + inputs.spin_failure;
       } else if (m.rfind("external:", 0) == 0) {
         if (!c.external)
           o.failure = m + ": external estimators run only inside a study (accelbench run)";
@@ -213,6 +237,7 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
         if (res.association.interval_of_pose[p] >= 0)
           in.interval_of_pose_with.push_back(static_cast<std::size_t>(res.association.interval_of_pose[p]));
       in.have_poses = true;
+      use_spins(readings, c, in);
     }
   }
   run_methods(in, &readings, c, res);

@@ -46,6 +46,7 @@
 
 #include "accelbench/calib/estimate.hpp"
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/calib/spin.hpp"
 
 namespace accelbench::calib {
 
@@ -95,6 +96,7 @@ std::vector<PoseObservation> observations(const std::vector<StaticInterval>& int
 struct CalibInput {
   std::vector<StaticInterval> intervals;  ///< carried into Estimate::intervals (may be empty: a table)
   std::vector<PoseObservation> poses;     ///< what the estimators fit
+  std::vector<SpinObservation> spins;     ///< steady spin segments (spin_lever_arm, spin_size_effect)
   double gravity_mps2 = units::kStandardGravity_mps2;  ///< local g (1.0 for tables in units of g)
   bool noise_from_residuals = false;                   ///< ignore sd/n; estimate the noise from the residuals
   int axis = -1;  ///< two_point: the flipped axis (-1: find it from up_B or the means)

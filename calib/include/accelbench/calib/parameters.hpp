@@ -7,6 +7,7 @@
 //   angle_*, alpha_*, delta*   angles, rad
 //   K2*, Kip*, Kio*  second-order and cross-coupling coefficients, 1/(m/s²)
 //   K3*              third-order coefficients, 1/(m/s²)²
+//   lever_*, size_*  lever arm and size-effect offsets (spin.hpp), m
 #include <string>
 #include <string_view>
 
@@ -14,7 +15,7 @@ namespace accelbench::calib {
 
 struct ParameterInfo {
   std::string unit;   ///< SI unit as printed ("m/s^2", "rad", "1", ...)
-  std::string group;  ///< "bias", "scale", "misalignment", "gain", "angle" or "other"
+  std::string group;  ///< "bias", "scale", "misalignment", "gain", "angle", "lever_arm", "size_effect" or "other"
 };
 
 ParameterInfo parameter_info(std::string_view name);

@@ -14,6 +14,7 @@ struct Readings {
   std::vector<Vec3> y_mps2;             ///< raw readings per axis, m/s²
   std::vector<double> temperature_c;    ///< sensor temperature, °C (empty if unknown)
   std::vector<std::uint8_t> saturated;  ///< bit i set: axis i clipped at the range (empty if unknown)
+  std::vector<Vec3> gyro_radps;         ///< body rate per sample, rad/s (empty: the recording has none)
 
   std::size_t size() const { return y_mps2.size(); }
 };

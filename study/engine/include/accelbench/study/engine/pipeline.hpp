@@ -43,6 +43,9 @@ struct PipelineConfig {
   double robust_scale_sigma = 3.0;
   bool exclude_flagged = false;
   bool diagnostics = true;
+  /// The commanded spins (spin_windows), for spin_lever_arm and spin_size_effect; the rate comes
+  /// from the readings' gyro channel when it has one, else from these.
+  std::vector<calib::SpinWindow> spins;
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>
