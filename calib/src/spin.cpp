@@ -38,8 +38,8 @@ int theta_size(bool size_effect) { return size_effect ? 9 : 3; }
 
 Mat3 centripetal_matrix(const Vec3& w) { return w * w.transpose() - w.squaredNorm() * Mat3::Identity(); }
 
-std::vector<SpinObservation> spin_observations(const model::Readings& r, const std::vector<SpinWindow>& windows,
-                                               double trim_s) {
+std::vector<SpinObservation> spin_observations(const model::Readings& r,
+                                               const std::vector<SpinWindow>& windows, double trim_s) {
   std::vector<SpinObservation> out;
   const bool gyro = !r.gyro_radps.empty();
   if (gyro && r.gyro_radps.size() != r.size())
@@ -105,8 +105,8 @@ std::vector<SpinObservation> spin_observations(const model::Readings& r, const s
       hi = end_at(t1);
     }
     if (hi < lo + 2)
-      throw Error(at + ": fewer than 2 samples in the steady part of the spin (" + std::to_string(hi > lo ? hi - lo : 0) +
-                  " after the trim of " + fmt(trim_s) + " s)");
+      throw Error(at + ": fewer than 2 samples in the steady part of the spin (" +
+                  std::to_string(hi > lo ? hi - lo : 0) + " after the trim of " + fmt(trim_s) + " s)");
     const double N = static_cast<double>(hi - lo);
     Vec3 s = Vec3::Zero(), ss = Vec3::Zero();
     Mat3 W = Mat3::Zero();
@@ -242,14 +242,15 @@ Estimate spin_fit(const std::string& method, const CalibInput& in, bool size_eff
       throw Error(method + ": " + o.label + ": non-finite mean, rate or direction");
     if (in.noise_from_residuals) continue;
     if (!(o.samples >= 1.0) || !(o.sd_mps2.array() > 0.0).all())
-      throw Error(method + ": " + o.label + " has samples = " + fmt(o.samples) + ", sd_mps2 = " + fmt(o.sd_mps2) +
-                  ": no noise information; give n and sd > 0, or set noise_from_residuals");
+      throw Error(method + ": " + o.label + " has samples = " + fmt(o.samples) + ", sd_mps2 = " +
+                  fmt(o.sd_mps2) + ": no noise information; give n and sd > 0, or set noise_from_residuals");
     w_spin[s] = (o.samples / o.sd_mps2.array().square()).matrix();
   }
   const SpinGeometry geo = spin_geometry(in.spins, size_effect);
   const auto names_all = spin_parameter_names(size_effect);
   Estimate e = detail::base_estimate(method, in);
-  for (int j : geo.undetermined) e.observability.undetermined.push_back(names_all[static_cast<std::size_t>(j)]);
+  for (int j : geo.undetermined)
+    e.observability.undetermined.push_back(names_all[static_cast<std::size_t>(j)]);
   e.observability.reason = geo.reason;
   e.observability.ok = geo.undetermined.empty();
   if (geo.determined.empty()) throw Error(method + ": nothing determined: " + geo.reason);
@@ -268,8 +269,9 @@ Estimate spin_fit(const std::string& method, const CalibInput& in, bool size_eff
     }
     Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(A);
     if (qr.rank() < 4)
-      throw Error(method + ": the static poses do not determine the linear model (directions in one plane or "
-                           "fewer than 4)");
+      throw Error(method +
+                  ": the static poses do not determine the linear model (directions in one plane or "
+                  "fewer than 4)");
     const Eigen::Vector4d x = qr.solve(y);
     M.row(i) = x.head<3>().transpose();
     b(i) = x(3);
@@ -328,7 +330,8 @@ Estimate spin_fit(const std::string& method, const CalibInput& in, bool size_eff
   e.iterations = it;
   for (int j : geo.determined) e.names.push_back(names_all[static_cast<std::size_t>(j)]);
   e.values.resize(static_cast<Eigen::Index>(geo.determined.size()));
-  for (std::size_t a = 0; a < geo.determined.size(); ++a) e.values(static_cast<Eigen::Index>(a)) = th(geo.determined[a]);
+  for (std::size_t a = 0; a < geo.determined.size(); ++a)
+    e.values(static_cast<Eigen::Index>(a)) = th(geo.determined[a]);
   model::LinearCalibration lc;
   lc.M = M;
   lc.b_mps2 = b;
@@ -337,7 +340,8 @@ Estimate spin_fit(const std::string& method, const CalibInput& in, bool size_eff
     e.chi2_per_dof = e.chi2 / e.dof;
   }
   std::string sources;
-  for (const auto& s : in.spins) sources += (sources.empty() ? "" : ", ") + s.label + ": rate from " + s.rate_source;
+  for (const auto& s : in.spins)
+    sources += (sources.empty() ? "" : ", ") + s.label + ": rate from " + s.rate_source;
   e.notes.push_back("spin rates: " + sources);
   e.notes.push_back(std::string("joint fit of M, b and ") +
                     (size_effect ? "the three axis points" : "one lever arm for all axes") +

@@ -1,8 +1,7 @@
 // spin_lever_arm / spin_size_effect on readings of the forward model (model::simulate_readings)
 // for a hand-made motion: six static poses, then steady spins about the vertical.
-#include <gtest/gtest.h>
-
 #include <gmock/gmock.h>
+#include <gtest/gtest.h>
 
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/calib/spin.hpp"
@@ -67,7 +66,8 @@ SpinRecording record(const SpinCase& c) {
   out.readings = model::simulate_readings(p, m, {1, 0});
   if (c.with_gyro) {
     for (std::size_t k = 0; k < out.readings.size(); ++k)
-      out.readings.gyro_radps.push_back(m.omega_B_radps[static_cast<std::size_t>(out.readings.t_ns[k] / m.dt_ns)]);
+      out.readings.gyro_radps.push_back(
+          m.omega_B_radps[static_cast<std::size_t>(out.readings.t_ns[k] / m.dt_ns)]);
   }
   for (std::size_t k = 0; k < c.poses.size(); ++k) {
     PoseObservation o;

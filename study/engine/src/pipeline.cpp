@@ -92,7 +92,7 @@ struct Inputs {
   using Ptr = std::shared_ptr<calib::CalibInput>;
   Ptr with_poses = std::make_shared<calib::CalibInput>();
   Ptr without_poses = std::make_shared<calib::CalibInput>();
-  Ptr pooled;  ///< faces only
+  Ptr pooled;                ///< faces only
   std::string spin_failure;  ///< why the spin segments could not be measured (the spin methods fail)
   std::vector<std::size_t> interval_of_pose_with, interval_of_pose_without;
   bool have_poses = false;

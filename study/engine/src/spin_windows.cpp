@@ -5,10 +5,13 @@
 
 namespace accelbench::study {
 
-std::vector<calib::SpinWindow> spin_windows(const sim::ScheduleSpec& spec, const sim::NominalSchedule& nominal) {
+std::vector<calib::SpinWindow> spin_windows(const sim::ScheduleSpec& spec,
+                                            const sim::NominalSchedule& nominal) {
   std::vector<calib::SpinWindow> out;
   const std::int64_t dt = nominal.dt_ns;
-  const auto steps = [&](double s) { return static_cast<std::int64_t>(std::llround(s * 1e9 / static_cast<double>(dt))); };
+  const auto steps = [&](double s) {
+    return static_cast<std::int64_t>(std::llround(s * 1e9 / static_cast<double>(dt)));
+  };
   for (std::size_t pose = 0; pose < nominal.poses.size(); ++pose) {
     std::int64_t begin = nominal.poses[pose].dwell_end_ns / dt + 1;
     for (std::size_t k = 0; k < spec.spins.size(); ++k) {

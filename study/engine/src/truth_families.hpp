@@ -4,6 +4,10 @@
 
 namespace accelbench::study {
 
+/// Lever arm and size effect of spin_lever_arm, spin_size_effect (calib/spin.hpp): truth from
+/// mounting.lever_arm_m and the size-effect offsets, the bound of the joint model at the truth.
+TruthFamily spin_family();
+
 /// The 12-parameter linear model (M00..M22, b0..b2) and its intrinsic set (gain0..2,
 /// angle_xy, angle_xz, angle_yz, b0..b2): truth from the linear part of the sensor, the
 /// known-pose or orientation-free bound (engine/crlb.hpp). The catch-all: last in the list.

@@ -14,8 +14,9 @@
 namespace accelbench::calib {
 
 struct ParameterInfo {
-  std::string unit;   ///< SI unit as printed ("m/s^2", "rad", "1", ...)
-  std::string group;  ///< "bias", "scale", "misalignment", "gain", "angle", "lever_arm", "size_effect" or "other"
+  std::string unit;  ///< SI unit as printed ("m/s^2", "rad", "1", ...)
+  std::string
+      group;  ///< "bias", "scale", "misalignment", "gain", "angle", "lever_arm", "size_effect" or "other"
 };
 
 ParameterInfo parameter_info(std::string_view name);

@@ -45,10 +45,10 @@ struct CalibInput;
 
 /// A commanded spin of the schedule: the whole segment and its constant-rate part.
 struct SpinWindow {
-  Vec3 axis_B = Vec3::UnitZ();  ///< rotation axis, body axes (unit)
-  double rate_radps = 0.0;      ///< commanded constant rate (signed about axis_B)
-  std::int64_t start_ns = 0;    ///< spin-up begins
-  std::int64_t end_ns = 0;      ///< spin-down ends
+  Vec3 axis_B = Vec3::UnitZ();       ///< rotation axis, body axes (unit)
+  double rate_radps = 0.0;           ///< commanded constant rate (signed about axis_B)
+  std::int64_t start_ns = 0;         ///< spin-up begins
+  std::int64_t end_ns = 0;           ///< spin-down ends
   std::int64_t steady_start_ns = 0;  ///< constant rate reached
   std::int64_t steady_end_ns = 0;    ///< spin-down begins
   /// Gravity-reaction direction during the spin (the pose it follows), body axes; absent: unknown.
@@ -63,10 +63,10 @@ struct SpinObservation {
   Vec3 mean_mps2 = Vec3::Zero();
   Vec3 sd_mps2 = Vec3::Zero();  ///< population sd per axis
   double samples = 0.0;
-  Vec3 up_B = Vec3::UnitZ();             ///< gravity-reaction direction (constant over the spin)
-  Mat3 W_B = Mat3::Zero();               ///< mean of [ω]×² over the samples, rad²/s²
-  Vec3 omega_B_radps = Vec3::Zero();     ///< mean rate
-  std::string rate_source;               ///< "gyro" (the recording's columns) or "schedule" (commanded)
+  Vec3 up_B = Vec3::UnitZ();          ///< gravity-reaction direction (constant over the spin)
+  Mat3 W_B = Mat3::Zero();            ///< mean of [ω]×² over the samples, rad²/s²
+  Vec3 omega_B_radps = Vec3::Zero();  ///< mean rate
+  std::string rate_source;            ///< "gyro" (the recording's columns) or "schedule" (commanded)
 };
 
 /// [ω]×² = ω ωᵀ − |ω|² I, so that ω×(ω×p) = W p.

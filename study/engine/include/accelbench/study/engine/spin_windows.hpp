@@ -13,6 +13,7 @@
 
 namespace accelbench::study {
 
-std::vector<calib::SpinWindow> spin_windows(const sim::ScheduleSpec& spec, const sim::NominalSchedule& nominal);
+std::vector<calib::SpinWindow> spin_windows(const sim::ScheduleSpec& spec,
+                                            const sim::NominalSchedule& nominal);
 
 }  // namespace accelbench::study
