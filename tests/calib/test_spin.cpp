@@ -147,11 +147,17 @@ TEST(SpinSizeEffect, SpinAboutZSeesNothingOfRz) {
   EXPECT_THAT(e.observability.reason, HasSubstr("lever_z"));
   EXPECT_NEAR(e.values(0), c.lever_B_m(0), 1e-9);
   EXPECT_NEAR(e.values(1), c.lever_B_m(1), 1e-9);
-  // The size-effect model with z spins: only each in-plane axis's own component is seen.
+  // The size-effect model with z spins: the x axis sees its own p_0x = lever_x, the y axis only
+  // p_1y = lever_y + size_y_y (a sum: neither part is determined), the z axis nothing.
   const Estimate s = estimate("spin_size_effect", input_of(record(c)));
-  EXPECT_EQ(s.names, (std::vector<std::string>{"lever_x", "size_y_x", "size_y_y"}));
-  EXPECT_THAT(s.observability.undetermined, ::testing::Contains("lever_z"));
-  EXPECT_THAT(s.observability.undetermined, ::testing::Contains("size_z_z"));
+  EXPECT_EQ(s.names, std::vector<std::string>{"lever_x"});
+  // The unseen lever_y, lever_z still reach the x axis through its misalignment (M01, M02): held
+  // at zero, they bias lever_x by about (M01 lever_y + M02 lever_z)/M00 (docs/calibration.md).
+  const Mat3 M = model::linear_truth(record(c).params, {1, 0}).M;
+  const double leak = std::abs(M(0, 1) * c.lever_B_m(1) + M(0, 2) * c.lever_B_m(2)) / M(0, 0);
+  EXPECT_NEAR(s.values(0), c.lever_B_m(0), 1.5 * leak + 1e-9);
+  for (const char* n : {"lever_y", "lever_z", "size_y_y", "size_z_z"})
+    EXPECT_THAT(s.observability.undetermined, ::testing::Contains(n));
 }
 
 TEST(SpinSizeEffect, RefusesWhatItCannotUse) {
