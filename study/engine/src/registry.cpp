@@ -27,6 +27,8 @@ std::shared_ptr<const Estimator> builtin_estimator(const std::string& method) {
   const auto& known = calib::method_names();
   for (const auto& m : known)
     if (m == method) return std::make_shared<Builtin>(method);
+  // Opt-in by name (not in `all`): the spin estimators, whose input carries the spin segments.
+  if (method == "spin_lever_arm" || method == "spin_size_effect") return std::make_shared<Builtin>(method);
   std::string list;
   for (const auto& m : known) list += (list.empty() ? "" : ", ") + m;
   throw Error("unknown method '" + method + "' (known: " + list +

@@ -10,7 +10,8 @@ namespace accelbench::study {
 
 const std::vector<std::string>& known_method_names() {
   static const std::vector<std::string> names = {"two_point",        "planar_four",     "known_pose",
-                                                 "orientation_free", "ieee1293_tumble", "pose_refine"};
+                                                 "orientation_free", "ieee1293_tumble", "pose_refine",
+                                                 "spin_lever_arm",   "spin_size_effect"};
   return names;
 }
 
