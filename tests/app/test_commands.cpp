@@ -75,6 +75,9 @@ TEST_P(ShippedScenario, SimulatesAndCalibratesWithAllMethods) {
   // the methods the scenario itself names must all have run and succeeded
   const json sc = read_json(d / "scenario.json");
   for (const auto& m : sc["calibration"]["methods"]) {
+    // The spin methods are opt-in (not in `all`) and need the scenario's spins, which
+    // schedule.csv does not carry: test_spin_cli.cpp runs them with --schedule SCENARIO.yaml.
+    if (m.get<std::string>().rfind("spin_", 0) == 0) continue;
     bool found = false;
     for (const auto& r : summary["methods"])
       if (r["method"] == m) found = r["ok"].get<bool>();
