@@ -20,6 +20,8 @@ const std::vector<std::string>& extended_method_names() {
     n.push_back("orientation_free_gain");
     n.push_back("orientation_free_ladder");
     n.push_back("noise");
+    n.push_back("spin_lever_arm");
+    n.push_back("spin_size_effect");
     return n;
   }();
   return names;
@@ -63,6 +65,8 @@ bool supports(const std::string& method, const CalibInput& in) {
   if (method == "orientation_free") return in.poses.size() >= 9;
   if (method == "orientation_free_gain" || method == "orientation_free_ladder") return in.poses.size() >= 6;
   if (method == "noise") return in.noise_statistics != nullptr;
+  if (method == "spin_lever_arm" || method == "spin_size_effect")
+    return all_up(in) && in.poses.size() >= 4 && !in.spins.empty();
   if (method == "ieee1293_tumble") {
     if (!all_up(in) || in.poses.size() < 3) return false;
     for (int a = 0; a < 3; ++a) {
@@ -92,6 +96,8 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
     e.intervals = in.intervals;
     return e;
   }
+  if (method == "spin_lever_arm") return spin_lever_arm(in);
+  if (method == "spin_size_effect") return spin_size_effect(in);
   throw Error("unknown calibration method '" + method + "'; known: " + detail::join(extended_method_names()));
 }
 

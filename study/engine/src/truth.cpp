@@ -9,6 +9,7 @@ const std::vector<TruthFamily>& truth_families() {
   static const std::vector<TruthFamily> families = {
       reduced_family(),
       noise_family(),
+      spin_family(),
       linear_family(),
   };
   return families;

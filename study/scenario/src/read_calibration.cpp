@@ -12,7 +12,7 @@ const std::vector<std::string>& known_method_names() {
   static const std::vector<std::string> names = {"two_point", "planar_four", "known_pose", "orientation_free",
                                                  "ieee1293_tumble", "pose_refine",
                                                  // opt-in: never part of `all` (calib::method_names)
-                                                 "noise"};
+                                                 "noise", "spin_lever_arm", "spin_size_effect"};
   return names;
 }
 

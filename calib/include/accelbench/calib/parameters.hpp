@@ -8,14 +8,16 @@
 //   K2*, Kip*, Kio*  second-order and cross-coupling coefficients, 1/(m/s²)
 //   K3*              third-order coefficients, 1/(m/s²)²
 //   N_*, B_*, K_*    noise density m/s²/√Hz, bias instability m/s², random walk m/s³/√Hz (noise.hpp)
+//   lever_*, size_*  lever arm and size-effect offsets (spin.hpp), m
 #include <string>
 #include <string_view>
 
 namespace accelbench::calib {
 
 struct ParameterInfo {
-  std::string unit;   ///< SI unit as printed ("m/s^2", "rad", "1", ...)
-  std::string group;  ///< "bias", "scale", "misalignment", "gain", "angle", "noise" or "other"
+  std::string unit;  ///< SI unit as printed ("m/s^2", "rad", "1", ...)
+  /// "bias", "scale", "misalignment", "gain", "angle", "noise", "lever_arm", "size_effect" or "other"
+  std::string group;
 };
 
 ParameterInfo parameter_info(std::string_view name);
