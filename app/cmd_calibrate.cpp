@@ -1,7 +1,8 @@
 // accelbench calibrate --data FILE [--format euroc|imutk|table] [--units mps2|g|counts] [--method M ...|all]
 //                      [--schedule SCHEDULE.csv|SCENARIO.yaml|faces] [--set k=v ...] [--rate HZ]
 //                      [--keep-stamps]
-//                      [--robust huber|cauchy] [--robust-scale SIGMA] [--exclude-flagged] [--no-plots] --out
+//                      [--robust huber|cauchy] [--robust-scale SIGMA] [--exclude-flagged]
+//                      [--theta0-c C] [--thermal-quadratic] [--no-plots] --out
 //                      DIR
 // Detects static intervals, runs the methods (default: the orientation-free model ladder, and
 // with known poses every known-pose method the data support as well), writes DIR/<method>.json
@@ -47,6 +48,8 @@ struct CalibrateOptions {
   std::string robust = "none";
   double robust_scale_sigma = 3.0;
   bool exclude_flagged = false;
+  std::optional<double> theta0_c;
+  bool thermal_quadratic = false;
   OutputFlags flags;
   bool no_plots = false;
 };
@@ -133,6 +136,13 @@ int run_calibrate(const CalibrateOptions& o) {
                 fmt::format("{}", o.robust_scale_sigma) + ")");
   cfg.robust_scale_sigma = o.robust_scale_sigma;
   cfg.exclude_flagged = o.exclude_flagged;
+  if (o.theta0_c) {
+    if (!(*o.theta0_c >= -273.15 && *o.theta0_c <= 1000.0))
+      throw Error("--theta0-c: expected a temperature in C from -273.15 to 1000 (got " +
+                  fmt::format("{}", *o.theta0_c) + ")");
+    cfg.theta0_c = *o.theta0_c;
+  }
+  if (o.thermal_quadratic) cfg.thermal_quadratic = true;
   // Default methods: the model ladder always (the richest orientation-free model the data
   // determine); with known poses also every known-pose method the data support.
   const auto default_methods = [&](bool poses_known) {
@@ -282,6 +292,12 @@ void register_calibrate(CLI::App& app, Runner& run) {
                   "scale of the robust loss in noise sd of the pose mean (default 3)");
   sub->add_flag("--exclude-flagged", o->exclude_flagged,
                 "re-fit without the intervals the diagnostics flag (one at a time, reported)");
+  sub->add_option("--theta0-c", o->theta0_c,
+                  "known_pose_thermal: reference temperature of TB and TSF, C (default the scenario's "
+                  "theta0_c, else the mean temperature of the intervals)");
+  sub->add_flag("--thermal-quadratic", o->thermal_quadratic,
+                "known_pose_thermal: fit the quadratic temperature terms too (dropped with a note when the "
+                "temperatures do not determine them)");
   sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")
       ->expected(1)
       ->take_all();

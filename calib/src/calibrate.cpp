@@ -2,6 +2,7 @@
 #include "accelbench/calib/calibrate.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "common.hpp"
 
@@ -18,6 +19,7 @@ const std::vector<std::string>& extended_method_names() {
     std::vector<std::string> n = method_names();
     n.push_back("orientation_free_gain");
     n.push_back("orientation_free_ladder");
+    n.push_back("known_pose_thermal");
     return n;
   }();
   return names;
@@ -55,6 +57,10 @@ bool supports(const std::string& method, const CalibInput& in) {
     return full >= 2;
   }
   if (method == "known_pose") return all_up(in) && in.poses.size() >= 4;
+  if (method == "known_pose_thermal")
+    return all_up(in) && in.poses.size() >= 6 &&
+           std::all_of(in.poses.begin(), in.poses.end(),
+                       [](const PoseObservation& p) { return p.temperature_c.has_value(); });
   if (method == "pose_refine") return all_up(in) && in.poses.size() >= 4 && in.pose_sd_rad > 0.0;
   if (method == "orientation_free") return in.poses.size() >= 9;
   if (method == "orientation_free_gain" || method == "orientation_free_ladder") return in.poses.size() >= 6;
@@ -80,6 +86,7 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
   if (method == "pose_refine") return pose_refine(in);
   if (method == "orientation_free_gain") return orientation_free_gain(in);
   if (method == "orientation_free_ladder") return orientation_free_ladder(in).selected;
+  if (method == "known_pose_thermal") return known_pose_thermal(in);
   throw Error("unknown calibration method '" + method + "'; known: " + detail::join(extended_method_names()));
 }
 
@@ -134,6 +141,7 @@ PoseObservation from_interval(const StaticInterval& s) {
   p.sd_mps2 = s.sd_mps2;
   p.samples = static_cast<double>(s.samples);
   p.t_ns = s.start_ns + (s.end_ns - s.start_ns) / 2;
+  if (std::isfinite(s.temperature_c)) p.temperature_c = s.temperature_c;
   return p;
 }
 }  // namespace

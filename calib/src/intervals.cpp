@@ -239,6 +239,11 @@ StaticInterval summarize(const model::Readings& readings, std::size_t begin, std
   Vec3 ss = Vec3::Zero();
   for (std::size_t j = begin; j < end; ++j) ss += (readings.y_mps2[j] - s.mean_mps2).cwiseAbs2();
   s.sd_mps2 = (ss / static_cast<double>(s.samples)).cwiseSqrt();
+  if (readings.temperature_c.size() == readings.size()) {
+    double tsum = 0.0;
+    for (std::size_t j = begin; j < end; ++j) tsum += readings.temperature_c[j];
+    s.temperature_c = tsum / static_cast<double>(s.samples);
+  }
   return s;
 }
 

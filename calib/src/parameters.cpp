@@ -11,6 +11,10 @@ std::string unit_of(std::string_view n) {
   if (starts(n, "b") || starts(n, "K0")) return "m/s^2";
   if (starts(n, "K2") || starts(n, "Kip") || starts(n, "Kio")) return "1/(m/s^2)";
   if (starts(n, "K3")) return "1/(m/s^2)^2";
+  if (starts(n, "TSFq")) return "1/K^2";
+  if (starts(n, "TSF")) return "1/K";
+  if (starts(n, "TBq")) return "m/s^2/K^2";
+  if (starts(n, "TB")) return "m/s^2/K";
   return "1";
 }
 

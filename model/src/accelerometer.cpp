@@ -106,6 +106,18 @@ double temperature_at(const TemperatureProfile& tp, double t_s) {
       const double w = (t_s - t[k - 1]) / (t[k] - t[k - 1]);
       return c[k - 1] + w * (c[k] - c[k - 1]);
     }
+    case TemperatureProfile::Kind::steps: {
+      // Each step starts from where the previous settle had got to at its time.
+      double theta = tp.start_c;
+      for (std::size_t j = 0; j < tp.table_t_s.size() && tp.table_t_s[j] <= t_s; ++j) {
+        const bool last = j + 1 == tp.table_t_s.size() || tp.table_t_s[j + 1] > t_s;
+        const double until = last ? t_s : tp.table_t_s[j + 1];
+        const double dt = until - tp.table_t_s[j];
+        const double keep = tp.settle_tau_s > 0.0 ? std::exp(-dt / tp.settle_tau_s) : 0.0;
+        theta = tp.table_c[j] + (theta - tp.table_c[j]) * keep;
+      }
+      return theta;
+    }
   }
   return tp.start_c;
 }

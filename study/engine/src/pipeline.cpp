@@ -16,6 +16,8 @@ PipelineConfig pipeline_config(const Scenario& s) {
   c.detector = s.calibration.detector;
   c.gravity_mps2 = s.rig.gravity_mps2;
   c.pose_sd_rad = s.schedule.positioning_error_deg_rms * units::kDegToRad;
+  c.theta0_c = s.calibration.theta0_c.value_or(s.sensor.det.theta0_c);
+  c.thermal_quadratic = s.calibration.thermal_quadratic;
   return c;
 }
 
@@ -136,6 +138,8 @@ void base(calib::CalibInput& in, const PipelineConfig& c) {
   in.robust_scale_sigma = c.robust_scale_sigma;
   in.exclude_flagged = c.exclude_flagged;
   in.diagnostics = c.diagnostics;
+  in.theta0_c = c.theta0_c;
+  in.thermal_quadratic = c.thermal_quadratic;
 }
 
 void run_methods(const Inputs& inputs, const model::Readings* readings, const PipelineConfig& c,

@@ -107,12 +107,24 @@ void euroc_row(const LineReader& in, const std::vector<std::string_view>& f, con
   prev_line = in.line_number();
 }
 
+// The optional fifth imu_tk column: the sensor temperature, °C. The first data row decides
+// whether the file has it; every row must then agree.
+constexpr std::string_view kTemperatureName = "temperature [C]";
+
 void imutk_row(const LineReader& in, const std::vector<std::string_view>& f, const ReadOptions& opt,
                Recording& rec, std::size_t& prev_line) {
-  if (f.size() != 4)
-    throw BadLine{where(in) + ": expected 4 fields (imu_tk: t ax ay az, t in seconds), got " +
-                  std::to_string(f.size())};
   model::Readings& r = rec.readings;
+  const bool first = r.t_ns.empty() && rec.report.rows == 0;
+  if (first && f.size() == 5) rec.has_temperature = true;
+  const std::size_t want = rec.has_temperature ? 5 : 4;
+  if (f.size() != want)
+    throw BadLine{where(in) + ": expected " + std::to_string(want) +
+                  (rec.has_temperature
+                       ? " fields (imu_tk with temperature: t ax ay az temperature_c, as the first "
+                         "data row), got "
+                       : " fields (imu_tk: t ax ay az, t in seconds; or 5 with a temperature "
+                         "column from the first data row on), got ") +
+                  std::to_string(f.size())};
   const double ts = number_field(in, 0, kImuTkNames[0], f[0]);
   Vec3 a;
   for (std::size_t i = 0; i < 3; ++i)
@@ -123,8 +135,16 @@ void imutk_row(const LineReader& in, const std::vector<std::string_view>& f, con
   if (!r.t_ns.empty() && t_ns <= r.t_ns.back() && !(opt.rate_hz > 0))
     throw BadLine{where(in) + ": time " + excerpt(f[0]) + " s is not after the previous one (line " +
                   std::to_string(prev_line) + "): timestamps must increase" + kRateHint};
+  double theta = 0.0;
+  if (rec.has_temperature) {
+    theta = number_field(in, 4, kTemperatureName, f[4]);
+    if (!(theta >= -273.15 && theta <= 1000.0))
+      throw BadLine{where(in) + ": " + field_name(4, kTemperatureName) + " = " + excerpt(f[4]) +
+                    " is not a temperature in C (expected -273.15 to 1000)"};
+  }
   r.t_ns.push_back(t_ns);
   r.y_mps2.push_back(a);
+  if (rec.has_temperature) r.temperature_c.push_back(theta);
   prev_line = in.line_number();
 }
 
@@ -210,7 +230,7 @@ DataFormat detect_data_format(const std::string& path) {
     for (const auto& x : f)
       if (x == "gx") return DataFormat::table;
     if (f.size() == 7) return DataFormat::euroc;
-    if (f.size() == 4) return DataFormat::imutk;
+    if (f.size() == 4 || f.size() == 5) return DataFormat::imutk;
     throw Error(where(in) + ": cannot tell the data format from this line (" + std::to_string(f.size()) +
                 " fields: '" + excerpt(t) + "'); give --format euroc|imutk|table");
   }

@@ -9,8 +9,9 @@
 namespace accelbench::study {
 
 const std::vector<std::string>& known_method_names() {
-  static const std::vector<std::string> names = {"two_point",        "planar_four",     "known_pose",
-                                                 "orientation_free", "ieee1293_tumble", "pose_refine"};
+  static const std::vector<std::string> names = {"two_point",         "planar_four",     "known_pose",
+                                                 "orientation_free",  "ieee1293_tumble", "pose_refine",
+                                                 "known_pose_thermal"};
   return names;
 }
 
@@ -94,6 +95,10 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
     }
   }
   r.out()["methods"] = c.methods;
+  // Read only when given: the resolved scenario of a study without them stays as it was.
+  r.declare({"theta0_c", "thermal_quadratic"});
+  if (r.has("theta0_c")) c.theta0_c = r.number("theta0_c", 25.0, Range::closed(-273.15, 1000.0));
+  if (r.has("thermal_quadratic")) c.thermal_quadratic = r.boolean("thermal_quadratic", false);
   {
     MapReader d(ctx, r.node("detector"), "calibration.detector", r.out()["detector"]);
     c.detector.window_s = d.number("window_s", 0.5, Range::positive());

@@ -43,10 +43,38 @@ void read_noise(const LoadContext& ctx, const YAML::Node& node, json& out, model
 void read_temperature(const LoadContext& ctx, const YAML::Node& node, json& out,
                       model::TemperatureProfile& t) {
   MapReader r(ctx, node, "sensor.temperature", out);
-  const std::string prof = r.string("profile", "constant", {"constant", "ramp", "table"});
+  const std::string prof = r.string("profile", "constant", {"constant", "ramp", "table", "steps"});
   t.start_c = r.number("start_c", 25.0, Range::closed(-273.15, 1000.0));
-  r.declare({"ramp_c_per_s", "table"});
-  if (prof == "constant") {
+  r.declare({"ramp_c_per_s", "table", "steps", "settle_tau_s"});
+  if (prof != "steps") {
+    if (r.has("steps")) r.fail("steps", "steps needs profile: steps");
+    if (r.has("settle_tau_s")) r.fail("settle_tau_s", "settle_tau_s needs profile: steps");
+  }
+  if (prof == "steps") {
+    t.kind = model::TemperatureProfile::Kind::steps;
+    if (r.has("ramp_c_per_s")) r.fail("ramp_c_per_s", "ramp_c_per_s needs profile: ramp");
+    if (r.has("table")) r.fail("table", "table needs profile: table");
+    t.settle_tau_s = r.number("settle_tau_s", 0.0, Range::nonneg());
+    const YAML::Node st = r.node("steps");
+    if (!st.IsSequence() || st.size() < 1)
+      r.fail("profile",
+             "profile: steps needs steps: [[t_s, setpoint_c], ...] (set points and when each is commanded)");
+    json js = json::array();
+    for (std::size_t i = 0; i < st.size(); ++i) {
+      const std::string p = "sensor.temperature.steps[" + std::to_string(i) + "]";
+      const auto row = r.parse_list(p, st[i], 2, Range::any(), "a pair [t_s, setpoint_c]");
+      if (!(row[0] >= 0.0)) ctx.fail(p, st[i], "a step time must be >= 0 s, got " + fmt_num(row[0]));
+      if (!(row[1] >= -273.15 && row[1] <= 1000.0))
+        ctx.fail(p, st[i], "a set point must be in [-273.15, 1000] C, got " + fmt_num(row[1]));
+      if (!t.table_t_s.empty() && !(row[0] > t.table_t_s.back()))
+        ctx.fail(p, st[i],
+                 "step times must increase: " + fmt_num(row[0]) + " after " + fmt_num(t.table_t_s.back()));
+      t.table_t_s.push_back(row[0]);
+      t.table_c.push_back(row[1]);
+      js.push_back(row);
+    }
+    r.out()["steps"] = js;
+  } else if (prof == "constant") {
     t.kind = model::TemperatureProfile::Kind::constant;
     if (r.has("ramp_c_per_s")) r.fail("ramp_c_per_s", "ramp_c_per_s needs profile: ramp");
     if (r.has("table")) r.fail("table", "table needs profile: table");

@@ -29,6 +29,8 @@
 //                    from the table's positioning error                                  [M00..M22, b0..b2]
 //   orientation_free_gain    the ladder's rung "bias_gain": m_k = g K u_k + b, K = diag(gain),
 //                    u_k ∈ S² unknown; 6 parameters, needs 6 distinct directions     [gain0..2, b0..b2]
+//   known_pose_thermal  known_pose with temperature terms about θ0 (thermal.hpp)   [M00..M22, b0..b2,
+//                    TB0..2, TSF0..2 (+ TBq0..2, TSFq0..2 with thermal_quadratic)]
 //   orientation_free_ladder  the richest rung of {bias_gain, bias_gain_orthogonality (= orientation_free)}
 //                    the data determine and need (orientation_free_ladder below)
 //
@@ -59,6 +61,9 @@ struct PoseObservation {
   /// Mid-time of the interval (observations() sets it): the diagnostics' drift test. Without
   /// it the pose order stands for time.
   std::optional<std::int64_t> t_ns;
+  /// Mean sensor temperature of the pose, °C (observations() sets it when the readings carry a
+  /// temperature): known_pose_thermal's θ_k.
+  std::optional<double> temperature_c;
 };
 
 /// Robust loss on each pose's whitened residual norm s = ‖r_k‖² (Ceres's loss functions, scale
@@ -121,6 +126,10 @@ struct CalibInput {
   /// a known_pose fit itself); χ²/dof, its p-value and the scaled covariance are always given.
   /// exclude_flagged needs them and turns them on.
   bool diagnostics = true;
+  /// known_pose_thermal: the reference temperature θ0 of its coefficients (unset: the mean of
+  /// the poses' temperatures, said in the notes) and whether to fit the quadratic terms too.
+  std::optional<double> theta0_c;
+  bool thermal_quadratic = false;
 };
 
 /// Every method name `all` runs, in a fixed order (studies and their recorded outputs are held
@@ -146,6 +155,9 @@ Estimate ieee1293_tumble(const CalibInput& input);
 Estimate pose_refine(const CalibInput& input);
 /// The ladder's rung "bias_gain" alone: m_k = g diag(gain) u_k + b, u_k ∈ S² unknown.
 Estimate orientation_free_gain(const CalibInput& input);
+
+/// y = M f + b with temperature bias and scale terms about θ0 (thermal.hpp).
+Estimate known_pose_thermal(const CalibInput& input);
 
 /// The model ladder for orientation-free data (rungs in order):
 ///   bias_gain                 6  b, per-axis gain               needs ≥ 6 distinct directions

@@ -13,6 +13,7 @@
 // min_interval_s long. Windows spanning a timestamp gap longer than window_s are never static.
 #include <cstddef>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 #include "accelbench/model/readings.hpp"
@@ -27,6 +28,9 @@ struct StaticInterval {
   std::size_t samples = 0;    ///< end - begin
   Vec3 mean_mps2 = Vec3::Zero();
   Vec3 sd_mps2 = Vec3::Zero();  ///< population standard deviation per axis (as the source paper)
+  /// Mean sensor temperature over the interval, °C (NaN when the readings carry none): the
+  /// temperature estimators' Δθ of the interval.
+  double temperature_c = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct DetectorConfig {

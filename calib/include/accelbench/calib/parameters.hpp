@@ -7,6 +7,7 @@
 //   angle_*, alpha_*, delta*   angles, rad
 //   K2*, Kip*, Kio*  second-order and cross-coupling coefficients, 1/(m/s²)
 //   K3*              third-order coefficients, 1/(m/s²)²
+//   TB*, TSF*        temperature bias (m/s²/K) and scale (1/K) coefficients; TBq*, TSFq* per K²
 #include <string>
 #include <string_view>
 

@@ -55,12 +55,16 @@ struct Stochastic {
 };
 
 /// Temperature seen by the sensor when the motion carries none.
+///   steps (a thermal chamber): set point c_j commanded at t_j; the sensor follows it to first
+///   order, θ(t) = c_j + (θ(t_j) − c_j) exp(−(t − t_j)/τ) for t_j ≤ t < t_{j+1}, θ = start_c
+///   before t_0 (τ = settle_tau_s; 0 = the set point at once).
 struct TemperatureProfile {
-  enum class Kind { constant, ramp, table } kind = Kind::constant;
-  double start_c = 25.0;          ///< constant value, or ramp start
+  enum class Kind { constant, ramp, table, steps } kind = Kind::constant;
+  double start_c = 25.0;          ///< constant value, ramp start, or the value before the first step
   double ramp_c_per_s = 0.0;      ///< ramp slope
-  std::vector<double> table_t_s;  ///< table: times (s, increasing) ...
-  std::vector<double> table_c;    ///< ... and temperatures, linearly interpolated
+  std::vector<double> table_t_s;  ///< table: times (s, increasing) ...; steps: the step times
+  std::vector<double> table_c;    ///< ... and temperatures, linearly interpolated; steps: set points
+  double settle_tau_s = 0.0;      ///< steps: first-order time constant of the sensor's temperature
 };
 
 /// Acquisition chain (spec section 4), applied in this order after the analog model.

@@ -43,6 +43,9 @@ struct PipelineConfig {
   double robust_scale_sigma = 3.0;
   bool exclude_flagged = false;
   bool diagnostics = true;
+  /// known_pose_thermal: θ0 (unset: the mean interval temperature) and the quadratic terms.
+  std::optional<double> theta0_c;
+  bool thermal_quadratic = false;
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>

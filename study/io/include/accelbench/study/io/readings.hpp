@@ -6,6 +6,7 @@
 //           7 comma-separated columns, integer ns timestamps; the gyro columns are checked and
 //           kept only when asked (ReadOptions::keep_gyro: `apply` passes them through).
 //   imutk   imu_tk's text: "t ax ay az" per line, t in seconds, space/tab or comma separated;
+//           an optional fifth column is the sensor temperature in °C (then on every row);
 //           lines starting with '#' or '%' are comments.
 //   table   the source paper's form: header naming columns gx,gy,gz,x,y,z (+ optional n,
 //           sd_x,sd_y,sd_z), one row per pose: gravity direction in body axes (unit vector) and
@@ -107,6 +108,7 @@ struct Recording {
   Timing timing = Timing::file;
   std::vector<Vec3> gyro_radps;  ///< with keep_gyro and EuRoC data: the gyro columns (else empty)
   ReadReport report;
+  bool has_temperature = false;  ///< imu_tk with the temperature column: readings.temperature_c is filled
 };
 
 /// euroc or imutk (a table holds no time series: Error). sample_rate_hz = clock.sample_rate_hz()

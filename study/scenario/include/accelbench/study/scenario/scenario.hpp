@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <functional>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,10 @@ struct CalibrationConfig {
   calib::DetectorConfig detector;
   std::vector<ExternalEstimatorSpec> external;
   double external_timeout_s = 30.0;
+  /// known_pose_thermal: the reference temperature of its coefficients (unset: sensor.theta0_c)
+  /// and whether it fits the quadratic terms.
+  std::optional<double> theta0_c;
+  bool thermal_quadratic = false;
 };
 
 /// The most trials a study may have: montecarlo.trials and every --trials are held to it.
