@@ -4,7 +4,7 @@
 # a temperature bias coefficient of 0.1 mg/°C and a scale coefficient of 50 ppm/°C the biases
 # drift by ~0.75 mg. The linear calibrators do not model temperature: their residuals and any
 # bias against the truth show what an uncompensated warm-up costs (the reference temperature
-# theta0 is 25 °C, near the middle of the run).
+# theta0 is 25 °C, near the middle of the run); known_pose_thermal fits TB and TSF about it.
 name: temperature_ramp
 description: "20-position schedule while the sensor warms 20 -> 27.5 C (TB 0.1 mg/C, TSF 50 ppm/C)"
 seed: 4242
@@ -24,7 +24,7 @@ sensor:
   noise:
     noise_density_ug_rthz: 200
 calibration:
-  methods: [known_pose, orientation_free]
+  methods: [known_pose, orientation_free, known_pose_thermal]
   detector: {window_s: 0.5, min_interval_s: 1.0, trim_s: 0.2}
 montecarlo:
   trials: 200

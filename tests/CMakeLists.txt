@@ -10,7 +10,7 @@ set(_tsan_suites_study ParallelMonteCarlo ParallelMonteCarloExternal ParallelReg
 add_custom_target(tsan_tests)
 # Suites too long for the sanitizer stage (scripts/test.sh runs ctest -LE slow there): label
 # <area>_slow, which -L slow and -LE slow both match.
-set(_slow_suites_app RealCorpusSlow)
+set(_slow_suites_app RealCorpusSlow ThermalMonteCarloSlow)
 add_dependencies(tsan_tests accelbench)
 
 # One test executable per folder of the house plan: tests/<area>/*.cpp -> test_<area>.

@@ -350,6 +350,7 @@ Estimate known_pose_thermal(const CalibInput& in) {
   e.linear = lc;
   e.linear_covariance = Eigen::MatrixXd(e.covariance.topLeftCorner(12, 12));
   e.intrinsic = intrinsic_block(lc, *e.linear_covariance);
+  e.theta0_c = theta0;
   e.notes.push_back("temperature reference theta0 = " + fmt(theta0) + " C (" +
                     (in.theta0_c ? "given" : "the mean of the intervals' temperatures") +
                     "); M and b are the calibration at theta0; the intervals span " + span_text(lo, hi));

@@ -130,7 +130,11 @@ void SensorParams::validate(double physics_rate_hz) const {
   // Temperature profile.
   require_finite("temperature.start_c", temperature.start_c);
   require_finite("temperature.ramp_c_per_s", temperature.ramp_c_per_s);
-  if (temperature.kind == TemperatureProfile::Kind::table) {
+  if (!(std::isfinite(temperature.settle_tau_s) && temperature.settle_tau_s >= 0.0))
+    fail("temperature.settle_tau_s", fmt_double(temperature.settle_tau_s), "a finite time >= 0 s");
+  // steps keep their times and set points in the table's arrays: the same checks
+  if (temperature.kind == TemperatureProfile::Kind::table ||
+      temperature.kind == TemperatureProfile::Kind::steps) {
     if (temperature.table_t_s.empty() || temperature.table_t_s.size() != temperature.table_c.size())
       fail("temperature.table_t_s", std::to_string(temperature.table_t_s.size()) + " entries",
            "a non-empty table with as many temperatures (temperature.table_c has " +

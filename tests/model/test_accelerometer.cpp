@@ -534,3 +534,19 @@ TEST(Deterministic, TemplatedOnTheScalar) {
   const Vec3 y = eval(d, kF, 30.0, Vec3::Zero(), Vec3::Zero());
   EXPECT_LT((yl.cast<double>() - y).norm(), 1e-14);
 }
+
+TEST(Temperature, StepsProfileSettlesToFirstOrderAndFeedsTheReadings) {
+  model::SensorParams p;
+  p.temperature.kind = model::TemperatureProfile::Kind::steps;
+  p.temperature.start_c = 20.0;
+  p.temperature.table_t_s = {1.0};
+  p.temperature.table_c = {40.0};
+  p.temperature.settle_tau_s = 2.0;
+  EXPECT_DOUBLE_EQ(model::temperature_at(p.temperature, 0.5), 20.0);
+  EXPECT_NEAR(model::temperature_at(p.temperature, 3.0), 40.0 - 20.0 * std::exp(-1.0), 1e-12);
+  p.temperature.settle_tau_s = -1.0;
+  EXPECT_THROW(p.validate(), Error);
+  p.temperature.settle_tau_s = 2.0;
+  p.temperature.table_c.clear();
+  EXPECT_THROW(p.validate(), Error);
+}

@@ -24,7 +24,7 @@ class Builtin final : public Estimator {
 }  // namespace
 
 std::shared_ptr<const Estimator> builtin_estimator(const std::string& method) {
-  const auto& known = calib::method_names();
+  const auto& known = calib::extended_method_names();  // the opt-in methods too, by name
   for (const auto& m : known)
     if (m == method) return std::make_shared<Builtin>(method);
   std::string list;

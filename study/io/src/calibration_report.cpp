@@ -36,6 +36,7 @@ nlohmann::json calibration_json(const CalibrationRun& run) {
       }
       e["primary"] = run.primary && run.primary->index == static_cast<int>(&m - run.methods.data());
       e["fit_quality"] = fit_quality_json(*m.estimate);
+      if (m.estimate->theta0_c) e["temperature"] = temperature_json(*m.estimate);
     } else {
       e["failure"] = m.failure;
     }

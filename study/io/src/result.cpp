@@ -74,6 +74,23 @@ Eigen::VectorXd std_errors_of(const calib::Estimate& e) {
              : Eigen::VectorXd::Constant(e.values.size(), std::nan(""));
 }
 
+json temperature_json(const calib::Estimate& e) {
+  if (!e.theta0_c) return nullptr;
+  const Eigen::VectorXd se = std_errors_of(e);
+  json c = json::object();
+  for (std::size_t i = 0; i < e.names.size(); ++i)
+    if (e.names[i].rfind("TB", 0) == 0 || e.names[i].rfind("TSF", 0) == 0)
+      c[e.names[i]] = {{"value", val(e.values, static_cast<int>(i))},
+                       {"std_error", val(se, static_cast<int>(i))},
+                       {"unit", calib::parameter_unit(e.names[i])}};
+  return {
+      {"theta0_c", *e.theta0_c},
+      {"model",
+       "m_i = b_i + TB_i d + (1 + TSF_i d) (M f)_i (+ TBq_i d^2 + TSFq_i d^2 (M f)_i), d = theta - theta0_c; "
+       "M and b are the calibration at theta0_c"},
+      {"coefficients", c}};
+}
+
 json result_json(const calib::Estimate& e, const ResultSource& src) {
   json j;
   j["method"] = e.method;
@@ -136,6 +153,7 @@ json result_json(const calib::Estimate& e, const ResultSource& src) {
     flat[e.names[i]] = {{"value", val(e.values, static_cast<int>(i))},
                         {"std_error", val(se, static_cast<int>(i))}};
   j["values"] = flat;
+  if (e.theta0_c) j["temperature"] = temperature_json(e);
   if (e.intrinsic) {
     const Eigen::VectorXd ise =
         e.intrinsic->covariance.rows() == e.intrinsic->values.size()

@@ -166,6 +166,9 @@ struct Estimate {
   Observability observability;
   int iterations = 0;
   std::vector<std::string> notes;  ///< assumptions made, conventions (printed with the result)
+  /// known_pose_thermal: the reference temperature θ0 of its temperature coefficients, °C
+  /// (M and b are the calibration at it).
+  std::optional<double> theta0_c;
 
   /// Goodness of fit: χ²/dof and P(χ²(dof) ≥ χ²) (NaN when dof ≤ 0 or the noise was estimated
   /// from the residuals, which makes χ²/dof = 1 by construction).

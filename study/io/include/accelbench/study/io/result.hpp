@@ -59,6 +59,10 @@ std::string parameter_unit_in(std::string_view name, ReadingsUnit unit);
 Eigen::VectorXd std_errors_of(const calib::Estimate& estimate);
 
 nlohmann::json result_json(const calib::Estimate& estimate, const ResultSource& source = {});
+/// The temperature model of an estimate that has one (Estimate::theta0_c set, known_pose_thermal):
+/// {"theta0_c", "coefficients": {TB0: {value, std_error, unit}, ...}} (TB*, TSF*, TBq*, TSFq*);
+/// null otherwise. In the result JSON (key "temperature") and calibration.json's method entry.
+nlohmann::json temperature_json(const calib::Estimate& estimate);
 /// Kalibr-style fragment; noise density from the intervals' sd when sample_rate_hz > 0. Keys a
 /// static calibration does not estimate (accelerometer_random_walk; the noise density without a
 /// rate or intervals) are left out with a comment saying so: Kalibr then stops and asks for them,
