@@ -192,8 +192,9 @@ Estimate known_pose_thermal(const CalibInput& in) {
   const std::string method = "known_pose_thermal";
   detail::check_input(method, in, true, 6);
   if (in.robust_loss != RobustLoss::none || in.exclude_flagged)
-    throw Error(method + ": a robust loss and exclude_flagged are not available for the thermal model (fit "
-                         "without them, or use known_pose)");
+    throw Error(method +
+                ": a robust loss and exclude_flagged are not available for the thermal model (fit "
+                "without them, or use known_pose)");
   const std::size_t K = in.poses.size();
   const std::vector<Vec3> w = detail::weights(method, in);
   double lo = std::numeric_limits<double>::infinity(), hi = -lo, sum = 0.0;

@@ -7,6 +7,7 @@ namespace accelbench::study {
 const std::vector<TruthFamily>& truth_families() {
   // Claim order: specific families first, the linear catch-all last.
   static const std::vector<TruthFamily> families = {
+      thermal_truth_family(),
       linear_family(),
   };
   return families;

@@ -94,13 +94,15 @@ TruthFamily linear_family() {
       const int k = intr ? index_in(model::Intrinsic::names(), e.names[i])
                          : index_in(model::linear_names(), e.names[i]);
       idx[i] = k;
-      if (k >= 0) tb.truth[static_cast<Eigen::Index>(i)] = intr ? ctx.truth.intrinsic_vec[k] : ctx.truth.linear_vec[k];
+      if (k >= 0)
+        tb.truth[static_cast<Eigen::Index>(i)] = intr ? ctx.truth.intrinsic_vec[k] : ctx.truth.linear_vec[k];
     }
     if (have_bound)
       for (std::size_t i = 0; i < idx.size(); ++i)
         for (std::size_t j = 0; j < idx.size(); ++j)
           if (idx[i] >= 0 && idx[j] >= 0)
-            (*tb.bound)(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) = (**set_bound)(idx[i], idx[j]);
+            (*tb.bound)(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+                (**set_bound)(idx[i], idx[j]);
     return tb;
   };
   return f;

@@ -30,7 +30,7 @@ struct TrialTruth {
   model::SensorParams params;  ///< this trial's sensor (per-trial draws applied)
   Vec3 turn_on_bias_mps2 = Vec3::Zero();
   model::LinearCalibration linear;  ///< linear_part(params.det), the turn-on bias added to b
-  Eigen::Matrix<double, 12, 1> linear_vec = Eigen::Matrix<double, 12, 1>::Zero();  ///< to_vector(linear)
+  Eigen::Matrix<double, 12, 1> linear_vec = Eigen::Matrix<double, 12, 1>::Zero();   ///< to_vector(linear)
   Eigen::Matrix<double, 9, 1> intrinsic_vec = Eigen::Matrix<double, 9, 1>::Zero();  ///< of linear
 };
 
@@ -40,8 +40,9 @@ struct TruthInterval {
   int pose = -1;                                    ///< associated nominal pose, -1 none
   Vec3 f_B_mps2 = Vec3::Zero();                     ///< truth mean specific force at the sensor
   double samples = 0.0;
-  Vec3 sigma_mps2 = Vec3::Zero();  ///< white-noise sd of one sample per axis (orientation, temperature terms in)
-  double temperature_c = 0.0;      ///< mean sensor temperature over the interval
+  Vec3 sigma_mps2 =
+      Vec3::Zero();            ///< white-noise sd of one sample per axis (orientation, temperature terms in)
+  double temperature_c = 0.0;  ///< mean sensor temperature over the interval
 };
 
 /// Everything a family may use, for one trial.
