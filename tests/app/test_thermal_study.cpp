@@ -1,6 +1,6 @@
 // Seeded Monte Carlo of known_pose_thermal on the shipped thermal scenarios: efficiency against
 // the bound of its own measurement model and coverage of its 95 % intervals. Slow suite (the
-// sanitizer stage skips it): about a minute in Release on 2 cores.
+// sanitizer stage skips it): about 10 s in Release on 2 cores (2,000 trials of each).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -44,8 +44,8 @@ void check_study(const std::string& scenario, int N) {
 
 }  // namespace
 
-TEST(ThermalMonteCarloSlow, ChamberRecoversTbAndTsfAtTheBound) { check_study("thermal_chamber.yaml", 600); }
+TEST(ThermalMonteCarloSlow, ChamberRecoversTbAndTsfAtTheBound) { check_study("thermal_chamber.yaml", 2000); }
 
 TEST(ThermalMonteCarloSlow, WarmUpRampRecoversTbAndTsfAtTheBound) {
-  check_study("temperature_ramp.yaml", 600);
+  check_study("temperature_ramp.yaml", 2000);
 }
