@@ -227,32 +227,27 @@ Estimate known_pose_thermal(const CalibInput& in) {
   ThermalModel m;
   Eigen::VectorXd infl;
   std::vector<std::string> names;
+  // The nested models are checked in turn: the linear 12 (the thermal terms held), the 18 with
+  // TB and TSF, then the quadratic terms; a null direction of an inner model would otherwise
+  // show on every parameter it touches.
   for (;;) {
     names = thermal_names(quadratic);
     m = linear_start(pts, ys[0], ys[1], ys[2], quadratic);
-    infl = variance_inflation(thermal_information(m, pts, quadratic));
+    const Eigen::MatrixXd H = thermal_information(m, pts, quadratic);
+    const Eigen::VectorXd infl12 = variance_inflation(H.topLeftCorner(12, 12));
     std::vector<std::string> lin_bad, thermal_bad, quad_bad;
-    double worst = 0.0;
-    for (Eigen::Index j = 0; j < infl.size(); ++j) {
-      const auto& n = names[static_cast<std::size_t>(j)];
-      if (j < 12) {
-        if (!std::isfinite(infl(j))) lin_bad.push_back(n);
-      } else if (!(infl(j) <= kThermalInflationLimit)) {
-        (j < 18 ? thermal_bad : quad_bad).push_back(n);
-        if (j < 18) worst = std::max(worst, infl(j));
-      }
-    }
+    for (Eigen::Index j = 0; j < 12; ++j)
+      if (!std::isfinite(infl12(j))) lin_bad.push_back(names[static_cast<std::size_t>(j)]);
     if (!lin_bad.empty())
       throw Error(method + ": the 12-parameter linear model is not determined: " + join(lin_bad) +
                   " undetermined; the pose directions need 4 poses not in one plane (see known_pose)");
-    if (!quad_bad.empty() && thermal_bad.empty()) {
-      notes.push_back("quadratic temperature terms dropped: " + join(quad_bad) +
-                      " are not separated from the linear ones by the intervals' temperatures (span " +
-                      span_text(lo, hi) +
-                      "; the quadratic terms need intervals at 3 or more well-spread temperatures)");
-      quadratic = false;
-      continue;
-    }
+    const Eigen::VectorXd infl18 = variance_inflation(H.topLeftCorner(18, 18));
+    double worst = 0.0;
+    for (Eigen::Index j = 12; j < 18; ++j)
+      if (!(infl18(j) <= kThermalInflationLimit)) {
+        thermal_bad.push_back(names[static_cast<std::size_t>(j)]);
+        worst = std::max(worst, infl18(j));
+      }
     if (!thermal_bad.empty()) {
       std::string need;
       if (std::isfinite(worst) && hi > lo)
@@ -261,14 +256,27 @@ Estimate known_pose_thermal(const CalibInput& in) {
                fmt(kThermalInflationLimit) + ")";
       else
         need = "intervals at 2 or more distinct temperatures";
-      throw Error(method + ": the temperature coefficients are not determined: " +
-                  join(quad_bad.empty() ? thermal_bad : [&] {
-                    auto a = thermal_bad;
-                    a.insert(a.end(), quad_bad.begin(), quad_bad.end());
-                    return a;
-                  }()) +
+      throw Error(method + ": the temperature coefficients are not determined: " + join(thermal_bad) +
                   " cannot be separated from the bias and scale: the intervals' temperatures span " +
                   span_text(lo, hi) + "; separating them needs " + need);
+    }
+    infl = quadratic ? variance_inflation(H) : infl18;
+    if (quadratic) {
+      bool any_bad = false;
+      for (Eigen::Index j = 12; j < 24; ++j) {
+        const bool bad = !(infl(j) <= kThermalInflationLimit);
+        any_bad = any_bad || bad;
+        if (bad && j >= 18) quad_bad.push_back(names[static_cast<std::size_t>(j)]);
+      }
+      if (any_bad) {
+        if (quad_bad.empty()) quad_bad.assign(names.begin() + 18, names.end());
+        notes.push_back("quadratic temperature terms dropped: " + join(quad_bad) +
+                        " are not separated from the linear ones by the intervals' temperatures (span " +
+                        span_text(lo, hi) +
+                        "; the quadratic terms need intervals at 3 or more well-spread temperatures)");
+        quadratic = false;
+        continue;
+      }
     }
     break;
   }
