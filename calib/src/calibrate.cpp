@@ -2,6 +2,7 @@
 #include "accelbench/calib/calibrate.hpp"
 
 #include <algorithm>
+#include <cmath>
 
 #include "accelbench/calib/noise.hpp"
 #include "common.hpp"
@@ -22,6 +23,7 @@ const std::vector<std::string>& extended_method_names() {
     n.push_back("noise");
     n.push_back("spin_lever_arm");
     n.push_back("spin_size_effect");
+    n.push_back("known_pose_thermal");
     return n;
   }();
   return names;
@@ -61,6 +63,10 @@ bool supports(const std::string& method, const CalibInput& in) {
     return full >= 2;
   }
   if (method == "known_pose") return all_up(in) && in.poses.size() >= 4;
+  if (method == "known_pose_thermal")
+    return all_up(in) && in.poses.size() >= 6 &&
+           std::all_of(in.poses.begin(), in.poses.end(),
+                       [](const PoseObservation& p) { return p.temperature_c.has_value(); });
   if (method == "pose_refine") return all_up(in) && in.poses.size() >= 4 && in.pose_sd_rad > 0.0;
   if (method == "orientation_free") return in.poses.size() >= 9;
   if (method == "orientation_free_gain" || method == "orientation_free_ladder") return in.poses.size() >= 6;
@@ -98,6 +104,7 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
   }
   if (method == "spin_lever_arm") return spin_lever_arm(in);
   if (method == "spin_size_effect") return spin_size_effect(in);
+  if (method == "known_pose_thermal") return known_pose_thermal(in);
   throw Error("unknown calibration method '" + method + "'; known: " + detail::join(extended_method_names()));
 }
 
@@ -152,6 +159,7 @@ PoseObservation from_interval(const StaticInterval& s) {
   p.sd_mps2 = s.sd_mps2;
   p.samples = static_cast<double>(s.samples);
   p.t_ns = s.start_ns + (s.end_ns - s.start_ns) / 2;
+  if (std::isfinite(s.temperature_c)) p.temperature_c = s.temperature_c;
   return p;
 }
 }  // namespace

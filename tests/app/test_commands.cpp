@@ -78,6 +78,9 @@ TEST_P(ShippedScenario, SimulatesAndCalibratesWithAllMethods) {
     // The spin methods are opt-in (not in `all`) and need the scenario's spins, which
     // schedule.csv does not carry: test_spin_cli.cpp runs them with --schedule SCENARIO.yaml.
     if (m.get<std::string>().rfind("spin_", 0) == 0) continue;
+    // simulate writes EuRoC, which has no temperature column: the thermal method is tested on
+    // imu_tk files with one (test_thermal_cli.cpp) and in the study (test_thermal_study.cpp)
+    if (m == "known_pose_thermal") continue;
     bool found = false;
     for (const auto& r : summary["methods"])
       if (r["method"] == m) found = r["ok"].get<bool>();

@@ -7,10 +7,7 @@ namespace accelbench::study {
 const std::vector<TruthFamily>& truth_families() {
   // Claim order: specific families first, the linear catch-all last.
   static const std::vector<TruthFamily> families = {
-      reduced_family(),
-      noise_family(),
-      spin_family(),
-      linear_family(),
+      reduced_family(), noise_family(), spin_family(), thermal_truth_family(), linear_family(),
   };
   return families;
 }

@@ -46,6 +46,9 @@ struct PipelineConfig {
   /// The commanded spins (spin_windows), for spin_lever_arm and spin_size_effect; the rate comes
   /// from the readings' gyro channel when it has one, else from these.
   std::vector<calib::SpinWindow> spins;
+  /// known_pose_thermal: θ0 (unset: the mean interval temperature) and the quadratic terms.
+  std::optional<double> theta0_c;
+  bool thermal_quadratic = false;
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>
