@@ -4,8 +4,11 @@
 //   ω_W,k            Bullet's angular velocity
 //   α_W,k  = (ω_W,k+1 − ω_W,k) / dt         the angular acceleration Bullet applied in step k
 //   a_S,k  = (v_S,k+1 − v_S,k) / dt         the same for the sensor point's velocity
-//   f_B,k  = R_WB,kᵀ (a_S,k − g_W),  ω_B = R_WBᵀ ω_W,  α_B = R_WBᵀ α_W
+//   f_B,k  = R_WB,k+½ᵀ (a_S,k − g_W),  α_B,k = R_WB,k+½ᵀ α_W,k,  ω_B,k = R_WB,kᵀ ω_W,k
 // Semi-implicit Euler makes these differences the accelerations Bullet integrated, not estimates.
+// They act over the step, so they go to body axes at its middle (R_WB,k+½ the half-way slerp):
+// with R_WB,k instead, a steady spin's centripetal term lags by half a step's turn, a spurious
+// tangential ω×(ω×r)·|ω|dt/2 (0.16 % at π rad/s and 1 kHz, a sensor-point shift of ~1e-4 m).
 // While held (see SettleCriterion) Bullet is not stepped and the sample is the frozen pose:
 // ω = α = 0, f_B = R_WBᵀ (0, 0, g) exactly.
 #include <cmath>
@@ -107,12 +110,13 @@ SimulationResult simulate_with(const RigConfig& rig, const ScheduleSpec& schedul
       ++result.physics_steps;
       const RigState next = driver->state();
       const Mat3 RT = cur.R_WB.transpose();
+      const Mat3 RT_mid = Quat(cur.R_WB).slerp(0.5, Quat(next.R_WB)).toRotationMatrix().transpose();
       const Vec3 alpha_W = (next.omega_W - cur.omega_W) / dt;
       const Vec3 a_S_W = (next.v_S_W - cur.v_S_W) / dt;
       const bool still = seg.stationary && cur.omega_W.norm() <= crit.omega_tol_radps &&
                          alpha_W.norm() <= crit.alpha_tol_radps2 && a_S_W.norm() <= crit.accel_tol_mps2;
-      emit(Quat(cur.R_WB).normalized(), RT * (a_S_W + minus_g_W), RT * cur.omega_W, RT * alpha_W, seg.pose,
-           still);
+      emit(Quat(cur.R_WB).normalized(), RT_mid * (a_S_W + minus_g_W), RT * cur.omega_W, RT_mid * alpha_W,
+           seg.pose, still);
       static_run = still ? static_run + 1 : 0;
       cur = next;
       // Hold rule: still for confirm_steps, the controller at rest (no integrator drift), and

@@ -176,6 +176,46 @@ TEST_P(BothRigs, LeverArmTruthIsRigidBodyKinematics) {
   RecordProperty("worst_diff_over_bound", std::to_string(worst_ratio));
 }
 
+// Over a steady spin the per-sample O(dt) term above must average out: the step's acceleration
+// belongs to the body axes of the middle of the step. Taken in those of its start, the
+// centripetal term lags by half a step's turn, a mean tangential error of W³ |r⊥| dt / 2 that
+// biased the spin estimators by ~1e-4 m (scenarios/spin_size_effect.yaml). What is left is
+// O(dt²) and the controller's ripple, measured at < 1 % of that lag; the limit is 5 %.
+TEST_P(BothRigs, SteadySpinTruthHasNoHalfStepLag) {
+  RigConfig rig = rig_of(GetParam());
+  rig.lever_arm_B_m = Vec3(0.05, -0.03, 0.08);
+  ScheduleSpec s;
+  s.poses = {pose_from_up(Vec3::UnitZ()), pose_from_up(Vec3(1, 1, 1).normalized()),
+             pose_from_up(-Vec3::UnitY())};
+  s.dwell_s = 1.0;
+  s.transition_s = 1.0;
+  s.initial_rest_s = 0.2;
+  SpinSegment sp;
+  sp.after_pose = 1;
+  sp.axis_B = GetParam() == "gimbal" ? Vec3(Vec3::UnitX()) : Vec3(Vec3(1, -2, 2) / 3.0);
+  sp.rate_radps = 3.0;
+  sp.duration_s = 1.0;
+  sp.ramp_s = 0.3;
+  s.spins = {sp};
+  const SimulationResult r = simulate(rig, s, 1);
+  const Trajectory& tr = r.truth;
+  const double dt = 1e-9 * static_cast<double>(tr.motion.dt_ns);
+  const Vec3& rB = rig.lever_arm_B_m;
+  Vec3 sum = Vec3::Zero();
+  int n = 0;
+  for (std::size_t k = 0; k < tr.size(); ++k) {
+    const Vec3& w = tr.motion.omega_B_radps[k];
+    const Vec3& a = tr.motion.alpha_B_radps2[k];
+    if (std::abs(w.norm() - sp.rate_radps) > 1e-3 || a.norm() > 0.1) continue;
+    sum += tr.motion.f_B_mps2[k] -
+           (tr.q_WB[k].conjugate() * Vec3(0, 0, rig.gravity_mps2) + a.cross(rB) + w.cross(w.cross(rB)));
+    ++n;
+  }
+  ASSERT_GT(n, 500);  // the steady part really ran (1 s at 1 kHz less the settling of the rate)
+  const double W = sp.rate_radps, lag = W * W * W * rB.cross(sp.axis_B.normalized()).norm() * dt / 2;
+  EXPECT_LT((sum / n).norm(), 0.05 * lag) << "lag term " << lag << " m/s^2 over " << n << " samples";
+}
+
 TEST_P(BothRigs, SpinTurnsAboutTheRequestedBodyAxis) {
   RigConfig rig = rig_of(GetParam());
   ScheduleSpec s;

@@ -42,9 +42,9 @@ TEST(SpinWindows, FollowThePlanOfTheSchedule) {
   }
 }
 
-// Disabled: fails today (docs/calibration.md, spin segments: the simulated spins carry a bias of
-// about one bound sd in six of the nine parameters; the spread matches the bound).
-TEST(SpinSizeEffectAccuracy, DISABLED_MeetsTheBoundOnTheSpinScenario) {
+// Held by the simulator's truth: with the step's acceleration in the body axes of the step's
+// start (not its middle), six of the nine parameters carried a bias of about one bound sd.
+TEST(SpinSizeEffectAccuracy, MeetsTheBoundOnTheSpinScenario) {
   // N = 400 trials (the 2,000-trial figures are in docs/calibration.md). Targets: efficiency
   // ≤ 1.10, coverage of the 95 % intervals in [0.93, 0.97]. Sampling error at N: efficiency
   // (RMSE/CRLB) relative SE ≈ 1/√(2N) = 0.035, coverage binomial SE √(0.95·0.05/N) = 0.011;
