@@ -4,11 +4,12 @@
 //   ω_W,k            Bullet's angular velocity
 //   α_W,k  = (ω_W,k+1 − ω_W,k) / dt         the angular acceleration Bullet applied in step k
 //   a_S,k  = (v_S,k+1 − v_S,k) / dt         the same for the sensor point's velocity
-//   f_B,k  = R_WB,k+½ᵀ (a_S,k − g_W),  α_B,k = R_WB,k+½ᵀ α_W,k,  ω_B,k = R_WB,kᵀ ω_W,k
+//   f_B,k  = R_WB,kᵀ (−g_W) + R_WB,k+½ᵀ a_S,k,  α_B,k = R_WB,k+½ᵀ α_W,k,  ω_B,k = R_WB,kᵀ ω_W,k
 // Semi-implicit Euler makes these differences the accelerations Bullet integrated, not estimates.
 // They act over the step, so they go to body axes at its middle (R_WB,k+½ the half-way slerp):
 // with R_WB,k instead, a steady spin's centripetal term lags by half a step's turn, a spurious
 // tangential ω×(ω×r)·|ω|dt/2 (0.16 % at π rad/s and 1 kHz, a sensor-point shift of ~1e-4 m).
+// Gravity is a field, not a step's change: it stays in the axes of the sample's attitude q_WB,k.
 // While held (see SettleCriterion) Bullet is not stepped and the sample is the frozen pose:
 // ω = α = 0, f_B = R_WBᵀ (0, 0, g) exactly.
 #include <cmath>
@@ -115,7 +116,7 @@ SimulationResult simulate_with(const RigConfig& rig, const ScheduleSpec& schedul
       const Vec3 a_S_W = (next.v_S_W - cur.v_S_W) / dt;
       const bool still = seg.stationary && cur.omega_W.norm() <= crit.omega_tol_radps &&
                          alpha_W.norm() <= crit.alpha_tol_radps2 && a_S_W.norm() <= crit.accel_tol_mps2;
-      emit(Quat(cur.R_WB).normalized(), RT_mid * (a_S_W + minus_g_W), RT * cur.omega_W, RT_mid * alpha_W,
+      emit(Quat(cur.R_WB).normalized(), RT * minus_g_W + RT_mid * a_S_W, RT * cur.omega_W, RT_mid * alpha_W,
            seg.pose, still);
       static_run = still ? static_run + 1 : 0;
       cur = next;

@@ -180,7 +180,7 @@ TEST_P(BothRigs, LeverArmTruthIsRigidBodyKinematics) {
 // belongs to the body axes of the middle of the step. Taken in those of its start, the
 // centripetal term lags by half a step's turn, a mean tangential error of W³ |r⊥| dt / 2 that
 // biased the spin estimators by ~1e-4 m (scenarios/spin_size_effect.yaml). What is left is
-// O(dt²) and the controller's ripple, measured at < 1 % of that lag; the limit is 5 %.
+// O(dt²) and the controller's ripple, measured at 6e-5 of that lag (1.0 before); the limit 5 %.
 TEST_P(BothRigs, SteadySpinTruthHasNoHalfStepLag) {
   RigConfig rig = rig_of(GetParam());
   rig.lever_arm_B_m = Vec3(0.05, -0.03, 0.08);
@@ -214,6 +214,7 @@ TEST_P(BothRigs, SteadySpinTruthHasNoHalfStepLag) {
   ASSERT_GT(n, 500);  // the steady part really ran (1 s at 1 kHz less the settling of the rate)
   const double W = sp.rate_radps, lag = W * W * W * rB.cross(sp.axis_B.normalized()).norm() * dt / 2;
   EXPECT_LT((sum / n).norm(), 0.05 * lag) << "lag term " << lag << " m/s^2 over " << n << " samples";
+  RecordProperty("mean_error_over_lag", std::to_string((sum / n).norm() / lag));
 }
 
 TEST_P(BothRigs, SpinTurnsAboutTheRequestedBodyAxis) {
