@@ -69,6 +69,9 @@ study::RegressOptions committed() {
   o.out_dir = (fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "regress" /
                ::testing::UnitTest::GetInstance()->current_test_info()->name())
                   .string();
+  // A clean directory: one left by another build's run is another version's outputs, which
+  // regress refuses to replace without --force (as it should).
+  fs::remove_all(o.out_dir);
   return o;
 }
 }  // namespace
