@@ -92,3 +92,34 @@ TEST(ParallelRegress, DegradedEstimatorFails) {
   for (const auto& w : r.worse) b0 = b0 || (w.method == "known_pose" && w.parameter == "b0");
   EXPECT_TRUE(b0) << r.table;
 }
+
+namespace {
+study::RegressOptions estimators_baseline(const std::vector<std::string>& sets) {
+  study::RegressOptions o;
+  for (const char* s : {"seed_1d_flip", "seed_2d_planar", "ieee_tumble_12", "temperature_ramp",
+                        "thermal_chamber", "spin_size_effect"})
+    o.scenarios.push_back(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/" + s + ".yaml");
+  o.baseline_path = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/baselines/regress_estimators.json";
+  o.sets = sets;
+  o.threads = 1;
+  o.out_dir = (fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "regress" /
+               ::testing::UnitTest::GetInstance()->current_test_info()->name())
+                  .string();
+  fs::remove_all(o.out_dir);
+  return o;
+}
+}  // namespace
+
+// The baseline of the estimators beyond the dodecahedron (two_point, planar_four, the tumble,
+// known_pose_thermal, spin_size_effect and the linear methods of those scenarios): the build
+// that wrote it passes, and a 0.4 s longer trim of every static interval (~16 % fewer samples)
+// is caught. Broken variants this catches: a baseline without per-trial errors (no paired
+// verdict), an estimator whose accuracy fell by several per cent.
+TEST(RegressBaselines, EstimatorsBaselinePassesUnchangedAndCatchesALongerTrim) {
+  const auto same = study::run_regress(estimators_baseline({}));
+  EXPECT_TRUE(same.ok) << same.table;
+  EXPECT_TRUE(same.worse.empty()) << same.table;
+  const auto trimmed = study::run_regress(estimators_baseline({"calibration.detector.trim_s=0.6"}));
+  EXPECT_FALSE(trimmed.ok) << trimmed.table;
+  EXPECT_FALSE(trimmed.worse.empty()) << trimmed.table;
+}
