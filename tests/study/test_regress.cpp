@@ -60,11 +60,14 @@ class DegradedKnownPose final : public study::Estimator {
   }
 };
 
-study::RegressOptions committed() {
+/// A committed baseline's studies, written to a clean directory of the test's own.
+study::RegressOptions committed_baseline(const std::vector<std::string>& scenarios,
+                                         const std::string& baseline, int threads) {
   study::RegressOptions o;
-  o.scenarios = {std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml"};
-  o.baseline_path = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/baselines/regress_dodecahedron.json";
-  o.threads = 2;
+  for (const auto& s : scenarios)
+    o.scenarios.push_back(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/" + s + ".yaml");
+  o.baseline_path = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/baselines/" + baseline;
+  o.threads = threads;
   // Per test: ctest runs these tests in parallel processes.
   o.out_dir = (fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "regress" /
                ::testing::UnitTest::GetInstance()->current_test_info()->name())
@@ -73,6 +76,10 @@ study::RegressOptions committed() {
   // regress refuses to replace without --force (as it should).
   fs::remove_all(o.out_dir);
   return o;
+}
+
+study::RegressOptions committed() {
+  return committed_baseline({"seed_3d_dodecahedron"}, "regress_dodecahedron.json", 2);
 }
 }  // namespace
 
@@ -95,17 +102,10 @@ TEST(ParallelRegress, DegradedEstimatorFails) {
 
 namespace {
 study::RegressOptions estimators_baseline(const std::vector<std::string>& sets) {
-  study::RegressOptions o;
-  for (const char* s : {"seed_1d_flip", "seed_2d_planar", "ieee_tumble_12", "temperature_ramp",
-                        "thermal_chamber", "spin_size_effect"})
-    o.scenarios.push_back(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/" + s + ".yaml");
-  o.baseline_path = std::string(ACCELBENCH_SOURCE_DIR) + "/tests/baselines/regress_estimators.json";
+  auto o = committed_baseline({"seed_1d_flip", "seed_2d_planar", "ieee_tumble_12", "temperature_ramp",
+                               "thermal_chamber", "spin_size_effect"},
+                              "regress_estimators.json", 1);
   o.sets = sets;
-  o.threads = 1;
-  o.out_dir = (fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "regress" /
-               ::testing::UnitTest::GetInstance()->current_test_info()->name())
-                  .string();
-  fs::remove_all(o.out_dir);
   return o;
 }
 }  // namespace
