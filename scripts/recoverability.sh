@@ -119,7 +119,7 @@ while IFS=$'\t' read -r term field scenario method params overrides reason check
     fi
   elif [ ! -f "scenarios/$scenario.yaml" ]; then
     cell_study="\`$scenario\` / \`$method\`"
-    cell_fig="not yet recovered: no scenario $scenario on this branch"
+    cell_fig="not yet recovered: no scenario $scenario in scenarios/"
   else
     run_study "$scenario" "$method" "$overrides"
     key="$scenario|$method|$overrides"
@@ -173,7 +173,7 @@ for k in "${!run_seconds[@]}"; do total_s=$((total_s + run_seconds[$k])); done
   echo "of trials with |error| ≤ 1.96 × the estimator's own standard error). At $trials trials the"
   echo "sampling allowance is ± $eff_allow on the efficiency and ± $cov_allow on the coverage"
   echo "(0.95 ± $cov_allow). Where no bound is claimed (B, K) the figure is rmse/truth instead of the"
-  echo "efficiency. \"not yet recovered\" says what is missing on this branch; \"not"
+  echo "efficiency. \"not yet recovered\" says what is missing in this version; \"not"
   echo "recoverable\" says why no schedule of this bench can."
   echo
   echo "| term | field | scenario / method | efficiency / coverage95 per parameter |"
