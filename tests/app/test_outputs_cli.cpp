@@ -350,7 +350,7 @@ TEST(OutputTransactions, ForceReplacesAnotherStudyAndLeavesNoStaleFigure) {
     EXPECT_EQ(e.path().filename().string().find("orientation_free"), std::string::npos) << e.path();
   EXPECT_TRUE(fs::exists(out / "hist_known_pose_bias.gp"));
   EXPECT_EQ(harness::slurp(out / "my notes.txt"), "kept");
-  EXPECT_EQ(read_json(out / "summary.json")["methods"].size(), 1u);
+  EXPECT_EQ(read_json(out / "summary.json")["methods"].size(), 2u);  // known_pose and noise
 }
 
 TEST(OutputTransactions, OutThatIsAFileIsAClearError) {
@@ -501,7 +501,7 @@ TEST(HonestAnswers, RunMethodAllRunsEverySupportedMethod) {
       harness::run({kExe, "run", kSix, "--method", "all", "--trials", "2", "--no-plots", "--out", "o"}, root);
   ASSERT_EQ(r.code, 0) << r.out;
   const json s = read_json(root / "o" / "summary.json");
-  EXPECT_EQ(s["methods"].size(), 3u) << s["methods"].dump();
+  EXPECT_EQ(s["methods"].size(), 4u) << s["methods"].dump();  // and noise, in every study
   EXPECT_TRUE(s["methods"].contains("two_point") && s["methods"].contains("planar_four") &&
               s["methods"].contains("known_pose"));
 }

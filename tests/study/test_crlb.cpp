@@ -15,6 +15,7 @@
 #include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
+#include "accelbench/study/engine/truth.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "calib/synth.hpp"
 
@@ -358,17 +359,32 @@ TEST(Crlb, EachCaveatAppearsExactlyWhenItsTermIsOn) {
     set(s);
     EXPECT_EQ(study::crlb_caveats(s), std::vector<std::string>{caveat});
   }
-  const std::string nonlinear =
-      "defects outside the linear model (nonlinear, asymmetric or temperature terms)";
-  const std::vector<Vec3 model::Deterministic::*> defects = {
-      &model::Deterministic::dK1_asym,      &model::Deterministic::K2_per_mps2,
-      &model::Deterministic::K3_per_mps2sq, &model::Deterministic::Kip_per_mps2,
-      &model::Deterministic::Kio_per_mps2,  &model::Deterministic::TB_mps2_per_K,
-      &model::Deterministic::TSF_per_K};
-  for (const auto field : defects) {
+  const std::string nonlinear = "nonlinear terms (K2, K3, cross-coupling)";
+  const std::string asymmetry = "scale asymmetry", temperature = "temperature terms (TB, TSF)";
+  const std::vector<std::pair<Vec3 model::Deterministic::*, std::string>> defects = {
+      {&model::Deterministic::dK1_asym, asymmetry},      {&model::Deterministic::K2_per_mps2, nonlinear},
+      {&model::Deterministic::K3_per_mps2sq, nonlinear}, {&model::Deterministic::Kip_per_mps2, nonlinear},
+      {&model::Deterministic::Kio_per_mps2, nonlinear},  {&model::Deterministic::TB_mps2_per_K, temperature},
+      {&model::Deterministic::TSF_per_K, temperature}};
+  for (const auto& [field, caveat] : defects) {
     model::SensorParams s = base;
     (s.det.*field)[0] = 1e-4;
-    EXPECT_EQ(study::crlb_caveats(s), std::vector<std::string>{nonlinear});
+    EXPECT_EQ(study::crlb_caveats(s), std::vector<std::string>{caveat});
+  }
+  // A term the estimator's bound models is no caveat for it, the others still are. Caught when
+  // broken: the mask ignored, or one bit masking every term.
+  {
+    model::SensorParams s = base;
+    s.det.TB_mps2_per_K[0] = 1e-4;
+    s.det.K2_per_mps2[1] = 1e-4;
+    EXPECT_EQ(study::crlb_caveats(s, study::kCrlbTemperature), std::vector<std::string>{nonlinear});
+    EXPECT_EQ(study::crlb_caveats(s, study::kCrlbNonlinear), std::vector<std::string>{temperature});
+    EXPECT_TRUE(study::crlb_caveats(s, study::kCrlbNonlinear | study::kCrlbTemperature).empty());
+    // By method: the thermal fit models the temperature terms, the tumble the nonlinear ones,
+    // known_pose neither.
+    EXPECT_EQ(study::method_caveats("known_pose_thermal", s), std::vector<std::string>{nonlinear});
+    EXPECT_EQ(study::method_caveats("ieee1293_tumble", s), std::vector<std::string>{temperature});
+    EXPECT_EQ(study::method_caveats("known_pose", s), (std::vector<std::string>{nonlinear, temperature}));
   }
   // Spike rate without a size, or a size without a rate, adds no outliers.
   model::SensorParams s = base;
@@ -403,4 +419,12 @@ TEST(Crlb, SummarySaysWhetherTheBoundIsABound) {
   EXPECT_EQ(walk["caveats"], nlohmann::json::array({"bias random walk (coloured noise)"})) << walk.dump();
   ASSERT_TRUE(walk.contains("note")) << walk.dump();
   EXPECT_NE(walk["note"].get<std::string>().find("not a bound"), std::string::npos) << walk.dump();
+  // Per method: known_pose's white-noise bound has the caveat; the study's noise method is listed.
+  ASSERT_TRUE(walk.contains("methods")) << walk.dump();
+  EXPECT_FALSE(walk["methods"]["known_pose"]["is_bound"].get<bool>()) << walk.dump();
+  EXPECT_TRUE(walk["methods"].contains("noise")) << walk.dump();
+  const auto tb = crlb_of({"sensor.tb_mg_per_c=[0.05,0,0]"}, "thermal");
+  EXPECT_EQ(tb["methods"]["known_pose"]["caveats"], nlohmann::json::array({"temperature terms (TB, TSF)"}))
+      << tb.dump();
+  EXPECT_TRUE(tb["methods"]["noise"]["is_bound"].get<bool>()) << tb.dump();
 }

@@ -390,7 +390,7 @@ TEST(CsvField, SweepCsvKeepsAHostileMethodNameInOneField) {
   while (std::getline(in, line)) {
     const auto f = rfc4180_fields(line);
     ASSERT_EQ(f.size(), width) << line;
-    if (f[2] != "known_pose") {
+    if (f[2] != "known_pose" && f[2] != "noise") {
       EXPECT_EQ(f[2], "'=1+1,\"x\" next") << line;
       ++hostile_rows;
     }

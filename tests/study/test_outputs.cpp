@@ -324,13 +324,19 @@ TEST(RunOutputs, MethodAllIsEveryMethodTheScheduleSupports) {
   const auto r = study::run_study(sc, o);
   std::vector<std::string> names;
   for (const auto& [m, _] : r.summary["methods"].items()) names.push_back(m);
-  EXPECT_EQ(names, (std::vector<std::string>{"two_point", "planar_four", "known_pose"}));
+  EXPECT_EQ(names, (std::vector<std::string>{"two_point", "planar_four", "known_pose", "noise"}));
   for (const auto& n : names) EXPECT_EQ(r.summary["methods"][n]["failures"], 0) << n;
   // the same in the scenario file
   const auto yaml = study::load_scenario_text(
       "name: a\nschedule: {preset: dodecahedron_20}\ncalibration: {methods: all}\n", "a.yaml");
   // its +z and -z poses make a flip for two_point too
   EXPECT_EQ(study::study_methods(yaml, yaml.calibration.methods),
+            (std::vector<std::string>{"two_point", "known_pose", "orientation_free", "noise"}));
+  // and without the noise method when the scenario says so
+  const auto quiet = study::load_scenario_text(
+      "name: a\nschedule: {preset: dodecahedron_20}\ncalibration: {methods: all, estimate_noise: false}\n",
+      "a.yaml");
+  EXPECT_EQ(study::study_methods(quiet, quiet.calibration.methods),
             (std::vector<std::string>{"two_point", "known_pose", "orientation_free"}));
 }
 

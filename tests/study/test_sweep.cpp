@@ -104,7 +104,7 @@ TEST(Sweep, NoiseSweepScalesTheBoundAndWritesCsvAndFigures) {
     ASSERT_EQ(f.size(), 14u) << line;
     crlb[f[2] + "/" + f[3]].push_back(std::stod(f[11]));  // crlb_sd
   }
-  EXPECT_EQ(rows, 2 * 21);
+  EXPECT_EQ(rows, 2 * (21 + 3));  // and the noise method's N per axis
   for (const auto& [k, v] : crlb) {
     ASSERT_EQ(v.size(), 2u) << k;
     EXPECT_LE(v[1] / v[0], 4.0 * (1 + 1e-12)) << k;

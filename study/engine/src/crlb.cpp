@@ -119,21 +119,26 @@ Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, 
   return s;
 }
 
-std::vector<std::string> crlb_caveats(const model::SensorParams& s) {
+std::vector<std::string> crlb_caveats(const model::SensorParams& s, unsigned modelled) {
   std::vector<std::string> c;
   const auto any = [](const Vec3& v) { return (v.array() != 0.0).any(); };
-  if (any(s.noise.bias_instability_mps2)) c.push_back("bias instability (coloured noise)");
-  if (any(s.noise.random_walk_mps3_rthz)) c.push_back("bias random walk (coloured noise)");
-  if (s.acq.antialias_order > 0) c.push_back("anti-alias filter (correlated samples)");
-  if (s.acq.resolution_mps2 > 0.0) c.push_back("quantization");
-  if (s.noise.spike_rate_hz > 0.0 && s.noise.spike_size_mps2 > 0.0)
-    c.push_back("spikes (non-Gaussian noise)");
-  if (s.acq.timestamp_jitter_s > 0.0 || s.acq.drop_probability > 0.0)
-    c.push_back("timing jitter or dropped samples");
+  const auto add = [&](CrlbTerm term, bool on, const char* why) {
+    if (on && !(modelled & term)) c.push_back(why);
+  };
+  add(kCrlbColouredNoise, any(s.noise.bias_instability_mps2), "bias instability (coloured noise)");
+  add(kCrlbColouredNoise, any(s.noise.random_walk_mps3_rthz), "bias random walk (coloured noise)");
+  add(kCrlbAntialias, s.acq.antialias_order > 0, "anti-alias filter (correlated samples)");
+  add(kCrlbQuantization, s.acq.resolution_mps2 > 0.0, "quantization");
+  add(kCrlbSpikes, s.noise.spike_rate_hz > 0.0 && s.noise.spike_size_mps2 > 0.0,
+      "spikes (non-Gaussian noise)");
+  add(kCrlbTiming, s.acq.timestamp_jitter_s > 0.0 || s.acq.drop_probability > 0.0,
+      "timing jitter or dropped samples");
   const auto& d = s.det;
-  if (any(d.dK1_asym) || any(d.K2_per_mps2) || any(d.K3_per_mps2sq) || any(d.Kip_per_mps2) ||
-      any(d.Kio_per_mps2) || any(d.TB_mps2_per_K) || any(d.TSF_per_K))
-    c.push_back("defects outside the linear model (nonlinear, asymmetric or temperature terms)");
+  add(kCrlbNonlinear,
+      any(d.K2_per_mps2) || any(d.K3_per_mps2sq) || any(d.Kip_per_mps2) || any(d.Kio_per_mps2),
+      "nonlinear terms (K2, K3, cross-coupling)");
+  add(kCrlbAsymmetry, any(d.dK1_asym), "scale asymmetry");
+  add(kCrlbTemperature, any(d.TB_mps2_per_K) || any(d.TSF_per_K), "temperature terms (TB, TSF)");
   return c;
 }
 

@@ -147,8 +147,8 @@ struct Study {
   PipelineConfig pipeline;    // its methods: the built-in ones
   StudyTruth truth;           // simulated once (engine/trial.hpp)
   std::vector<calib::NominalWindow> windows;
-  std::vector<Vec3> f_prefix;  // f_prefix[i] = Σ_{j<i} f_B[j]
-  std::vector<std::string> caveats;
+  std::vector<Vec3> f_prefix;                            // f_prefix[i] = Σ_{j<i} f_B[j]
+  std::vector<std::vector<std::string>> method_caveats;  // per method_names entry
   std::string work_dir;
   const std::atomic<bool>* stop = nullptr;
   double pose_sd_rad = 0.0;
@@ -418,7 +418,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.pipeline.methods.clear();
   for (std::size_t i = 0; i < s.estimators.size(); ++i)
     if (s.builtin[i]) s.pipeline.methods.push_back(s.method_names[i]);
-  s.caveats = crlb_caveats(s.scenario.sensor);
+  for (const auto& n : s.method_names) s.method_caveats.push_back(method_caveats(n, s.scenario.sensor));
   s.pose_sd_rad = s.scenario.schedule.positioning_error_deg_rms * units::kDegToRad;
 
   check_memory("run", study_memory_estimate(s.scenario, opt.threads), memory_limit(opt.max_memory));
@@ -468,8 +468,8 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.threads = opt.threads;
   info.scenario_name = s.scenario.name;
   info.resolved = s.scenario.resolved;
-  info.caveats = s.caveats;
   info.methods = s.method_names;
+  info.method_caveats = s.method_caveats;
 
   std::vector<TiltRow> tilt;
   auto last_partial = std::chrono::steady_clock::now();

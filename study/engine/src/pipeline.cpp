@@ -25,7 +25,13 @@ PipelineConfig pipeline_config(const Scenario& s) {
 }
 
 std::vector<std::string> study_methods(const Scenario& s, const std::vector<std::string>& names) {
-  if (std::find(names.begin(), names.end(), "all") == names.end()) return names;
+  // Every study reports the noise coefficients as estimands too, unless the scenario opts out.
+  const auto with_noise = [&](std::vector<std::string> out) {
+    if (s.calibration.estimate_noise && std::find(out.begin(), out.end(), "noise") == out.end())
+      out.push_back("noise");
+    return out;
+  };
+  if (std::find(names.begin(), names.end(), "all") == names.end()) return with_noise(names);
   const sim::NominalSchedule nominal = sim::plan(s.rig, s.schedule, s.seed);
   calib::CalibInput in;
   in.gravity_mps2 = s.rig.gravity_mps2;
@@ -53,7 +59,7 @@ std::vector<std::string> study_methods(const Scenario& s, const std::vector<std:
       throw Error(s.source_file + ": method 'all': no calibration method supports the schedule's " +
                   std::to_string(nominal.poses.size()) + " poses");
   }
-  return out;
+  return with_noise(out);
 }
 
 const MethodOutcome* PipelineResult::find(const std::string& method) const {

@@ -1,5 +1,6 @@
 #include "accelbench/study/engine/summary_json.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -40,12 +41,23 @@ nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInf
       "(intrinsic set through the Jacobian); orientation-free methods: intrinsic set with the pose "
       "directions as nuisance parameters (Schur complement). crlb_sd = sqrt(mean over trials of the bound's "
       "variance), efficiency = rmse / crlb_sd";
-  crlb["is_bound"] = info.caveats.empty();
-  crlb["caveats"] = info.caveats;
-  if (!info.caveats.empty())
+  // The study's caveats: every method's, first-seen order; is_bound when no method has any.
+  std::vector<std::string> caveats;
+  nlohmann::ordered_json by_method = nlohmann::ordered_json::object();
+  for (std::size_t k = 0; k < info.methods.size() && k < info.method_caveats.size(); ++k) {
+    const auto& mc = info.method_caveats[k];
+    by_method[info.methods[k]] = {{"is_bound", mc.empty()}, {"caveats", mc}};
+    for (const auto& c : mc)
+      if (std::find(caveats.begin(), caveats.end(), c) == caveats.end()) caveats.push_back(c);
+  }
+  crlb["is_bound"] = caveats.empty();
+  crlb["caveats"] = caveats;
+  if (!caveats.empty())
     crlb["note"] =
-        "the scenario's noise is not white Gaussian (or the sensor has terms outside the linear "
-        "model): crlb_sd is the white-noise figure, not a bound, and efficiency may be below 1";
+        "the sensor has terms a method's bound does not model (crlb.methods says which method): for "
+        "that method crlb_sd is the white-noise figure of its own model, not a bound, and efficiency "
+        "may be below 1";
+  crlb["methods"] = by_method;
   j["crlb"] = crlb;
   j["scenario"] = info.resolved;
   j["timing"] = info.timing;

@@ -20,13 +20,22 @@ std::string format_summary_table(const nlohmann::ordered_json& s) {
   out += fmt::format("{} — seed {}, {} trials{}\n", printable(s.value("scenario_name", "")),
                      s.value("seed", 0ull), s.value("trials", 0ull),
                      s.value("complete", false) ? "" : " (INCOMPLETE)");
-  if (s.contains("crlb") && !s["crlb"].value("is_bound", true))
+  // Per method where the summary has it (crlb.methods), else the study's verdict for all.
+  const auto crlb = s.value("crlb", nlohmann::ordered_json::object());
+  const auto by_method = crlb.value("methods", nlohmann::ordered_json::object());
+  if (!crlb.contains("methods") && !crlb.value("is_bound", true))
     out += "note: coloured or non-Gaussian noise: the white-noise CRLB below is not a bound\n";
   for (const auto& [m, mj] : s.at("methods").items()) {
     const bool rounding = mj.value("se_at_rounding_level", false);
     out += fmt::format("\n{}: {} failures of {} trials, mean NEES {} (dof {})\n", printable(m),
                        mj.value("failures", 0ull), mj.value("trials", 0ull),
                        rounding ? "not meaningful" : g(num(mj, "nees_mean")), mj.value("nees_dof", 0ull));
+    if (by_method.contains(m) && !by_method[m].value("is_bound", true)) {
+      std::string why;
+      for (const auto& c : by_method[m].value("caveats", nlohmann::ordered_json::array()))
+        if (c.is_string()) why += (why.empty() ? "" : ", ") + printable(c.get<std::string>());
+      out += "  note: crlb_sd is not a bound here: its model leaves out " + why + "\n";
+    }
     if (rounding) out += "  note: " + printable(mj.value("note", std::string())) + "\n";
     const auto examples = mj.value("failure_examples", nlohmann::ordered_json::object());
     for (const auto& [reason, count] : mj.at("failure_reasons").items())

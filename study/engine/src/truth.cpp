@@ -1,5 +1,6 @@
 #include "accelbench/study/engine/truth.hpp"
 
+#include "accelbench/study/engine/crlb.hpp"
 #include "truth_families.hpp"
 
 namespace accelbench::study {
@@ -16,6 +17,13 @@ const TruthFamily* family_for(const std::string& method, const calib::Estimate& 
   for (const auto& f : truth_families())
     if (f.claims(method, estimate)) return &f;
   return nullptr;
+}
+
+std::vector<std::string> method_caveats(const std::string& method, const model::SensorParams& sensor) {
+  for (const auto& f : truth_families())
+    if (f.models)
+      if (const std::optional<unsigned> m = f.models(method)) return crlb_caveats(sensor, *m);
+  return crlb_caveats(sensor, 0);
 }
 
 bool is_intrinsic_set(const std::vector<std::string>& names) {

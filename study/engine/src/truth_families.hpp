@@ -1,5 +1,6 @@
 #pragma once
 // The factories of the truth families (engine/truth.hpp), one per file truth_<family>.cpp.
+#include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/truth.hpp"
 
 namespace accelbench::study {

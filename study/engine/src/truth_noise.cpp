@@ -41,6 +41,12 @@ TruthFamily noise_family() {
       if (!is_noise_name(n)) return false;
     return true;
   };
+  // Residuals about each interval's line: the deterministic terms (nonlinear, asymmetric,
+  // temperature) are constant or a line within an interval and drop out.
+  f.models = [](const std::string& method) -> std::optional<unsigned> {
+    if (method != "noise") return std::nullopt;
+    return static_cast<unsigned>(kCrlbNonlinear | kCrlbAsymmetry | kCrlbTemperature);
+  };
   f.evaluate = [](const std::string&, const calib::Estimate& e, bool, const TruthContext& ctx) {
     const model::SensorParams& p = ctx.truth.params;
     const double fs = p.acq.sample_rate_hz;

@@ -170,8 +170,28 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
   info.wall_s = wall;
   info.scenario_name = ref.summary.value("scenario_name", "");
   info.resolved = nlohmann::json(ref.summary["scenario"]);
-  if (ref.summary.contains("crlb") && ref.summary["crlb"].contains("caveats"))
-    for (const auto& c : ref.summary["crlb"]["caveats"]) info.caveats.push_back(c.get<std::string>());
+  // Each method's caveats as the shards wrote them (crlb.methods; a summary without it: the
+  // study's caveats for every method).
+  const auto strings = [&](const nlohmann::json& list, const std::string& key) {
+    std::vector<std::string> out;
+    if (!list.is_array()) throw Error("merge: " + ref.dir + "/summary.json " + key + ": expected a list");
+    for (const auto& c : list) {
+      if (!c.is_string())
+        throw Error("merge: " + ref.dir + "/summary.json " + key + ": expected strings, got " + c.dump());
+      out.push_back(c.get<std::string>());
+    }
+    return out;
+  };
+  info.methods = order;
+  const nlohmann::json crlb = ref.summary.value("crlb", nlohmann::json::object());
+  for (const auto& m : order) {
+    if (crlb.contains("methods") && crlb["methods"].contains(m) && crlb["methods"][m].contains("caveats"))
+      info.method_caveats.push_back(strings(crlb["methods"][m]["caveats"], "crlb.methods." + m + ".caveats"));
+    else if (crlb.contains("caveats"))
+      info.method_caveats.push_back(strings(crlb["caveats"], "crlb.caveats"));
+    else
+      info.method_caveats.emplace_back();
+  }
   info.timing = {{"merged_shards", ref.count}, {"shard_wall_s", shard_wall}};
   res.summary = build_summary(acc, info);
   write_file_atomic(res.summary_path, res.summary.dump(2) + "\n");

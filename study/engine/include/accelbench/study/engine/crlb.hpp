@@ -62,7 +62,21 @@ std::optional<Eigen::MatrixXd> crlb_orientation_free(const model::LinearCalibrat
 Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, double gravity_mps2,
                        double temperature_c);
 
-/// Reasons the white-noise bound is not a bound for this sensor (empty: it is one).
-std::vector<std::string> crlb_caveats(const model::SensorParams& sensor);
+/// The sensor model's terms outside white noise and the linear model, as bits: an estimator's
+/// bound may model some of them (TruthFamily::models), and those are then no caveat for it.
+enum CrlbTerm : unsigned {
+  kCrlbColouredNoise = 1u << 0,  ///< bias instability, bias random walk
+  kCrlbAntialias = 1u << 1,      ///< anti-alias filter (correlated samples)
+  kCrlbQuantization = 1u << 2,
+  kCrlbSpikes = 1u << 3,
+  kCrlbTiming = 1u << 4,       ///< timestamp jitter, dropped samples
+  kCrlbNonlinear = 1u << 5,    ///< K2, K3, cross-coupling
+  kCrlbAsymmetry = 1u << 6,    ///< scale asymmetry δK1
+  kCrlbTemperature = 1u << 7,  ///< TB, TSF
+};
+
+/// Reasons the bound of an estimator that models the terms `modelled` (CrlbTerm bits) is not a
+/// bound for this sensor (empty: it is one). modelled = 0: the white-noise linear bound.
+std::vector<std::string> crlb_caveats(const model::SensorParams& sensor, unsigned modelled = 0);
 
 }  // namespace accelbench::study

@@ -21,8 +21,9 @@ struct RunInfo {
   double wall_s = 0.0;
   std::string scenario_name;
   nlohmann::json resolved;
-  std::vector<std::string> caveats;  ///< why the white-noise CRLB is not a bound (empty: it is)
   std::vector<std::string> methods;
+  /// Per method (order of methods): why its bound is not a bound for this sensor (empty: it is).
+  std::vector<std::vector<std::string>> method_caveats;
   nlohmann::ordered_json timing = nlohmann::ordered_json::object();
 };
 

@@ -44,6 +44,8 @@ struct CalibrationConfig {
   /// and whether it fits the quadratic terms.
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  /// Studies: run the method "noise" beside the listed methods (its coefficients as estimands).
+  bool estimate_noise = true;
 };
 
 /// The most trials a study may have: montecarlo.trials and every --trials are held to it.
