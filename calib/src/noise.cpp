@@ -44,6 +44,11 @@ IntervalResiduals interval_residuals(const model::Readings& r, const StaticInter
   return out;
 }
 
+bool is_initial_rest(const model::Readings& r, const StaticInterval& first, const NoiseOptions& options) {
+  if (r.t_ns.empty()) return false;
+  return static_cast<double>(first.start_ns - r.t_ns.front()) * 1e-9 <= options.rest_start_s;
+}
+
 NoiseStatistics noise_statistics(const model::Readings& r, const std::vector<StaticInterval>& intervals,
                                  const NoiseOptions& options) {
   NoiseStatistics st;
@@ -51,20 +56,20 @@ NoiseStatistics noise_statistics(const model::Readings& r, const std::vector<Sta
   st.options = options;
   st.intervals.reserve(intervals.size());
   for (const auto& s : intervals) st.intervals.push_back(interval_residuals(r, s));
-  if (!intervals.empty() && !r.t_ns.empty()) {
+  if (!intervals.empty() && is_initial_rest(r, intervals.front(), options)) {
     const StaticInterval& first = intervals.front();
-    const double start_s = static_cast<double>(first.start_ns - r.t_ns.front()) * 1e-9;
-    if (start_s <= options.rest_start_s) {
-      st.rest_s = static_cast<double>(first.end_ns - first.start_ns) * 1e-9;
-      if (st.rest_s >= options.min_rest_s && first.samples >= 8 && r.sample_rate_hz > 0.0) {
-        std::array<model::AllanCurve, 3> c;
-        std::vector<double> y(first.samples);
-        for (int i = 0; i < 3; ++i) {
-          for (std::size_t j = 0; j < first.samples; ++j) y[j] = r.y_mps2[first.begin + j][i];
-          c[static_cast<std::size_t>(i)] = model::allan_deviation(y, r.sample_rate_hz);
-        }
-        st.rest_allan = c;
+    st.rest_s = static_cast<double>(first.end_ns - first.start_ns) * 1e-9;
+    if (st.rest_s >= options.min_rest_s && first.samples >= 8 && r.sample_rate_hz > 0.0) {
+      std::array<model::AllanCurve, 3> c;
+      std::array<RestSpectrum, 3> spec;
+      std::vector<double> y(first.samples);
+      for (int i = 0; i < 3; ++i) {
+        for (std::size_t j = 0; j < first.samples; ++j) y[j] = r.y_mps2[first.begin + j][i];
+        c[static_cast<std::size_t>(i)] = model::allan_deviation(y, r.sample_rate_hz);
+        spec[static_cast<std::size_t>(i)] = rest_spectrum(y.data(), y.size(), 1.0 / r.sample_rate_hz);
       }
+      st.rest_allan = c;
+      st.rest_spectrum = spec;
     }
   }
   return st;
@@ -76,20 +81,6 @@ double noise_dof(const NoiseStatistics& st) {
     if (iv.samples > IntervalResiduals::kFitted) dof += iv.samples - IntervalResiduals::kFitted;
   return dof;
 }
-
-namespace {
-
-/// rel_error of the curve's point nearest τ (in log τ).
-double rel_error_near(const model::AllanCurve& c, double tau_s) {
-  double best = std::numeric_limits<double>::infinity(), rel = std::numeric_limits<double>::quiet_NaN();
-  for (std::size_t k = 0; k < c.tau_s.size(); ++k) {
-    const double d = std::abs(std::log(c.tau_s[k] / tau_s));
-    if (d < best) best = d, rel = c.rel_error[k];
-  }
-  return rel;
-}
-
-}  // namespace
 
 Estimate noise_estimate(const NoiseStatistics& st) {
   const double dof = noise_dof(st);
@@ -111,10 +102,11 @@ Estimate noise_estimate(const NoiseStatistics& st) {
     values.push_back(N);
     variances.push_back(N * N / (2.0 * dof));
   }
-  // B and K from the initial rest, where its Allan curve shows them.
+  // B and K from the initial rest's spectrum, where the likelihood shows them.
   std::vector<std::string> undetermined;
   std::string why;
-  if (!st.rest_allan) {
+  std::vector<Eigen::MatrixXd> blocks;  // one per axis over its (B, K) present
+  if (!st.rest_spectrum) {
     why = st.rest_s > 0.0 ? "the initial rest (" + detail::fmt(st.rest_s) + " s) is shorter than " +
                                 detail::fmt(st.options.min_rest_s) + " s"
                           : "no initial rest (the first static interval starts after " +
@@ -122,35 +114,43 @@ Estimate noise_estimate(const NoiseStatistics& st) {
     for (const char* p : {"B_", "K_"})
       for (const char* a : kAxis) undetermined.push_back(std::string(p) + a);
   } else {
-    std::vector<std::string> missing;
+    std::vector<std::string> reasons;
     for (int i = 0; i < 3; ++i) {
-      const auto& c = (*st.rest_allan)[static_cast<std::size_t>(i)];
-      const model::NoiseFit f = model::fit_noise(c, st.options.max_rel_error);
-      if (f.gauss_markov_sd && f.gauss_markov_tau_s) {
+      const auto ai = static_cast<std::size_t>(i);
+      // Start from the Allan reading where it shows a term.
+      const model::NoiseFit f = model::fit_noise((*st.rest_allan)[ai], st.options.max_rel_error);
+      const double* gm_sd = f.gauss_markov_sd ? &*f.gauss_markov_sd : nullptr;
+      const double* gm_tau = f.gauss_markov_tau_s ? &*f.gauss_markov_tau_s : nullptr;
+      const double* rw = f.random_walk ? &*f.random_walk : nullptr;
+      const RestSpectrum& spec = (*st.rest_spectrum)[ai];
+      const RestNoiseEstimate r = rest_noise_estimate(spec, whittle_start(spec, gm_sd, gm_tau, rw));
+      if (r.fit.terms.gauss_markov) {
         e.names.push_back(std::string("B_") + kAxis[i]);
-        values.push_back(*f.gauss_markov_sd);
-        const double rel = rel_error_near(c, model::kGaussMarkovPeakTau * *f.gauss_markov_tau_s);
-        variances.push_back(std::pow(rel * *f.gauss_markov_sd, 2));
+        values.push_back(std::sqrt(r.fit.params.gm_var_mps2sq));
       } else {
-        missing.push_back(std::string("B_") + kAxis[i]);
+        undetermined.push_back(std::string("B_") + kAxis[i]);
+        reasons.push_back(std::string("B_") + kAxis[i] + ": " + r.why_no_gauss_markov);
       }
-      if (f.random_walk) {
+      if (r.fit.terms.random_walk) {
         e.names.push_back(std::string("K_") + kAxis[i]);
-        values.push_back(*f.random_walk);
-        variances.push_back(std::pow(rel_error_near(c, 3.0) * *f.random_walk, 2));
+        values.push_back(std::sqrt(r.fit.params.rw_var_mps3sq_per_hz));
       } else {
-        missing.push_back(std::string("K_") + kAxis[i]);
+        undetermined.push_back(std::string("K_") + kAxis[i]);
+        reasons.push_back(std::string("K_") + kAxis[i] + ": " + r.why_no_random_walk);
       }
+      if (r.covariance.size() > 0) blocks.push_back(r.covariance);
     }
-    undetermined = missing;
-    if (!missing.empty())
-      why = "the Allan deviation of the " + detail::fmt(st.rest_s) +
-            " s initial rest does not show them (a Gauss-Markov bump needs about 17 correlation times of "
-            "rest, a random-walk slope about 9 tau of rest beyond the white-noise crossover)";
+    why = detail::join(reasons);
+    if (!undetermined.empty())
+      why = "the spectrum of the " + detail::fmt(st.rest_s) + " s initial rest does not show them (" + why +
+            ")";
   }
   e.values = Eigen::Map<const Eigen::VectorXd>(values.data(), static_cast<Eigen::Index>(values.size()));
-  e.covariance =
-      Eigen::VectorXd::Map(variances.data(), static_cast<Eigen::Index>(variances.size())).asDiagonal();
+  const auto n = static_cast<Eigen::Index>(values.size());
+  e.covariance = Eigen::MatrixXd::Zero(n, n);
+  for (Eigen::Index k = 0; k < 3; ++k) e.covariance(k, k) = variances[static_cast<std::size_t>(k)];
+  Eigen::Index at = 3;
+  for (const auto& b : blocks) e.covariance.block(at, at, b.rows(), b.cols()) = b, at += b.rows();
   e.dof = static_cast<int>(dof);
   e.observability.ok = true;
   e.observability.undetermined = undetermined;
@@ -158,6 +158,10 @@ Estimate noise_estimate(const NoiseStatistics& st) {
   e.notes.push_back("N from the residuals about a line per static interval, pooled over " +
                     std::to_string(st.intervals.size()) + " intervals (" + detail::fmt(dof) +
                     " degrees of freedom); units m/s^2/rtHz");
+  if (st.rest_spectrum)
+    e.notes.push_back("B and K by spectral (Whittle) maximum likelihood on " +
+                      std::to_string((*st.rest_spectrum)[0].m) + " first differences of the " +
+                      detail::fmt(st.rest_s) + " s initial rest; covariance from the Fisher information");
   if (!undetermined.empty()) e.notes.push_back("not determined: " + detail::join(undetermined) + ": " + why);
   return e;
 }

@@ -61,6 +61,49 @@ TEST(NoiseAccuracySlow, DodecahedronWhiteNoiseDensityMeetsTheBound) {
   EXPECT_FALSE(m["parameters"].contains("K_x"));
 }
 
+// The recoverability rows of B and K (scripts/recoverability.tsv): a 600 s rest, N 50 ug/rtHz,
+// and B 200 ug at tau_c 5 s, or K 100 ug/s/rtHz. Same targets and allowances as above at N
+// trials; the truth is the scenario's coefficient and the bound the Whittle information.
+void expect_rest_term_on_target(const std::vector<std::string>& sets, const std::string& prefix, double truth,
+                                const std::string& absent, int N) {
+  std::vector<std::string> all{"schedule.initial_rest_s=600", "sensor.noise.noise_density_ug_rthz=50"};
+  all.insert(all.end(), sets.begin(), sets.end());
+  const auto sc = study::load_scenario(kDodeca, all);
+  const auto r = run(sc, scratch("rest_" + prefix), N, {"noise"});
+  ASSERT_TRUE(r.complete);
+  const double se_eff = 1.0 / std::sqrt(2.0 * N), se_cov = std::sqrt(0.95 * 0.05 / N);
+  const auto& m = r.summary["methods"]["noise"];
+  EXPECT_EQ(m["failures"], 0);
+  for (const char* a : {"x", "y", "z"}) {
+    const std::string p = prefix + a;
+    ASSERT_TRUE(m["parameters"].contains(p)) << p;
+    const auto& pj = m["parameters"][p];
+    // Reported in every trial (the test that drops a term keeps it).
+    EXPECT_EQ(pj["n"].get<int>(), N) << p;
+    ASSERT_TRUE(pj["efficiency"].is_number()) << p;
+    const double eff = pj["efficiency"].get<double>(), cov = pj["coverage95"].get<double>();
+    EXPECT_NEAR(pj["truth_mean"].get<double>(), truth, 1e-12) << p;
+    EXPECT_LE(eff, 1.10 + 3 * se_eff * eff) << p;
+    EXPECT_GE(eff, 1.0 - 3 * se_eff) << p;
+    EXPECT_GE(cov, 0.93 - 3 * se_cov) << p;
+    EXPECT_LE(cov, 0.97 + 3 * se_cov) << p;
+    // The absent term: its likelihood-ratio test at 0.1 % keeps it in few trials.
+    const std::string q = absent + a;
+    if (m["parameters"].contains(q)) EXPECT_LT(m["parameters"][q]["n"].get<int>(), N / 50) << q;
+  }
+}
+
+TEST(NoiseAccuracySlow, BiasInstabilityFromTheRestMeetsTheBound) {
+  expect_rest_term_on_target(
+      {"sensor.noise.bias_instability_ug=[200,200,200]", "sensor.noise.bias_instability_tau_s=[5,5,5]"}, "B_",
+      200e-6 * 9.80665, "K_", 1000);
+}
+
+TEST(NoiseAccuracySlow, RandomWalkFromTheRestMeetsTheBound) {
+  expect_rest_term_on_target({"sensor.noise.random_walk_ug_per_s_rthz=[100,100,100]"}, "K_", 100e-6 * 9.80665,
+                             "B_", 1000);
+}
+
 TEST(NoiseStudy, TruthAndBoundAtFewTrials) {
   const auto sc = study::load_scenario(kDodeca);
   const auto r = run(sc, scratch("few"), 20, {"noise", "known_pose"});

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 namespace accelbench::study {
@@ -134,6 +135,17 @@ std::vector<std::string> crlb_caveats(const model::SensorParams& s) {
   if (any(d.dK1_asym) || any(d.K2_per_mps2) || any(d.K3_per_mps2sq) || any(d.Kip_per_mps2) ||
       any(d.Kio_per_mps2) || any(d.TB_mps2_per_K) || any(d.TSF_per_K))
     c.push_back("defects outside the linear model (nonlinear, asymmetric or temperature terms)");
+  return c;
+}
+
+std::vector<std::string> crlb_caveats(const model::SensorParams& s, const std::vector<std::string>& methods) {
+  std::vector<std::string> c = crlb_caveats(s);
+  if (std::find(methods.begin(), methods.end(), "noise") == methods.end()) return c;
+  // The noise method's B and K bound models the coloured terms (Whittle information).
+  for (auto& r : c)
+    if (r.find("coloured noise") != std::string::npos)
+      r += ": not for B_ and K_ of the noise method, whose bound is the Whittle information of the "
+           "rest's white, Gauss-Markov and random-walk model (the asymptotic Cramer-Rao bound)";
   return c;
 }
 

@@ -418,7 +418,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.pipeline.methods.clear();
   for (std::size_t i = 0; i < s.estimators.size(); ++i)
     if (s.builtin[i]) s.pipeline.methods.push_back(s.method_names[i]);
-  s.caveats = crlb_caveats(s.scenario.sensor);
+  s.caveats = crlb_caveats(s.scenario.sensor, s.method_names);
   s.pose_sd_rad = s.scenario.schedule.positioning_error_deg_rms * units::kDegToRad;
 
   check_memory("run", study_memory_estimate(s.scenario, opt.threads), memory_limit(opt.max_memory));

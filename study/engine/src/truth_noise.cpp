@@ -9,12 +9,18 @@
 // = 2σ⁴/D, the Cramér–Rao bound of σ² with the lines as nuisance, unbiased, when σ is the same
 // in every interval), through the delta method var(N̂_i) = var(s_i²) / (4 N_i² f_s²).
 // The anti-alias filter (correlated samples) is not modelled: the caveats say so.
-// B_i, K_i: truth from the sensor's Gauss–Markov σ and random-walk coefficient; no bound (an
-// Allan reading is no efficient estimator).
+// B_i, K_i: truth from the sensor's Gauss–Markov σ and random-walk coefficient. Bound: the
+// inverse Whittle information of the initial rest's first differences at the true parameters
+// (σ_w² of the rest interval plus LSB²/12, B², τ_c, K²), for the rest's length and rate, over the
+// terms the estimate reports for that axis (calib/noise_spectrum.hpp rest_bk_bound, the function
+// the estimator's covariance comes from): the asymptotic Cramér–Rao bound of the Gaussian
+// likelihood, σ_w² and τ_c as nuisance parameters. A reported term whose truth is 0 has none.
 #include <cmath>
 #include <limits>
+#include <vector>
 
 #include "accelbench/calib/noise.hpp"
+#include "accelbench/calib/noise_spectrum.hpp"
 #include "truth_families.hpp"
 
 namespace accelbench::study {
@@ -64,6 +70,7 @@ TruthFamily noise_family() {
     out.truth = Eigen::VectorXd::Constant(n, kNaN);
     Eigen::MatrixXd bound = Eigen::MatrixXd::Constant(n, n, kNaN);
     bool any_bound = false;
+    std::vector<bool> has_bound(static_cast<std::size_t>(n), false);
     for (Eigen::Index k = 0; k < n; ++k) {
       const std::string& name = e.names[static_cast<std::size_t>(k)];
       const int i = axis_of(name);
@@ -77,6 +84,7 @@ TruthFamily noise_family() {
           for (Eigen::Index j = 0; j < n; ++j) bound(k, j) = bound(j, k) = 0.0;
           bound(k, k) = var_s2 / (4.0 * N * N * fs * fs);
           any_bound = true;
+          has_bound[static_cast<std::size_t>(k)] = true;
         }
       } else if (name[0] == 'B') {
         out.truth[k] = p.noise.bias_instability_mps2[i];
@@ -84,9 +92,40 @@ TruthFamily noise_family() {
         out.truth[k] = p.noise.random_walk_mps3_rthz[i];
       }
     }
-    // Rows of parameters without a bound stay NaN; the N block is diagonal (independent axes).
+    // B, K: per axis over the terms it reports, from the initial rest.
+    const calib::StaticInterval* rest = ctx.intervals.empty() ? nullptr : ctx.intervals.front().detected;
+    if (rest && fs > 0.0 && calib::is_initial_rest(ctx.readings, *rest, calib::NoiseOptions{})) {
+      const double dt_s = 1.0 / fs;
+      const std::size_t m = calib::whittle_length(rest->samples);
+      for (int i = 0; i < 3; ++i) {
+        const char axis[2] = {"xyz"[i], '\0'};
+        const Eigen::Index kb = e.index(std::string("B_") + axis), kk = e.index(std::string("K_") + axis);
+        calib::RestNoiseParams tp;
+        tp.white_var_mps2sq = std::pow(ctx.intervals.front().sigma_mps2[i], 2) + q2;
+        tp.gm_var_mps2sq = std::pow(p.noise.bias_instability_mps2[i], 2);
+        tp.gm_tau_s = p.noise.bias_instability_tau_s[i];
+        tp.rw_var_mps3sq_per_hz = std::pow(p.noise.random_walk_mps3_rthz[i], 2);
+        const calib::RestTerms terms{kb >= 0 && tp.gm_var_mps2sq > 0.0 && tp.gm_tau_s > 0.0,
+                                     kk >= 0 && tp.rw_var_mps3sq_per_hz > 0.0};
+        if (!(tp.white_var_mps2sq > 0.0) || (!terms.gauss_markov && !terms.random_walk)) continue;
+        const Eigen::MatrixXd c = calib::rest_bk_bound(tp, terms, m, dt_s);
+        std::vector<Eigen::Index> rows;
+        if (terms.gauss_markov) rows.push_back(kb);
+        if (terms.random_walk) rows.push_back(kk);
+        if (!c.allFinite()) continue;
+        for (const Eigen::Index r : rows)
+          for (Eigen::Index j = 0; j < n; ++j) bound(r, j) = bound(j, r) = 0.0;
+        for (std::size_t a = 0; a < rows.size(); ++a) {
+          for (std::size_t b = 0; b < rows.size(); ++b)
+            bound(rows[a], rows[b]) = c(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b));
+          has_bound[static_cast<std::size_t>(rows[a])] = true;
+        }
+        any_bound = true;
+      }
+    }
+    // Rows of parameters without a bound stay NaN; the axes are independent (zeros between them).
     for (Eigen::Index k = 0; k < n; ++k)
-      if (e.names[static_cast<std::size_t>(k)][0] != 'N')
+      if (!has_bound[static_cast<std::size_t>(k)])
         for (Eigen::Index j = 0; j < n; ++j) bound(k, j) = bound(j, k) = kNaN;
     if (any_bound) out.bound = bound;
     return out;

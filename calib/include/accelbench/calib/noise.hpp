@@ -16,22 +16,21 @@
 // variance is 1.5× that of the line residuals (neighbouring differences are correlated), which
 // misses an efficiency of 1.10. The line costs one degree of freedom per interval.
 //
-// Bias instability B_i and random walk K_i, from the Allan deviation (model/allan.hpp) of the
-// initial rest: the first detected interval when it starts within NoiseOptions::rest_start_s
-// of the record. fit_noise reads K off the +1/2 slope and B as the Gauss–Markov σ of a bump
-// (the sensor model's bias instability is that process); each is given only where the curve
-// shows it with every point used within max_rel_error, which needs about
-// 9 τ of record for a reading at τ (rel_error ≈ 1/√(2 (n/m − 1)) ≤ 0.25): K (read from τ ≥ 3 s
-// up) needs a rest of ≥ 30 s and a random walk above the white noise there (K² τ/3 > N²/τ);
-// B needs ≥ 9 × 1.9 τ_c. Otherwise they are listed as undetermined with the reason. Their
-// standard errors are the curve's rel_error at the reading (the Allan reading is no efficient
-// estimator; no bound is claimed for them).
+// Bias instability B_i (Gauss–Markov σ) and random walk K_i, from the initial rest: the first
+// detected interval when it starts within NoiseOptions::rest_start_s of the record and lasts
+// min_rest_s. Spectral (Whittle) maximum likelihood on the first differences of the rest, per
+// axis (noise_spectrum.hpp: the spectral density, the Fisher information, the fit and its
+// likelihood-ratio tests), started from the Allan reading (model/allan.hpp fit_noise); a term
+// the data do not show, or a τ_c outside what the rest resolves, is dropped and listed as
+// undetermined with the reason. Covariance of (B_i, K_i): the inverse Fisher information at the
+// estimate, by the delta method; the study's bound is the same function at the truth.
 #include <array>
 #include <optional>
 #include <vector>
 
 #include "accelbench/calib/estimate.hpp"
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/calib/noise_spectrum.hpp"
 #include "accelbench/model/allan.hpp"
 #include "accelbench/model/readings.hpp"
 
@@ -60,15 +59,21 @@ struct NoiseStatistics {
   std::vector<IntervalResiduals> intervals;                    ///< one per detected interval
   double rest_s = 0.0;                                         ///< length of the initial rest (0: none)
   std::optional<std::array<model::AllanCurve, 3>> rest_allan;  ///< when rest_s ≥ min_rest_s
+  std::optional<std::array<RestSpectrum, 3>> rest_spectrum;    ///< the same rest's periodograms
   NoiseOptions options;
 };
+
+/// Is first (the first detected interval) the initial rest B and K are read from?
+bool is_initial_rest(const model::Readings& readings, const StaticInterval& first,
+                     const NoiseOptions& options);
 
 NoiseStatistics noise_statistics(const model::Readings& readings,
                                  const std::vector<StaticInterval>& intervals,
                                  const NoiseOptions& options = {});
 
 /// The estimate: names N_x, N_y, N_z (m/s²/√Hz), then B_x.. (m/s²) and K_x.. (m/s³/√Hz) where
-/// determined; covariance diagonal (the axes' residuals are independent). Throws Error when
+/// determined; covariance block-diagonal (the axes are independent; B_i, K_i of one axis are
+/// correlated). Throws Error when
 /// the intervals leave no residual freedom.
 Estimate noise_estimate(const NoiseStatistics& stats);
 

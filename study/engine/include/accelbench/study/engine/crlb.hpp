@@ -64,5 +64,9 @@ Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, 
 
 /// Reasons the white-noise bound is not a bound for this sensor (empty: it is one).
 std::vector<std::string> crlb_caveats(const model::SensorParams& sensor);
+/// The same for a study of these methods: with "noise" among them the coloured-noise caveats
+/// say that its B_ and K_ bound (the Whittle information) models them and is a bound.
+std::vector<std::string> crlb_caveats(const model::SensorParams& sensor,
+                                      const std::vector<std::string>& methods);
 
 }  // namespace accelbench::study

@@ -1,0 +1,125 @@
+#pragma once
+// Bias instability B and random walk K of one axis by spectral (Whittle) maximum likelihood on
+// the first differences of the initial rest.
+//
+// The sensor model (model/src/accelerometer.cpp, stage 2) makes, at the sample interval Δt:
+// white e_t of sd σ_w = N √f_s; Gauss–Markov b_t = φ b_{t−1} + B √(1 − φ²) w_t, φ = exp(−Δt/τ_c),
+// started stationary; random walk r_{t+1} = r_t + K √Δt w_t. The differences x_t = y_t − y_{t−1}
+// are stationary (the constant specific force and bias drop out; a slow drift becomes a
+// near-constant, which only the left-out ω = 0 sees), with autocovariance
+//   γ(0) = 2σ_w² + 2B²(1 − φ) + K²Δt,   γ(1) = −σ_w² − B²(1 − φ)²,
+//   γ(h) = −B² φ^{h−1} (1 − φ)²  (h ≥ 2),
+// and spectral density, ω ∈ (0, π),
+//   S(ω) = 2(1 − cos ω) [σ_w² + B²(1 − φ²)/(1 + φ² − 2φ cos ω)] + K² Δt.
+// The periodogram of m differences, I(ω_k) = |Σ_t x_t e^{−iω_k t}|² / m at ω_k = 2πk/m, has the
+// expectation S̄(ω_k) = Σ_{|h|<m} (1 − |h|/m) γ(h) e^{−iω_k h} (S convolved with the Fejér
+// kernel), which is used in place of S: the white part's leakage, 2σ_w² cos ω / m, is several
+// per cent of the Gauss–Markov plateau at low frequency and would bias B (S̄ → S as m → ∞).
+// In closed form, with a = φ e^{−iω}, G(a) = Σ_{h<m} (1 − h/m) a^h = [m(1 − a) − a(1 − φ^m)] /
+// (m (1 − a)²):
+//   S̄(ω) = σ_w² [2 − 2(1 − 1/m) cos ω] + 2B² [(1 − φ) − (1 − φ)²/φ · Re(G − 1)] + K² Δt.
+//
+// Whittle log-likelihood over the Fourier frequencies 0 < ω_k < π (ω = 0 carries the drift, the
+// Nyquist bin of an even m is left out too):
+//   ℓ(θ) = −Σ_k [log S̄_k + I_k / S̄_k],
+// in θ = (log σ_w², log B², log τ_c, log K²) (the terms present). I_k/S̄_k is asymptotically
+// Exp(1) and independent across k, so the score is Σ_k (I_k/S̄_k − 1) ∇log S̄_k and the Fisher
+// information F = Σ_k ∇log S̄_k ∇log S̄_kᵀ (factor 1: the half-range sum over 0 < ω_k < π is the
+// whole Gaussian likelihood; each complex bin carries two real degrees of freedom). This is the
+// asymptotic Cramér–Rao bound of the Gaussian likelihood of the differences (Whittle 1953); F⁻¹
+// at the truth is the bound the study compares with, at the estimate the reported covariance,
+// taken to B = √B² and K = √K² by the delta method (dB/dlog B² = B/2).
+//
+// Fit: Fisher scoring with step halving from a start (the Allan reading or the periodogram),
+// then likelihood-ratio tests at the 0.1 % level drop a term the data do not show (B: 2 log LR
+// against χ²₂ (13.8), its τ_c unidentified under the null, so approximate; K: χ²₁ (10.8)), as
+// does a τ_c outside what the rest resolves ([2 Δt, T/10], T the rest's length).
+#include <Eigen/Dense>
+#include <cstddef>
+#include <string>
+#include <vector>
+
+namespace accelbench::calib {
+
+/// One axis's noise processes of the rest, per-sample and SI.
+struct RestNoiseParams {
+  double white_var_mps2sq = 0.0;  ///< σ_w² = N² f_s
+  double gm_var_mps2sq = 0.0;     ///< B²
+  double gm_tau_s = 1.0;          ///< τ_c
+  double rw_var_mps3sq_per_hz = 0.0;  ///< K², (m/s³/√Hz)²
+};
+
+/// Which coloured terms the model holds (white noise always).
+struct RestTerms {
+  bool gauss_markov = true;
+  bool random_walk = true;
+  int size() const { return 1 + (gauss_markov ? 2 : 0) + (random_walk ? 1 : 0); }
+};
+
+/// The periodogram of the first differences of one axis of the rest at 0 < ω_k < π.
+struct RestSpectrum {
+  double dt_s = 0.0;            ///< sample interval
+  std::size_t m = 0;            ///< differences used (a length of prime factors ≤ 7)
+  std::vector<double> periodogram;  ///< I(ω_k), k = 1 .. whittle_bins(m)
+};
+
+/// The largest length ≤ n whose prime factors are 2, 3, 5, 7 (a fast FFT), 0 for n = 0.
+std::size_t smooth_length(std::size_t n);
+/// Differences of a rest of n samples that the spectrum uses: smooth_length(n − 1).
+std::size_t whittle_length(std::size_t rest_samples);
+/// Bins 0 < ω_k < π of m differences: ⌊(m − 1)/2⌋.
+std::size_t whittle_bins(std::size_t m);
+
+/// The periodogram of the first differences of the first whittle_length(n) + 1 samples y.
+/// Throws Error for fewer than 8 samples or Δt ≤ 0.
+RestSpectrum rest_spectrum(const double* y, std::size_t n, double dt_s);
+
+/// S̄(ω_k) (the expected periodogram above) at bin k of m differences.
+double expected_periodogram(const RestNoiseParams& p, std::size_t k, std::size_t m, double dt_s);
+
+/// Fisher information F over the log parameters of the terms present, in the order
+/// (log σ_w², [log B², log τ_c], [log K²]).
+Eigen::MatrixXd whittle_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
+                                    double dt_s);
+
+/// Covariance of (B if present, K if present) from an information over the log parameters,
+/// by the delta method. Empty when neither is present.
+Eigen::MatrixXd rest_bk_covariance(const RestNoiseParams& p, const RestTerms& terms,
+                                   const Eigen::MatrixXd& information);
+
+/// The bound (or the reported covariance at an estimate): rest_bk_covariance at p of
+/// whittle_information(p, …). One function for the estimator and the study's truth.
+Eigen::MatrixXd rest_bk_bound(const RestNoiseParams& p, const RestTerms& terms, std::size_t m, double dt_s);
+
+struct WhittleFit {
+  RestNoiseParams params;
+  RestTerms terms;
+  double loglik = 0.0;  ///< ℓ at params
+  int iterations = 0;
+  bool converged = false;
+};
+
+/// Fisher scoring from start, the terms given.
+WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const RestNoiseParams& start);
+
+/// A start from the periodogram alone: σ_w² from the upper half band, K² from the lowest bins,
+/// B² and τ_c from the given guesses (Allan) or a small value when none.
+RestNoiseParams whittle_start(const RestSpectrum& s, const double* gm_sd_mps2, const double* gm_tau_s,
+                              const double* rw_mps3_rthz);
+
+/// The model the data show and its fit, with why a term was dropped.
+struct RestNoiseEstimate {
+  WhittleFit fit;
+  double lr_gauss_markov = 0.0;  ///< 2 log LR of the term (0: not fitted)
+  double lr_random_walk = 0.0;
+  std::string why_no_gauss_markov;  ///< empty when present
+  std::string why_no_random_walk;
+  Eigen::MatrixXd covariance;  ///< of (B, K) present, rest_bk_bound at the estimate
+};
+
+inline constexpr double kWhittleLrGaussMarkov = 13.816;  ///< χ²₂ at 1 − 0.001
+inline constexpr double kWhittleLrRandomWalk = 10.828;   ///< χ²₁ at 1 − 0.001
+
+RestNoiseEstimate rest_noise_estimate(const RestSpectrum& s, const RestNoiseParams& start);
+
+}  // namespace accelbench::calib
