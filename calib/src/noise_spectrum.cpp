@@ -51,10 +51,10 @@ struct Trig {
 };
 
 Bin eval_bin(const RestNoiseParams& p, const RestTerms& t, const GmConst& g, double c, double s, double omc,
-             std::size_t m, double dt_s) {
+             std::size_t m, double dt_s, bool levels) {
   const double md = static_cast<double>(m);
   Bin b;
-  b.d[0] = p.white_var_mps2sq * (2.0 - 2.0 * (1.0 - 1.0 / md) * c);
+  b.d[0] = levels ? p.white_var_mps2sq : p.white_var_mps2sq * (2.0 - 2.0 * (1.0 - 1.0 / md) * c);
   b.S = b.d[0];
   if (t.gauss_markov) {
     const double phi = g.phi, omp = g.one_minus_phi;
@@ -67,16 +67,19 @@ Bin eval_bin(const RestNoiseParams& p, const RestTerms& t, const GmConst& g, dou
     const double re_gm1 = G.real() - 1.0;
     const double B2 = p.gm_var_mps2sq;
     const double coef = omp * omp / phi;
-    const double Sg = 2.0 * B2 * (omp - coef * re_gm1);
     const cd dP = -md - 1.0 + (md + 1.0) * g.phi_m;
     const cd dG = (dP + 2.0 * P * inv) * inv2 / md;
     const cd z(c, -s);
-    const double dSg_dphi = 2.0 * B2 * (-1.0 + (omp * (1.0 + phi) / (phi * phi)) * re_gm1 - coef * (dG * z).real());
+    // Levels: γ(h) = B² φ^|h|, S̄ = B² (2 Re G − 1); differences as in the header.
+    const double Sg = levels ? B2 * (2.0 * G.real() - 1.0) : 2.0 * B2 * (omp - coef * re_gm1);
+    const double dSg_dphi =
+        levels ? 2.0 * B2 * (dG * z).real()
+               : 2.0 * B2 * (-1.0 + (omp * (1.0 + phi) / (phi * phi)) * re_gm1 - coef * (dG * z).real());
     b.S += Sg;
     b.d[1] = Sg;
     b.d[2] = dSg_dphi * g.dphi_dlogtau;
   }
-  if (t.random_walk) {
+  if (t.random_walk && !levels) {
     b.d[3] = p.rw_var_mps3sq_per_hz * dt_s;
     b.S += b.d[3];
   }
@@ -106,10 +109,18 @@ RestNoiseParams from_theta(const Eigen::VectorXd& th, const RestTerms& t, const 
   for (std::size_t j = 0; j < idx.size(); ++j) {
     const double v = std::exp(th[static_cast<Eigen::Index>(j)]);
     switch (idx[j]) {
-      case 0: p.white_var_mps2sq = v; break;
-      case 1: p.gm_var_mps2sq = v; break;
-      case 2: p.gm_tau_s = v; break;
-      default: p.rw_var_mps3sq_per_hz = v; break;
+      case 0:
+        p.white_var_mps2sq = v;
+        break;
+      case 1:
+        p.gm_var_mps2sq = v;
+        break;
+      case 2:
+        p.gm_tau_s = v;
+        break;
+      default:
+        p.rw_var_mps3sq_per_hz = v;
+        break;
     }
   }
   if (!t.gauss_markov) p.gm_var_mps2sq = 0.0;
@@ -127,7 +138,7 @@ struct Pass {
 };
 
 Pass pass(const RestNoiseParams& p, const RestTerms& t, std::size_t m, double dt_s, const double* I,
-          const Trig& trig) {
+          const Trig& trig, bool levels) {
   const auto idx = present(t);
   const auto n = static_cast<Eigen::Index>(idx.size());
   Pass out;
@@ -137,7 +148,7 @@ Pass pass(const RestNoiseParams& p, const RestTerms& t, std::size_t m, double dt
   const std::size_t bins = whittle_bins(m);
   Eigen::Matrix<double, 4, 1> v;
   for (std::size_t k = 1; k <= bins; ++k) {
-    const Bin b = eval_bin(p, t, g, trig.c[k - 1], trig.s[k - 1], trig.omc[k - 1], m, dt_s);
+    const Bin b = eval_bin(p, t, g, trig.c[k - 1], trig.s[k - 1], trig.omc[k - 1], m, dt_s, levels);
     out.gm_share = std::max(out.gm_share, b.d[1] / b.S);
     out.rw_share = std::max(out.rw_share, b.d[3] / b.S);
     for (Eigen::Index j = 0; j < n; ++j) v[j] = b.d[idx[static_cast<std::size_t>(j)]] / b.S;
@@ -171,33 +182,38 @@ std::size_t whittle_length(std::size_t rest_samples) {
 std::size_t whittle_bins(std::size_t m) { return m < 1 ? 0 : (m - 1) / 2; }
 
 RestSpectrum rest_spectrum(const double* y, std::size_t n, double dt_s) {
-  if (n < 8) throw Error("noise: the rest has " + std::to_string(n) + " samples; its spectrum needs at least 8");
+  if (n < 8)
+    throw Error("noise: the rest has " + std::to_string(n) + " samples; its spectrum needs at least 8");
   if (!(dt_s > 0.0) || !std::isfinite(dt_s))
     throw Error("noise: the rest's sample interval " + detail::fmt(dt_s) + " s: expected > 0");
   RestSpectrum s;
   s.dt_s = dt_s;
   s.m = whittle_length(n);
   std::vector<cd> x(s.m), X;
-  for (std::size_t t = 0; t < s.m; ++t) x[t] = cd(y[t + 1] - y[t], 0.0);
   Eigen::FFT<double> fft;
-  fft.fwd(X, x);
   const std::size_t bins = whittle_bins(s.m);
-  s.periodogram.resize(bins);
-  for (std::size_t k = 1; k <= bins; ++k) s.periodogram[k - 1] = std::norm(X[k]) / static_cast<double>(s.m);
+  for (const bool levels : {false, true}) {
+    for (std::size_t t = 0; t < s.m; ++t) x[t] = cd(levels ? y[t] - y[0] : y[t + 1] - y[t], 0.0);
+    fft.fwd(X, x);
+    auto& I = levels ? s.level_periodogram : s.periodogram;
+    I.resize(bins);
+    for (std::size_t k = 1; k <= bins; ++k) I[k - 1] = std::norm(X[k]) / static_cast<double>(s.m);
+  }
   return s;
 }
 
-double expected_periodogram(const RestNoiseParams& p, std::size_t k, std::size_t m, double dt_s) {
+double expected_periodogram(const RestNoiseParams& p, std::size_t k, std::size_t m, double dt_s,
+                            bool levels) {
   const RestTerms t{p.gm_var_mps2sq > 0.0, p.rw_var_mps3sq_per_hz > 0.0};
   const double w = 2.0 * kPi * static_cast<double>(k) / static_cast<double>(m), h = std::sin(0.5 * w);
-  return eval_bin(p, t, t.gauss_markov ? gm_const(p, m, dt_s) : GmConst{}, std::cos(w), std::sin(w), 2.0 * h * h,
-                  m, dt_s)
+  return eval_bin(p, t, t.gauss_markov ? gm_const(p, m, dt_s) : GmConst{}, std::cos(w), std::sin(w),
+                  2.0 * h * h, m, dt_s, levels)
       .S;
 }
 
 Eigen::MatrixXd whittle_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
-                                    double dt_s) {
-  return pass(p, terms, m, dt_s, nullptr, Trig(m)).info;
+                                    double dt_s, bool levels) {
+  return pass(p, terms, m, dt_s, nullptr, Trig(m), levels).info;
 }
 
 Eigen::MatrixXd rest_bk_covariance(const RestNoiseParams& p, const RestTerms& terms,
@@ -212,32 +228,47 @@ Eigen::MatrixXd rest_bk_covariance(const RestNoiseParams& p, const RestTerms& te
   std::vector<Eigen::Index> row;
   std::vector<double> jac;
   if (terms.gauss_markov) row.push_back(1), jac.push_back(0.5 * std::sqrt(p.gm_var_mps2sq));
-  if (terms.random_walk) row.push_back(terms.gauss_markov ? 3 : 1), jac.push_back(0.5 * std::sqrt(p.rw_var_mps3sq_per_hz));
+  if (terms.random_walk)
+    row.push_back(terms.gauss_markov ? 3 : 1), jac.push_back(0.5 * std::sqrt(p.rw_var_mps3sq_per_hz));
   for (int a = 0; a < q; ++a)
     for (int b = 0; b < q; ++b) out(a, b) = jac[a] * jac[b] * cov(row[a], row[b]);
   return out;
 }
 
 Eigen::MatrixXd rest_bk_bound(const RestNoiseParams& p, const RestTerms& terms, std::size_t m, double dt_s) {
-  return rest_bk_covariance(p, terms, whittle_information(p, terms, m, dt_s));
+  return rest_bk_covariance(p, terms, whittle_information(p, terms, m, dt_s, whittle_in_levels(terms)));
 }
 
-WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const RestNoiseParams& start) {
+WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const RestNoiseParams& start,
+                       bool levels) {
+  if (levels && terms.random_walk) throw Error("noise: a random walk has no spectrum in levels");
+  const double* I = levels ? s.level_periodogram.data() : s.periodogram.data();
   WhittleFit f;
   f.terms = terms;
   const double T_s = static_cast<double>(s.m) * s.dt_s;
-  const double log_tau_lo = std::log(0.05 * s.dt_s), log_tau_hi = std::log(1e4 * T_s);
+  const double log_tau_lo = std::log(kWhittleTauMinSamples * s.dt_s),
+               log_tau_hi = std::log(T_s / kWhittleTauMaxFraction);
   const int tau_row = terms.gauss_markov ? 2 : -1;
   Eigen::VectorXd th = to_theta(start, terms);
   if (tau_row >= 0) th[tau_row] = std::clamp(th[tau_row], log_tau_lo, log_tau_hi);
   RestNoiseParams p = from_theta(th, terms, start);
   const Trig trig(s.m);
-  Pass cur = pass(p, terms, s.m, s.dt_s, s.periodogram.data(), trig);
+  Pass cur = pass(p, terms, s.m, s.dt_s, I, trig, levels);
   for (f.iterations = 0; f.iterations < 60; ++f.iterations) {
     // A small ridge: with a term near zero (or τ_c near either end) F is near singular.
     Eigen::MatrixXd F = cur.info;
     F.diagonal().array() += 1e-9 * cur.info.diagonal().maxCoeff();
     Eigen::VectorXd step = F.ldlt().solve(cur.score);
+    if (tau_row >= 0 && ((th[tau_row] <= log_tau_lo && step[tau_row] < 0) ||
+                         (th[tau_row] >= log_tau_hi && step[tau_row] > 0))) {
+      // τ_c held at its end: a step in the other parameters alone (the constrained maximum).
+      F.row(tau_row).setZero();
+      F.col(tau_row).setZero();
+      F(tau_row, tau_row) = 1.0;
+      Eigen::VectorXd g = cur.score;
+      g[tau_row] = 0.0;
+      step = F.ldlt().solve(g);
+    }
     if (!step.allFinite()) break;
     const double big = step.cwiseAbs().maxCoeff();
     if (big > 2.0) step *= 2.0 / big;
@@ -246,7 +277,7 @@ WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const Rest
       Eigen::VectorXd tn = th + step;
       if (tau_row >= 0) tn[tau_row] = std::clamp(tn[tau_row], log_tau_lo, log_tau_hi);
       const RestNoiseParams pn = from_theta(tn, terms, p);
-      Pass nxt = pass(pn, terms, s.m, s.dt_s, s.periodogram.data(), trig);
+      Pass nxt = pass(pn, terms, s.m, s.dt_s, I, trig, levels);
       if (std::isfinite(nxt.loglik) && nxt.loglik >= cur.loglik - 1e-12 * std::abs(cur.loglik)) {
         const double moved = (tn - th).cwiseAbs().maxCoeff(), gain = nxt.loglik - cur.loglik;
         th = tn, p = pn, cur = std::move(nxt), accepted = true;
@@ -273,7 +304,9 @@ RestNoiseParams whittle_start(const RestSpectrum& s, const double* gm_sd_mps2, c
   RestNoiseParams p;
   const std::size_t bins = s.periodogram.size();
   const double md = static_cast<double>(s.m);
-  const auto omc2 = [&](std::size_t k) { return 2.0 - 2.0 * std::cos(2.0 * kPi * static_cast<double>(k) / md); };
+  const auto omc2 = [&](std::size_t k) {
+    return 2.0 - 2.0 * std::cos(2.0 * kPi * static_cast<double>(k) / md);
+  };
   double num = 0.0, den = 0.0;
   for (std::size_t k = bins / 2 + 1; k <= bins; ++k) num += s.periodogram[k - 1], den += omc2(k);
   p.white_var_mps2sq = den > 0.0 && num > 0.0 ? num / den : 1e-12;
@@ -299,32 +332,59 @@ RestNoiseParams whittle_start(const RestSpectrum& s, const double* gm_sd_mps2, c
 RestNoiseEstimate rest_noise_estimate(const RestSpectrum& s, const RestNoiseParams& start) {
   RestNoiseEstimate e;
   const double T_s = static_cast<double>(s.m) * s.dt_s;
+  const double lo = kWhittleTauMinSamples * s.dt_s, hi = T_s / kWhittleTauMaxFraction;
+  // On the differences (the only form with a random walk): the full model and each term alone.
   const WhittleFit full = whittle_fit(s, {true, true}, start);
-  const WhittleFit no_gm = whittle_fit(s, {false, true}, full.params);
-  e.lr_gauss_markov = 2.0 * (full.loglik - no_gm.loglik);
-  bool gm = e.lr_gauss_markov > kWhittleLrGaussMarkov;
-  if (!gm) {
-    e.why_no_gauss_markov = "a Gauss-Markov term does not raise the likelihood significantly (2 log LR " +
-                            detail::fmt(e.lr_gauss_markov) + " <= " + detail::fmt(kWhittleLrGaussMarkov) +
-                            ", 0.1 % level)";
-  } else if (full.params.gm_tau_s < 2.0 * s.dt_s || full.params.gm_tau_s > T_s / 10.0) {
-    gm = false;
-    e.why_no_gauss_markov = "its correlation time (" + detail::fmt(full.params.gm_tau_s) +
-                            " s) is outside what the " + detail::fmt(T_s) + " s rest resolves (2 samples to T/10)";
-  }
-  if (gm) {
-    const WhittleFit no_rw = whittle_fit(s, {true, false}, full.params);
-    e.lr_random_walk = 2.0 * (full.loglik - no_rw.loglik);
-    e.fit = e.lr_random_walk > kWhittleLrRandomWalk ? full : no_rw;
+  const WhittleFit gm_only = whittle_fit(s, {true, false}, full.params);
+  const WhittleFit rw_only = whittle_fit(s, {false, true}, full.params);
+  const double lr_gm_beyond = 2.0 * (full.loglik - rw_only.loglik),
+               lr_rw_beyond = 2.0 * (full.loglik - gm_only.loglik);
+  const bool need_gm = lr_gm_beyond > kWhittleLrGaussMarkov, need_rw = lr_rw_beyond > kWhittleLrRandomWalk;
+  // Neither needed beside the other: the one that explains the record better alone (a
+  // Gauss–Markov term of long τ_c and a walk look alike but at the lowest bins; one parameter
+  // more for the Gauss–Markov term: Akaike's penalty).
+  const bool pick_gm = need_gm || (!need_rw && gm_only.loglik - 3.0 > rw_only.loglik - 2.0);
+  if (need_gm && need_rw) {
+    e.fit = full;
+    e.lr_gauss_markov = lr_gm_beyond;
+    e.lr_random_walk = lr_rw_beyond;
+  } else if (pick_gm) {
+    // Without a random walk the record is stationary in levels: fit and test there.
+    const WhittleFit with_gm = whittle_fit(s, {true, false}, gm_only.params, true);
+    const WhittleFit white = whittle_fit(s, {false, false}, with_gm.params, true);
+    e.lr_gauss_markov = 2.0 * (with_gm.loglik - white.loglik);
+    e.lr_random_walk = lr_rw_beyond;
+    e.fit = e.lr_gauss_markov > kWhittleLrGaussMarkov ? with_gm : white;
   } else {
-    const WhittleFit white = whittle_fit(s, {false, false}, no_gm.params);
-    e.lr_random_walk = 2.0 * (no_gm.loglik - white.loglik);
-    e.fit = e.lr_random_walk > kWhittleLrRandomWalk ? no_gm : white;
+    const WhittleFit white = whittle_fit(s, {false, false}, rw_only.params);
+    e.lr_random_walk = 2.0 * (rw_only.loglik - white.loglik);
+    e.lr_gauss_markov = lr_gm_beyond;
+    e.fit = e.lr_random_walk > kWhittleLrRandomWalk ? rw_only : white;
+  }
+  const auto not_significant = [](double lr, double level) {
+    return "it does not raise the likelihood significantly (2 log LR " + detail::fmt(lr) +
+           " <= " + detail::fmt(level) + ", 0.1 % level)";
+  };
+  if (e.fit.terms.gauss_markov) {
+    const double tau = e.fit.params.gm_tau_s;
+    if (tau <= lo * (1 + 1e-6) || tau >= hi * (1 - 1e-6)) {
+      e.why_no_gauss_markov = "its correlation time reaches the end of what the " + detail::fmt(T_s) +
+                              " s rest resolves (2 samples to T/30)";
+      if (!e.fit.terms.random_walk && tau >= hi * (1 - 1e-6)) {
+        // A Gauss–Markov term at the longest τ_c without a walk is the walk seen through it.
+        const WhittleFit white = whittle_fit(s, {false, false}, rw_only.params);
+        e.lr_random_walk = 2.0 * (rw_only.loglik - white.loglik);
+        e.fit = e.lr_random_walk > kWhittleLrRandomWalk ? rw_only : white;
+      } else {
+        const RestTerms t{false, e.fit.terms.random_walk};
+        e.fit = whittle_fit(s, t, e.fit.params, whittle_in_levels(t));
+      }
+    }
+  } else {
+    e.why_no_gauss_markov = not_significant(e.lr_gauss_markov, kWhittleLrGaussMarkov);
   }
   if (!e.fit.terms.random_walk)
-    e.why_no_random_walk = "a random walk does not raise the likelihood significantly (2 log LR " +
-                           detail::fmt(e.lr_random_walk) + " <= " + detail::fmt(kWhittleLrRandomWalk) +
-                           ", 0.1 % level)";
+    e.why_no_random_walk = not_significant(e.lr_random_walk, kWhittleLrRandomWalk);
   e.covariance = rest_bk_bound(e.fit.params, e.fit.terms, s.m, s.dt_s);
   return e;
 }

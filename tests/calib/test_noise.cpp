@@ -130,7 +130,7 @@ TEST(NoiseMethod, RandomWalkFromALongInitialRest) {
   ASSERT_TRUE(st.rest_allan.has_value());
   const Estimate e = noise_estimate(st);
   const int k = e.index("K_x");
-  ASSERT_GE(k, 0);
+  ASSERT_GE(k, 0) << e.observability.reason;
   EXPECT_NEAR(e.values[k] / K, 1.0, 0.3);  // one record: the Allan reading's spread is ~10-20 %
   EXPECT_GT(e.covariance(k, k), 0.0);
   EXPECT_EQ(e.index("K_y"), -1);  // no walk on y: its slope region is not there

@@ -27,7 +27,8 @@ double direct_sum(const RestNoiseParams& p, std::size_t k, std::size_t m, double
   const double w = 2 * kPi * static_cast<double>(k) / static_cast<double>(m);
   double S = gamma(0);
   for (std::size_t h = 1; h < m; ++h)
-    S += 2 * (1 - static_cast<double>(h) / static_cast<double>(m)) * gamma(h) * std::cos(w * static_cast<double>(h));
+    S += 2 * (1 - static_cast<double>(h) / static_cast<double>(m)) * gamma(h) *
+         std::cos(w * static_cast<double>(h));
   return S;
 }
 
@@ -67,12 +68,26 @@ TEST(NoiseSpectrum, ExpectedPeriodogramIsTheDirectSumForEachProcess) {
           << "k " << k << " B2 " << p.gm_var_mps2sq << " tau " << p.gm_tau_s;
     }
   }
+  // Levels (no walk): γ(0) = σ_w² + B², γ(h) = B² φ^|h|.
+  for (const RestNoiseParams& p :
+       {params(2.5e-5, 0, 1, 0), params(0, 4e-6, 0.3, 0), params(2.5e-5, 4e-6, 5.0, 0)}) {
+    const double phi = std::exp(-dt / p.gm_tau_s);
+    for (std::size_t k = 1; k <= whittle_bins(m); ++k) {
+      const double w = 2 * kPi * static_cast<double>(k) / static_cast<double>(m);
+      double want = p.white_var_mps2sq + p.gm_var_mps2sq;
+      for (std::size_t h = 1; h < m; ++h)
+        want += 2 * (1 - static_cast<double>(h) / static_cast<double>(m)) * p.gm_var_mps2sq *
+                std::pow(phi, static_cast<double>(h)) * std::cos(w * static_cast<double>(h));
+      EXPECT_NEAR(expected_periodogram(p, k, m, dt, true), want, 1e-9 * std::abs(want)) << "levels k " << k;
+    }
+  }
   // For long records S̄ → S(ω) of the header (mid band, leakage O(1/m)).
   const std::size_t big = 100000, k = 2000;
   const RestNoiseParams p = params(2.5e-5, 4e-6, 0.5, 1e-6);
   const double w = 2 * kPi * static_cast<double>(k) / static_cast<double>(big), phi = std::exp(-dt / 0.5);
-  const double S = 2 * (1 - std::cos(w)) * (2.5e-5 + 4e-6 * (1 - phi * phi) / (1 + phi * phi - 2 * phi * std::cos(w))) +
-                   1e-6 * dt;
+  const double S =
+      2 * (1 - std::cos(w)) * (2.5e-5 + 4e-6 * (1 - phi * phi) / (1 + phi * phi - 2 * phi * std::cos(w))) +
+      1e-6 * dt;
   EXPECT_NEAR(expected_periodogram(p, k, big, dt) / S, 1.0, 1e-3);
 }
 
@@ -81,21 +96,27 @@ TEST(NoiseSpectrum, ExpectedPeriodogramIsTheDirectSumForEachProcess) {
 TEST(NoiseSpectrum, MeanPeriodogramOfSimulatedNoiseIsTheModel) {
   const double dt = 0.01;
   const int R = 2000;
-  for (const RestNoiseParams& p : {params(2.5e-5, 0, 1, 0), params(1e-12, 4e-6, 0.2, 0), params(1e-12, 0, 1, 1e-4),
-                                   params(2.5e-5, 4e-6, 0.2, 1e-4)}) {
-    std::vector<double> mean;
+  for (const RestNoiseParams& p : {params(2.5e-5, 0, 1, 0), params(1e-12, 4e-6, 0.2, 0),
+                                   params(1e-12, 0, 1, 1e-4), params(2.5e-5, 4e-6, 0.2, 1e-4)}) {
+    std::vector<double> mean, mean_levels;
     std::size_t m = 0;
     for (int r = 0; r < R; ++r) {
       const auto y = simulate(static_cast<std::uint64_t>(r), 65, dt, p);
       const RestSpectrum s = rest_spectrum(y.data(), y.size(), dt);
       m = s.m;
-      if (mean.empty()) mean.assign(s.periodogram.size(), 0.0);
-      for (std::size_t k = 0; k < mean.size(); ++k) mean[k] += s.periodogram[k] / R;
+      if (mean.empty()) mean.assign(s.periodogram.size(), 0.0), mean_levels = mean;
+      for (std::size_t k = 0; k < mean.size(); ++k)
+        mean[k] += s.periodogram[k] / R, mean_levels[k] += s.level_periodogram[k] / R;
     }
     ASSERT_EQ(m, 64u);
-    for (std::size_t k = 1; k <= mean.size(); ++k)
+    for (std::size_t k = 1; k <= mean.size(); ++k) {
       EXPECT_NEAR(mean[k - 1] / expected_periodogram(p, k, m, dt), 1.0, 4.5 / std::sqrt(R))
           << "k " << k << " B2 " << p.gm_var_mps2sq << " K2 " << p.rw_var_mps3sq_per_hz;
+      if (p.rw_var_mps3sq_per_hz == 0) {  // levels: stationary without the walk
+        EXPECT_NEAR(mean_levels[k - 1] / expected_periodogram(p, k, m, dt, true), 1.0, 4.5 / std::sqrt(R))
+            << "levels k " << k << " B2 " << p.gm_var_mps2sq;
+      }
+    }
   }
 }
 
@@ -112,23 +133,32 @@ TEST(NoiseSpectrum, FisherInformationIsTheHessianOfTheExpectedLikelihood) {
     return params(std::exp(th[0]), std::exp(th[1]), std::exp(th[2]), std::exp(th[3]));
   };
   const Eigen::Vector4d th0(std::log(2.5e-5), std::log(4e-6), std::log(0.5), std::log(1e-6));
-  const auto L = [&](const Eigen::Vector4d& th) {
-    const RestNoiseParams p = at(th);
-    double l = 0;
-    for (std::size_t k = 1; k <= whittle_bins(m); ++k) {
-      const double S = expected_periodogram(p, k, m, dt);
-      l -= std::log(S) + expected_periodogram(p0, k, m, dt) / S;
-    }
-    return l;
-  };
-  const double h = 1e-3;
-  for (int a = 0; a < 4; ++a)
-    for (int b = 0; b < 4; ++b) {
-      Eigen::Vector4d ea = Eigen::Vector4d::Zero(), eb = Eigen::Vector4d::Zero();
-      ea[a] = h, eb[b] = h;
-      const double H = (L(th0 + ea + eb) - L(th0 + ea - eb) - L(th0 - ea + eb) + L(th0 - ea - eb)) / (4 * h * h);
-      EXPECT_NEAR(-H, F(a, b), 1e-4 * std::sqrt(F(a, a) * F(b, b))) << a << "," << b;
-    }
+  const Eigen::MatrixXd FL = whittle_information(params(2.5e-5, 4e-6, 0.5, 0), {true, false}, m, dt, true);
+  ASSERT_EQ(FL.rows(), 3);
+  for (const bool levels : {false, true}) {
+    const int np = levels ? 3 : 4;
+    const auto L = [&](const Eigen::Vector4d& th) {
+      RestNoiseParams p = at(th), q = p0;
+      if (levels) p.rw_var_mps3sq_per_hz = 0, q.rw_var_mps3sq_per_hz = 0;
+      double l = 0;
+      for (std::size_t k = 1; k <= whittle_bins(m); ++k) {
+        const double S = expected_periodogram(p, k, m, dt, levels);
+        l -= std::log(S) + expected_periodogram(q, k, m, dt, levels) / S;
+      }
+      return l;
+    };
+    const Eigen::MatrixXd& Fx = levels ? FL : F;
+    const double h = 1e-3;
+    for (int a = 0; a < np; ++a)
+      for (int b = 0; b < np; ++b) {
+        Eigen::Vector4d ea = Eigen::Vector4d::Zero(), eb = Eigen::Vector4d::Zero();
+        ea[a] = h, eb[b] = h;
+        const double H =
+            (L(th0 + ea + eb) - L(th0 + ea - eb) - L(th0 - ea + eb) + L(th0 - ea - eb)) / (4 * h * h);
+        EXPECT_NEAR(-H, Fx(a, b), 1e-4 * std::sqrt(Fx(a, a) * Fx(b, b)))
+            << a << "," << b << " levels " << levels;
+      }
+  }
 }
 
 // One long record at the recoverability rows' settings (600 s, 100 Hz, N 50 µg/√Hz; B 200 µg,

@@ -96,12 +96,12 @@ void expect_rest_term_on_target(const std::vector<std::string>& sets, const std:
 TEST(NoiseAccuracySlow, BiasInstabilityFromTheRestMeetsTheBound) {
   expect_rest_term_on_target(
       {"sensor.noise.bias_instability_ug=[200,200,200]", "sensor.noise.bias_instability_tau_s=[5,5,5]"}, "B_",
-      200e-6 * 9.80665, "K_", 1000);
+      200e-6 * 9.80665, "K_", 200);
 }
 
 TEST(NoiseAccuracySlow, RandomWalkFromTheRestMeetsTheBound) {
   expect_rest_term_on_target({"sensor.noise.random_walk_ug_per_s_rthz=[100,100,100]"}, "K_", 100e-6 * 9.80665,
-                             "B_", 1000);
+                             "B_", 200);
 }
 
 TEST(NoiseStudy, TruthAndBoundAtFewTrials) {

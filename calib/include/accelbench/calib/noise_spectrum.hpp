@@ -30,10 +30,26 @@
 // at the truth is the bound the study compares with, at the estimate the reported covariance,
 // taken to B = √B² and K = √K² by the delta method (dB/dlog B² = B/2).
 //
+// Levels. The differences' periodogram carries in every bin the same boundary term
+// e^{−iω_k}(y_m − y_0) (the periodic extension's jump); its white and Gauss–Markov parts,
+// 2σ_w²/m and 2B²/m a bin, are correlated across all bins, which S̄ cannot express: at a 600 s
+// rest they are some per cent of the Gauss–Markov plateau below its corner, where τ_c is read,
+// and B̂ then scatters well beyond the bound. Without a random walk the record is stationary in
+// levels, y_t − y_0, and its periodogram has no such term: there
+//   S̄(ω) = σ_w² + B² (2 Re G(a) − 1),   (γ(h) = B² φ^|h|; the constant drops out at ω_k ≠ 0),
+// and a model without K is fitted, and its information taken, in levels (whittle_in_levels).
+// With a random walk the differences remain (its increments are white, no boundary term; the
+// white part's 2σ_w²/m stays, a few per cent of K²Δt at 600 s: see docs/calibration.md).
+//
 // Fit: Fisher scoring with step halving from a start (the Allan reading or the periodogram),
-// then likelihood-ratio tests at the 0.1 % level drop a term the data do not show (B: 2 log LR
-// against χ²₂ (13.8), its τ_c unidentified under the null, so approximate; K: χ²₁ (10.8)), as
-// does a τ_c outside what the rest resolves ([2 Δt, T/10], T the rest's length).
+// then likelihood-ratio tests at the 0.1 % level drop a term the data do not show. On the
+// differences the full model is set against each term alone: B is needed beside K when 2 log LR
+// exceeds χ²₂'s point (13.8; approximate, τ_c being unidentified under the null), K beside B when
+// it exceeds χ²₁'s (10.8). When neither is needed beside the other (a Gauss–Markov term of long
+// τ_c and a walk differ only in the lowest bins), the one that explains the record better alone
+// (Akaike) is kept and tested against white noise alone: B in levels, K on the differences. τ_c
+// is held to what the rest resolves, [2 Δt, T/30] (T the rest's length); a fit at either end
+// drops B.
 #include <Eigen/Dense>
 #include <cstddef>
 #include <string>
@@ -43,9 +59,9 @@ namespace accelbench::calib {
 
 /// One axis's noise processes of the rest, per-sample and SI.
 struct RestNoiseParams {
-  double white_var_mps2sq = 0.0;  ///< σ_w² = N² f_s
-  double gm_var_mps2sq = 0.0;     ///< B²
-  double gm_tau_s = 1.0;          ///< τ_c
+  double white_var_mps2sq = 0.0;      ///< σ_w² = N² f_s
+  double gm_var_mps2sq = 0.0;         ///< B²
+  double gm_tau_s = 1.0;              ///< τ_c
   double rw_var_mps3sq_per_hz = 0.0;  ///< K², (m/s³/√Hz)²
 };
 
@@ -58,10 +74,14 @@ struct RestTerms {
 
 /// The periodogram of the first differences of one axis of the rest at 0 < ω_k < π.
 struct RestSpectrum {
-  double dt_s = 0.0;            ///< sample interval
-  std::size_t m = 0;            ///< differences used (a length of prime factors ≤ 7)
-  std::vector<double> periodogram;  ///< I(ω_k), k = 1 .. whittle_bins(m)
+  double dt_s = 0.0;                      ///< sample interval
+  std::size_t m = 0;                      ///< differences used (a length of prime factors ≤ 7)
+  std::vector<double> periodogram;        ///< I(ω_k) of the differences, k = 1 .. whittle_bins(m)
+  std::vector<double> level_periodogram;  ///< I(ω_k) of the levels y_t − y_0, t < m, same bins
 };
+
+/// A model without random walk is fitted in levels (stationary there, no boundary term).
+inline bool whittle_in_levels(const RestTerms& t) { return !t.random_walk; }
 
 /// The largest length ≤ n whose prime factors are 2, 3, 5, 7 (a fast FFT), 0 for n = 0.
 std::size_t smooth_length(std::size_t n);
@@ -75,12 +95,13 @@ std::size_t whittle_bins(std::size_t m);
 RestSpectrum rest_spectrum(const double* y, std::size_t n, double dt_s);
 
 /// S̄(ω_k) (the expected periodogram above) at bin k of m differences.
-double expected_periodogram(const RestNoiseParams& p, std::size_t k, std::size_t m, double dt_s);
+double expected_periodogram(const RestNoiseParams& p, std::size_t k, std::size_t m, double dt_s,
+                            bool levels = false);
 
 /// Fisher information F over the log parameters of the terms present, in the order
 /// (log σ_w², [log B², log τ_c], [log K²]).
 Eigen::MatrixXd whittle_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
-                                    double dt_s);
+                                    double dt_s, bool levels = false);
 
 /// Covariance of (B if present, K if present) from an information over the log parameters,
 /// by the delta method. Empty when neither is present.
@@ -88,7 +109,8 @@ Eigen::MatrixXd rest_bk_covariance(const RestNoiseParams& p, const RestTerms& te
                                    const Eigen::MatrixXd& information);
 
 /// The bound (or the reported covariance at an estimate): rest_bk_covariance at p of
-/// whittle_information(p, …). One function for the estimator and the study's truth.
+/// whittle_information(p, …) in levels where whittle_in_levels. One function for the estimator
+/// and the study's truth.
 Eigen::MatrixXd rest_bk_bound(const RestNoiseParams& p, const RestTerms& terms, std::size_t m, double dt_s);
 
 struct WhittleFit {
@@ -99,8 +121,9 @@ struct WhittleFit {
   bool converged = false;
 };
 
-/// Fisher scoring from start, the terms given.
-WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const RestNoiseParams& start);
+/// Fisher scoring from start, the terms given, on the differences or (no random walk) the levels.
+WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const RestNoiseParams& start,
+                       bool levels = false);
 
 /// A start from the periodogram alone: σ_w² from the upper half band, K² from the lowest bins,
 /// B² and τ_c from the given guesses (Allan) or a small value when none.
@@ -119,6 +142,8 @@ struct RestNoiseEstimate {
 
 inline constexpr double kWhittleLrGaussMarkov = 13.816;  ///< χ²₂ at 1 − 0.001
 inline constexpr double kWhittleLrRandomWalk = 10.828;   ///< χ²₁ at 1 − 0.001
+inline constexpr double kWhittleTauMinSamples = 2.0;     ///< τ_c ≥ 2 Δt
+inline constexpr double kWhittleTauMaxFraction = 30.0;   ///< τ_c ≤ T/30 (longer: a walk)
 
 RestNoiseEstimate rest_noise_estimate(const RestSpectrum& s, const RestNoiseParams& start);
 
