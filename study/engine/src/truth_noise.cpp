@@ -10,8 +10,8 @@
 // in every interval), through the delta method var(N̂_i) = var(s_i²) / (4 N_i² f_s²).
 // The anti-alias filter (correlated samples) is not modelled: the caveats say so.
 // B_i, K_i: truth from the sensor's Gauss–Markov σ and random-walk coefficient. Bound: the
-// inverse Whittle information of the initial rest's first differences at the true parameters
-// (σ_w² of the rest interval plus LSB²/12, B², τ_c, K²), for the rest's length and rate, over the
+// inverse Whittle information of the initial rest (first differences; levels without a walk) at the true
+// parameters (σ_w² of the rest interval plus LSB²/12, B², τ_c, K²), for the rest's length and rate, over the
 // terms the estimate reports for that axis (calib/noise_spectrum.hpp rest_bk_bound, the function
 // the estimator's covariance comes from): the asymptotic Cramér–Rao bound of the Gaussian
 // likelihood, σ_w² and τ_c as nuisance parameters. A reported term whose truth is 0 has none.
