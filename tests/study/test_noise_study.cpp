@@ -90,7 +90,9 @@ void expect_rest_term_on_target(const std::vector<std::string>& sets, const std:
     EXPECT_LE(cov, 0.97 + 3 * se_cov) << p;
     // The absent term: its likelihood-ratio test at 0.1 % keeps it in few trials.
     const std::string q = absent + a;
-    if (m["parameters"].contains(q)) EXPECT_LT(m["parameters"][q]["n"].get<int>(), N / 50) << q;
+    if (m["parameters"].contains(q)) {
+      EXPECT_LT(m["parameters"][q]["n"].get<int>(), N / 50) << q;
+    }
   }
 }
 
