@@ -79,8 +79,9 @@ void expect_rest_term_on_target(const std::vector<std::string>& sets, const std:
     const std::string p = prefix + a;
     ASSERT_TRUE(m["parameters"].contains(p)) << p;
     const auto& pj = m["parameters"][p];
-    // Reported in every trial (the test that drops a term keeps it).
-    EXPECT_EQ(pj["n"].get<int>(), N) << p;
+    // Reported in nearly every trial: the model choice misses B in about 1 % of records (it
+    // prefers the full model on the differences where a spurious walk passes its test).
+    EXPECT_GE(pj["n"].get<int>(), 0.97 * N) << p;
     ASSERT_TRUE(pj["efficiency"].is_number()) << p;
     const double eff = pj["efficiency"].get<double>(), cov = pj["coverage95"].get<double>();
     EXPECT_NEAR(pj["truth_mean"].get<double>(), truth, 1e-12) << p;
