@@ -50,6 +50,7 @@ struct CalibrateOptions {
   bool exclude_flagged = false;
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  bool noise_orientation = false, noise_temperature = false;
   OutputFlags flags;
   bool no_plots = false;
 };
@@ -143,6 +144,8 @@ int run_calibrate(const CalibrateOptions& o) {
     cfg.theta0_c = *o.theta0_c;
   }
   if (o.thermal_quadratic) cfg.thermal_quadratic = true;
+  if (o.noise_orientation) cfg.noise_terms.orientation = true;
+  if (o.noise_temperature) cfg.noise_terms.temperature = true;
   // Default methods: the model ladder always (the richest orientation-free model the data
   // determine); with known poses also every known-pose method the data support.
   const auto default_methods = [&](bool poses_known) {
@@ -302,6 +305,12 @@ void register_calibrate(CLI::App& app, Runner& run) {
   sub->add_flag("--thermal-quadratic", o->thermal_quadratic,
                 "known_pose_thermal: fit the quadratic temperature terms too (dropped with a note when the "
                 "temperatures do not determine them)");
+  sub->add_flag("--noise-orientation", o->noise_orientation,
+                "noise: fit each axis's orientation coefficient Nu (per g of its input; N is then the "
+                "density at zero input); scenario key calibration.noise.orientation");
+  sub->add_flag("--noise-temperature", o->noise_temperature,
+                "noise: fit each axis's temperature coefficient Nt (per K about theta0, see --theta0-c; N "
+                "is then the density at theta0); scenario key calibration.noise.temperature");
   sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")
       ->expected(1)
       ->take_all();

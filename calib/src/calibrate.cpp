@@ -99,6 +99,7 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
     if (!in.noise_statistics)
       throw Error("noise: needs the readings of the static intervals (a time series), not a table of means");
     Estimate e = noise_estimate(*in.noise_statistics);
+    if (in.noise_terms.any()) add_noise_scaling(e, *in.noise_statistics, in, in.noise_terms);
     e.intervals = in.intervals;
     return e;
   }

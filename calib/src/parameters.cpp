@@ -9,6 +9,8 @@ bool starts(std::string_view s, std::string_view prefix) { return s.substr(0, pr
 std::string unit_of(std::string_view n) {
   // noise coefficients (noise.hpp): N_x white density, B_x bias instability, K_x random walk
   if (starts(n, "N_")) return "m/s^2/rtHz";
+  if (starts(n, "Nu_")) return "1/g";  // orientation coefficient of the white noise (noise_scaling.hpp)
+  if (starts(n, "Nt_")) return "1/K";  // its temperature coefficient
   if (starts(n, "B_")) return "m/s^2";
   if (starts(n, "K_")) return "m/s^3/rtHz";
   if (starts(n, "angle_") || starts(n, "alpha_") || starts(n, "delta")) return "rad";
@@ -28,7 +30,8 @@ std::string group_of(std::string_view n) {
   if (n.size() == 2 && n[0] == 'b') return "bias";
   if (starts(n, "gain")) return "gain";
   if (starts(n, "angle_")) return "angle";
-  if (starts(n, "N_") || starts(n, "B_") || starts(n, "K_")) return "noise";
+  if (starts(n, "N_") || starts(n, "B_") || starts(n, "K_") || starts(n, "Nu_") || starts(n, "Nt_"))
+    return "noise";
   if (starts(n, "lever_")) return "lever_arm";
   if (starts(n, "size_")) return "size_effect";
   return "other";

@@ -9,6 +9,7 @@
 // = 2σ⁴/D, the Cramér–Rao bound of σ² with the lines as nuisance, unbiased, when σ is the same
 // in every interval), through the delta method var(N̂_i) = var(s_i²) / (4 N_i² f_s²).
 // The anti-alias filter (correlated samples) is not modelled: the caveats say so.
+// With the orientation or temperature terms (Nu_i, Nt_i), N_i and those are truth_noise_scaling.cpp's.
 // B_i, K_i: truth from the sensor's Gauss–Markov σ and random-walk coefficient; no bound (an
 // Allan reading is no efficient estimator).
 #include <cmath>
@@ -16,6 +17,7 @@
 
 #include "accelbench/calib/noise.hpp"
 #include "truth_families.hpp"
+#include "truth_noise_scaling.hpp"
 
 namespace accelbench::study {
 
@@ -24,11 +26,12 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 bool is_noise_name(const std::string& n) {
-  return n.size() == 3 && n[1] == '_' && (n[0] == 'N' || n[0] == 'B' || n[0] == 'K') &&
-         (n[2] == 'x' || n[2] == 'y' || n[2] == 'z');
+  const bool axis = !n.empty() && (n.back() == 'x' || n.back() == 'y' || n.back() == 'z');
+  if (n.size() == 4) return axis && n[0] == 'N' && (n[1] == 'u' || n[1] == 't') && n[2] == '_';
+  return n.size() == 3 && axis && n[1] == '_' && (n[0] == 'N' || n[0] == 'B' || n[0] == 'K');
 }
 
-int axis_of(const std::string& n) { return n[2] - 'x'; }
+int axis_of(const std::string& n) { return n.back() - 'x'; }
 
 }  // namespace
 
@@ -67,6 +70,7 @@ TruthFamily noise_family() {
     for (Eigen::Index k = 0; k < n; ++k) {
       const std::string& name = e.names[static_cast<std::size_t>(k)];
       const int i = axis_of(name);
+      if (name.size() == 4) continue;  // Nu_, Nt_: noise_scaling_truth below
       if (name[0] == 'N') {
         if (!(dof > 0.0) || !(fs > 0.0)) continue;
         const double var = s2[i] / dof;  // σ̄² the estimator targets
@@ -88,7 +92,12 @@ TruthFamily noise_family() {
     for (Eigen::Index k = 0; k < n; ++k)
       if (e.names[static_cast<std::size_t>(k)][0] != 'N')
         for (Eigen::Index j = 0; j < n; ++j) bound(k, j) = bound(j, k) = kNaN;
-    if (any_bound) out.bound = bound;
+    if (has_noise_scaling(e)) {
+      out.bound = bound;
+      noise_scaling_truth(e, ctx, out);
+    } else if (any_bound) {
+      out.bound = bound;
+    }
     return out;
   };
   return f;

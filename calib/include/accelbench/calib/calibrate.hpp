@@ -30,8 +30,9 @@
 //   orientation_free_gain    the ladder's rung "bias_gain": m_k = g K u_k + b, K = diag(gain),
 //                    u_k ∈ S² unknown; 6 parameters, needs 6 distinct directions     [gain0..2, b0..b2]
 //   noise            each axis's white-noise density from the residuals of every static interval, and
-//                    bias instability and random walk from the initial rest (noise.hpp); opt-in
-//                                                                                   [N_x.., B_x.., K_x..]
+//                    bias instability and random walk from the initial rest (noise.hpp); opt-in;
+//                    with noise_terms the orientation and temperature coefficients (noise_scaling.hpp)
+//                                                                   [N_x.., Nu_x.., Nt_x.., B_x.., K_x..]
 //   known_pose_thermal  known_pose with temperature terms about θ0 (thermal.hpp)   [M00..M22, b0..b2,
 //                    TB0..2, TSF0..2 (+ TBq0..2, TSFq0..2 with thermal_quadratic)]
 //   orientation_free_ladder  the richest rung of {bias_gain, bias_gain_orthogonality (= orientation_free)}
@@ -52,6 +53,7 @@
 
 #include "accelbench/calib/estimate.hpp"
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/calib/noise_scaling.hpp"
 #include "accelbench/calib/spin.hpp"
 
 namespace accelbench::calib {
@@ -137,6 +139,9 @@ struct CalibInput {
   /// noise: the residuals and the rest's Allan curve, computed from the readings
   /// (noise_statistics); unset for a table of means, which the method cannot use.
   std::shared_ptr<const NoiseStatistics> noise_statistics;
+  /// noise: the orientation and temperature terms of the white noise to fit (noise_scaling.hpp;
+  /// θ0 is theta0_c below).
+  NoiseScalingTerms noise_terms;
   /// known_pose_thermal: the reference temperature θ0 of its coefficients (unset: the mean of
   /// the poses' temperatures, said in the notes) and whether to fit the quadratic terms too.
   std::optional<double> theta0_c;

@@ -8,6 +8,7 @@
 //   K2*, Kip*, Kio*  second-order and cross-coupling coefficients, 1/(m/s²)
 //   K3*              third-order coefficients, 1/(m/s²)²
 //   N_*, B_*, K_*    noise density m/s²/√Hz, bias instability m/s², random walk m/s³/√Hz (noise.hpp)
+//   Nu_*, Nt_*       the white noise's orientation (per g) and temperature (per K) coefficients
 //   lever_*, size_*  lever arm and size-effect offsets (spin.hpp), m
 //   TB*, TSF*        temperature bias (m/s²/K) and scale (1/K) coefficients; TBq*, TSFq* per K²
 #include <string>

@@ -49,6 +49,8 @@ struct PipelineConfig {
   /// known_pose_thermal: θ0 (unset: the mean interval temperature) and the quadratic terms.
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  /// noise: the orientation and temperature terms of the white noise (noise_scaling.hpp).
+  calib::NoiseScalingTerms noise_terms;
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>

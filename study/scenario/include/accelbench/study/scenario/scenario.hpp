@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/calib/noise_scaling.hpp"
 #include "accelbench/model/params.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/sim/schedule.hpp"
@@ -44,6 +45,9 @@ struct CalibrationConfig {
   /// and whether it fits the quadratic terms.
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  /// noise: fit the white noise's orientation and temperature coefficients (calibration.noise;
+  /// read only when given, so a scenario without it resolves as before).
+  calib::NoiseScalingTerms noise_terms;
 };
 
 /// The most trials a study may have: montecarlo.trials and every --trials are held to it.
