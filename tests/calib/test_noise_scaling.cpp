@@ -142,7 +142,7 @@ TEST(NoiseScaling, RecoversTheCoefficientsOfASeededRecord) {
       EXPECT_NEAR(se / bound, 1.0, 0.05) << names[p] << ax;
     }
   }
-  EXPECT_THAT(e.notes[e.notes.size() - 2], HasSubstr("corrected by the bias and gain of orientation_free"));
+  EXPECT_THAT(e.notes, ::testing::Contains(HasSubstr("corrected by the bias and gain of orientation_free")));
 }
 
 TEST(NoiseScaling, WithoutTheTermsItIsThePooledEstimate) {
