@@ -155,7 +155,6 @@ NoiseScalingModel fit_noise_scaling(const std::vector<NoiseScalingPoint>& pts, c
       if (ln >= l) m = next, l = ln, taken = true;
     }
     if (!taken) break;  // no step up the likelihood: at its maximum to rounding
-    if (score.dot(step) < 1e-16) break;
   }
   return m;
 }

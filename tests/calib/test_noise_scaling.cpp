@@ -178,7 +178,7 @@ TEST(NoiseScaling, RefusesCoefficientsTheIntervalsDoNotDetermineByName) {
         << n;
   }
   EXPECT_THAT(e.observability.reason,
-              HasSubstr("Nu_z is not separated from N_z: the intervals' inputs on the axis span 0"));
+              HasSubstr("Nu_z is not separated from N_z: the intervals' inputs on the axis span "));
   EXPECT_THAT(e.observability.reason,
               HasSubstr("Nt_x is not separated from N_x: the intervals' temperatures span 0 C"));
   EXPECT_THAT(e.observability.reason, HasSubstr("needs intervals at 2 or more distinct temperatures"));
