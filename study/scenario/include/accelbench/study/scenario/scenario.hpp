@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "accelbench/calib/intervals.hpp"
+#include "accelbench/calib/noise_scaling.hpp"
 #include "accelbench/model/params.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/sim/schedule.hpp"
@@ -46,6 +47,9 @@ struct CalibrationConfig {
   bool thermal_quadratic = false;
   /// Studies: run the method "noise" beside the listed methods (its coefficients as estimands).
   bool estimate_noise = true;
+  /// noise: fit the white noise's orientation and temperature coefficients (calibration.noise;
+  /// read only when given, so a scenario without it resolves as before).
+  calib::NoiseScalingTerms noise_terms;
 };
 
 /// The most trials a study may have: montecarlo.trials and every --trials are held to it.
