@@ -2,7 +2,7 @@
 //                      [--schedule SCHEDULE.csv|SCENARIO.yaml|faces] [--set k=v ...] [--rate HZ]
 //                      [--keep-stamps]
 //                      [--robust huber|cauchy] [--robust-scale SIGMA] [--exclude-flagged]
-//                      [--theta0-c C] [--thermal-quadratic] [--no-plots] --out
+//                      [--theta0-c C] [--thermal-quadratic] [--tumble-asymmetry] [--no-plots] --out
 //                      DIR
 // Detects static intervals, runs the methods (default: the orientation-free model ladder, and
 // with known poses every known-pose method the data support as well), writes DIR/<method>.json
@@ -50,6 +50,7 @@ struct CalibrateOptions {
   bool exclude_flagged = false;
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  bool tumble_asymmetry = false;
   OutputFlags flags;
   bool no_plots = false;
 };
@@ -143,6 +144,7 @@ int run_calibrate(const CalibrateOptions& o) {
     cfg.theta0_c = *o.theta0_c;
   }
   if (o.thermal_quadratic) cfg.thermal_quadratic = true;
+  if (o.tumble_asymmetry) cfg.tumble_asymmetry = true;
   // Default methods: the model ladder always (the richest orientation-free model the data
   // determine); with known poses also every known-pose method the data support.
   const auto default_methods = [&](bool poses_known) {
@@ -302,6 +304,9 @@ void register_calibrate(CLI::App& app, Runner& run) {
   sub->add_flag("--thermal-quadratic", o->thermal_quadratic,
                 "known_pose_thermal: fit the quadratic temperature terms too (dropped with a note when the "
                 "temperatures do not determine them)");
+  sub->add_flag("--tumble-asymmetry", o->tumble_asymmetry,
+                "ieee1293_tumble: fit the scale asymmetry dK1_j too (a |cos theta| column per in-plane axis; "
+                "refused by name when the positions cannot separate it from K2, e.g. fewer than 8)");
   sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")
       ->expected(1)
       ->take_all();

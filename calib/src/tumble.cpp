@@ -10,6 +10,9 @@
 // the chosen θ) is aliased onto them. Parameters that depend on an unseen or aliased column are
 // refused by name. Inverting: K1 = (c1 − 3 c3)/g, K3 = 4 c3/(K1 g³), δ = s1/(K1 g),
 // Kjp = 2 s2/(K1 g²), and with Kpp = 0 (stated assumption) K2 = 2 c2/(K1 g²), K0 = c0 − c2.
+// With tumble_asymmetry the column |cos θ| (coefficient a = K1 δK1 g) is fitted after the
+// harmonics, so the scale is K1 (1 ± δK1) for positive and negative input, δK1 = a/(K1 g)
+// (dK1_j); K1 stays the mean of the two, and c0, c2 are those of the harmonics alone.
 #include "accelbench/calib/tumble.hpp"
 
 #include <Eigen/Dense>
@@ -32,11 +35,13 @@ Eigen::Matrix<double, 1, kTumbleColumns> tumble_row(double th) {
   return r;
 }
 
-std::array<HarmonicSeen, kTumbleColumns> tumble_columns_seen(const Eigen::MatrixXd& X) {
-  std::array<HarmonicSeen, kTumbleColumns> out{};
+double tumble_asymmetry_column(double th) { return std::abs(std::cos(th)); }
+
+std::vector<HarmonicSeen> tumble_columns_seen(const Eigen::MatrixXd& X) {
+  std::vector<HarmonicSeen> out(static_cast<std::size_t>(X.cols()));
   const Eigen::Index K = X.rows();
   Eigen::MatrixXd Qb(K, 0);
-  for (int c = 0; c < kTumbleColumns; ++c) {
+  for (Eigen::Index c = 0; c < X.cols(); ++c) {
     Eigen::VectorXd v = X.col(c);
     const double n0 = v.norm();
     if (n0 <= 1e-9 * std::sqrt(static_cast<double>(K))) {
@@ -121,21 +126,26 @@ Estimate ieee1293_tumble(const CalibInput& in) {
                       sk + " is seen");
   }
 
-  const char* col_name[6] = {"1", "cos θ", "sin θ", "cos 2θ", "sin 2θ", "cos 3θ"};
+  const char* col_name[kTumbleColumnsMax] = {"1", "cos θ", "sin θ", "cos 2θ", "sin 2θ", "cos 3θ", "|cos θ|"};
+  const int ncol = in.tumble_asymmetry ? kTumbleColumnsMax : kTumbleColumns;
   for (int j = 0; j < 3; ++j) {
     if (j == k_axis) continue;
     const int p = 3 - j - k_axis;
     const std::string sj = std::to_string(j);
     const std::string cross = (p == (j + 1) % 3 ? "Kip_" : "Kio_") + sj;
     const std::string delta = "delta_" + sj + "_" + std::to_string(p);
-    Eigen::MatrixXd X(static_cast<Eigen::Index>(K), kTumbleColumns);
-    for (std::size_t k = 0; k < K; ++k)
-      X.row(static_cast<Eigen::Index>(k)) = tumble_row(tumble_angle(*in.poses[k].up_B, j, p));
+    Eigen::MatrixXd X(static_cast<Eigen::Index>(K), ncol);
+    for (std::size_t k = 0; k < K; ++k) {
+      const double th = tumble_angle(*in.poses[k].up_B, j, p);
+      X.row(static_cast<Eigen::Index>(k)).head<kTumbleColumns>() = tumble_row(th);
+      if (in.tumble_asymmetry)
+        X(static_cast<Eigen::Index>(k), kTumbleAsymmetryColumn) = tumble_asymmetry_column(th);
+    }
     // Which harmonics the pose set separates (Gram–Schmidt in order of priority).
     const auto what = tumble_columns_seen(X);
-    std::array<bool, kTumbleColumns> seen{};
+    std::array<bool, kTumbleColumnsMax> seen{};
     std::vector<int> cols;
-    for (int c = 0; c < kTumbleColumns; ++c) {
+    for (int c = 0; c < ncol; ++c) {
       const auto h = what[static_cast<std::size_t>(c)];
       if (h == HarmonicSeen::unseen)
         reasons.push_back("axis " + sj + ": " + col_name[c] + " is zero at every pose (unseen)");
@@ -227,6 +237,22 @@ Estimate ieee1293_tumble(const CalibInput& in) {
       pf.push_back([=](const Eigen::VectorXd& c) { return c_of(c, 2) / (K1_of(c) * g); });
     } else {
       e.observability.undetermined.push_back(delta);
+    }
+    if (in.tumble_asymmetry) {
+      const std::string asym = "dK1_" + sj;
+      if (k1 && seen[kTumbleAsymmetryColumn]) {
+        pn.push_back(asym);
+        pf.push_back(
+            [=](const Eigen::VectorXd& c) { return c_of(c, kTumbleAsymmetryColumn) / (K1_of(c) * g); });
+      } else {
+        e.observability.undetermined.push_back(asym);
+        if (what[static_cast<std::size_t>(kTumbleAsymmetryColumn)] != HarmonicSeen::seen)
+          reasons.push_back("axis " + sj + ": these " + std::to_string(K) +
+                            " angles cannot separate the scale asymmetry " + asym + " from K2_" + sj +
+                            " and K0_" + sj +
+                            " (|cos θ| has no cos 4θ, cos 6θ, ... part beyond the fitted harmonics); "
+                            "equally spaced positions need at least 8");
+      }
     }
     // Values and covariance by the Jacobian (central differences on the coefficients).
     const int first = static_cast<int>(values.size());

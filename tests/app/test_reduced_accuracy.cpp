@@ -108,3 +108,6 @@ void at_target(const std::string& scenario, const std::string& method, std::size
 TEST(ReducedAccuracySlow, TwoPointAtTarget) { at_target("seed_1d_flip", "two_point", 2); }
 TEST(ReducedAccuracySlow, PlanarFourAtTarget) { at_target("seed_2d_planar", "planar_four", 6); }
 TEST(ReducedAccuracySlow, TumbleAtTarget) { at_target("ieee_tumble_12", "ieee1293_tumble", 13); }
+TEST(ReducedAccuracySlow, TumbleAsymmetryAtTarget) {
+  at_target("ieee_tumble_asymmetry", "ieee1293_tumble", 15);  // + dK1_0, dK1_2
+}

@@ -115,6 +115,34 @@ TEST(Observability, TumbleRefusesWhatNCannotSeparate) {
   EXPECT_THAT(error_of("ieee1293_tumble", table(test::dodecahedron())), HasSubstr("not one tumble plane"));
 }
 
+TEST(Observability, TumbleAsymmetryNeedsPositionsThatSeparateItFromK2) {
+  // |cos θ| at N equally spaced angles lies in the span of 1, cos θ, cos 2θ, cos 3θ for N ≤ 7
+  // (N = 4: it is (1 + cos 2θ)/2 exactly), so δK1 would be K2 and K0 again: refused by name.
+  for (int n : {4, 6, 7}) {
+    CalibInput in = table(test::tumble(n));
+    in.tumble_asymmetry = true;
+    const Estimate e = estimate("ieee1293_tumble", in);
+    for (const char* q : {"dK1_0", "dK1_2"}) {
+      EXPECT_EQ(e.index(q), -1) << n << " " << q;
+      EXPECT_THAT(e.observability.undetermined, ::testing::Contains(std::string(q))) << n;
+    }
+    EXPECT_THAT(e.observability.reason, HasSubstr("cannot separate the scale asymmetry dK1_0 from K2_0"))
+        << n;
+  }
+  for (int n : {8, 12}) {
+    CalibInput in = table(test::tumble(n));
+    in.tumble_asymmetry = true;
+    const Estimate e = estimate("ieee1293_tumble", in);
+    for (const char* q : {"dK1_0", "dK1_2", "K2_0", "K0_0", "K1_0"})
+      EXPECT_GE(e.index(q), 0) << n << " " << q;
+    EXPECT_THAT(e.observability.reason, ::testing::Not(HasSubstr("scale asymmetry")));
+  }
+  // Off (the default): no dK1 at all, named or refused.
+  const Estimate off = estimate("ieee1293_tumble", table(test::tumble(12)));
+  EXPECT_EQ(off.index("dK1_0"), -1);
+  EXPECT_THAT(off.observability.undetermined, ::testing::Not(::testing::Contains(std::string("dK1_0"))));
+}
+
 TEST(Observability, PoseRefineNeedsThePositioningPrior) {
   const std::string m = error_of("pose_refine", table(test::dodecahedron()));
   EXPECT_THAT(m, AllOf(HasSubstr("pose_sd_rad"), HasSubstr("rotation of the whole triad")));

@@ -293,6 +293,91 @@ TEST(ReducedTruth, TumbleBoundIsTheInverseInformation) {
   expect_close_matrix(*tb.bound, numerical_bound(forward, theta, w).topLeftCorner(13, 13), 1e-6);
 }
 
+// The scale asymmetry with the asymmetry column: alone on an aligned sensor the estimate is δK1
+// itself; with every other defect (misalignment moves the sign change of u off cos θ = 0) the
+// estimate still equals the mapped truth, at every N that separates it.
+TEST(ReducedTruth, TumbleAsymmetryEqualsTheNoiseFreeEstimate) {
+  const Vec3 dK1(5e-3, -2e-3, -3e-3);
+  model::Deterministic alone;
+  alone.dK1_asym = dK1;
+  model::Deterministic all = defect_cases().back().second;
+  all.dK1_asym = dK1;
+  for (int n : {8, 12, 16, 24}) {
+    const std::vector<Vec3> up = calib::test::tumble(n);
+    for (const auto& [name, det] : {std::pair{"dK1", alone}, std::pair{"all", all}}) {
+      auto in = noise_free_input(det, up);
+      in.tumble_asymmetry = true;
+      const calib::Estimate e = calib::estimate("ieee1293_tumble", in);
+      ASSERT_GE(e.index("dK1_0"), 0) << n;
+      ASSERT_GE(e.index("dK1_2"), 0) << n;
+      const auto tb = study::tumble_truth_bound(det, kTurnOn, reduced_poses(up), e.names, g);
+      expect_equal(e, tb.truth, std::string(name) + " N = " + std::to_string(n));
+      if (std::string(name) == "dK1") {
+        EXPECT_NEAR(e.values(e.index("dK1_0")), dK1(0), 1e-12) << n;
+        EXPECT_NEAR(e.values(e.index("dK1_2")), dK1(2), 1e-12) << n;
+      }
+    }
+  }
+  // Without the column the asymmetry is outside the model: it biases K0 and K2 (their truth
+  // leaves it out), which is what the column is for.
+  auto in = noise_free_input(alone, calib::test::tumble(12));
+  const calib::Estimate e = calib::estimate("ieee1293_tumble", in);
+  EXPECT_EQ(e.index("dK1_0"), -1);
+  const auto tb =
+      study::tumble_truth_bound(alone, kTurnOn, reduced_poses(calib::test::tumble(12)), e.names, g);
+  const auto k2 = static_cast<Eigen::Index>(e.index("K2_0"));
+  EXPECT_GT(std::abs(e.values(k2) - tb.truth(k2)), 1e-4);
+}
+
+TEST(ReducedTruth, TumbleAsymmetryBoundIsTheInverseInformation) {
+  // As TumbleBoundIsTheInverseInformation, each in-plane axis's means gaining a |cos θ| with
+  // a = K1 dK1 g.
+  model::Deterministic det = defect_cases().back().second;
+  det.dK1_asym = Vec3(5e-3, 0.0, -3e-3);
+  const std::vector<Vec3> up = calib::test::tumble(12);
+  std::vector<ReducedPose> p = reduced_poses(up);
+  for (std::size_t k = 0; k < p.size(); ++k) p[k].weight *= 1.0 + 0.05 * static_cast<double>(k % 5);
+  auto in = noise_free_input(det, up);
+  in.tumble_asymmetry = true;
+  const calib::Estimate e = calib::estimate("ieee1293_tumble", in);
+  const auto tb = study::tumble_truth_bound(det, kTurnOn, p, e.names, g);
+  ASSERT_TRUE(tb.bound.has_value());
+  ASSERT_EQ(e.names.size(), 15u);  // K0_1 and 7 per in-plane axis
+  const auto idx = [&](const std::string& n) { return static_cast<Eigen::Index>(e.index(n)); };
+  const auto K = static_cast<Eigen::Index>(up.size());
+  const auto forward = [&](const Eigen::VectorXd& t) {
+    Eigen::VectorXd m(3 * K);
+    for (int j : {0, 1, 2}) {
+      for (Eigen::Index k = 0; k < K; ++k) {
+        if (j == 1) {
+          const double th =
+              std::atan2(up[static_cast<std::size_t>(k)](0), up[static_cast<std::size_t>(k)](2));
+          m(K * j + k) = t(idx("K0_1")) + t(15) * std::cos(th) + t(16) * std::sin(th);
+          continue;
+        }
+        const int pp = 2 - j;
+        const std::string s = std::to_string(j);
+        const double K1 = t(idx("K1_" + s)), K3 = t(idx("K3_" + s)), K2 = t(idx("K2_" + s));
+        const double Kx = t(idx((j == 0 ? "Kio_" : "Kip_") + s)),
+                     dl = t(idx("delta_" + s + "_" + std::to_string(pp))), dK = t(idx("dK1_" + s));
+        const double c3 = K1 * K3 * g * g * g / 4, c1 = K1 * g + 3 * c3, s1 = K1 * dl * g;
+        const double s2 = K1 * Kx * g * g / 2, c2 = K1 * K2 * g * g / 2, c0 = t(idx("K0_" + s)) + c2;
+        const double a = K1 * dK * g;
+        const double th = std::atan2(up[static_cast<std::size_t>(k)](pp), up[static_cast<std::size_t>(k)](j));
+        m(K * j + k) = c0 + c1 * std::cos(th) + s1 * std::sin(th) + c2 * std::cos(2 * th) +
+                       s2 * std::sin(2 * th) + c3 * std::cos(3 * th) + a * std::abs(std::cos(th));
+      }
+    }
+    return m;
+  };
+  Eigen::VectorXd w(3 * K);
+  for (int j = 0; j < 3; ++j)
+    for (Eigen::Index k = 0; k < K; ++k) w(K * j + k) = p[static_cast<std::size_t>(k)].weight(j);
+  Eigen::VectorXd theta = Eigen::VectorXd::Zero(17);
+  theta.head(15) = tb.truth;
+  expect_close_matrix(*tb.bound, numerical_bound(forward, theta, w).topLeftCorner(15, 15), 1e-6);
+}
+
 TEST(ReducedTruth, RefusesWhatThePosesDoNotDefine) {
   const auto p = reduced_poses({Vec3::UnitZ(), Vec3::UnitX()});
   EXPECT_THROW(study::two_point_truth_bound(model::Deterministic{}, Vec3::Zero(), p, 2, g), Error);

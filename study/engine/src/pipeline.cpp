@@ -21,6 +21,7 @@ PipelineConfig pipeline_config(const Scenario& s) {
   if (!s.schedule.spins.empty()) c.spins = spin_windows(s.schedule, sim::plan(s.rig, s.schedule, s.seed));
   c.theta0_c = s.calibration.theta0_c.value_or(s.sensor.det.theta0_c);
   c.thermal_quadratic = s.calibration.thermal_quadratic;
+  c.tumble_asymmetry = s.calibration.tumble_asymmetry;
   return c;
 }
 
@@ -163,6 +164,7 @@ void base(calib::CalibInput& in, const PipelineConfig& c) {
   in.diagnostics = c.diagnostics;
   in.theta0_c = c.theta0_c;
   in.thermal_quadratic = c.thermal_quadratic;
+  in.tumble_asymmetry = c.tumble_asymmetry;
 }
 
 void run_methods(const Inputs& inputs, const model::Readings* readings, const PipelineConfig& c,

@@ -159,10 +159,10 @@ namespace {
 // its value and gradient, the inversion of calib/src/tumble.cpp.
 struct TumbleParam {
   double value = kNaN;
-  std::array<double, calib::kTumbleColumns> grad{};
+  std::array<double, calib::kTumbleColumnsMax> grad{};
 };
 
-TumbleParam tumble_param(const std::string& kind, const std::array<double, calib::kTumbleColumns>& c,
+TumbleParam tumble_param(const std::string& kind, const std::array<double, calib::kTumbleColumnsMax>& c,
                          double g) {
   TumbleParam r;
   const double K1 = (c[1] - 3 * c[5]) / g;
@@ -192,10 +192,22 @@ TumbleParam tumble_param(const std::string& kind, const std::array<double, calib
     over_K1(4, 2 / (g * g));
   } else if (kind == "delta") {
     over_K1(2, 1 / g);
+  } else if (kind == "dK1") {
+    over_K1(calib::kTumbleAsymmetryColumn, 1 / g);
   } else {
     throw Error("ieee1293_tumble truth: unknown parameter kind '" + kind + "'");
   }
   return r;
+}
+
+// The asymmetry's share of sensor axis i's noise-free output at a pose, K1 δK1 sgn(u_i) x_i: the
+// model with and without δK1 (sgn of the sensitive-axis input, through mounting and misalignment).
+double asymmetry_part(const model::Deterministic& det, int i, const ReducedPose& p, double g) {
+  model::Deterministic sym = det;
+  sym.dK1_asym.setZero();
+  const Vec3 zero = Vec3::Zero(), f = g * p.up_B;
+  return model::DeterministicModel(det).output<double>(f, zero, zero, p.temperature_c)(i) -
+         model::DeterministicModel(sym).output<double>(f, zero, zero, p.temperature_c)(i);
 }
 
 }  // namespace
@@ -239,13 +251,21 @@ ReducedTruthBound tumble_truth_bound(const model::Deterministic& det, const Vec3
       }
     }
     if (mine.empty()) continue;
-    Eigen::MatrixXd X7(K, 7);
+    // The asymmetry is in the estimator's model (and so in the truth) only when it fitted dK1.
+    const bool asym = std::find(kinds.begin(), kinds.end(), "dK1") != kinds.end();
+    const int ncol = asym ? calib::kTumbleColumnsMax : calib::kTumbleColumns;
+    Eigen::MatrixXd X7(K, 7), Xf(K, ncol);
     Eigen::VectorXd y(K), w(K);
     for (Eigen::Index k = 0; k < K; ++k) {
       const auto& ps = poses[static_cast<std::size_t>(k)];
       const double th = calib::tumble_angle(ps.up_B, j, p);
       X7.row(k) << calib::tumble_row(th), std::sin(3 * th);
       y(k) = X7.row(k).dot(tumble_harmonics(det, turn_on_bias_mps2, i, j, p, g, ps.temperature_c));
+      Xf.row(k).head(calib::kTumbleColumns) = X7.row(k).head(calib::kTumbleColumns);
+      if (asym) {
+        Xf(k, calib::kTumbleAsymmetryColumn) = calib::tumble_asymmetry_column(th);
+        y(k) += asymmetry_part(det, i, ps, g);
+      }
       w(k) = ps.weight(i);
     }
     // The columns the estimator fits: only the constant for the tumble axis.
@@ -253,19 +273,19 @@ ReducedTruthBound tumble_truth_bound(const model::Deterministic& det, const Vec3
     if (i == k_axis) {
       cols = {0, 1, 2};  // the constant and the axis's own misalignment toward the plane
     } else {
-      const auto seen = calib::tumble_columns_seen(X7.leftCols(calib::kTumbleColumns));
-      for (int c = 0; c < calib::kTumbleColumns; ++c)
+      const auto seen = calib::tumble_columns_seen(Xf);
+      for (int c = 0; c < ncol; ++c)
         if (seen[static_cast<std::size_t>(c)] == calib::HarmonicSeen::seen) cols.push_back(c);
     }
     const auto nc = static_cast<Eigen::Index>(cols.size());
     Eigen::MatrixXd Xs(K, nc);
-    for (Eigen::Index c = 0; c < nc; ++c) Xs.col(c) = X7.col(cols[static_cast<std::size_t>(c)]);
+    for (Eigen::Index c = 0; c < nc; ++c) Xs.col(c) = Xf.col(cols[static_cast<std::size_t>(c)]);
     // Fitted coefficients of the noise-free means: the weighted projection (equal weights where
     // the poses carry none, so the truth is defined for a noise-free sensor too).
     const Eigen::VectorXd wt = (w.array() > 0).all() ? w : Eigen::VectorXd::Ones(K);
     const Eigen::MatrixXd Ic = Xs.transpose() * wt.asDiagonal() * Xs;
     const Eigen::VectorXd coef = Ic.ldlt().solve(Xs.transpose() * wt.asDiagonal() * y);
-    std::array<double, calib::kTumbleColumns> c_by{};
+    std::array<double, calib::kTumbleColumnsMax> c_by{};
     c_by.fill(kNaN);
     for (Eigen::Index c = 0; c < nc; ++c)
       c_by[static_cast<std::size_t>(cols[static_cast<std::size_t>(c)])] = coef(c);

@@ -513,6 +513,7 @@ InjectedTruth read_injected_yaml(const std::string& path) {
     t.K3_per_mps2sq = v3(y["deterministic"]["K3_per_mps2sq"]);
     t.Kip_per_mps2 = v3(y["deterministic"]["Kip_per_mps2"]);
     t.Kio_per_mps2 = v3(y["deterministic"]["Kio_per_mps2"]);
+    if (y["deterministic"]["dK1_asym"]) t.dK1_asym = v3(y["deterministic"]["dK1_asym"]);
   } catch (const YAML::Exception& ex) {
     throw Error(path + ": not an injected.yaml (line " + std::to_string(ex.mark.line + 1) + "): " + ex.msg);
   }
@@ -537,7 +538,7 @@ std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const
     std::optional<double> v;
     std::smatch m;
     static const std::regex re_M("^M([0-2])([0-2])$"), re_b("^b([0-2])$"), re_gain("^gain([0-2])$"),
-        re_kb("^(k|b|alpha)_([xyz])$"), re_K("^(K0|K1|K2|K3|Kip|Kio)_([xyz0-2])$");
+        re_kb("^(k|b|alpha)_([xyz])$"), re_K("^(K0|K1|K2|K3|Kip|Kio|dK1)_([xyz0-2])$");
     if (std::regex_match(n, m, re_M))
       v = M(std::stoi(m[1].str()), std::stoi(m[2].str()));
     else if (std::regex_match(n, m, re_b))
@@ -581,6 +582,8 @@ std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const
         v = t.Kip_per_mps2(i);
       else if (what == "Kio")
         v = t.Kio_per_mps2(i);
+      else if (what == "dK1")
+        v = t.dK1_asym(i);
     }
     out.push_back(v);
   }

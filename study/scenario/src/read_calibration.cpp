@@ -97,9 +97,10 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
   }
   r.out()["methods"] = c.methods;
   // Read only when given: the resolved scenario of a study without them stays as it was.
-  r.declare({"theta0_c", "thermal_quadratic"});
+  r.declare({"theta0_c", "thermal_quadratic", "tumble_asymmetry"});
   if (r.has("theta0_c")) c.theta0_c = r.number("theta0_c", 25.0, Range::closed(-273.15, 1000.0));
   if (r.has("thermal_quadratic")) c.thermal_quadratic = r.boolean("thermal_quadratic", false);
+  if (r.has("tumble_asymmetry")) c.tumble_asymmetry = r.boolean("tumble_asymmetry", false);
   {
     MapReader d(ctx, r.node("detector"), "calibration.detector", r.out()["detector"]);
     c.detector.window_s = d.number("window_s", 0.5, Range::positive());

@@ -117,6 +117,9 @@ struct CalibInput {
   /// ieee1293_tumble: assume Kpp = 0 (the device model of sensor-model.md §2 has no Kpp term) to
   /// split K0 from K2 in one plane; false refuses K0 and K2 unless poses with zero input exist.
   bool tumble_assume_kpp_zero = true;
+  /// ieee1293_tumble: fit the scale asymmetry δK1 too (a column |cos θ| per in-plane axis, dK1_j);
+  /// refused by name when the angles do not separate it from K2 and K0.
+  bool tumble_asymmetry = false;
   int max_iterations = 100;               ///< Ceres methods
   double direction_tolerance_rad = 1e-6;  ///< up_B matching (e.g. "+x" for two_point)
   /// Disturbed poses (known_pose, orientation_free, orientation_free_gain, the ladder). A robust

@@ -49,6 +49,7 @@ struct PipelineConfig {
   /// known_pose_thermal: θ0 (unset: the mean interval temperature) and the quadratic terms.
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  bool tumble_asymmetry = false;  ///< ieee1293_tumble: fit the scale asymmetry dK1_j too
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>

@@ -31,8 +31,12 @@
 //   misalignment K1 is the input-axis projection K1' A (1 + 3 K3 g² B²), δ ≈ B/A, and the
 //   cross-coupling picks up 2 K2 A B. The tumble axis k reports the constant of its fit of
 //   1, cos θ, sin θ (its own misalignment toward the plane as nuisance).
-//   Asymmetry δK1 (a square wave in θ) is outside the polynomial and outside the estimator's
-//   model: it is left out of the truth, so it shows as error.
+//   Asymmetry δK1 (a square wave in θ) is outside the polynomial. Without the estimator's
+//   asymmetry column it is outside its model too and is left out of the truth, so it shows as
+//   error. With it (names dK1_j) the noise-free means gain K1 δK1 sgn(u_j) x_j(θ) (u_j the
+//   sensitive-axis input t_j·f_B, so through mounting and misalignment: ≈ K1 δK1 g r |cos(θ − φ)|,
+//   tan φ = B/A), the column |cos θ| is fitted after the harmonics, and dK1 = a/(K1 g) with a its
+//   coefficient: δK1 on an aligned axis, K1 the mean of the two one-sided scales.
 //   Bound: the fitted means are linear in the coefficients, I_c = X_sᵀ W X_s (X_s the seen
 //   columns at the nominal angles), CRLB = G I_c⁻¹ Gᵀ with G = ∂(parameters)/∂(coefficients)
 //   at the truth (analytic), axes independent.
@@ -77,7 +81,7 @@ Eigen::Matrix<double, 7, 1> tumble_harmonics(const model::Deterministic& det, co
                                              int i, int j, int p, double g, double temperature_c);
 
 /// ieee1293_tumble's parameters for the names given (K0_<k> of the tumble axis first, then per
-/// in-plane axis K0, K1, K3 or K1eff, K2, Kip/Kio, delta_<j>_<p>). Throws Error when the poses
+/// in-plane axis K0, K1, K3 or K1eff, K2, Kip/Kio, delta_<j>_<p>, dK1_<j>). Throws Error when the poses
 /// are not one tumble plane or a name is unknown.
 ReducedTruthBound tumble_truth_bound(const model::Deterministic& det, const Vec3& turn_on_bias_mps2,
                                      const std::vector<ReducedPose>& poses,

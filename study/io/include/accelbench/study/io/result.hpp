@@ -108,6 +108,7 @@ struct InjectedTruth {
   model::Intrinsic intrinsic;
   Vec3 K2_per_mps2 = Vec3::Zero(), K3_per_mps2sq = Vec3::Zero();
   Vec3 Kip_per_mps2 = Vec3::Zero(), Kio_per_mps2 = Vec3::Zero();
+  Vec3 dK1_asym = Vec3::Zero();  ///< scale asymmetry δK1
 };
 
 std::string injected_yaml(const Scenario& scenario, const model::SensorParams& trial_params,

@@ -44,6 +44,8 @@ struct CalibrationConfig {
   /// and whether it fits the quadratic terms.
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  /// ieee1293_tumble: fit the scale asymmetry δK1 (dK1_j) too.
+  bool tumble_asymmetry = false;
 };
 
 /// The most trials a study may have: montecarlo.trials and every --trials are held to it.
