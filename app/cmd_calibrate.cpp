@@ -306,7 +306,7 @@ void register_calibrate(CLI::App& app, Runner& run) {
                 "temperatures do not determine them)");
   sub->add_flag("--tumble-asymmetry", o->tumble_asymmetry,
                 "ieee1293_tumble: fit the scale asymmetry dK1_j too (a |cos theta| column per in-plane axis; "
-                "refused by name when the positions cannot separate it from K2, e.g. fewer than 8)");
+                "refused by name when the positions cannot separate it from K2, e.g. 6 or fewer positions)");
   sub->add_option("--set", o->sets, "override a key of the --schedule scenario: key.path=value (repeatable)")
       ->expected(1)
       ->take_all();

@@ -250,8 +250,8 @@ Estimate ieee1293_tumble(const CalibInput& in) {
           reasons.push_back("axis " + sj + ": these " + std::to_string(K) +
                             " angles cannot separate the scale asymmetry " + asym + " from K2_" + sj +
                             " and K0_" + sj +
-                            " (|cos θ| has no cos 4θ, cos 6θ, ... part beyond the fitted harmonics); "
-                            "equally spaced positions need at least 8");
+                            " (|cos θ| has no part there beyond the fitted harmonics); 8 or more equally "
+                            "spaced positions separate it");
       }
     }
     // Values and covariance by the Jacobian (central differences on the coefficients).

@@ -116,17 +116,21 @@ TEST(Observability, TumbleRefusesWhatNCannotSeparate) {
 }
 
 TEST(Observability, TumbleAsymmetryNeedsPositionsThatSeparateItFromK2) {
-  // |cos θ| at N equally spaced angles lies in the span of 1, cos θ, cos 2θ, cos 3θ for N ≤ 7
-  // (N = 4: it is (1 + cos 2θ)/2 exactly), so δK1 would be K2 and K0 again: refused by name.
+  // N ≤ 6 equally spaced angles: the six fitted columns span every function of them, so |cos θ|
+  // is in their span (N = 4: it is (1 + cos 2θ)/2 exactly) and δK1 would be K2 and K0 again.
+  // N = 7 with an angle at θ = 0 (axis 2 here; axis 0's angles start at 90°): |cos θ| is even,
+  // and the even functions of 7 such angles are spanned by 1, cos θ, cos 2θ, cos 3θ.
   for (int n : {4, 6, 7}) {
     CalibInput in = table(test::tumble(n));
     in.tumble_asymmetry = true;
     const Estimate e = estimate("ieee1293_tumble", in);
-    for (const char* q : {"dK1_0", "dK1_2"}) {
+    const std::vector<std::string> refused =
+        n == 7 ? std::vector<std::string>{"dK1_2"} : std::vector<std::string>{"dK1_0", "dK1_2"};
+    for (const auto& q : refused) {
       EXPECT_EQ(e.index(q), -1) << n << " " << q;
-      EXPECT_THAT(e.observability.undetermined, ::testing::Contains(std::string(q))) << n;
+      EXPECT_THAT(e.observability.undetermined, ::testing::Contains(q)) << n;
     }
-    EXPECT_THAT(e.observability.reason, HasSubstr("cannot separate the scale asymmetry dK1_0 from K2_0"))
+    EXPECT_THAT(e.observability.reason, HasSubstr("cannot separate the scale asymmetry dK1_2 from K2_2"))
         << n;
   }
   for (int n : {8, 12}) {
