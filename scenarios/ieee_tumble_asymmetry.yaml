@@ -6,8 +6,8 @@
 # ieee1293_tumble fits it as a column of its own (calibration.tumble_asymmetry). Twelve
 # positions separate it from K2 by the cos 4θ and cos 6θ parts of |cos θ| (six or fewer
 # equally spaced cannot, nor seven with one at θ = 0: the estimator refuses dK1 by name). Its
-# bound here is about 40 ppm, and more positions at the same dwell lower it little (about
-# 37 ppm at 16, 34 ppm at 24), so twelve are kept; the price of the column is the K2 bound,
+# bound here is 52 ppm (a 500 ppm asymmetry is ten of it), and more positions at the same dwell
+# lower it little (by the design alone, about 50 ppm at 16, 46 ppm at 24), so twelve are kept; the price of the column is the K2 bound,
 # about 3.5 times wider than without it.
 name: ieee_tumble_asymmetry
 description: "12-point tumble about y with a 500/-300 ppm scale asymmetry: dK1 with K0..K3, cross-coupling"
