@@ -22,6 +22,7 @@ PipelineConfig pipeline_config(const Scenario& s) {
   c.theta0_c = s.calibration.theta0_c.value_or(s.sensor.det.theta0_c);
   c.thermal_quadratic = s.calibration.thermal_quadratic;
   c.noise_terms = s.calibration.noise_terms;
+  c.tumble_asymmetry = s.calibration.tumble_asymmetry;
   return c;
 }
 
@@ -171,6 +172,7 @@ void base(calib::CalibInput& in, const PipelineConfig& c) {
   in.theta0_c = c.theta0_c;
   in.thermal_quadratic = c.thermal_quadratic;
   in.noise_terms = c.noise_terms;
+  in.tumble_asymmetry = c.tumble_asymmetry;
 }
 
 void run_methods(const Inputs& inputs, const model::Readings* readings, const PipelineConfig& c,

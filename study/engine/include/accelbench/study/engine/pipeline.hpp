@@ -51,6 +51,7 @@ struct PipelineConfig {
   bool thermal_quadratic = false;
   /// noise: the orientation and temperature terms of the white noise (noise_scaling.hpp).
   calib::NoiseScalingTerms noise_terms;
+  bool tumble_asymmetry = false;  ///< ieee1293_tumble: fit the scale asymmetry dK1_j too
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>

@@ -50,6 +50,8 @@ struct CalibrationConfig {
   /// noise: fit the white noise's orientation and temperature coefficients (calibration.noise;
   /// read only when given, so a scenario without it resolves as before).
   calib::NoiseScalingTerms noise_terms;
+  /// ieee1293_tumble: fit the scale asymmetry δK1 (dK1_j) too.
+  bool tumble_asymmetry = false;
 };
 
 /// The most trials a study may have: montecarlo.trials and every --trials are held to it.
