@@ -380,11 +380,18 @@ TEST(Crlb, EachCaveatAppearsExactlyWhenItsTermIsOn) {
     EXPECT_EQ(study::crlb_caveats(s, study::kCrlbTemperature), std::vector<std::string>{nonlinear});
     EXPECT_EQ(study::crlb_caveats(s, study::kCrlbNonlinear), std::vector<std::string>{temperature});
     EXPECT_TRUE(study::crlb_caveats(s, study::kCrlbNonlinear | study::kCrlbTemperature).empty());
-    // By method: the thermal fit models the temperature terms, the tumble the nonlinear ones,
-    // known_pose neither.
-    EXPECT_EQ(study::method_caveats("known_pose_thermal", s), std::vector<std::string>{nonlinear});
-    EXPECT_EQ(study::method_caveats("ieee1293_tumble", s), std::vector<std::string>{temperature});
-    EXPECT_EQ(study::method_caveats("known_pose", s), (std::vector<std::string>{nonlinear, temperature}));
+    // By method: the thermal fit models the temperature terms, the tumble the nonlinear ones (and
+    // the asymmetry only with its column), known_pose neither.
+    study::Scenario sc;
+    sc.sensor = s;
+    EXPECT_EQ(study::method_caveats("known_pose_thermal", sc), std::vector<std::string>{nonlinear});
+    EXPECT_EQ(study::method_caveats("ieee1293_tumble", sc), std::vector<std::string>{temperature});
+    EXPECT_EQ(study::method_caveats("known_pose", sc), (std::vector<std::string>{nonlinear, temperature}));
+    sc.sensor.det.dK1_asym[0] = 5e-4;
+    EXPECT_EQ(study::method_caveats("ieee1293_tumble", sc),
+              (std::vector<std::string>{"scale asymmetry", temperature}));
+    sc.calibration.tumble_asymmetry = true;
+    EXPECT_EQ(study::method_caveats("ieee1293_tumble", sc), std::vector<std::string>{temperature});
   }
   // Spike rate without a size, or a size without a rate, adds no outliers.
   model::SensorParams s = base;

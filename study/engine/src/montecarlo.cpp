@@ -418,7 +418,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.pipeline.methods.clear();
   for (std::size_t i = 0; i < s.estimators.size(); ++i)
     if (s.builtin[i]) s.pipeline.methods.push_back(s.method_names[i]);
-  for (const auto& n : s.method_names) s.method_caveats.push_back(method_caveats(n, s.scenario.sensor));
+  for (const auto& n : s.method_names) s.method_caveats.push_back(method_caveats(n, s.scenario));
   s.pose_sd_rad = s.scenario.schedule.positioning_error_deg_rms * units::kDegToRad;
 
   check_memory("run", study_memory_estimate(s.scenario, opt.threads), memory_limit(opt.max_memory));

@@ -19,11 +19,12 @@ const TruthFamily* family_for(const std::string& method, const calib::Estimate& 
   return nullptr;
 }
 
-std::vector<std::string> method_caveats(const std::string& method, const model::SensorParams& sensor) {
+std::vector<std::string> method_caveats(const std::string& method, const Scenario& scenario) {
   for (const auto& f : truth_families())
     if (f.models)
-      if (const std::optional<unsigned> m = f.models(method)) return crlb_caveats(sensor, *m);
-  return crlb_caveats(sensor, 0);
+      if (const std::optional<unsigned> m = f.models(method, scenario))
+        return crlb_caveats(scenario.sensor, *m);
+  return crlb_caveats(scenario.sensor, 0);
 }
 
 bool is_intrinsic_set(const std::vector<std::string>& names) {

@@ -52,7 +52,7 @@ TruthFamily noise_family() {
   };
   // Residuals about each interval's line: the deterministic terms (nonlinear, asymmetric,
   // temperature) are constant or a line within an interval and drop out.
-  f.models = [](const std::string& method) -> std::optional<unsigned> {
+  f.models = [](const std::string& method, const Scenario&) -> std::optional<unsigned> {
     if (method != "noise") return std::nullopt;
     return static_cast<unsigned>(kCrlbNonlinear | kCrlbAsymmetry | kCrlbTemperature);
   };

@@ -41,14 +41,16 @@ int two_point_axis(const calib::Estimate& e) {
 TruthFamily reduced_family() {
   TruthFamily f;
   f.name = "reduced";
-  // The tumble's harmonics carry K2, K3 and the cross-coupling; the one- and two-axis fits are linear.
-  f.models = [](const std::string& method) -> std::optional<unsigned> {
+  // The tumble's harmonics carry K2, K3 and the cross-coupling (and the asymmetry with its
+  // column); the one- and two-axis fits are linear.
+  f.models = [](const std::string& method, const Scenario& sc) -> std::optional<unsigned> {
     if (method == "two_point" || method == "planar_four") return 0u;
-    if (method == "ieee1293_tumble") return static_cast<unsigned>(kCrlbNonlinear);
+    if (method == "ieee1293_tumble")
+      return static_cast<unsigned>(kCrlbNonlinear) | (sc.calibration.tumble_asymmetry ? kCrlbAsymmetry : 0u);
     return std::nullopt;
   };
-  f.claims = [models = f.models](const std::string& method, const calib::Estimate&) {
-    return models(method).has_value();
+  f.claims = [](const std::string& method, const calib::Estimate&) {
+    return method == "two_point" || method == "planar_four" || method == "ieee1293_tumble";
   };
   f.evaluate = [](const std::string& method, const calib::Estimate& e, bool, const TruthContext& ctx) {
     const auto poses = reduced_poses(ctx);

@@ -91,7 +91,7 @@ TruthFamily spin_family() {
   TruthFamily f;
   f.name = "spin";
   f.claims = [](const std::string& method, const calib::Estimate&) { return spin_method(method); };
-  f.models = [](const std::string& method) -> std::optional<unsigned> {
+  f.models = [](const std::string& method, const Scenario&) -> std::optional<unsigned> {
     return spin_method(method) ? std::optional<unsigned>(0u) : std::nullopt;
   };
   f.evaluate = evaluate_spin;

@@ -41,7 +41,7 @@ TruthFamily thermal_truth_family() {
   f.claims = [](const std::string& method, const calib::Estimate& e) {
     return method == "known_pose_thermal" || e.method == "known_pose_thermal";
   };
-  f.models = [](const std::string& method) -> std::optional<unsigned> {
+  f.models = [](const std::string& method, const Scenario&) -> std::optional<unsigned> {
     return method == "known_pose_thermal" ? std::optional<unsigned>(kCrlbTemperature) : std::nullopt;
   };
   f.evaluate = [](const std::string&, const calib::Estimate& e, bool, const TruthContext& ctx) {

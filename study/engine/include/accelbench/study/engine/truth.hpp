@@ -79,7 +79,7 @@ struct TruthFamily {
   /// For a method the family owns by its name: the terms beyond white noise and the linear model
   /// that its bound models (CrlbTerm bits, engine/crlb.hpp); nullopt for any other method. Unset:
   /// the family owns no method by name (it claims by parameter names).
-  std::function<std::optional<unsigned>(const std::string& method)> models;
+  std::function<std::optional<unsigned>(const std::string& method, const Scenario& scenario)> models;
 };
 
 /// The families, in claim order.
@@ -88,9 +88,10 @@ const std::vector<TruthFamily>& truth_families();
 /// The first family that claims the estimate, or nullptr.
 const TruthFamily* family_for(const std::string& method, const calib::Estimate& estimate);
 
-/// Why the bound of the method's family is not a bound for this sensor (empty: it is): the
-/// sensor's terms outside what that family models (the linear family when none owns the name).
-std::vector<std::string> method_caveats(const std::string& method, const model::SensorParams& sensor);
+/// Why the bound of the method's family is not a bound for the scenario's sensor (empty: it is):
+/// the sensor's terms outside what that family models with the scenario's calibration options
+/// (the linear family when none owns the name).
+std::vector<std::string> method_caveats(const std::string& method, const Scenario& scenario);
 
 /// True when names are the intrinsic set's (gain0.., angle_xy, ...), false for the 12-parameter set.
 bool is_intrinsic_set(const std::vector<std::string>& names);
