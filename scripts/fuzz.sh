@@ -25,7 +25,7 @@ echo "configure: $build (clang, libFuzzer, ASan+UBSan)"
 # fraction of the build time of -O2 -g on two cores.
 CC=clang CXX=clang++ cmake -S "$ROOT" -B "$build" -DCMAKE_BUILD_TYPE=Release \
   "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG -gline-tables-only" \
-  -DACCELBENCH_FUZZ=ON -DACCELBENCH_BUILD_TESTS=OFF -DACCELBENCH_BUILD_BENCH=OFF \
+  -DACCELBENCH_FUZZ=ON -DACCELBENCH_BUILD_TESTS=OFF -DACCELBENCH_BUILD_BENCH=OFF -DACCELBENCH_UNITY=ON \
   -DACCELBENCH_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link \
   >"$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
 echo "build: fuzz targets (-j$jobs)"

@@ -27,8 +27,10 @@ case "$mode" in
     mkdir -p build-asan
     # -O1: the usual optimisation for sanitizer builds; it halves the build time of -O3 on two
     # cores and keeps stack traces exact.
+    # Unity batches (ACCELBENCH_UNITY, CMakeLists.txt): the release stage already compiles each
+    # file on its own; here the shared headers are instrumented once per batch instead.
     accelbench_build build-asan -DACCELBENCH_SANITIZE=address,undefined -DACCELBENCH_BUILD_TESTS=ON \
-      -DACCELBENCH_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG"
+      -DACCELBENCH_BUILD_BENCH=OFF -DACCELBENCH_UNITY=ON "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG"
     cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --output-on-failure -j"$jobs" --timeout 1800 -LE slow
     ;;
@@ -38,7 +40,7 @@ case "$mode" in
     mkdir -p build-tsan
     "$ACCELBENCH_ROOT/scripts/deps.sh"
     cmake -S "$ACCELBENCH_ROOT" -B build-tsan -DCMAKE_BUILD_TYPE=Release -DACCELBENCH_SANITIZE=thread \
-      -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
+      -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF -DACCELBENCH_UNITY=ON "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
     echo "build: build-tsan (tsan_tests, -j$jobs)"
     cmake --build build-tsan --target tsan_tests -j"$jobs"
     cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \
