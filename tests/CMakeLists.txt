@@ -21,6 +21,9 @@ function(accelbench_test_area area)
     return()
   endif()
   add_executable(test_${area} ${_srcs})
+  # One TU per test file even under ACCELBENCH_UNITY: the files share helper names in their
+  # anonymous namespaces (read_json, harness, scratch, ...), which one batch would redefine.
+  set_target_properties(test_${area} PROPERTIES UNITY_BUILD OFF)
   target_link_libraries(test_${area} PRIVATE ${ARGN} GTest::gtest GTest::gtest_main GTest::gmock)
   target_include_directories(test_${area} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(test_${area} PRIVATE

@@ -14,6 +14,8 @@ namespace accelbench::calib::detail {
 // files, so these digits are part of the outputs).
 inline std::string fmt(double v) { return model::num(v, 6); }
 inline std::string fmt(const Vec3& v) { return model::vec(v, 4); }
+// A p-value: below 1e-300 as a bound (the digits there say nothing).
+inline std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
 inline std::string join(const std::vector<std::string>& names) {
   std::string s;
   for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];

@@ -33,8 +33,6 @@ using FBlock = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic>;  // a scor
 // combination (leverage 1; without the pose its SE would grow more than 1000 times).
 constexpr double kZeroEigen = 1e-6;
 
-std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
-
 struct Restricted {
   std::vector<RowBlock> Xt;                                          // (3 − nu) × p
   std::vector<MCol> rt;                                              // 3 − nu

@@ -12,13 +12,12 @@
 namespace accelbench::calib {
 
 using detail::fmt;
+using detail::fmt_p;
 
 namespace {
 
 constexpr detail::FreeRung kRungs[2] = {detail::FreeRung::bias_gain,
                                         detail::FreeRung::bias_gain_orthogonality};
-
-std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
 
 // Fits every rung the directions allow, then chooses by the test of each richer rung against
 // the one below.

@@ -9,12 +9,12 @@
 #include "accelbench/calib/tumble.hpp"
 #include "accelbench/model/accelerometer.hpp"
 #include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/io/trials_csv.hpp"  // kNaN
 
 namespace accelbench::study {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // The estimators' default direction tolerance (calib::CalibInput::direction_tolerance_rad).
 constexpr double kDirectionTolRad = 1e-6;
 

@@ -1,6 +1,7 @@
 #pragma once
 // The factories of the truth families (engine/truth.hpp), one per file truth_<family>.cpp.
 #include "accelbench/study/engine/truth.hpp"
+#include "accelbench/study/io/trials_csv.hpp"  // kNaN, the value of a truth or bound not known
 
 namespace accelbench::study {
 

@@ -21,8 +21,6 @@ namespace accelbench::study {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 bool is_noise_name(const std::string& n) {
   return n.size() == 3 && n[1] == '_' && (n[0] == 'N' || n[0] == 'B' || n[0] == 'K') &&
          (n[2] == 'x' || n[2] == 'y' || n[2] == 'z');

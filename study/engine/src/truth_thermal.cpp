@@ -19,8 +19,6 @@ namespace accelbench::study {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 calib::ThermalModel thermal_truth(const TrialTruth& t, double theta_ref_c) {
   const auto& det = t.params.det;
   const double d = theta_ref_c - det.theta0_c;

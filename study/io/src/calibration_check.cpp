@@ -13,8 +13,8 @@ namespace {
 
 using nlohmann::json;
 
-json num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
-json opt_num(const std::optional<double>& x) { return x ? num(*x) : json(nullptr); }
+json json_num(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
+json opt_num(const std::optional<double>& x) { return x ? json_num(*x) : json(nullptr); }
 
 bool determined(const calib::Estimate& e) { return e.observability.undetermined.empty(); }
 bool consistent(const calib::Estimate& e) { return !e.misfit && e.diagnostics.flagged.empty(); }
@@ -144,20 +144,20 @@ json check_json(const CheckReport& r) {
                     {"end_s", x.end_s},
                     {"direction", x.direction},
                     {"norm_error_before_sigma", opt_num(x.before_sigma)},
-                    {"norm_error_after_sigma", num(x.after_sigma)},
-                    {"check_statistic", num(x.statistic)},
-                    {"check_p_value", num(x.p_value)},
+                    {"norm_error_after_sigma", json_num(x.after_sigma)},
+                    {"check_statistic", json_num(x.statistic)},
+                    {"check_p_value", json_num(x.p_value)},
                     {"leave_one_out_sigma", opt_num(x.loo_sigma)},
                     {"flagged", x.flagged},
                     {"excluded", x.excluded},
-                    {"robust_weight", num(x.robust_weight)}});
+                    {"robust_weight", json_num(x.robust_weight)}});
   }
   json loo = json::array();
   for (const calib::PosePrediction& p : r.loo.poses) {
     json e = {{"pose", p.pose}, {"determined", p.determined}};
     if (p.determined) {
-      e["error_sigma"] = {num(p.error_sigma(0)), num(p.error_sigma(1)), num(p.error_sigma(2))};
-      e["error_norm_sigma"] = num(p.error_norm_sigma);
+      e["error_sigma"] = {json_num(p.error_sigma(0)), json_num(p.error_sigma(1)), json_num(p.error_sigma(2))};
+      e["error_norm_sigma"] = json_num(p.error_norm_sigma);
     } else {
       e["reason"] = p.reason;
     }
@@ -170,7 +170,7 @@ json check_json(const CheckReport& r) {
              "noise sd of the interval mean's norm (before: raw readings, m/s^2 only; after: "
              "corrected)"},
             {"rows", rows}}},
-          {"leave_one_out", r.loo_skipped.empty() ? json{{"rms_sigma", num(r.loo.rms_sigma)},
+          {"leave_one_out", r.loo_skipped.empty() ? json{{"rms_sigma", json_num(r.loo.rms_sigma)},
                                                          {"undetermined", r.loo.undetermined},
                                                          {"poses", loo}}
                                                   : json{{"skipped", r.loo_skipped}}},
@@ -178,12 +178,12 @@ json check_json(const CheckReport& r) {
            {{"consistent_with_noise", v.consistent_with_noise},
             {"limited_by", v.limited_by},
             {"worst_parameter", v.worst_parameter},
-            {"worst_ratio", num(v.worst_ratio)},
-            {"dwell_factor", num(v.dwell_factor)},
-            {"dwell_s", num(v.dwell_s)},
-            {"current_dwell_s", num(v.current_dwell_s)},
+            {"worst_ratio", json_num(v.worst_ratio)},
+            {"dwell_factor", json_num(v.dwell_factor)},
+            {"dwell_s", json_num(v.dwell_s)},
+            {"current_dwell_s", json_num(v.current_dwell_s)},
             {"missing_faces", v.missing_faces},
-            {"largest_gap_deg", num(v.largest_gap_deg)},
+            {"largest_gap_deg", json_num(v.largest_gap_deg)},
             {"text", v.text}}}};
 }
 
@@ -256,10 +256,10 @@ std::string fit_quality_text(const calib::Estimate& e) {
 
 json fit_quality_json(const calib::Estimate& e) {
   json j = {{"parameters", e.values.size()},
-            {"chi2", num(e.chi2)},
+            {"chi2", json_num(e.chi2)},
             {"dof", e.dof},
-            {"chi2_per_dof", num(e.chi2_per_dof)},
-            {"chi2_p_value", num(e.chi2_p_value)},
+            {"chi2_per_dof", json_num(e.chi2_per_dof)},
+            {"chi2_p_value", json_num(e.chi2_p_value)},
             {"misfit", e.misfit},
             {"primary_covariance", e.primary == calib::CovarianceKind::scaled ? "scaled" : "white"},
             {"ill_conditioned", e.diagnostics.ill_conditioned},
@@ -276,13 +276,13 @@ json fit_quality_json(const calib::Estimate& e) {
                        {"fitted", r.fitted},
                        {"selected", r.selected},
                        {"reason", r.reason},
-                       {"chi2", num(r.chi2)},
+                       {"chi2", json_num(r.chi2)},
                        {"dof", r.dof},
-                       {"p_value", num(r.p_value)},
-                       {"aic", num(r.aic)},
+                       {"p_value", json_num(r.p_value)},
+                       {"aic", json_num(r.aic)},
                        {"test", r.test},
-                       {"test_statistic", num(r.test_statistic)},
-                       {"test_p_value", num(r.test_p_value)}});
+                       {"test_statistic", json_num(r.test_statistic)},
+                       {"test_p_value", json_num(r.test_p_value)}});
     j["model_selection"] = {{"selected", e.model_selection->selected},
                             {"selected_method", e.model_selection->selected_method},
                             {"level", e.model_selection->level},

@@ -50,8 +50,10 @@ json intrinsic_shape(const std::vector<std::string>& names, const Eigen::VectorX
           {"bias", {at("b0"), at("b1"), at("b2")}}};
 }
 
-std::string num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(".nan"); }
-std::string yvec(const Vec3& v) { return "[" + num(v(0)) + ", " + num(v(1)) + ", " + num(v(2)) + "]"; }
+std::string yaml_num(double v) { return std::isfinite(v) ? fmt::format("{}", v) : std::string(".nan"); }
+std::string yvec(const Vec3& v) {
+  return "[" + yaml_num(v(0)) + ", " + yaml_num(v(1)) + ", " + yaml_num(v(2)) + "]";
+}
 std::string ymat(const Mat3& M) {
   return "[" + yvec(M.row(0).transpose()) + ", " + yvec(M.row(1).transpose()) + ", " +
          yvec(M.row(2).transpose()) + "]";
@@ -271,9 +273,9 @@ std::string kalibr_imu_yaml(const calib::Estimate& e, double rate_hz, ReadingsUn
   s += "imu0:\n";
   s += "  model: scale-misalignment\n";
   s += "  rostopic: /imu0\n";
-  if (rate_hz > 0) s += "  update_rate: " + num(rate_hz) + "\n";
+  if (rate_hz > 0) s += "  update_rate: " + yaml_num(rate_hz) + "\n";
   if (std::isfinite(nd))
-    s += "  accelerometer_noise_density: " + num(nd) + "  # " + ru +
+    s += "  accelerometer_noise_density: " + yaml_num(nd) + "  # " + ru +
          "/sqrt(Hz), from the static intervals' sd (white noise)\n";
   s += "  accelerometers:\n";
   s += "    M: " + ymat(k.M_k) + (counts ? "  # counts per m/s^2\n" : "\n");
@@ -447,7 +449,7 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
   }
   s += "seed: " + std::to_string(sc.seed) + "\n";
   s += "trial: " + std::to_string(trial) + "\n";
-  s += "gravity_mps2: " + num(sc.rig.gravity_mps2) + "\n";
+  s += "gravity_mps2: " + yaml_num(sc.rig.gravity_mps2) + "\n";
   s += "convention: \"y = M f_B + b; M = (I + M_dev) C_SB, C_SB = exp([C_SB_rotvec_rad]x); b = K0 + "
        "turn_on_bias\"\n";
   s += "linear:\n";
@@ -455,9 +457,9 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
   s += "  bias_mps2: " + yvec(lin.b_mps2) + "\n";
   s += "intrinsic:\n";
   s += "  gain: " + yvec(I.gain) + "\n";
-  s += "  angle_xy_rad: " + num(I.angle_xy_rad) + "\n";
-  s += "  angle_xz_rad: " + num(I.angle_xz_rad) + "\n";
-  s += "  angle_yz_rad: " + num(I.angle_yz_rad) + "\n";
+  s += "  angle_xy_rad: " + yaml_num(I.angle_xy_rad) + "\n";
+  s += "  angle_xz_rad: " + yaml_num(I.angle_xz_rad) + "\n";
+  s += "  angle_yz_rad: " + yaml_num(I.angle_yz_rad) + "\n";
   s += "  bias_mps2: " + yvec(I.bias_mps2) + "\n";
   s += "deterministic:\n";
   s += "  K0_mps2: " + yvec(d.K0_mps2) + "\n";
@@ -471,7 +473,7 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
   s += "  Kio_per_mps2: " + yvec(d.Kio_per_mps2) + "\n";
   s += "  TB_mps2_per_K: " + yvec(d.TB_mps2_per_K) + "\n";
   s += "  TSF_per_K: " + yvec(d.TSF_per_K) + "\n";
-  s += "  theta0_c: " + num(d.theta0_c) + "\n";
+  s += "  theta0_c: " + yaml_num(d.theta0_c) + "\n";
   s += "  size_effect_r_B_m: [" + yvec(d.size_effect_r_B_m[0]) + ", " + yvec(d.size_effect_r_B_m[1]) + ", " +
        yvec(d.size_effect_r_B_m[2]) + "]\n";
   const auto& n = p.noise;
@@ -481,17 +483,17 @@ std::string injected_yaml(const Scenario& sc, const model::SensorParams& p, cons
   s += "  bias_instability_tau_s: " + yvec(n.bias_instability_tau_s) + "\n";
   s += "  random_walk_mps3_rthz: " + yvec(n.random_walk_mps3_rthz) + "\n";
   s += "  turn_on_bias_sd_mps2: " + yvec(n.turn_on_bias_sd_mps2) + "\n";
-  s += "  spike_rate_hz: " + num(n.spike_rate_hz) + "\n";
-  s += "  spike_size_mps2: " + num(n.spike_size_mps2) + "\n";
+  s += "  spike_rate_hz: " + yaml_num(n.spike_rate_hz) + "\n";
+  s += "  spike_size_mps2: " + yaml_num(n.spike_size_mps2) + "\n";
   const auto& a = p.acq;
   s += "acquisition:\n";
-  s += "  sample_rate_hz: " + num(a.sample_rate_hz) + "\n";
-  s += "  range_mps2: " + (std::isfinite(a.range_mps2) ? num(a.range_mps2) : std::string(".inf")) + "\n";
-  s += "  resolution_mps2: " + num(a.resolution_mps2) + "\n";
+  s += "  sample_rate_hz: " + yaml_num(a.sample_rate_hz) + "\n";
+  s += "  range_mps2: " + (std::isfinite(a.range_mps2) ? yaml_num(a.range_mps2) : std::string(".inf")) + "\n";
+  s += "  resolution_mps2: " + yaml_num(a.resolution_mps2) + "\n";
   s += "  antialias_order: " + std::to_string(a.antialias_order) + "\n";
-  s += "  antialias_bandwidth_hz: " + num(a.antialias_bandwidth_hz) + "\n";
-  s += "  timestamp_jitter_s: " + num(a.timestamp_jitter_s) + "\n";
-  s += "  drop_probability: " + num(a.drop_probability) + "\n";
+  s += "  antialias_bandwidth_hz: " + yaml_num(a.antialias_bandwidth_hz) + "\n";
+  s += "  timestamp_jitter_s: " + yaml_num(a.timestamp_jitter_s) + "\n";
+  s += "  drop_probability: " + yaml_num(a.drop_probability) + "\n";
   return s;
 }
 

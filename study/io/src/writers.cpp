@@ -17,7 +17,7 @@ namespace accelbench::study {
 namespace {
 
 // Enough digits to round-trip a double (shortest representation).
-std::string num(double v) { return fmt::format("{}", v); }
+std::string shortest_num(double v) { return fmt::format("{}", v); }
 
 double field_double(const std::string& path, std::size_t line, const std::string& name, std::string_view s) {
   double v = 0;
@@ -134,8 +134,8 @@ std::string euroc_csv(const model::Readings& r, const std::vector<Vec3>* omega) 
   for (std::size_t k = 0; k < r.size(); ++k) {
     const Vec3 w = omega ? (*omega)[k] : Vec3::Zero();
     const Vec3& a = r.y_mps2[k];
-    s += fmt::format("{},{},{},{},{},{},{}\n", r.t_ns[k], num(w(0)), num(w(1)), num(w(2)), num(a(0)),
-                     num(a(1)), num(a(2)));
+    s += fmt::format("{},{},{},{},{},{},{}\n", r.t_ns[k], shortest_num(w(0)), shortest_num(w(1)),
+                     shortest_num(w(2)), shortest_num(a(0)), shortest_num(a(1)), shortest_num(a(2)));
   }
   return s;
 }
@@ -149,7 +149,7 @@ void write_euroc_file(const std::string& path, const model::Readings& r, const s
   for (std::size_t k = 0; k < r.size(); ++k) {
     const Vec3 w = omega ? (*omega)[k] : Vec3::Zero();
     const Vec3& a = r.y_mps2[k];
-    // {} is the shortest text that reads back to the same double, as num() in euroc_csv
+    // {} is the shortest text that reads back to the same double, as shortest_num() in euroc_csv
     fmt::format_to(std::back_inserter(b), "{},{},{},{},{},{},{}\n", r.t_ns[k], w(0), w(1), w(2), a(0), a(1),
                    a(2));
     out.maybe_flush();
@@ -186,9 +186,11 @@ std::string truth_csv(const sim::Trajectory& t, const model::TemperatureProfile&
                              : model::temperature_at(temperature, units::ns_to_s(t_ns - m.t0_ns));
     const Quat& q = t.q_WB[k];
     const Vec3 &w = m.omega_B_radps[k], &a = m.alpha_B_radps2[k], &f = m.f_B_mps2[k];
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t_ns, num(q.w()), num(q.x()),
-                     num(q.y()), num(q.z()), num(w(0)), num(w(1)), num(w(2)), num(a(0)), num(a(1)), num(a(2)),
-                     num(f(0)), num(f(1)), num(f(2)), num(theta), t.pose[k], int(t.is_static[k] != 0));
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}\n", t_ns, shortest_num(q.w()),
+                     shortest_num(q.x()), shortest_num(q.y()), shortest_num(q.z()), shortest_num(w(0)),
+                     shortest_num(w(1)), shortest_num(w(2)), shortest_num(a(0)), shortest_num(a(1)),
+                     shortest_num(a(2)), shortest_num(f(0)), shortest_num(f(1)), shortest_num(f(2)),
+                     shortest_num(theta), t.pose[k], int(t.is_static[k] != 0));
   }
   return s;
 }
@@ -228,9 +230,9 @@ std::string schedule_csv(const sim::NominalSchedule& nominal) {
   std::string s = std::string(kScheduleHeader) + "\n";
   for (std::size_t k = 0; k < nominal.poses.size(); ++k) {
     const auto& p = nominal.poses[k];
-    s += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", k, num(p.up_B(0)), num(p.up_B(1)), num(p.up_B(2)),
-                     num(p.q_WB.w()), num(p.q_WB.x()), num(p.q_WB.y()), num(p.q_WB.z()), p.dwell_start_ns,
-                     p.dwell_end_ns);
+    s += fmt::format("{},{},{},{},{},{},{},{},{},{}\n", k, shortest_num(p.up_B(0)), shortest_num(p.up_B(1)),
+                     shortest_num(p.up_B(2)), shortest_num(p.q_WB.w()), shortest_num(p.q_WB.x()),
+                     shortest_num(p.q_WB.y()), shortest_num(p.q_WB.z()), p.dwell_start_ns, p.dwell_end_ns);
   }
   return s;
 }
@@ -245,7 +247,8 @@ std::vector<calib::NominalWindow> read_schedule_csv(const std::string& path) {
                        field_double(path, line, names[3], f[3]));
         if (std::abs(nw.up_B.norm() - 1.0) > 0.01)
           throw Error(path + ":" + std::to_string(line) +
-                      ": fields up_x,up_y,up_z: not a unit vector (norm " + num(nw.up_B.norm()) + ")");
+                      ": fields up_x,up_y,up_z: not a unit vector (norm " + shortest_num(nw.up_B.norm()) +
+                      ")");
         nw.up_B.normalize();
         nw.start_ns = field_int(path, line, names[8], f[8]);
         nw.end_ns = field_int(path, line, names[9], f[9]);

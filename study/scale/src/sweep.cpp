@@ -29,7 +29,7 @@ namespace accelbench::study {
 namespace fs = std::filesystem;
 
 namespace {
-double num(const nlohmann::ordered_json& j, const char* k) {
+double field_or_nan(const nlohmann::ordered_json& j, const char* k) {
   return j.contains(k) && j[k].is_number() ? j[k].get<double>() : std::nan("");
 }
 
@@ -186,11 +186,11 @@ SweepResult run_sweep(const SweepOptions& o) {
                         mj.at("trials").get<std::uint64_t>(), mj.at("failures").get<std::uint64_t>());
         for (const char* key :
              {"truth_mean", "mean_error", "sd_error", "rmse", "crlb_sd", "efficiency", "coverage95"})
-          csv += "," + format_double(num(pj, key));
+          csv += "," + format_double(field_or_nan(pj, key));
         csv += "\n";
         Cell& c = plots[others][m][calib::parameter_group(p)];
         if (c.x.empty() || c.x.back() != pt.values[0]) c.x.push_back(pt.values[0]);
-        c.series[p].emplace_back(num(pj, "rmse"), num(pj, "crlb_sd"));
+        c.series[p].emplace_back(field_or_nan(pj, "rmse"), field_or_nan(pj, "crlb_sd"));
       }
     }
     ++res.points_done;

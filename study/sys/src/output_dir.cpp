@@ -34,17 +34,17 @@ constexpr const char* kManifestName = ".accelbench-output";
 std::string sys_error(int err) { return std::strerror(err); }
 
 /// A name as it can be printed on one line: control bytes shown as '?'.
-std::string printable(const std::string& s) {
+std::string without_controls(const std::string& s) {
   std::string out;
   for (char c : s) out += (static_cast<unsigned char>(c) < 0x20 || c == 0x7f) ? '?' : c;
   return out;
 }
 
-std::string in_quotes(const std::string& path) { return "'" + printable(path) + "'"; }
+std::string in_quotes(const std::string& path) { return "'" + without_controls(path) + "'"; }
 
 std::string list_names(const std::vector<std::string>& names) {
   std::string s;
-  for (std::size_t i = 0; i < names.size() && i < 5; ++i) s += (i ? ", " : "") + printable(names[i]);
+  for (std::size_t i = 0; i < names.size() && i < 5; ++i) s += (i ? ", " : "") + without_controls(names[i]);
   if (names.size() > 5) s += ", and " + std::to_string(names.size() - 5) + " more";
   return s;
 }
@@ -188,8 +188,8 @@ std::string holder_of(int fd) {
   while (!s.empty() && (s.back() == '\n' || s.back() == ' ')) s.pop_back();
   const auto sp = s.find(' ');
   if (s.empty()) return "PID unknown";
-  return "PID " + printable(s.substr(0, sp)) +
-         (sp == std::string::npos ? "" : ", accelbench " + printable(s.substr(sp + 1)));
+  return "PID " + without_controls(s.substr(0, sp)) +
+         (sp == std::string::npos ? "" : ", accelbench " + without_controls(s.substr(sp + 1)));
 }
 
 const char* kind_of(mode_t m) {
@@ -300,10 +300,10 @@ OutputDir::OutputDir(const std::string& dir, const OutputKind& kind, const Outpu
     if (!c.outputs.empty()) {
       if (!recorded.empty() && recorded == hash) {
         clear = !kind.keep_same;
-        if (clear) note_ = "replaced the earlier output of the same " + cmd + " in " + printable(dir);
+        if (clear) note_ = "replaced the earlier output of the same " + cmd + " in " + without_controls(dir);
       } else if (o.force) {
         clear = true;
-        note_ = "--force: removed the earlier " + cmd + " output in " + printable(dir) + " (" +
+        note_ = "--force: removed the earlier " + cmd + " output in " + without_controls(dir) + " (" +
                 list_names(c.outputs) + ")";
       } else {
         const std::string what = recorded.empty()
