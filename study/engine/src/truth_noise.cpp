@@ -29,8 +29,6 @@ namespace accelbench::study {
 
 namespace {
 
-constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
 bool is_noise_name(const std::string& n) {
   const bool axis = !n.empty() && (n.back() == 'x' || n.back() == 'y' || n.back() == 'z');
   if (n.size() == 4) return axis && n[0] == 'N' && (n[1] == 'u' || n[1] == 't') && n[2] == '_';
