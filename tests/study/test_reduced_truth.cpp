@@ -297,7 +297,9 @@ TEST(ReducedTruth, TumbleBoundIsTheInverseInformation) {
 // itself; with every other defect (misalignment moves the sign change of u off cos θ = 0) the
 // estimate still equals the mapped truth, at every N that separates it.
 TEST(ReducedTruth, TumbleAsymmetryEqualsTheNoiseFreeEstimate) {
-  const Vec3 dK1(5e-3, -2e-3, -3e-3);
+  // None on the tumble axis y: its fit (1, cos θ, sin θ) has no asymmetry column, so there δK1
+  // times its misalignment toward the plane would show as K0_1 error (outside its model).
+  const Vec3 dK1(5e-3, 0.0, -3e-3);
   model::Deterministic alone;
   alone.dK1_asym = dK1;
   model::Deterministic all = defect_cases().back().second;
