@@ -16,6 +16,9 @@ inline std::string fmt(double v) { return model::num(v, 6); }
 inline std::string fmt(const Vec3& v) { return model::vec(v, 4); }
 // A p-value: below 1e-300 as a bound (the digits there say nothing).
 inline std::string fmt_p(double p) { return p < 1e-300 ? std::string("< 1e-300") : fmt(p); }
+
+/// The axis suffixes of per-axis parameter names (N_x, B_y, ...).
+inline const char* const kAxis[3] = {"x", "y", "z"};
 inline std::string join(const std::vector<std::string>& names) {
   std::string s;
   for (std::size_t i = 0; i < names.size(); ++i) s += (i ? ", " : "") + names[i];

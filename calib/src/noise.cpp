@@ -8,10 +8,6 @@
 
 namespace accelbench::calib {
 
-namespace {
-const char* const kAxis[3] = {"x", "y", "z"};
-}
-
 IntervalResiduals interval_residuals(const model::Readings& r, const StaticInterval& s) {
   IntervalResiduals out;
   if (s.end > r.size() || s.begin >= s.end)
@@ -98,7 +94,7 @@ Estimate noise_estimate(const NoiseStatistics& st) {
   for (int i = 0; i < 3; ++i) {
     const double s2 = rss[i] / dof;
     const double N = std::sqrt(s2 / st.sample_rate_hz);
-    e.names.push_back(std::string("N_") + kAxis[i]);
+    e.names.push_back(std::string("N_") + detail::kAxis[i]);
     values.push_back(N);
     variances.push_back(N * N / (2.0 * dof));
   }
@@ -112,7 +108,7 @@ Estimate noise_estimate(const NoiseStatistics& st) {
                           : "no initial rest (the first static interval starts after " +
                                 detail::fmt(st.options.rest_start_s) + " s)";
     for (const char* p : {"B_", "K_"})
-      for (const char* a : kAxis) undetermined.push_back(std::string(p) + a);
+      for (const char* a : detail::kAxis) undetermined.push_back(std::string(p) + a);
   } else {
     std::vector<std::string> reasons;
     for (int i = 0; i < 3; ++i) {
@@ -125,18 +121,18 @@ Estimate noise_estimate(const NoiseStatistics& st) {
       const RestSpectrum& spec = (*st.rest_spectrum)[ai];
       const RestNoiseEstimate r = rest_noise_estimate(spec, whittle_start(spec, gm_sd, gm_tau, rw));
       if (r.fit.terms.gauss_markov) {
-        e.names.push_back(std::string("B_") + kAxis[i]);
+        e.names.push_back(std::string("B_") + detail::kAxis[i]);
         values.push_back(std::sqrt(r.fit.params.gm_var_mps2sq));
       } else {
-        undetermined.push_back(std::string("B_") + kAxis[i]);
-        reasons.push_back(std::string("B_") + kAxis[i] + ": " + r.why_no_gauss_markov);
+        undetermined.push_back(std::string("B_") + detail::kAxis[i]);
+        reasons.push_back(std::string("B_") + detail::kAxis[i] + ": " + r.why_no_gauss_markov);
       }
       if (r.fit.terms.random_walk) {
-        e.names.push_back(std::string("K_") + kAxis[i]);
+        e.names.push_back(std::string("K_") + detail::kAxis[i]);
         values.push_back(std::sqrt(r.fit.params.rw_var_mps3sq_per_hz));
       } else {
-        undetermined.push_back(std::string("K_") + kAxis[i]);
-        reasons.push_back(std::string("K_") + kAxis[i] + ": " + r.why_no_random_walk);
+        undetermined.push_back(std::string("K_") + detail::kAxis[i]);
+        reasons.push_back(std::string("K_") + detail::kAxis[i] + ": " + r.why_no_random_walk);
       }
       if (r.covariance.size() > 0) blocks.push_back(r.covariance);
     }

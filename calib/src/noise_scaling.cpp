@@ -16,7 +16,6 @@ namespace accelbench::calib {
 namespace {
 
 using detail::fmt;
-const char* const kAxis[3] = {"x", "y", "z"};
 
 Eigen::Index count(const NoiseScalingTerms& t) {
   return 1 + (t.orientation ? 1 : 0) + (t.temperature ? 1 : 0);
@@ -186,7 +185,7 @@ void add_noise_scaling(Estimate& e, const NoiseStatistics& st, const CalibInput&
       throw Error("noise: theta0_c = " + fmt(*in.theta0_c) + ", expected a finite temperature in C");
     theta0 = in.theta0_c ? *in.theta0_c : sum / static_cast<double>(K);
     if (!have_t) {
-      for (const char* a : kAxis) undetermined.push_back(std::string("Nt_") + a);
+      for (const char* a : detail::kAxis) undetermined.push_back(std::string("Nt_") + a);
       reasons.push_back(
           "the readings carry no temperature (the temperature term needs each interval's mean "
           "temperature)");
@@ -236,14 +235,14 @@ void add_noise_scaling(Estimate& e, const NoiseStatistics& st, const CalibInput&
         if (v <= kNoiseScalingInflationLimit) return;
         on = false;
         dropped = true;
-        const std::string name = std::string(prefix) + kAxis[i];
+        const std::string name = std::string(prefix) + detail::kAxis[i];
         undetermined.push_back(name);
         const std::string need =
             std::isfinite(v) && hi > lo
                 ? "a span of about " + fmt((hi - lo) * std::sqrt(v / kNoiseScalingInflationLimit)) + " " +
                       unit + " (variance inflation " + fmt(v) + " > " + fmt(kNoiseScalingInflationLimit) + ")"
                 : std::string("intervals at 2 or more distinct ") + what;
-        reasons.push_back(name + " is not separated from N_" + kAxis[i] + ": the intervals' " + what +
+        reasons.push_back(name + " is not separated from N_" + detail::kAxis[i] + ": the intervals' " + what +
                           " span " + span_text(lo, hi, unit) + "; separating them needs " + need);
       };
       check(t.orientation, "Nu_", a_lo, a_hi, "g", "inputs on the axis");
@@ -264,21 +263,21 @@ void add_noise_scaling(Estimate& e, const NoiseStatistics& st, const CalibInput&
   std::vector<std::pair<int, Eigen::Index>> where;
   std::vector<Eigen::Index> old_index;
   for (int i = 0; i < 3; ++i) {
-    names.push_back(std::string("N_") + kAxis[i]);
+    names.push_back(std::string("N_") + detail::kAxis[i]);
     values.push_back(fits[static_cast<std::size_t>(i)].N_mps2_rthz);
     where.emplace_back(i, 0);
     old_index.push_back(-1);
   }
   for (int i = 0; i < 3; ++i)
     if (used[static_cast<std::size_t>(i)].orientation) {
-      names.push_back(std::string("Nu_") + kAxis[i]);
+      names.push_back(std::string("Nu_") + detail::kAxis[i]);
       values.push_back(fits[static_cast<std::size_t>(i)].cu_per_g);
       where.emplace_back(i, 1);
       old_index.push_back(-1);
     }
   for (int i = 0; i < 3; ++i)
     if (used[static_cast<std::size_t>(i)].temperature) {
-      names.push_back(std::string("Nt_") + kAxis[i]);
+      names.push_back(std::string("Nt_") + detail::kAxis[i]);
       values.push_back(fits[static_cast<std::size_t>(i)].ct_per_K);
       where.emplace_back(i, used[static_cast<std::size_t>(i)].orientation ? 2 : 1);
       old_index.push_back(-1);
