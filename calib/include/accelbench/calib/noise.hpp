@@ -48,8 +48,11 @@ struct IntervalResiduals {
 IntervalResiduals interval_residuals(const model::Readings& readings, const StaticInterval& s);
 
 struct NoiseOptions {
-  double rest_start_s = 1.0;    ///< the first interval is the initial rest if it starts this early
-  double min_rest_s = 10.0;     ///< shorter rests are not read for B and K
+  double rest_start_s = 1.0;  ///< the first interval is the initial rest if it starts this early
+  /// Shorter rests are not read for B and K: below a minute the spectrum has too few
+  /// low-frequency bins for the likelihood-ratio tests' asymptotics (on 12 s of white noise a
+  /// random walk was reported in 5–10 % of records against the nominal 0.1 %).
+  double min_rest_s = 60.0;
   double max_rel_error = 0.25;  ///< Allan points beyond this are not trusted (fit_noise)
 };
 
