@@ -10,6 +10,7 @@
 
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/scenario/loader.hpp"
+#include "support/accuracy_targets.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;
@@ -81,35 +82,20 @@ TEST(NoiseScalingStudy, TruthIsTheInjectedCoefficientsAndTheBoundIsSet) {
   }
 }
 
-// Efficiency = RMSE/bound has relative SE 1/√(2N); coverage binomial SE √(0.95·0.05/N).
-// Targets: efficiency ≤ 1.10, coverage in [0.93, 0.97], each within 3 SE; efficiency below 1
-// by more than 3 SE would mean the bound is wrong.
-void expect_on_target(const nlohmann::json& m, const std::vector<std::string>& names, int N) {
-  const double se_eff = 1.0 / std::sqrt(2.0 * N), se_cov = std::sqrt(0.95 * 0.05 / N);
-  EXPECT_EQ(m["failures"], 0);
-  for (const auto& p : names) {
-    const auto& pj = m["parameters"][p];
-    ASSERT_TRUE(pj["efficiency"].is_number()) << p;
-    const double eff = pj["efficiency"].get<double>(), cov = pj["coverage95"].get<double>();
-    EXPECT_LE(eff, 1.10 + 3 * se_eff * eff) << p;
-    EXPECT_GE(eff, 1.0 - 3 * se_eff) << p;
-    EXPECT_GE(cov, 0.93 - 3 * se_cov) << p;
-    EXPECT_LE(cov, 0.97 + 3 * se_cov) << p;
-  }
-}
-
 TEST(NoiseAccuracySlow, DodecahedronOrientationCoefficientMeetsTheBound) {
   const int N = 2000;
   const auto r = run(orientation_scenario(), scratch("accuracy_orientation"), N);
   ASSERT_TRUE(r.complete);
-  expect_on_target(r.summary["methods"]["noise"], {"N_x", "N_y", "N_z", "Nu_x", "Nu_y", "Nu_z"}, N);
+  accelbench::test::expect_on_target(r.summary["methods"]["noise"],
+                                     {"N_x", "N_y", "N_z", "Nu_x", "Nu_y", "Nu_z"}, N);
 }
 
 TEST(NoiseAccuracySlow, ThermalChamberTemperatureCoefficientMeetsTheBound) {
   const int N = 2000;
   const auto r = run(temperature_scenario(), scratch("accuracy_temperature"), N);
   ASSERT_TRUE(r.complete);
-  expect_on_target(r.summary["methods"]["noise"], {"N_x", "N_y", "N_z", "Nt_x", "Nt_y", "Nt_z"}, N);
+  accelbench::test::expect_on_target(r.summary["methods"]["noise"],
+                                     {"N_x", "N_y", "N_z", "Nt_x", "Nt_y", "Nt_z"}, N);
 }
 
 }  // namespace

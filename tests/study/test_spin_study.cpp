@@ -9,6 +9,7 @@
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/spin_windows.hpp"
 #include "accelbench/study/scenario/loader.hpp"
+#include "support/accuracy_targets.hpp"
 
 using namespace accelbench;
 namespace fs = std::filesystem;
@@ -59,18 +60,11 @@ TEST(SpinSizeEffectAccuracy, MeetsTheBoundOnTheSpinScenario) {
   const auto r = study::run_study(sc, o);
   ASSERT_TRUE(r.complete);
   const int N = 400;
-  const double se_eff = 1.0 / std::sqrt(2.0 * N), se_cov = std::sqrt(0.95 * 0.05 / N);
   const auto& m = r.summary["methods"]["spin_size_effect"];
-  EXPECT_EQ(m["failures"], 0);
   ASSERT_EQ(m["parameters"].size(), 9u);
-  for (const auto& [p, pj] : m["parameters"].items()) {
-    ASSERT_TRUE(pj["efficiency"].is_number()) << p;
-    const double eff = pj["efficiency"].get<double>(), cov = pj["coverage95"].get<double>();
-    EXPECT_LE(eff, 1.10 + 3 * se_eff * eff) << p;
-    EXPECT_GE(eff, 1.0 - 3 * se_eff) << p;
-    EXPECT_GE(cov, 0.93 - 3 * se_cov) << p;
-    EXPECT_LE(cov, 0.97 + 3 * se_cov) << p;
-  }
+  std::vector<std::string> names;
+  for (const auto& [p, _] : m["parameters"].items()) names.push_back(p);
+  accelbench::test::expect_on_target(m, names, N);
 }
 
 }  // namespace
