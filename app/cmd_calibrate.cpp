@@ -2,7 +2,8 @@
 //                      [--schedule SCHEDULE.csv|SCENARIO.yaml|faces] [--set k=v ...] [--rate HZ]
 //                      [--keep-stamps]
 //                      [--robust huber|cauchy] [--robust-scale SIGMA] [--exclude-flagged]
-//                      [--theta0-c C] [--thermal-quadratic] [--tumble-asymmetry] [--no-plots] --out
+//                      [--theta0-c C] [--thermal-quadratic] [--tumble-asymmetry]
+//                      [--antialias ORDER,BANDWIDTH_HZ,PHYSICS_RATE_HZ] [--no-plots] --out
 //                      DIR
 // Detects static intervals, runs the methods (default: the orientation-free model ladder, and
 // with known poses every known-pose method the data support as well), writes DIR/<method>.json
@@ -52,6 +53,7 @@ struct CalibrateOptions {
   bool thermal_quadratic = false;
   bool noise_orientation = false, noise_temperature = false;
   bool tumble_asymmetry = false;
+  std::string antialias;
   OutputFlags flags;
   bool no_plots = false;
 };
@@ -148,6 +150,7 @@ int run_calibrate(const CalibrateOptions& o) {
   if (o.noise_orientation) cfg.noise_terms.orientation = true;
   if (o.noise_temperature) cfg.noise_terms.temperature = true;
   if (o.tumble_asymmetry) cfg.tumble_asymmetry = true;
+  if (!o.antialias.empty()) cfg.noise.antialias = study::parse_antialias(o.antialias);
   // Default methods: the model ladder always (the richest orientation-free model the data
   // determine); with known poses also every known-pose method the data support.
   const auto default_methods = [&](bool poses_known) {
@@ -188,6 +191,16 @@ int run_calibrate(const CalibrateOptions& o) {
     print_clock("calibrate", rec);
     readings = std::move(rec.readings);
     src.sample_rate_hz = readings.sample_rate_hz;
+    // The filter the noise method whitens for must fit the file's rate (checked before --out).
+    if (cfg.noise.antialias.order > 0 &&
+        std::find(cfg.methods.begin(), cfg.methods.end(), "noise") != cfg.methods.end()) {
+      try {
+        (void)calib::antialias_whitener(cfg.noise.antialias, readings.sample_rate_hz);  // validates, computes
+      } catch (const Error& e) {
+        throw Error(std::string(o.antialias.empty() ? "the scenario's sensor.antialias" : "--antialias") +
+                    ": " + e.what() + " (" + o.in.data + ")");
+      }
+    }
     default_methods(cfg.faces || !windows.empty());
     res = study::run_pipeline(readings, windows.empty() ? nullptr : &windows, cfg);
     fmt::print("{}: {} samples at {:.6g} Hz, {} static intervals{}\n", o.in.data, readings.size(),
@@ -313,6 +326,11 @@ void register_calibrate(CLI::App& app, Runner& run) {
   sub->add_flag("--noise-temperature", o->noise_temperature,
                 "noise: fit each axis's temperature coefficient Nt (per K about theta0, see --theta0-c; N "
                 "is then the density at theta0); scenario key calibration.noise.temperature");
+  sub->add_option(
+      "--antialias", o->antialias,
+      "noise: the sensor's anti-alias filter, ORDER,BANDWIDTH_HZ,PHYSICS_RATE_HZ (Butterworth order 1 or "
+      "2, -3 dB frequency, the rate it runs at: a whole multiple of the sample rate), or 0 for none; N "
+      "is then estimated from whitened residuals (default: the --schedule scenario's sensor.antialias)");
   sub->add_flag("--tumble-asymmetry", o->tumble_asymmetry,
                 "ieee1293_tumble: fit the scale asymmetry dK1_j too (a |cos theta| column per in-plane axis; "
                 "refused by name when the positions cannot separate it from K2, e.g. 6 or fewer positions)");

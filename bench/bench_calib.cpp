@@ -6,6 +6,10 @@
 
 #include "../tests/calib/synth.hpp"
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/calib/noise_spectrum.hpp"
+#include "accelbench/calib/noise_state_space.hpp"
+#include "accelbench/model/rng.hpp"
+#include "smoke.hpp"
 
 namespace {
 
@@ -95,6 +99,55 @@ void BM_OrientationFreeWithDetection30(benchmark::State& st) {
   }
 }
 BENCHMARK(BM_OrientationFreeWithDetection30)->Unit(benchmark::kMicrosecond);
+
+// The rest's exact likelihood (noise_state_space.hpp): one axis of a 600 s rest at 100 Hz, white
+// 50 µg/√Hz and a walk of 100 µg/s/√Hz (arg 0), or with B 200 µg at τ_c 5 s beside it (arg 1).
+struct RestRecord {
+  RestNoiseParams p;
+  RestTerms t;
+  std::vector<double> y;
+};
+
+RestRecord rest_record(bool gm) {
+  RestRecord r;
+  const double dt = 0.01;
+  r.p.white_var_mps2sq = std::pow(50e-6 * test::kG, 2) / dt;
+  r.p.rw_var_mps3sq_per_hz = std::pow(100e-6 * test::kG, 2);
+  if (gm) r.p.gm_var_mps2sq = std::pow(200e-6 * test::kG, 2), r.p.gm_tau_s = 5.0;
+  r.t = {gm, true};
+  model::RandomStream rng(1, 0, "bench_rest");
+  const std::size_t n = bench::size<std::size_t>(60001, 2001);
+  const double phi = std::exp(-dt / r.p.gm_tau_s), B = std::sqrt(r.p.gm_var_mps2sq);
+  double b = B * rng.normal(), walk = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i > 0) b = phi * b + B * std::sqrt(1 - phi * phi) * rng.normal();
+    r.y.push_back(std::sqrt(r.p.white_var_mps2sq) * rng.normal() + b + walk);
+    walk += std::sqrt(r.p.rw_var_mps3sq_per_hz * dt) * rng.normal();
+  }
+  return r;
+}
+
+void BM_RestExactLoglik(benchmark::State& st) {
+  const RestRecord r = rest_record(st.range(0) == 1);
+  for (auto _ : st) benchmark::DoNotOptimize(rest_exact_loglik(r.y.data(), r.y.size(), 0.01, r.p, r.t));
+}
+BENCHMARK(BM_RestExactLoglik)->Arg(0)->Arg(1)->Unit(benchmark::kMicrosecond);
+
+// The whole axis: the Whittle fits and model choice, then the exact fit (arg 1) or the exact fit
+// alone from the Whittle estimate (arg 0, the cost this fit adds).
+void BM_RestNoiseEstimate(benchmark::State& st) {
+  const RestRecord r = rest_record(false);
+  const RestSpectrum s = rest_spectrum(r.y.data(), r.y.size(), 0.01);
+  const RestNoiseParams start = whittle_start(s, nullptr, nullptr, nullptr);
+  const WhittleFit w = whittle_fit(s, r.t, start);
+  for (auto _ : st) {
+    if (st.range(0) == 1)
+      benchmark::DoNotOptimize(rest_noise_estimate(s, start));
+    else
+      benchmark::DoNotOptimize(rest_exact_fit(s.levels.data(), s.levels.size(), 0.01, r.t, w.params));
+  }
+}
+BENCHMARK(BM_RestNoiseEstimate)->Arg(0)->Arg(1)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -17,7 +17,7 @@ exe="$root/build/app/accelbench"
 trials=2000
 threads=2
 work=""
-reuse=0  # --reuse: keep a study of --work whose complete summary.json is there (same rows, same order)
+reuse=0  # --reuse: keep a study of --work whose complete summary.json is there (its directory is named by the study)
 out="$root/docs/recoverability.md"
 rows="$root/scripts/recoverability.tsv"
 while [ $# -gt 0 ]; do
@@ -53,7 +53,8 @@ declare -A ran=() run_error=() run_seconds=()
 run_study() {  # scenario method overrides -> sets $study (directory) or run_error[$key]
   local scenario="$1" method="$2" overrides="$3"
   local key="$scenario|$method|$overrides"
-  study="$work/study_${#ran[@]}"
+  # Named by a hash of the study itself, so --reuse can only find the same study.
+  study="$work/study_$(printf '%s|%s' "$key" "$trials" | sha256sum | cut -c1-16)"
   if [ -n "${ran[$key]:-}" ]; then
     study="${ran[$key]}"
     return
@@ -98,8 +99,8 @@ total_s=0
 quote() {  # scenario/method
   local sc="${1%%/*}" m="${1#*/}" d="$work/check_${1//\//_}"
   [ -f "scenarios/$sc.yaml" ] || { echo "(no scenario $sc)"; return; }
-  "$exe" simulate "scenarios/$sc.yaml" --trial 0 --out "$d/sim" >/dev/null 2>&1 &&
-    "$exe" calibrate --data "$d/sim/imu.csv" --schedule "$d/sim/schedule.csv" --method "$m" --no-plots \
+  "$exe" simulate "scenarios/$sc.yaml" --trial 0 --force --out "$d/sim" >/dev/null 2>&1 &&
+    "$exe" calibrate --data "$d/sim/imu.csv" --schedule "$d/sim/schedule.csv" --method "$m" --no-plots --force \
       --out "$d/cal" >/dev/null 2>&1 ||
     { echo "(calibrate $m failed)"; return; }
   jq -r '(.notes + [.observability.reason]) | map(select(. != null and . != "")) | join("; ")' "$d/cal/$m.json"
@@ -172,7 +173,7 @@ for k in "${!run_seconds[@]}"; do total_s=$((total_s + run_seconds[$k])); done
   echo "Figures per parameter: efficiency (rmse / Cramér–Rao sd; 1 is the bound) / coverage95 (share"
   echo "of trials with |error| ≤ 1.96 × the estimator's own standard error). At $trials trials the"
   echo "sampling allowance is ± $eff_allow on the efficiency and ± $cov_allow on the coverage"
-  echo "(0.95 ± $cov_allow). Where no bound is claimed (B, K) the figure is rmse/truth instead of the"
+  echo "(0.95 ± $cov_allow). Where no bound is claimed the figure is rmse/truth instead of the"
   echo "efficiency. \"not yet recovered\" says what is missing in this version; \"not"
   echo "recoverable\" says why no schedule of this bench can."
   echo

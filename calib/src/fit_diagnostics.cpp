@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "accelbench/calib/diagnostics.hpp"
+#include "accelbench/calib/stats.hpp"
 #include "common.hpp"
-#include "stats.hpp"
 
 namespace accelbench::calib {
 

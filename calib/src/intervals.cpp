@@ -7,7 +7,7 @@
 #include <sstream>
 #include <string>
 
-#include "stats.hpp"
+#include "accelbench/calib/stats.hpp"
 
 namespace accelbench::calib {
 namespace {

@@ -4,10 +4,10 @@
 
 #include "accelbench/calib/diagnostics.hpp"
 #include "accelbench/calib/normalisation.hpp"
+#include "accelbench/calib/stats.hpp"
 #include "common.hpp"
 #include "fit_diagnostics.hpp"
 #include "free_fit.hpp"
-#include "stats.hpp"
 
 namespace accelbench::calib {
 

@@ -4,6 +4,8 @@
 #include <limits>
 #include <string>
 
+#include "accelbench/calib/noise_beside.hpp"
+#include "accelbench/model/text.hpp"
 #include "common.hpp"
 
 namespace accelbench::calib {
@@ -37,6 +39,57 @@ IntervalResiduals interval_residuals(const model::Readings& r, const StaticInter
   out.samples = static_cast<double>(n);
   for (int i = 0; i < 3; ++i)
     out.rss_mps2sq[i] = std::max(0.0, syy[i] - (stt > 0.0 ? sty[i] * sty[i] / stt : 0.0));
+  // Lag-1 products of the residuals, for the test of correlated samples.
+  const Vec3 slope = stt > 0.0 ? Vec3(sty / stt) : Vec3::Zero();
+  Vec3 prev = Vec3::Zero();
+  for (std::size_t j = s.begin; j < s.end; ++j) {
+    const double dt = static_cast<double>(r.t_ns[j] - t0) * 1e-9 - t_mean;
+    const Vec3 res = r.y_mps2[j] - y_mean - slope * dt;
+    if (j > s.begin) out.lag1_mps2sq += res.cwiseProduct(prev);
+    prev = res;
+  }
+  return out;
+}
+
+IntervalResiduals whitened_interval_residuals(const model::Readings& r, const StaticInterval& s,
+                                              const Whitener& w) {
+  IntervalResiduals out = interval_residuals(r, s);  // checks the range; keeps the lag-1 sums
+  if (out.samples == 0) return out;
+  const std::size_t n = s.end - s.begin;
+  // Centred data and regressors (the centring is in the line's span: the GLS residual is the
+  // same, the whitened numbers smaller).
+  const std::int64_t t0 = r.t_ns[s.begin];
+  std::vector<double> x(n), ones(n, 1.0), u1(n), u2(n), yw(n);
+  double t_mean = 0.0;
+  for (std::size_t j = 0; j < n; ++j) t_mean += static_cast<double>(r.t_ns[s.begin + j] - t0) * 1e-9;
+  t_mean /= static_cast<double>(n);
+  for (std::size_t j = 0; j < n; ++j) x[j] = static_cast<double>(r.t_ns[s.begin + j] - t0) * 1e-9 - t_mean;
+  w.apply(ones.data(), n, u1.data());
+  w.apply(x.data(), n, u2.data());
+  Eigen::Matrix2d ZtZ = Eigen::Matrix2d::Zero();
+  for (std::size_t j = 0; j < n; ++j) {
+    ZtZ(0, 0) += u1[j] * u1[j];
+    ZtZ(0, 1) += u1[j] * u2[j];
+    ZtZ(1, 1) += u2[j] * u2[j];
+  }
+  ZtZ(1, 0) = ZtZ(0, 1);
+  const Eigen::LDLT<Eigen::Matrix2d> ldlt(ZtZ);
+  for (int i = 0; i < 3; ++i) {
+    double mean = 0.0;
+    for (std::size_t j = 0; j < n; ++j) mean += r.y_mps2[s.begin + j][i];
+    mean /= static_cast<double>(n);
+    for (std::size_t j = 0; j < n; ++j) x[j] = r.y_mps2[s.begin + j][i] - mean;
+    w.apply(x.data(), n, yw.data());
+    Eigen::Vector2d Zty = Eigen::Vector2d::Zero();
+    for (std::size_t j = 0; j < n; ++j) Zty += Eigen::Vector2d(u1[j], u2[j]) * yw[j];
+    const Eigen::Vector2d beta = ldlt.solve(Zty);
+    double rss = 0.0;
+    for (std::size_t j = 0; j < n; ++j) {
+      const double e = yw[j] - beta[0] * u1[j] - beta[1] * u2[j];
+      rss += e * e;
+    }
+    out.rss_mps2sq[i] = rss;
+  }
   return out;
 }
 
@@ -51,7 +104,13 @@ NoiseStatistics noise_statistics(const model::Readings& r, const std::vector<Sta
   st.sample_rate_hz = r.sample_rate_hz;
   st.options = options;
   st.intervals.reserve(intervals.size());
-  for (const auto& s : intervals) st.intervals.push_back(interval_residuals(r, s));
+  if (options.antialias.order > 0) {
+    const Whitener w = antialias_whitener(options.antialias, r.sample_rate_hz);
+    st.whitening_order = w.order();
+    for (const auto& s : intervals) st.intervals.push_back(whitened_interval_residuals(r, s, w));
+  } else {
+    for (const auto& s : intervals) st.intervals.push_back(interval_residuals(r, s));
+  }
   if (!intervals.empty() && is_initial_rest(r, intervals.front(), options)) {
     const StaticInterval& first = intervals.front();
     st.rest_s = static_cast<double>(first.end_ns - first.start_ns) * 1e-9;
@@ -88,29 +147,9 @@ Estimate noise_estimate(const NoiseStatistics& st) {
     throw Error("noise: the readings' sample rate " + detail::fmt(st.sample_rate_hz) + " Hz: expected > 0");
   Estimate e;
   e.method = "noise";
-  std::vector<double> values, variances;
-  Vec3 rss = Vec3::Zero();
-  for (const auto& iv : st.intervals) rss += iv.rss_mps2sq;
-  for (int i = 0; i < 3; ++i) {
-    const double s2 = rss[i] / dof;
-    const double N = std::sqrt(s2 / st.sample_rate_hz);
-    e.names.push_back(std::string("N_") + detail::kAxis[i]);
-    values.push_back(N);
-    variances.push_back(N * N / (2.0 * dof));
-  }
   // B and K from the initial rest's spectrum, where the likelihood shows them.
-  std::vector<std::string> undetermined;
-  std::string why;
-  std::vector<Eigen::MatrixXd> blocks;  // one per axis over its (B, K) present
-  if (!st.rest_spectrum) {
-    why = st.rest_s > 0.0 ? "the initial rest (" + detail::fmt(st.rest_s) + " s) is shorter than " +
-                                detail::fmt(st.options.min_rest_s) + " s"
-                          : "no initial rest (the first static interval starts after " +
-                                detail::fmt(st.options.rest_start_s) + " s)";
-    for (const char* p : {"B_", "K_"})
-      for (const char* a : detail::kAxis) undetermined.push_back(std::string(p) + a);
-  } else {
-    std::vector<std::string> reasons;
+  std::array<std::optional<RestNoiseEstimate>, 3> rest;
+  if (st.rest_spectrum) {
     for (int i = 0; i < 3; ++i) {
       const auto ai = static_cast<std::size_t>(i);
       // Start from the Allan reading where it shows a term.
@@ -119,13 +158,58 @@ Estimate noise_estimate(const NoiseStatistics& st) {
       const double* gm_tau = f.gauss_markov_tau_s ? &*f.gauss_markov_tau_s : nullptr;
       const double* rw = f.random_walk ? &*f.random_walk : nullptr;
       const RestSpectrum& spec = (*st.rest_spectrum)[ai];
-      const RestNoiseEstimate r = rest_noise_estimate(spec, whittle_start(spec, gm_sd, gm_tau, rw));
+      rest[ai] = rest_noise_estimate(spec, whittle_start(spec, gm_sd, gm_tau, rw));
+    }
+  }
+  std::vector<double> values, variances;
+  Vec3 rss = Vec3::Zero(), lag1 = Vec3::Zero();
+  for (const auto& iv : st.intervals) rss += iv.rss_mps2sq, lag1 += iv.lag1_mps2sq;
+  std::vector<std::string> beside, rho_axes;
+  for (int i = 0; i < 3; ++i) {
+    const auto ai = static_cast<std::size_t>(i);
+    const bool coloured = rest[ai] && (rest[ai]->fit.terms.gauss_markov || rest[ai]->fit.terms.random_walk);
+    std::optional<NoiseBeside> c;
+    if (coloured && !st.whitened()) c = noise_beside_coloured(st, i, *rest[ai]);
+    e.names.push_back(std::string("N_") + detail::kAxis[i]);
+    if (c) {
+      const double N = std::sqrt(c->s2 / st.sample_rate_hz);
+      values.push_back(N);
+      variances.push_back(c->var_s2 / (4.0 * c->s2 * st.sample_rate_hz));  // dN/d(s²) = 1/(2 N f_s)
+      beside.push_back(std::string("N_") + detail::kAxis[i] + " (rest weight " +
+                       model::num(c->rest_weight, 3) + ")");
+      continue;
+    }
+    const double s2 = rss[i] / dof;
+    const double N = std::sqrt(s2 / st.sample_rate_hz);
+    values.push_back(N);
+    variances.push_back(N * N / (2.0 * dof));
+    if (!st.whitened() && rss[i] > 0.0 && std::abs(lag1[i] / rss[i]) > 4.0 / std::sqrt(dof))
+      rho_axes.push_back(std::string(detail::kAxis[i]) + " " + model::num(lag1[i] / rss[i], 3));
+  }
+  std::vector<std::string> undetermined;
+  std::string why;
+  std::vector<Eigen::MatrixXd> blocks;  // one per axis over its (B, K) present
+  if (!st.rest_spectrum) {
+    why = st.rest_s > 0.0 ? "the initial rest (" + detail::fmt(st.rest_s) + " s) is shorter than " +
+                                detail::fmt(st.options.min_rest_s) + " s"
+                          : "no initial rest (the first static interval starts after " +
+                                detail::fmt(st.options.rest_start_s) + " s)";
+    for (const char* p : {"B_", "tau_", "K_"})
+      for (const char* a : detail::kAxis) undetermined.push_back(std::string(p) + a);
+  } else {
+    std::vector<std::string> reasons;
+    for (int i = 0; i < 3; ++i) {
+      const RestNoiseEstimate& r = *rest[static_cast<std::size_t>(i)];
       if (r.fit.terms.gauss_markov) {
         e.names.push_back(std::string("B_") + detail::kAxis[i]);
         values.push_back(std::sqrt(r.fit.params.gm_var_mps2sq));
+        e.names.push_back(std::string("tau_") + detail::kAxis[i]);
+        values.push_back(r.fit.params.gm_tau_s);
       } else {
         undetermined.push_back(std::string("B_") + detail::kAxis[i]);
-        reasons.push_back(std::string("B_") + detail::kAxis[i] + ": " + r.why_no_gauss_markov);
+        undetermined.push_back(std::string("tau_") + detail::kAxis[i]);
+        reasons.push_back(std::string("B_") + detail::kAxis[i] + " and tau_" + detail::kAxis[i] + ": " +
+                          r.why_no_gauss_markov);
       }
       if (r.fit.terms.random_walk) {
         e.names.push_back(std::string("K_") + detail::kAxis[i]);
@@ -151,13 +235,33 @@ Estimate noise_estimate(const NoiseStatistics& st) {
   e.observability.ok = true;
   e.observability.undetermined = undetermined;
   e.observability.reason = why;
-  e.notes.push_back("N from the residuals about a line per static interval, pooled over " +
+  const std::string whitening = st.whitened()
+                                    ? ", whitened for the anti-alias filter (Butterworth order " +
+                                          std::to_string(st.options.antialias.order) + ", " +
+                                          detail::fmt(st.options.antialias.bandwidth_hz) + " Hz at " +
+                                          detail::fmt(st.options.antialias.physics_rate_hz) + " Hz; AR(" +
+                                          std::to_string(st.whitening_order) + ") innovations)"
+                                    : "";
+  e.notes.push_back(std::string("N from the residuals about a ") + (st.whitened() ? "GLS " : "") +
+                    "line per static interval" + whitening + ", pooled over " +
                     std::to_string(st.intervals.size()) + " intervals (" + detail::fmt(dof) +
                     " degrees of freedom); units m/s^2/rtHz");
+  if (!beside.empty())
+    e.notes.push_back(
+        "N beside bias instability or random walk: " + detail::join(beside) +
+        " from the initial rest's white level (Whittle) and the other intervals' residuals less "
+        "the fitted terms' expected share");
+  if (!rho_axes.empty())
+    e.notes.push_back("the samples are correlated (lag-1 autocorrelation of the residuals " +
+                      detail::join(rho_axes) + ", beyond 4/sqrt(D) = " + model::num(4.0 / std::sqrt(dof), 3) +
+                      "): N is the density of the per-sample variance; give the anti-alias filter "
+                      "(calibrate --antialias ORDER,BANDWIDTH_HZ,PHYSICS_RATE_HZ) to whiten it");
   if (st.rest_spectrum)
-    e.notes.push_back("B and K by spectral (Whittle) maximum likelihood on " +
-                      std::to_string((*st.rest_spectrum)[0].m) + " first differences of the " +
-                      detail::fmt(st.rest_s) + " s initial rest; covariance from the Fisher information");
+    e.notes.push_back(
+        "B and K by spectral (Whittle) maximum likelihood on " + std::to_string((*st.rest_spectrum)[0].m) +
+        " first differences of the " + detail::fmt(st.rest_s) +
+        " s initial rest, with a random walk the final fit by the exact Gaussian likelihood (Kalman "
+        "filter); covariance from the Fisher information");
   if (!undetermined.empty()) e.notes.push_back("not determined: " + detail::join(undetermined) + ": " + why);
   return e;
 }

@@ -53,6 +53,9 @@ LinearCorrection linear_correction(const CalibInput& in) {
     if (!supports(method, fit)) continue;
     try {
       const Estimate e = estimate(method, fit);
+      // A fit the intervals do not determine (one pose, too few directions) gives a bias and
+      // gain that are noise: the raw means are then the better input.
+      if (!e.observability.ok || !e.observability.undetermined.empty() || !e.covariance.allFinite()) continue;
       std::map<std::string, double> v;
       for (std::size_t j = 0; j < e.names.size(); ++j) v[e.names[j]] = e.values(static_cast<Eigen::Index>(j));
       bool ok = true;

@@ -6,6 +6,7 @@
 #include <limits>
 #include <unsupported/Eigen/FFT>
 
+#include "accelbench/calib/noise_state_space.hpp"
 #include "accelbench/model/types.hpp"
 #include "common.hpp"
 
@@ -94,40 +95,6 @@ std::vector<int> present(const RestTerms& t) {
   return idx;
 }
 
-Eigen::VectorXd to_theta(const RestNoiseParams& p, const RestTerms& t) {
-  const double all[4] = {std::log(p.white_var_mps2sq), std::log(p.gm_var_mps2sq), std::log(p.gm_tau_s),
-                         std::log(p.rw_var_mps3sq_per_hz)};
-  const auto idx = present(t);
-  Eigen::VectorXd th(static_cast<Eigen::Index>(idx.size()));
-  for (std::size_t j = 0; j < idx.size(); ++j) th[static_cast<Eigen::Index>(j)] = all[idx[j]];
-  return th;
-}
-
-RestNoiseParams from_theta(const Eigen::VectorXd& th, const RestTerms& t, const RestNoiseParams& base) {
-  RestNoiseParams p = base;
-  const auto idx = present(t);
-  for (std::size_t j = 0; j < idx.size(); ++j) {
-    const double v = std::exp(th[static_cast<Eigen::Index>(j)]);
-    switch (idx[j]) {
-      case 0:
-        p.white_var_mps2sq = v;
-        break;
-      case 1:
-        p.gm_var_mps2sq = v;
-        break;
-      case 2:
-        p.gm_tau_s = v;
-        break;
-      default:
-        p.rw_var_mps3sq_per_hz = v;
-        break;
-    }
-  }
-  if (!t.gauss_markov) p.gm_var_mps2sq = 0.0;
-  if (!t.random_walk) p.rw_var_mps3sq_per_hz = 0.0;
-  return p;
-}
-
 /// ℓ, score and information at p over the present log parameters (one pass over the bins);
 /// periodogram null: the information alone.
 struct Pass {
@@ -165,6 +132,45 @@ Pass pass(const RestNoiseParams& p, const RestTerms& t, std::size_t m, double dt
 
 }  // namespace
 
+Eigen::VectorXd rest_log_params(const RestNoiseParams& p, const RestTerms& t) {
+  const double all[4] = {std::log(p.white_var_mps2sq), std::log(p.gm_var_mps2sq), std::log(p.gm_tau_s),
+                         std::log(p.rw_var_mps3sq_per_hz)};
+  const auto idx = present(t);
+  Eigen::VectorXd th(static_cast<Eigen::Index>(idx.size()));
+  for (std::size_t j = 0; j < idx.size(); ++j) th[static_cast<Eigen::Index>(j)] = all[idx[j]];
+  return th;
+}
+
+RestNoiseParams rest_params_at(const Eigen::VectorXd& th, const RestTerms& t, const RestNoiseParams& base) {
+  RestNoiseParams p = base;
+  const auto idx = present(t);
+  for (std::size_t j = 0; j < idx.size(); ++j) {
+    const double v = std::exp(th[static_cast<Eigen::Index>(j)]);
+    switch (idx[j]) {
+      case 0:
+        p.white_var_mps2sq = v;
+        break;
+      case 1:
+        p.gm_var_mps2sq = v;
+        break;
+      case 2:
+        p.gm_tau_s = v;
+        break;
+      default:
+        p.rw_var_mps3sq_per_hz = v;
+        break;
+    }
+  }
+  if (!t.gauss_markov) p.gm_var_mps2sq = 0.0;
+  if (!t.random_walk) p.rw_var_mps3sq_per_hz = 0.0;
+  return p;
+}
+
+LogTauBounds rest_log_tau_bounds(std::size_t m, double dt_s) {
+  return {std::log(kWhittleTauMinSamples * dt_s),
+          std::log(static_cast<double>(m) * dt_s / kWhittleTauMaxFraction)};
+}
+
 std::size_t smooth_length(std::size_t n) {
   for (std::size_t L = n; L > 0; --L) {
     std::size_t r = L;
@@ -199,6 +205,8 @@ RestSpectrum rest_spectrum(const double* y, std::size_t n, double dt_s) {
     I.resize(bins);
     for (std::size_t k = 1; k <= bins; ++k) I[k - 1] = std::norm(X[k]) / static_cast<double>(s.m);
   }
+  s.levels.resize(s.m + 1);
+  for (std::size_t t = 0; t <= s.m; ++t) s.levels[t] = y[t] - y[0];
   return s;
 }
 
@@ -216,18 +224,56 @@ Eigen::MatrixXd whittle_information(const RestNoiseParams& p, const RestTerms& t
   return pass(p, terms, m, dt_s, nullptr, Trig(m), levels).info;
 }
 
+Eigen::MatrixXd spectral_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
+                                     double dt_s) {
+  const auto idx = present(terms);
+  const auto n = static_cast<Eigen::Index>(idx.size());
+  Eigen::MatrixXd info = Eigen::MatrixXd::Zero(n, n);
+  const Trig trig(m);
+  const GmConst g = terms.gauss_markov ? gm_const(p, m, dt_s) : GmConst{};
+  // 1 − φ² and its derivative in φ, without cancellation for Δt ≪ τ_c.
+  const double one_minus_phi2 = g.one_minus_phi * (1.0 + g.phi);
+  Eigen::Matrix<double, 4, 1> d, v;
+  for (std::size_t k = 1; k <= whittle_bins(m); ++k) {
+    const double omc = trig.omc[k - 1], two_omc = 2.0 * omc;
+    d.setZero();
+    d[0] = two_omc * p.white_var_mps2sq;
+    double S = d[0];
+    if (terms.gauss_markov) {
+      // S_g = 2(1 − cos ω) B² (1 − φ²) / D, D = 1 + φ² − 2φ cos ω = (1 − φ)² + 2φ(1 − cos ω).
+      const double D = g.one_minus_phi * g.one_minus_phi + 2.0 * g.phi * omc;
+      const double Sg = two_omc * p.gm_var_mps2sq * one_minus_phi2 / D;
+      const double dD_dphi = -2.0 * g.one_minus_phi + 2.0 * omc;
+      const double dSg_dphi = Sg * (-2.0 * g.phi / one_minus_phi2 - dD_dphi / D);
+      d[1] = Sg;
+      d[2] = dSg_dphi * g.dphi_dlogtau;
+      S += Sg;
+    }
+    if (terms.random_walk) {
+      d[3] = p.rw_var_mps3sq_per_hz * dt_s;
+      S += d[3];
+    }
+    for (Eigen::Index j = 0; j < n; ++j) v[j] = d[idx[static_cast<std::size_t>(j)]] / S;
+    info.noalias() += v.head(n) * v.head(n).transpose();
+  }
+  return info;
+}
+
 Eigen::MatrixXd rest_bk_covariance(const RestNoiseParams& p, const RestTerms& terms,
                                    const Eigen::MatrixXd& information) {
-  const int q = (terms.gauss_markov ? 1 : 0) + (terms.random_walk ? 1 : 0);
+  const int q = (terms.gauss_markov ? 2 : 0) + (terms.random_walk ? 1 : 0);
   Eigen::MatrixXd out = Eigen::MatrixXd::Constant(q, q, std::numeric_limits<double>::quiet_NaN());
   if (q == 0) return out;
   Eigen::FullPivLU<Eigen::MatrixXd> lu(information);
   if (!lu.isInvertible()) return out;
   const Eigen::MatrixXd cov = lu.inverse();
-  // Rows of B and K in the log parameters, and dX/dlog X² = X/2.
+  // Rows of B, τ_c and K in the log parameters, and dX/dlog X² = X/2, dτ/dlog τ = τ.
   std::vector<Eigen::Index> row;
   std::vector<double> jac;
-  if (terms.gauss_markov) row.push_back(1), jac.push_back(0.5 * std::sqrt(p.gm_var_mps2sq));
+  if (terms.gauss_markov) {
+    row.push_back(1), jac.push_back(0.5 * std::sqrt(p.gm_var_mps2sq));
+    row.push_back(2), jac.push_back(p.gm_tau_s);
+  }
   if (terms.random_walk)
     row.push_back(terms.gauss_markov ? 3 : 1), jac.push_back(0.5 * std::sqrt(p.rw_var_mps3sq_per_hz));
   for (int a = 0; a < q; ++a)
@@ -235,8 +281,15 @@ Eigen::MatrixXd rest_bk_covariance(const RestNoiseParams& p, const RestTerms& te
   return out;
 }
 
+Eigen::MatrixXd rest_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
+                                 double dt_s) {
+  // With a walk the fit is the exact maximum, whose information is S's, not S̄'s (the header).
+  if (terms.random_walk) return spectral_information(p, terms, m, dt_s);
+  return whittle_information(p, terms, m, dt_s, whittle_in_levels(terms));
+}
+
 Eigen::MatrixXd rest_bk_bound(const RestNoiseParams& p, const RestTerms& terms, std::size_t m, double dt_s) {
-  return rest_bk_covariance(p, terms, whittle_information(p, terms, m, dt_s, whittle_in_levels(terms)));
+  return rest_bk_covariance(p, terms, rest_information(p, terms, m, dt_s));
 }
 
 WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const RestNoiseParams& start,
@@ -245,13 +298,12 @@ WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const Rest
   const double* I = levels ? s.level_periodogram.data() : s.periodogram.data();
   WhittleFit f;
   f.terms = terms;
-  const double T_s = static_cast<double>(s.m) * s.dt_s;
-  const double log_tau_lo = std::log(kWhittleTauMinSamples * s.dt_s),
-               log_tau_hi = std::log(T_s / kWhittleTauMaxFraction);
+  const LogTauBounds tau_bounds = rest_log_tau_bounds(s.m, s.dt_s);
+  const double log_tau_lo = tau_bounds.lo, log_tau_hi = tau_bounds.hi;
   const int tau_row = terms.gauss_markov ? 2 : -1;
-  Eigen::VectorXd th = to_theta(start, terms);
+  Eigen::VectorXd th = rest_log_params(start, terms);
   if (tau_row >= 0) th[tau_row] = std::clamp(th[tau_row], log_tau_lo, log_tau_hi);
-  RestNoiseParams p = from_theta(th, terms, start);
+  RestNoiseParams p = rest_params_at(th, terms, start);
   const Trig trig(s.m);
   Pass cur = pass(p, terms, s.m, s.dt_s, I, trig, levels);
   for (f.iterations = 0; f.iterations < 60; ++f.iterations) {
@@ -276,7 +328,7 @@ WhittleFit whittle_fit(const RestSpectrum& s, const RestTerms& terms, const Rest
     for (int h = 0; h < 30 && !accepted; ++h, step *= 0.5) {
       Eigen::VectorXd tn = th + step;
       if (tau_row >= 0) tn[tau_row] = std::clamp(tn[tau_row], log_tau_lo, log_tau_hi);
-      const RestNoiseParams pn = from_theta(tn, terms, p);
+      const RestNoiseParams pn = rest_params_at(tn, terms, p);
       Pass nxt = pass(pn, terms, s.m, s.dt_s, I, trig, levels);
       if (std::isfinite(nxt.loglik) && nxt.loglik >= cur.loglik - 1e-12 * std::abs(cur.loglik)) {
         const double moved = (tn - th).cwiseAbs().maxCoeff(), gain = nxt.loglik - cur.loglik;
@@ -385,6 +437,18 @@ RestNoiseEstimate rest_noise_estimate(const RestSpectrum& s, const RestNoisePara
   }
   if (!e.fit.terms.random_walk)
     e.why_no_random_walk = not_significant(e.lr_random_walk, kWhittleLrRandomWalk);
+  // With a walk the differences' periodogram shares one boundary term across the low bins
+  // (noise_spectrum.hpp, Levels): the exact likelihood has none, and its maximum is the estimate.
+  if (e.fit.terms.random_walk && s.levels.size() == s.m + 1) {
+    const RestExactFit x =
+        rest_exact_fit(s.levels.data(), s.levels.size(), s.dt_s, e.fit.terms, e.fit.params);
+    if (std::isfinite(x.loglik)) {
+      e.fit.params = x.params;
+      e.exact = true;
+      e.exact_loglik = x.loglik;
+      e.exact_iterations = x.iterations;
+    }
+  }
   e.covariance = rest_bk_bound(e.fit.params, e.fit.terms, s.m, s.dt_s);
   return e;
 }

@@ -160,6 +160,30 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
   const std::vector<std::string> names =
       full ? std::vector<std::string>(inames.begin(), inames.end())
            : std::vector<std::string>{"gain0", "gain1", "gain2", "b0", "b1", "b2"};
+  // The means must spread beyond their own noise: poses all in one direction form one
+  // cluster whose directions about its centre are the noise's, and would count as distinct.
+  bool noise_known = !in.noise_from_residuals && K >= 2;
+  for (const auto& p : in.poses) noise_known = noise_known && p.samples > 0.0 && p.sd_mps2.allFinite();
+  if (noise_known) {
+    double s2 = 0.0;  // variance of one mean, per axis, averaged
+    Vec3 c = Vec3::Zero();
+    for (const auto& p : in.poses) {
+      s2 += (p.sd_mps2.array().square() / p.samples).sum() / 3.0;
+      c += p.mean_mps2;
+    }
+    s2 /= static_cast<double>(K);
+    c /= static_cast<double>(K);
+    double spread2 = 0.0;  // Σ‖m − c‖²: its expectation for one cluster is 3 (K − 1) s2
+    for (const auto& p : in.poses) spread2 += (p.mean_mps2 - c).squaredNorm();
+    const double noise2 = 3.0 * static_cast<double>(K - 1) * s2;
+    if (spread2 < 100.0 * noise2)
+      throw Error(method + ": " + join(names) + " undetermined: the " + std::to_string(K) +
+                  " interval means are one cluster (rms spread " + fmt(std::sqrt(spread2 / K)) + " against " +
+                  fmt(std::sqrt(noise2 / K)) +
+                  " of their noise): every pose is in the same direction; the fit needs poses in "
+                  "at least " +
+                  std::to_string(P) + " distinct directions");
+  }
   // Directions are counted about the data's own centre (normalisation.hpp), not about the
   // origin of the readings: raw counts sit on a sphere far from it.
   const std::size_t distinct = distinct_directions(in.poses);

@@ -6,6 +6,7 @@
 #include <type_traits>
 #include <vector>
 
+#include "accelbench/model/antialias.hpp"
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/rng.hpp"
 
@@ -22,29 +23,6 @@ inline double round_half_away(double x) {
   const double f = x - t;
   // Branch-free: the half-way decisions are data-dependent coin flips for noisy readings.
   return t + static_cast<double>(f >= 0.5) - static_cast<double>(f <= -0.5);
-}
-
-// Second-order sections as y = b0 x + z1; z1 = b1 x − a1 y + z2; z2 = b2 x − a2 y.
-struct Biquad {
-  double b0 = 1, b1 = 0, b2 = 0, a1 = 0, a2 = 0;
-};
-
-Biquad butterworth(int order, double fc_hz, double fs_hz) {
-  // Bilinear transform with the cutoff prewarped so that the -3 dB point is exact.
-  const double K = std::tan(units::kPi * fc_hz / fs_hz);
-  Biquad q;
-  if (order == 1) {
-    q.b0 = q.b1 = K / (1 + K);
-    q.a1 = (K - 1) / (K + 1);
-  } else {
-    const double norm = 1 / (1 + std::sqrt(2.0) * K + K * K);
-    q.b0 = K * K * norm;
-    q.b1 = 2 * q.b0;
-    q.b2 = q.b0;
-    q.a1 = 2 * (K * K - 1) * norm;
-    q.a2 = (1 - std::sqrt(2.0) * K + K * K) * norm;
-  }
-  return q;
 }
 
 void filter_in_place(const Biquad& q, std::vector<Vec3>& y) {

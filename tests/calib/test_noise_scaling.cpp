@@ -126,7 +126,7 @@ TEST(NoiseScaling, RecoversTheCoefficientsOfASeededRecord) {
   const Vec3 b(0.5, -0.4, 0.6);
   const Record s = record(3, up, theta, 600, sigma, cu, ct, 25.0, b);
   const Estimate e = estimate("noise", input(s, {true, true}, 25.0));
-  EXPECT_TRUE(e.observability.undetermined.size() == 6u)  // B, K only (no initial rest)
+  EXPECT_TRUE(e.observability.undetermined.size() == 9u)  // B, tau, K only (no initial rest)
       << e.observability.reason;
   for (int i = 0; i < 3; ++i) {
     const std::string ax(1, static_cast<char>('x' + i));
@@ -208,7 +208,7 @@ TEST(NoiseScaling, RefusesCoefficientsTheIntervalsDoNotDetermineByName) {
 
 // Known defect: on a record in one pose the linear correction (orientation_free_gain) is not
 // refused and its bias estimate makes |ȳ_z − b̂_z| vary, so Nu_z passes the inflation test.
-TEST(NoiseScaling, DISABLED_RefusesTheOrientationTermOfAOnePoseRecord) {
+TEST(NoiseScaling, RefusesTheOrientationTermOfAOnePoseRecord) {
   const std::vector<Vec3> up(10, Vec3::UnitZ());
   const Record s = record(5, up, std::vector<double>(10, 25.0), 300, Vec3(0.02, 0.02, 0.02), Vec3::Zero(),
                           Vec3::Zero(), 25.0, Vec3::Zero());

@@ -10,6 +10,7 @@
 #include "accelbench/calib/noise_spectrum.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/model/types.hpp"
+#include "rest_synth.hpp"
 
 namespace accelbench::calib {
 namespace {
@@ -33,28 +34,11 @@ double direct_sum(const RestNoiseParams& p, std::size_t k, std::size_t m, double
 }
 
 RestNoiseParams params(double s2, double B2, double tau, double K2) {
-  RestNoiseParams p;
-  p.white_var_mps2sq = s2;
-  p.gm_var_mps2sq = B2;
-  p.gm_tau_s = tau;
-  p.rw_var_mps3sq_per_hz = K2;
-  return p;
+  return test::rest_params(s2, B2, tau, K2);
 }
 
-/// y_t of the sensor model's stage 2 (white, stationary Gauss–Markov, random walk from 0).
 std::vector<double> simulate(std::uint64_t trial, std::size_t n, double dt_s, const RestNoiseParams& p) {
-  model::RandomStream rng(91, trial, "rest");
-  const double sw = std::sqrt(p.white_var_mps2sq), B = std::sqrt(p.gm_var_mps2sq);
-  const double phi = std::exp(-dt_s / p.gm_tau_s), drive = B * std::sqrt(1 - phi * phi);
-  const double K = std::sqrt(p.rw_var_mps3sq_per_hz);
-  std::vector<double> y(n);
-  double b = B * rng.normal(), r = 0.0;
-  for (std::size_t t = 0; t < n; ++t) {
-    if (t > 0) b = phi * b + drive * rng.normal();
-    y[t] = 9.8 + sw * rng.normal() + b + r;
-    r += K * std::sqrt(dt_s) * rng.normal();
-  }
-  return y;
+  return test::simulate_rest(91, trial, n, dt_s, p);
 }
 
 TEST(NoiseSpectrum, ExpectedPeriodogramIsTheDirectSumForEachProcess) {
@@ -176,12 +160,15 @@ TEST(NoiseSpectrum, RecoversBAndKOnLongRecords) {
     ASSERT_TRUE(e.fit.terms.gauss_markov) << e.why_no_gauss_markov;
     EXPECT_FALSE(e.fit.terms.random_walk);
     EXPECT_FALSE(e.why_no_random_walk.empty());
-    ASSERT_EQ(e.covariance.rows(), 1);
-    const double se = std::sqrt(e.covariance(0, 0));
+    ASSERT_EQ(e.covariance.rows(), 2);  // B and τ_c
+    const double se = std::sqrt(e.covariance(0, 0)), se_tau = std::sqrt(e.covariance(1, 1));
     EXPECT_NEAR(std::sqrt(e.fit.params.gm_var_mps2sq), B, 4 * se);
-    const double bound = std::sqrt(rest_bk_bound(truth, {true, false}, s.m, dt)(0, 0));
-    EXPECT_NEAR(se / bound, 1.0, 0.15);
-    EXPECT_LT(se / B, 0.15);  // the rest does resolve B
+    EXPECT_NEAR(e.fit.params.gm_tau_s, 5.0, 4 * se_tau);
+    const Eigen::MatrixXd bound = rest_bk_bound(truth, {true, false}, s.m, dt);
+    EXPECT_NEAR(se / std::sqrt(bound(0, 0)), 1.0, 0.15);
+    EXPECT_NEAR(se_tau / std::sqrt(bound(1, 1)), 1.0, 0.15);
+    EXPECT_LT(se / B, 0.15);       // the rest does resolve B
+    EXPECT_LT(se_tau / 5.0, 0.3);  // and its correlation time
   }
   {
     const RestNoiseParams truth = params(N * N / dt, 0, 1, K * K);

@@ -2,7 +2,10 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "accelbench/calib/calibrate.hpp"
+#include "accelbench/model/rng.hpp"
 #include "synth.hpp"
 
 namespace accelbench::calib {
@@ -77,6 +80,21 @@ TEST(Observability, OrientationFreeNeedsNineDirections) {
   const auto more = test::six_position();
   rep.insert(rep.end(), more.begin(), more.end());
   EXPECT_THAT(error_of("orientation_free", table(rep, false)), HasSubstr("6 distinct directions"));
+}
+
+TEST(Observability, OrientationFreeRefusesPosesThatAreAllOneDirection) {
+  // Twelve intervals all z up, their means scattered only by their own noise (sd/√n): about
+  // their centre the directions are the noise's and would count as twelve distinct ones.
+  CalibInput in = table(std::vector<Vec3>(12, Vec3::UnitZ()), false);
+  model::RandomStream rng(3, 0, "one_cluster");
+  for (auto& p : in.poses)
+    for (int i = 0; i < 3; ++i) p.mean_mps2[i] += p.sd_mps2[i] / std::sqrt(p.samples) * rng.normal();
+  for (const char* method : {"orientation_free", "orientation_free_gain"})
+    EXPECT_THAT(error_of(method, in),
+                AllOf(HasSubstr("undetermined"), HasSubstr("one cluster"), HasSubstr("same direction")))
+        << method;
+  // Spread beyond the noise (the dodecahedron's directions) is not refused.
+  EXPECT_EQ(error_of("orientation_free", table(test::dodecahedron(), false)), "(no error)");
 }
 
 TEST(Observability, OrientationFreeCoplanarNamesTheOutOfPlaneTerms) {

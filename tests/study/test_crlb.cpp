@@ -435,3 +435,18 @@ TEST(Crlb, SummarySaysWhetherTheBoundIsABound) {
       << tb.dump();
   EXPECT_TRUE(tb["methods"]["noise"]["is_bound"].get<bool>()) << tb.dump();
 }
+
+TEST(Crlb, WhiteNoiseSigmaScalesWithTheSensitiveAxisInputNotTheScaledOutput) {
+  // σ_i = N_i √f_s (1 + c_u |u_i| / g): u is the input on the axis (T C_SB f), before the scale
+  // factor; a 10 % scale error must not enter the noise.
+  model::SensorParams p;
+  p.acq.sample_rate_hz = 100.0;
+  p.noise.noise_density_mps2_rthz = Vec3::Constant(1e-3);
+  p.noise.noise_orientation_coeff = Vec3::Constant(0.5);
+  p.det.M_dev = Mat3::Identity() * 0.1;
+  const double g = 9.80665;
+  const Vec3 s = study::white_noise_sigma(p, Vec3(0.0, 0.0, g), p.det.theta0_c);
+  const double base = 1e-3 * std::sqrt(100.0);
+  EXPECT_NEAR(s[2], base * 1.5, 1e-12 * base);
+  EXPECT_NEAR(s[0], base, 1e-12 * base);
+}

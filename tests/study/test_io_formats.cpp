@@ -238,6 +238,10 @@ sensor: {bias_mg: [10, 20, 30], scale_ppm: [1000, 2000, 3000], misalignment_deg:
   EXPECT_TRUE(t.linear.M.isApprox(lin.M, 1e-15));
   EXPECT_TRUE(t.linear.b_mps2.isApprox(lin.b_mps2 + turn_on, 1e-15));
   EXPECT_NEAR(t.intrinsic.gain(2), 1.003, 1e-12);
+  ASSERT_TRUE(t.noise_density_mps2_rthz.has_value());
+  EXPECT_TRUE(t.noise_density_mps2_rthz->isApprox(sc.sensor.noise.noise_density_mps2_rthz, 1e-15));
+  ASSERT_TRUE(t.bias_instability_tau_s.has_value());
+  EXPECT_EQ(*t.bias_instability_tau_s, sc.sensor.noise.bias_instability_tau_s);
 }
 
 namespace {
@@ -404,4 +408,18 @@ TEST(ResultFormat, InjectedValuesMatchParameterNames) {
   calib::Estimate unknown;
   unknown.names = {"mystery"};
   EXPECT_FALSE(injected_values(t, unknown)[0].has_value());
+  // The noise method's parameters, from injected.yaml's noise section; unknown without one.
+  calib::Estimate noise;
+  noise.method = "noise";
+  noise.names = {"N_y", "B_z", "tau_z", "K_x"};
+  EXPECT_FALSE(injected_values(t, noise)[0].has_value());
+  t.noise_density_mps2_rthz = Vec3(1e-3, 2e-3, 3e-3);
+  t.bias_instability_mps2 = Vec3(4e-4, 5e-4, 6e-4);
+  t.bias_instability_tau_s = Vec3(7, 8, 9);
+  t.random_walk_mps3_rthz = Vec3(1e-5, 2e-5, 3e-5);
+  const auto vn = injected_values(t, noise);
+  EXPECT_DOUBLE_EQ(*vn[0], 2e-3);
+  EXPECT_DOUBLE_EQ(*vn[1], 6e-4);
+  EXPECT_DOUBLE_EQ(*vn[2], 9.0);
+  EXPECT_DOUBLE_EQ(*vn[3], 1e-5);
 }

@@ -174,3 +174,41 @@ TEST(Pipeline, PaperCaseOneTable) {
   EXPECT_NEAR(e.values(e.index("k")), 1.006075411, 1e-9);
   EXPECT_NEAR(e.values(e.index("b")) / g, -0.075375156, 1e-9);
 }
+
+namespace {
+
+// calibrate --antialias: the value's form and each field, refused by name.
+TEST(AntialiasOption, ParsesAndRefusesByField) {
+  const auto f = accelbench::study::parse_antialias("2,40,1000");
+  EXPECT_EQ(f.order, 2);
+  EXPECT_EQ(f.bandwidth_hz, 40.0);
+  EXPECT_EQ(f.physics_rate_hz, 1000.0);
+  EXPECT_EQ(accelbench::study::parse_antialias("0").order, 0);
+  EXPECT_EQ(accelbench::study::parse_antialias("1,2.5e1,1e3").bandwidth_hz, 25.0);
+  const auto refused = [](const std::string& text, const std::string& what) {
+    try {
+      accelbench::study::parse_antialias(text);
+      ADD_FAILURE() << "accepted: " << text;
+    } catch (const accelbench::Error& e) {
+      EXPECT_THAT(e.what(), ::testing::HasSubstr("--antialias"));
+      EXPECT_THAT(e.what(), ::testing::HasSubstr(what)) << text;
+    }
+  };
+  refused("", "1 field(s)");
+  refused("2,40", "2 field(s)");
+  refused("2,40,1000,5", "4 field(s)");
+  refused("3,40,1000", "ORDER 3: expected 1 or 2");
+  refused("1.5,40,1000", "ORDER 1.5");
+  refused("0,40,1000", "ORDER 0");
+  refused("x,40,1000", "ORDER 'x' is not a finite number");
+  refused("2, 40,1000", "BANDWIDTH_HZ ' 40' is not a finite number");
+  refused("2,40hz,1000", "BANDWIDTH_HZ '40hz'");
+  refused("2,nan,1000", "BANDWIDTH_HZ 'nan'");
+  refused("2,40,inf", "PHYSICS_RATE_HZ 'inf'");
+  refused("2,40,-1000", "PHYSICS_RATE_HZ -1000: expected > 0");
+  refused("2,0,1000", "BANDWIDTH_HZ 0: expected > 0 and below half");
+  refused("2,500,1000", "BANDWIDTH_HZ 500");
+  refused(std::string("2,4\x01", 4) + ",1000", "\\x01");
+}
+
+}  // namespace

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <random>
 
+#include "accelbench/calib/stats.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
 #include "accelbench/study/scale/paired.hpp"
 #include "accelbench/study/scale/regress.hpp"
@@ -140,12 +141,12 @@ TEST(PairedStats, ScaledErrorsGiveTheLogRatioAndTheFloorPassesRoundingSizedChang
 }
 
 TEST(PairedStats, ThresholdsSplitTheFamilyWiseRate) {
-  EXPECT_NEAR(study::normal_upper_z(0.025), 1.959964, 1e-6);
-  EXPECT_NEAR(study::normal_upper_z(1e-3), 3.090232, 1e-6);
+  EXPECT_NEAR(calib::stats::normal_upper_quantile(0.025), 1.959964, 1e-6);
+  EXPECT_NEAR(calib::stats::normal_upper_quantile(1e-3), 3.090232, 1e-6);
   // Two methods with 12 + 9 parameters: α/2 over 2 combined tests, α/2 over 3·21 + 2 others.
   const auto z = study::paired_thresholds(1e-3, 2, 21);
-  EXPECT_NEAR(z.z_combined, study::normal_upper_z(2.5e-4), 1e-12);
-  EXPECT_NEAR(z.z_parameter, study::normal_upper_z(0.5e-3 / 65), 1e-12);
+  EXPECT_NEAR(z.z_combined, calib::stats::normal_upper_quantile(2.5e-4), 1e-12);
+  EXPECT_NEAR(z.z_parameter, calib::stats::normal_upper_quantile(0.5e-3 / 65), 1e-12);
 }
 
 // 400 seeded no-change comparisons with the correlation a small harmless change leaves (0.98,

@@ -5,6 +5,8 @@
 #include <Eigen/LU>
 #include <cmath>
 
+#include "accelbench/model/accelerometer.hpp"
+
 namespace accelbench::study {
 
 Mat3 canonical_triad(double a_xy, double a_xz, double a_yz) {
@@ -105,14 +107,16 @@ std::optional<Eigen::MatrixXd> crlb_orientation_free(const model::LinearCalibrat
   return invert_information(sym);
 }
 
-Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, double gravity_mps2,
-                       double temperature_c) {
-  const Vec3 u = model::linear_part(sensor.det).M * f_B_mps2;
+Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, double temperature_c) {
+  // The sensitive-axis inputs as the sensor model forms them (T C_SB f, without the scale).
+  Vec3 u;
+  model::DeterministicModel(sensor.det)
+      .output<double>(f_B_mps2, Vec3::Zero(), Vec3::Zero(), temperature_c, &u);
   Vec3 s;
   for (int i = 0; i < 3; ++i) {
     const double base = sensor.noise.noise_density_mps2_rthz[i] * std::sqrt(sensor.acq.sample_rate_hz);
     const double factor =
-        1.0 + sensor.noise.noise_orientation_coeff[i] * std::abs(u[i]) / gravity_mps2 +
+        1.0 + sensor.noise.noise_orientation_coeff[i] * std::abs(u[i]) / units::kStandardGravity_mps2 +
         sensor.noise.noise_temperature_coeff_per_K[i] * (temperature_c - sensor.det.theta0_c);
     s[i] = base * factor;
   }

@@ -167,18 +167,8 @@ Vec3 truth_mean_f(const Study& s, std::int64_t start_ns, std::int64_t end_ns) {
          static_cast<double>(i1 - i0);
 }
 
-double interval_temperature(const model::Readings& r, const calib::StaticInterval& iv, const Scenario& sc) {
-  if (!r.temperature_c.empty() && iv.end <= r.temperature_c.size() && iv.end > iv.begin) {
-    double s = 0;
-    for (std::size_t k = iv.begin; k < iv.end; ++k) s += r.temperature_c[k];
-    return s / static_cast<double>(iv.end - iv.begin);
-  }
-  return sc.sensor.temperature.start_c;
-}
-
 /// The truth side of every detected interval of a trial.
 std::vector<TruthInterval> truth_intervals(const Study& s, const TrialTruth& truth,
-                                           const model::Readings& readings,
                                            const std::vector<calib::StaticInterval>& intervals,
                                            const calib::Association& assoc) {
   std::vector<TruthInterval> out(intervals.size());
@@ -188,8 +178,10 @@ std::vector<TruthInterval> truth_intervals(const Study& s, const TrialTruth& tru
     t.detected = &iv;
     t.f_B_mps2 = truth_mean_f(s, iv.start_ns, iv.end_ns);
     t.samples = static_cast<double>(iv.samples);
-    t.temperature_c = interval_temperature(readings, iv, s.scenario);
-    t.sigma_mps2 = white_noise_sigma(truth.params, t.f_B_mps2, s.scenario.rig.gravity_mps2, t.temperature_c);
+    // The interval's mean recorded temperature (calib::summarize), else the profile's start.
+    t.temperature_c =
+        std::isfinite(iv.temperature_c) ? iv.temperature_c : s.scenario.sensor.temperature.start_c;
+    t.sigma_mps2 = white_noise_sigma(truth.params, t.f_B_mps2, t.temperature_c);
   }
   for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
     const int k = assoc.interval_of_pose[p];
@@ -300,7 +292,7 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
     fail_all(std::string("detection: ") + e.what());
     return out;
   }
-  const std::vector<TruthInterval> truth_ivs = truth_intervals(s, truth, readings, intervals, assoc);
+  const std::vector<TruthInterval> truth_ivs = truth_intervals(s, truth, intervals, assoc);
   std::map<std::string, std::optional<Eigen::MatrixXd>> bound_cache;
   const TruthContext truth_ctx{s.scenario,
                                truth,

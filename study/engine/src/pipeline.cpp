@@ -1,16 +1,61 @@
 #include "accelbench/study/engine/pipeline.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <limits>
 #include <new>
 #include <sstream>
 
 #include "accelbench/calib/noise.hpp"
+#include "accelbench/model/text.hpp"
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/engine/spin_windows.hpp"
+#include "accelbench/study/sys/quote.hpp"
 
 namespace accelbench::study {
+
+calib::NoiseOptions noise_options(const Scenario& s) {
+  calib::NoiseOptions o;
+  o.antialias = {s.sensor.acq.antialias_order, s.sensor.acq.antialias_bandwidth_hz, s.rig.physics_rate_hz};
+  return o;
+}
+
+model::AntialiasFilter parse_antialias(std::string_view text) {
+  const std::string shown = "--antialias '" + printable(text) + "'";
+  const std::string form = ": expected ORDER,BANDWIDTH_HZ,PHYSICS_RATE_HZ (e.g. 2,40,1000) or 0 (none)";
+  if (text == "0") return {};
+  std::vector<std::string> fields{std::string()};
+  for (const char ch : text) {
+    if (ch == ',')
+      fields.emplace_back();
+    else
+      fields.back() += ch;
+  }
+  if (fields.size() != 3) throw Error(shown + ": " + std::to_string(fields.size()) + " field(s)" + form);
+  const char* names[3] = {"ORDER", "BANDWIDTH_HZ", "PHYSICS_RATE_HZ"};
+  double v[3];
+  for (int k = 0; k < 3; ++k) {
+    const std::string& f = fields[static_cast<std::size_t>(k)];
+    char* end = nullptr;
+    v[k] = f.empty() || std::isspace(static_cast<unsigned char>(f[0])) ? std::nan("")
+                                                                       : std::strtod(f.c_str(), &end);
+    if (f.empty() || end != f.c_str() + f.size() || !std::isfinite(v[k]))
+      throw Error(shown + ": " + names[k] + " '" + printable(f) + "' is not a finite number" + form);
+  }
+  if (!(v[0] == 1.0 || v[0] == 2.0))
+    throw Error(shown + ": ORDER " + model::num(v[0]) +
+                ": expected 1 or 2 (Butterworth), or 0 alone for none");
+  model::AntialiasFilter f{static_cast<int>(v[0]), v[1], v[2]};
+  if (!(f.physics_rate_hz > 0.0))
+    throw Error(shown + ": PHYSICS_RATE_HZ " + model::num(f.physics_rate_hz) + ": expected > 0");
+  if (!(f.bandwidth_hz > 0.0) || !(f.bandwidth_hz < f.physics_rate_hz / 2))
+    throw Error(shown + ": BANDWIDTH_HZ " + model::num(f.bandwidth_hz) + ": expected > 0 and below half of " +
+                "PHYSICS_RATE_HZ (" + model::num(f.physics_rate_hz) + ")");
+  return f;
+}
 
 PipelineConfig pipeline_config(const Scenario& s) {
   PipelineConfig c;
@@ -22,6 +67,7 @@ PipelineConfig pipeline_config(const Scenario& s) {
   c.theta0_c = s.calibration.theta0_c.value_or(s.sensor.det.theta0_c);
   c.thermal_quadratic = s.calibration.thermal_quadratic;
   c.noise_terms = s.calibration.noise_terms;
+  c.noise = noise_options(s);
   c.tumble_asymmetry = s.calibration.tumble_asymmetry;
   return c;
 }
@@ -241,8 +287,8 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
     if (windows && !windows->empty()) res.detect_failure = gap_failure(readings, *windows);
     // The noise method reads the samples themselves, once: only when it is asked for.
     if (std::find(c.methods.begin(), c.methods.end(), "noise") != c.methods.end())
-      in.without_poses->noise_statistics =
-          std::make_shared<const calib::NoiseStatistics>(calib::noise_statistics(readings, res.intervals));
+      in.without_poses->noise_statistics = std::make_shared<const calib::NoiseStatistics>(
+          calib::noise_statistics(readings, res.intervals, c.noise));
   }
   if (res.detect_failure.empty()) {
     if (c.faces) {

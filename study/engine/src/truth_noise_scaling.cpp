@@ -2,7 +2,8 @@
 //
 // Truth: the limit the estimator reaches on these intervals, the maximum-likelihood fit
 // (calib::fit_noise_scaling) to each interval's expected residual variance
-//   E[s²_ik] = σ_i² (1 + c_u,i a_ik + c_t,i (θ̄_k − θ0,sensor))² + LSB²/12,
+//   E[s²_ik] = σ_i² (1 + c_u,i a_ik + c_t,i (θ̄_k − θ0,sensor))² + LSB²/12
+//   (the LSB term times white_gain(n_k) when the sums are whitened for a known filter),
 // with a_ik = |u_ik|/g of the true input (u = T C_SB f_B, the sensor model's input before
 // scale) and the detected intervals' mean temperatures; the fit's d_k is about the study's θ0
 // (calibration.theta0_c, else the sensor's), as the pipeline gives the estimator. When the
@@ -17,10 +18,13 @@
 
 #include <cmath>
 #include <limits>
+#include <optional>
 
 #include "accelbench/calib/noise.hpp"
 #include "accelbench/calib/noise_scaling.hpp"
+#include "accelbench/calib/noise_whitening.hpp"
 #include "accelbench/model/linear.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
 
 namespace accelbench::study {
 
@@ -30,10 +34,20 @@ bool has_noise_scaling(const calib::Estimate& e) {
   return false;
 }
 
+QuantizationShare quantization_share(const TruthContext& ctx) {
+  const model::Acquisition& a = ctx.truth.params.acq;
+  QuantizationShare q;
+  q.lsb_var_mps2sq = a.resolution_mps2 > 0.0 ? a.resolution_mps2 * a.resolution_mps2 / 12.0 : 0.0;
+  const calib::NoiseOptions options = noise_options(ctx.scenario);
+  if (options.antialias.order > 0 && a.sample_rate_hz > 0.0)
+    q.whitener = calib::antialias_whitener(options.antialias, a.sample_rate_hz);
+  return q;
+}
+
 void noise_scaling_truth(const calib::Estimate& e, const TruthContext& ctx, TruthAndBound& out) {
   const model::SensorParams& p = ctx.truth.params;
   const double fs = p.acq.sample_rate_hz;
-  const double q2 = p.acq.resolution_mps2 > 0.0 ? p.acq.resolution_mps2 * p.acq.resolution_mps2 / 12.0 : 0.0;
+  const QuantizationShare quantization = quantization_share(ctx);
   const double g = units::kStandardGravity_mps2;
   const double theta_ref = ctx.scenario.calibration.theta0_c.value_or(ctx.scenario.sensor.det.theta0_c);
   // T C_SB = diag(1/K1) M_S C_SB: unit sensitive directions (model/params.hpp).
@@ -66,14 +80,14 @@ void noise_scaling_truth(const calib::Estimate& e, const TruthContext& ctx, Trut
       const double h = 1.0 + p.noise.noise_orientation_coeff[i] * pt.a_g +
                        p.noise.noise_temperature_coeff_per_K[i] * (iv.temperature_c - p.det.theta0_c);
       pts.push_back(pt);
-      s2.push_back(sigma * sigma * h * h + q2);
+      s2.push_back(sigma * sigma * h * h + quantization.of(iv.samples));
     }
     for (Eigen::Index k : {jN, ju, jt})
       if (k >= 0) {
         out.truth[k] = std::numeric_limits<double>::quiet_NaN();
         for (Eigen::Index j = 0; j < n; ++j) (*out.bound)(k, j) = (*out.bound)(j, k) = 0.0;
       }
-    if (pts.empty() || !(fs > 0.0) || !(sigma > 0.0 || q2 > 0.0)) {
+    if (pts.empty() || !(fs > 0.0) || !(sigma > 0.0 || quantization.lsb_var_mps2sq > 0.0)) {
       for (Eigen::Index k : {jN, ju, jt})
         if (k >= 0)
           for (Eigen::Index j = 0; j < n; ++j)

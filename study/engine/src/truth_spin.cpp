@@ -50,8 +50,7 @@ TruthAndBound evaluate_spin(const std::string& method, const calib::Estimate& e,
       std::vector<Vec3> w_spin;
       for (const auto& s : spins) {
         const Vec3 f = ctx.gravity_mps2 * s.up_B + s.W_B * theta.head<3>();
-        const Vec3 sd =
-            white_noise_sigma(ctx.truth.params, f, ctx.gravity_mps2, ctx.scenario.sensor.temperature.start_c);
+        const Vec3 sd = white_noise_sigma(ctx.truth.params, f, ctx.scenario.sensor.temperature.start_c);
         w_spin.push_back((s.samples / sd.array().square()).matrix());
       }
       const calib::SpinGeometry geo = calib::spin_geometry(spins, size_effect);

@@ -516,6 +516,15 @@ InjectedTruth read_injected_yaml(const std::string& path) {
     t.Kip_per_mps2 = v3(y["deterministic"]["Kip_per_mps2"]);
     t.Kio_per_mps2 = v3(y["deterministic"]["Kio_per_mps2"]);
     if (y["deterministic"]["dK1_asym"]) t.dK1_asym = v3(y["deterministic"]["dK1_asym"]);
+    if (const YAML::Node n = y["noise"]) {
+      const auto opt = [&](const char* key, std::optional<Vec3>& out) {
+        if (n[key]) out = v3(n[key]);
+      };
+      opt("noise_density_mps2_rthz", t.noise_density_mps2_rthz);
+      opt("bias_instability_mps2", t.bias_instability_mps2);
+      opt("bias_instability_tau_s", t.bias_instability_tau_s);
+      opt("random_walk_mps3_rthz", t.random_walk_mps3_rthz);
+    }
   } catch (const YAML::Exception& ex) {
     throw Error(path + ": not an injected.yaml (line " + std::to_string(ex.mark.line + 1) + "): " + ex.msg);
   }
@@ -540,7 +549,8 @@ std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const
     std::optional<double> v;
     std::smatch m;
     static const std::regex re_M("^M([0-2])([0-2])$"), re_b("^b([0-2])$"), re_gain("^gain([0-2])$"),
-        re_kb("^(k|b|alpha)_([xyz])$"), re_K("^(K0|K1|K2|K3|Kip|Kio|dK1)_([xyz0-2])$");
+        re_kb("^(k|b|alpha)_([xyz])$"), re_K("^(K0|K1|K2|K3|Kip|Kio|dK1)_([xyz0-2])$"),
+        re_noise("^(N|B|tau|K)_([xyz])$");
     if (std::regex_match(n, m, re_M))
       v = M(std::stoi(m[1].str()), std::stoi(m[2].str()));
     else if (std::regex_match(n, m, re_b))
@@ -586,6 +596,14 @@ std::vector<std::optional<double>> injected_values(const InjectedTruth& t, const
         v = t.Kio_per_mps2(i);
       else if (what == "dK1")
         v = t.dK1_asym(i);
+    } else if (std::regex_match(n, m, re_noise) && e.method == "noise") {
+      const int i = letter(m[2].str()[0]);
+      const std::string what = m[1].str();
+      const std::optional<Vec3>& src = what == "N"     ? t.noise_density_mps2_rthz
+                                       : what == "B"   ? t.bias_instability_mps2
+                                       : what == "tau" ? t.bias_instability_tau_s
+                                                       : t.random_walk_mps3_rthz;
+      if (src) v = (*src)(i);
     }
     out.push_back(v);
   }

@@ -4,18 +4,9 @@
 #include <cmath>
 #include <stdexcept>
 
-namespace accelbench::study {
+#include "accelbench/calib/stats.hpp"
 
-double normal_upper_z(double q) {
-  // calib has the same quantile, private to it; a bisection is all a threshold needs.
-  if (!(q > 0.0 && q < 1.0)) throw std::invalid_argument("normal_upper_z: q outside (0, 1)");
-  double lo = -40.0, hi = 40.0;
-  for (int it = 0; it < 200 && hi - lo > 1e-12; ++it) {
-    const double mid = 0.5 * (lo + hi);
-    (0.5 * std::erfc(mid / std::sqrt(2.0)) > q ? lo : hi) = mid;
-  }
-  return 0.5 * (lo + hi);
-}
+namespace accelbench::study {
 
 namespace {
 double mean(const std::vector<double>& v) {
@@ -121,8 +112,8 @@ PairedThresholds paired_thresholds(double alpha, std::size_t methods, std::size_
   const double M = static_cast<double>(std::max<std::size_t>(methods, 1));
   // Per method: P one-sided RMSE tests, P two-sided |bias| tests (two tails), one failure test.
   const double k = 3.0 * static_cast<double>(parameters) + M;
-  z.z_combined = normal_upper_z(0.5 * alpha / M);
-  z.z_parameter = normal_upper_z(0.5 * alpha / k);
+  z.z_combined = calib::stats::normal_upper_quantile(0.5 * alpha / M);
+  z.z_parameter = calib::stats::normal_upper_quantile(0.5 * alpha / k);
   return z;
 }
 

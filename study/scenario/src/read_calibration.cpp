@@ -1,6 +1,7 @@
 // The calibration section: external estimators, the methods to run, the interval detector.
 #include <algorithm>
 
+#include "accelbench/calib/calibrate.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/text.hpp"
@@ -9,10 +10,14 @@
 namespace accelbench::study {
 
 const std::vector<std::string>& known_method_names() {
-  static const std::vector<std::string> names = {
-      "two_point", "planar_four", "known_pose", "orientation_free", "ieee1293_tumble", "pose_refine",
-      // opt-in: never part of `all` (calib::method_names)
-      "noise", "spin_lever_arm", "spin_size_effect", "known_pose_thermal"};
+  // calib's methods (the opt-in ones included) but the orientation-free ladder's rungs, which
+  // are calibrate's: a study runs the full orientation_free fit.
+  static const std::vector<std::string> names = [] {
+    std::vector<std::string> n;
+    for (const auto& m : calib::extended_method_names())
+      if (m != "orientation_free_gain" && m != "orientation_free_ladder") n.push_back(m);
+    return n;
+  }();
   return names;
 }
 

@@ -28,7 +28,8 @@
 // whole Gaussian likelihood; each complex bin carries two real degrees of freedom). This is the
 // asymptotic Cramér–Rao bound of the Gaussian likelihood of the differences (Whittle 1953); F⁻¹
 // at the truth is the bound the study compares with, at the estimate the reported covariance,
-// taken to B = √B² and K = √K² by the delta method (dB/dlog B² = B/2).
+// taken to B = √B² and K = √K² by the delta method (dB/dlog B² = B/2); with a random walk F is
+// taken with S in place of S̄ (Levels, below).
 //
 // Levels. The differences' periodogram carries in every bin the same boundary term
 // e^{−iω_k}(y_m − y_0) (the periodic extension's jump); its white and Gauss–Markov parts,
@@ -38,8 +39,16 @@
 // levels, y_t − y_0, and its periodogram has no such term: there
 //   S̄(ω) = σ_w² + B² (2 Re G(a) − 1),   (γ(h) = B² φ^|h|; the constant drops out at ω_k ≠ 0),
 // and a model without K is fitted, and its information taken, in levels (whittle_in_levels).
-// With a random walk the differences remain (its increments are white, no boundary term; the
-// white part's 2σ_w²/m stays, a few per cent of K²Δt at 600 s: see docs/calibration.md).
+// With a random walk the differences remain for the model choice (its increments are white, no
+// boundary term), but the white part's 2σ_w²/m stays, about 8 % of K²Δt at 600 s and one random
+// variable shared by every low bin that holds K: K̂ scattered 1.6–1.8× the bound. So the final
+// fit of a model with a walk is the maximum of the exact Gaussian likelihood
+// (noise_state_space.hpp, a Kalman filter on the levels), started at the Whittle estimate. Its
+// information is that of the spectral density S itself over the same bins
+// (spectral_information: S̄'s leakage is the periodogram's, which the exact likelihood does not
+// have); with S̄ the sd of K came out 6–7 % above the exact Fisher information, E[score scoreᵀ]
+// of the exact likelihood over seeded records (with B beside K: B 9 %, K 14 %), with S within
+// 0.5–3 %. rest_bk_bound takes S's information for a model with a walk, S̄'s otherwise.
 //
 // Fit: Fisher scoring with step halving from a start (the Allan reading or the periodogram),
 // then likelihood-ratio tests at the 0.1 % level drop a term the data do not show. On the
@@ -78,6 +87,9 @@ struct RestSpectrum {
   std::size_t m = 0;                      ///< differences used (a length of prime factors ≤ 7)
   std::vector<double> periodogram;        ///< I(ω_k) of the differences, k = 1 .. whittle_bins(m)
   std::vector<double> level_periodogram;  ///< I(ω_k) of the levels y_t − y_0, t < m, same bins
+  /// The samples themselves, y_t − y_0 for t ≤ m (the exact likelihood's input,
+  /// noise_state_space.hpp): 8 bytes a sample, 1.4 MB for three axes of a 600 s rest at 100 Hz.
+  std::vector<double> levels;
 };
 
 /// A model without random walk is fitted in levels (stationary there, no boundary term).
@@ -94,6 +106,17 @@ std::size_t whittle_bins(std::size_t m);
 /// Throws Error for fewer than 8 samples or Δt ≤ 0.
 RestSpectrum rest_spectrum(const double* y, std::size_t n, double dt_s);
 
+/// θ: the log parameters of the terms present, (log σ_w², [log B², log τ_c], [log K²]).
+Eigen::VectorXd rest_log_params(const RestNoiseParams& p, const RestTerms& terms);
+/// The parameters at θ: absent terms' variances 0, anything else from base.
+RestNoiseParams rest_params_at(const Eigen::VectorXd& theta, const RestTerms& terms,
+                               const RestNoiseParams& base);
+/// The bounds [log(2 Δt), log(T/30)] of log τ_c for m differences (T = m Δt).
+struct LogTauBounds {
+  double lo = 0.0, hi = 0.0;
+};
+LogTauBounds rest_log_tau_bounds(std::size_t m, double dt_s);
+
 /// S̄(ω_k) (the expected periodogram above) at bin k of m differences.
 double expected_periodogram(const RestNoiseParams& p, std::size_t k, std::size_t m, double dt_s,
                             bool levels = false);
@@ -103,14 +126,25 @@ double expected_periodogram(const RestNoiseParams& p, std::size_t k, std::size_t
 Eigen::MatrixXd whittle_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
                                     double dt_s, bool levels = false);
 
-/// Covariance of (B if present, K if present) from an information over the log parameters,
-/// by the delta method. Empty when neither is present.
+/// Σ_k ∇log S ∇log Sᵀ over the same bins of the differences with the spectral density S(ω)
+/// itself (no leakage): the asymptotic exact Fisher information of the differences, and the
+/// information of the exact likelihood's maximum (noise_state_space.hpp). Same order as above.
+Eigen::MatrixXd spectral_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
+                                     double dt_s);
+
+/// Covariance of (B and τ_c if the Gauss–Markov term is present, K if the walk is) from an
+/// information over the log parameters, by the delta method (dB/dlog B² = B/2, dτ/dlog τ = τ).
+/// Empty when neither is present.
 Eigen::MatrixXd rest_bk_covariance(const RestNoiseParams& p, const RestTerms& terms,
                                    const Eigen::MatrixXd& information);
 
-/// The bound (or the reported covariance at an estimate): rest_bk_covariance at p of
-/// whittle_information(p, …) in levels where whittle_in_levels. One function for the estimator
-/// and the study's truth.
+/// The information of the final fit: spectral_information with a random walk (the exact
+/// likelihood's maximum), else whittle_information in levels where whittle_in_levels.
+Eigen::MatrixXd rest_information(const RestNoiseParams& p, const RestTerms& terms, std::size_t m,
+                                 double dt_s);
+
+/// The bound (or the reported covariance at an estimate): rest_bk_covariance of
+/// rest_information at p. One function for the estimator and the study's truth.
 Eigen::MatrixXd rest_bk_bound(const RestNoiseParams& p, const RestTerms& terms, std::size_t m, double dt_s);
 
 struct WhittleFit {
@@ -137,7 +171,12 @@ struct RestNoiseEstimate {
   double lr_random_walk = 0.0;
   std::string why_no_gauss_markov;  ///< empty when present
   std::string why_no_random_walk;
-  Eigen::MatrixXd covariance;  ///< of (B, K) present, rest_bk_bound at the estimate
+  Eigen::MatrixXd covariance;  ///< of (B, τ_c, K) present, rest_bk_bound at the estimate
+  /// With a random walk the final fit is by the exact likelihood (noise_state_space.hpp), from
+  /// the Whittle fit; then fit.params is that maximum and fit.loglik stays Whittle's.
+  bool exact = false;
+  double exact_loglik = 0.0;
+  int exact_iterations = 0;
 };
 
 inline constexpr double kWhittleLrGaussMarkov = 13.816;  ///< χ²₂ at 1 − 0.001

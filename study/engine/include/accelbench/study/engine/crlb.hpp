@@ -58,9 +58,9 @@ std::optional<Eigen::MatrixXd> crlb_orientation_free(const model::LinearCalibrat
                                                      const std::vector<CrlbInterval>& intervals);
 
 /// Per-sample white-noise sd on each axis at specific force f_B, as the sensor model makes it:
-/// σ_i = N_i √f_s (1 + c_u,i |u_i|/g + c_θ,i (θ − θ0)), u = M f_B (the linear part's input).
-Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, double gravity_mps2,
-                       double temperature_c);
+/// σ_i = N_i √f_s (1 + c_u,i |u_i|/g + c_θ,i (θ − θ0)), u = T C_SB f_B (the sensitive-axis input,
+/// before the scale factor) and g the standard gravity (c_u is per standard g, as the model has it).
+Vec3 white_noise_sigma(const model::SensorParams& sensor, const Vec3& f_B_mps2, double temperature_c);
 
 /// The sensor model's terms outside white noise and the linear model, as bits: an estimator's
 /// bound may model some of them (TruthFamily::models), and those are then no caveat for it.

@@ -16,10 +16,12 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "accelbench/calib/calibrate.hpp"
 #include "accelbench/calib/faces.hpp"
+#include "accelbench/calib/noise.hpp"
 #include "accelbench/model/readings.hpp"
 #include "accelbench/study/scenario/scenario.hpp"
 
@@ -51,12 +53,24 @@ struct PipelineConfig {
   bool thermal_quadratic = false;
   /// noise: the orientation and temperature terms of the white noise (noise_scaling.hpp).
   calib::NoiseScalingTerms noise_terms;
+  /// noise: what the method is told of the sensor (its anti-alias filter).
+  calib::NoiseOptions noise;
   bool tumble_asymmetry = false;  ///< ieee1293_tumble: fit the scale asymmetry dK1_j too
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>
       external;
 };
+
+/// The noise method's options for a scenario: its sensor's anti-alias filter at the rig's physics
+/// rate (the estimator whitens for it; the truth family reads the same).
+calib::NoiseOptions noise_options(const Scenario& scenario);
+
+/// The value of calibrate --antialias: "ORDER,BANDWIDTH_HZ,PHYSICS_RATE_HZ" (order 1 or 2, the
+/// −3 dB frequency, the rate the filter runs at), or "0" (no filter, over a scenario's). Throws
+/// Error naming the option and the field; the sample rate is checked against the readings
+/// later (model::validate).
+model::AntialiasFilter parse_antialias(std::string_view text);
 
 /// PipelineConfig from a scenario (its methods, detector, gravity and positioning error).
 PipelineConfig pipeline_config(const Scenario& scenario);

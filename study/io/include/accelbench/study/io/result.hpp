@@ -109,6 +109,9 @@ struct InjectedTruth {
   Vec3 K2_per_mps2 = Vec3::Zero(), K3_per_mps2sq = Vec3::Zero();
   Vec3 Kip_per_mps2 = Vec3::Zero(), Kio_per_mps2 = Vec3::Zero();
   Vec3 dK1_asym = Vec3::Zero();  ///< scale asymmetry δK1
+  /// The noise processes (injected.yaml's noise section; absent in older files: unknown).
+  std::optional<Vec3> noise_density_mps2_rthz, bias_instability_mps2, bias_instability_tau_s,
+      random_walk_mps3_rthz;
 };
 
 std::string injected_yaml(const Scenario& scenario, const model::SensorParams& trial_params,
@@ -116,7 +119,8 @@ std::string injected_yaml(const Scenario& scenario, const model::SensorParams& t
 InjectedTruth read_injected_yaml(const std::string& path);
 
 /// The true value of each parameter of an estimate where the truth defines it (M.., b.., gain..,
-/// angle_.., k/b/alpha_<axis>, K0_<axis>.., two_point's k and b of `axis`), else nullopt.
+/// angle_.., k/b/alpha_<axis>, K0_<axis>.., two_point's k and b of `axis`, the noise method's
+/// N_, B_, tau_, K_<axis>), else nullopt.
 /// two_point_axis: the flipped axis (-1: taken from the estimate's note "axis N").
 std::vector<std::optional<double>> injected_values(const InjectedTruth& truth,
                                                    const calib::Estimate& estimate, int two_point_axis = -1);

@@ -25,9 +25,6 @@
 
 namespace accelbench::study {
 
-/// z with P(Z > z) = q for a standard normal Z (bisection on erfc; |error| < 1e-10).
-double normal_upper_z(double q);
-
 struct PairedParameter {
   std::string name;
   double log_mse_ratio = 0.0, se_log_mse_ratio = 0.0;  ///< D_p, SE(D_p)
