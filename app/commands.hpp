@@ -24,6 +24,7 @@ void register_sweep(CLI::App& app, Runner& run);
 void register_regress(CLI::App& app, Runner& run);
 void register_merge(CLI::App& app, Runner& run);
 void register_slurm(CLI::App& app, Runner& run);
+void register_design(CLI::App& app, Runner& run);
 
 /// For subcommands that are declared but not built yet: one line, exit 2.
 Runner not_built(const char* name);

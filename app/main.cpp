@@ -35,6 +35,7 @@ int main(int argc, char** argv) {
   register_regress(app, run);
   register_merge(app, run);
   register_slurm(app, run);
+  register_design(app, run);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -7,6 +7,7 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/scale/design.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "smoke.hpp"
 
@@ -78,5 +79,30 @@ static void BM_CrlbOrientationFree20(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(study::crlb_orientation_free(c, ivs));
 }
 BENCHMARK(BM_CrlbOrientationFree20);
+
+// `accelbench design` of the slow rig: 4 s moves, 140 s, known poses, up to 20 poses
+// (the search of every count, the loss probe and the sample-level predictions of the design and
+// the presets), on the threads given.
+static void BM_Design20Poses(benchmark::State& state) {
+  const auto out = std::filesystem::temp_directory_path() / "accelbench-bench-design";
+  for (auto _ : state) {
+    study::DesignRequest rq;
+    rq.scenario_path = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
+    rq.sets = {"schedule.transition_s=4"};
+    rq.budget_s = 140.0;
+    rq.max_poses = bench::size(20, 6);
+    rq.predict_trials = bench::size(8, 1);
+    rq.threads = static_cast<int>(state.range(0));
+    rq.out_dir = out.string();
+    rq.force = true;
+    benchmark::DoNotOptimize(study::run_design(rq));
+  }
+  std::filesystem::remove_all(out);
+}
+BENCHMARK(BM_Design20Poses)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(bench::size(3, 1))
+    ->UseRealTime();
 
 BENCHMARK_MAIN();

@@ -363,15 +363,9 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   return out;
 }
 
-}  // namespace
-
-// ------------------------------------------------------------------------------------------
-
-RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
-  if (opt.out_dir.empty()) throw Error("run: no output directory (--out)");
-  if (opt.threads < 1 || opt.threads > 1024)
-    throw Error(fmt::format("run: --threads {} out of range 1..1024", opt.threads));
-  Study s;
+/// The study of a scenario as run_study sets it up: seed and trials resolved, methods resolved
+/// and their caveats; every check of the options but the output directory's.
+void prepare_study(Study& s, const Scenario& scenario_in, const RunOptions& opt) {
   s.scenario = scenario_in;
   s.seed = opt.seed.value_or(scenario_in.seed);
   s.scenario.seed = s.seed;
@@ -412,7 +406,51 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
     if (s.builtin[i]) s.pipeline.methods.push_back(s.method_names[i]);
   for (const auto& n : s.method_names) s.method_caveats.push_back(method_caveats(n, s.scenario));
   s.pose_sd_rad = s.scenario.schedule.positioning_error_deg_rms * units::kDegToRad;
+}
 
+/// The truth, simulated once and shared read-only by every trial (the schedule's motion is not
+/// per-trial), and what the trials read of it.
+void simulate_study_truth(Study& s) {
+  s.truth = simulate_truth(s.scenario);
+  const auto& f = s.truth.sim.truth.motion.f_B_mps2;
+  s.f_prefix.resize(f.size() + 1);
+  s.f_prefix[0].setZero();
+  for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
+  for (const auto& p : s.truth.sim.nominal.poses)
+    s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+}
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------
+
+nlohmann::ordered_json predict_study(const Scenario& scenario, const std::vector<std::string>& methods,
+                                     int trials, int threads) {
+  if (trials < 1) throw Error(fmt::format("predict: {} trials; at least 1 is needed", trials));
+  RunOptions opt;
+  opt.trials = trials;
+  opt.threads = threads;
+  opt.methods = methods;
+  Study s;
+  prepare_study(s, scenario, opt);
+  for (std::size_t i = 0; i < s.estimators.size(); ++i)
+    if (!s.builtin[i])
+      throw Error("predict: method '" + s.method_names[i] + "' is not a built-in calibrator");
+  simulate_study_truth(s);
+  SummaryAccumulator acc(s.method_names);
+  run_ordered(
+      0, static_cast<std::uint64_t>(trials), threads,
+      [&](std::uint64_t t) { return run_trial(s, t, nullptr); }, [&](TrialResult&& r) { acc.add(r); },
+      nullptr);
+  return acc.methods_json();
+}
+
+RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
+  if (opt.out_dir.empty()) throw Error("run: no output directory (--out)");
+  if (opt.threads < 1 || opt.threads > 1024)
+    throw Error(fmt::format("run: --threads {} out of range 1..1024", opt.threads));
+  Study s;
+  prepare_study(s, scenario_in, opt);
   check_memory("run", study_memory_estimate(s.scenario, opt.threads), memory_limit(opt.max_memory));
 
   // Only now, every option checked, is out_dir touched.
@@ -431,14 +469,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   s.stop = opt.stop;
 
   const auto t_start = std::chrono::steady_clock::now();
-  // Truth once, shared read-only by every trial (the schedule's motion is not per-trial).
-  s.truth = simulate_truth(s.scenario);
-  const auto& f = s.truth.sim.truth.motion.f_B_mps2;
-  s.f_prefix.resize(f.size() + 1);
-  s.f_prefix[0].setZero();
-  for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
-  for (const auto& p : s.truth.sim.nominal.poses)
-    s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  simulate_study_truth(s);
   const double sim_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
 
   const std::uint64_t begin = opt.shard.begin(s.trials_total), end = opt.shard.end(s.trials_total);

@@ -86,6 +86,16 @@ const OutputKind& calibrate_outputs() {
   return k;
 }
 
+const OutputKind& design_outputs() {
+  static const OutputKind k{
+      "design",
+      std::vector<std::string>{"schedule.csv", "scenario.yaml", "design.json", "instructions.txt", "verify"} +
+          figure("design_verify"),
+      {},
+      false};
+  return k;
+}
+
 const OutputKind& tilt_outputs() {
   static const OutputKind k{"tilt", {"tilt.csv", "tilt.json"}, {}, false};
   return k;

@@ -2,6 +2,7 @@
 // read in order through the schema (schema.hpp, read_*.cpp), then the sensor validated.
 #include "accelbench/study/scenario/loader.hpp"
 
+#include <fmt/core.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -19,6 +20,15 @@ namespace {
 
 using namespace schema;
 using namespace sections;
+
+YAML::Node parse_yaml(const std::string& yaml_text, const std::string& source_name) {
+  try {
+    return YAML::Load(yaml_text);
+  } catch (const YAML::Exception& e) {
+    throw Error(source_name + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + ", col " +
+                std::to_string(e.mark.column + 1) + "): " + e.msg);
+  }
+}
 
 Scenario load_from_node(YAML::Node root, const std::string& source,
                         const std::vector<std::string>& set_overrides) {
@@ -75,13 +85,7 @@ void check_trial_count(long long trials, const std::string& what) {
 
 Scenario load_scenario_text(const std::string& yaml_text, const std::string& source_name,
                             const std::vector<std::string>& set_overrides) {
-  YAML::Node root;
-  try {
-    root = YAML::Load(yaml_text);
-  } catch (const YAML::Exception& e) {
-    throw Error(source_name + ": not valid YAML (line " + std::to_string(e.mark.line + 1) + ", col " +
-                std::to_string(e.mark.column + 1) + "): " + e.msg);
-  }
+  const YAML::Node root = parse_yaml(yaml_text, source_name);
   try {
     return load_from_node(root, source_name, set_overrides);
   } catch (const YAML::Exception& e) {
@@ -90,12 +94,50 @@ Scenario load_scenario_text(const std::string& yaml_text, const std::string& sou
   }
 }
 
-Scenario load_scenario(const std::string& path, const std::vector<std::string>& set_overrides) {
+std::string read_scenario_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in) throw Error("cannot read scenario file '" + path + "': " + std::strerror(errno));
   std::ostringstream ss;
   ss << in.rdbuf();
-  return load_scenario_text(ss.str(), path, set_overrides);
+  return ss.str();
+}
+
+Scenario load_scenario(const std::string& path, const std::vector<std::string>& set_overrides) {
+  return load_scenario_text(read_scenario_text(path), path, set_overrides);
+}
+
+std::string scenario_text_with_poses(const std::string& yaml_text, const std::string& source_name,
+                                     const std::vector<std::string>& set_overrides,
+                                     const std::vector<sim::PoseSpec>& poses,
+                                     const std::string& description) {
+  YAML::Node root = parse_yaml(yaml_text, source_name);
+  // Loading first checks the text and the overrides, with the loader's messages.
+  (void)load_scenario_text(yaml_text, source_name, set_overrides);
+  try {
+    for (const auto& expr : set_overrides) apply_override(root, parse_set_override(expr));
+    YAML::Node schedule = root["schedule"];
+    for (const char* key : {"preset", "poses", "dwell_s", "spins", "tumble_axis"}) schedule.remove(key);
+    YAML::Node list(YAML::NodeType::Sequence);
+    for (const auto& p : poses) {
+      if (!p.dwell_s) throw Error("scenario_text_with_poses: a pose without its dwell_s");
+      YAML::Node pose(YAML::NodeType::Map);
+      YAML::Node up(YAML::NodeType::Sequence);
+      up.SetStyle(YAML::EmitterStyle::Flow);
+      for (int i = 0; i < 3; ++i) up.push_back(fmt::format("{:.9f}", p.up_B(i)));
+      pose["up"] = up;
+      pose["dwell_s"] = fmt::format("{:.3f}", *p.dwell_s);
+      pose.SetStyle(YAML::EmitterStyle::Flow);
+      list.push_back(pose);
+    }
+    schedule["poses"] = list;
+    if (!description.empty()) root["description"] = description;
+    YAML::Emitter out;
+    out << root;
+    return std::string(out.c_str()) + "\n";
+  } catch (const YAML::Exception& e) {
+    throw Error(source_name + ": (line " + std::to_string(e.mark.line + 1) + ", col " +
+                std::to_string(e.mark.column + 1) + "): " + e.msg);
+  }
 }
 
 }  // namespace accelbench::study

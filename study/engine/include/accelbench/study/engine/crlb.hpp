@@ -37,6 +37,8 @@ struct CrlbInterval {
   Vec3 f_B_mps2 = Vec3::Zero();    ///< true specific force during the interval, body axes
   double samples = 0.0;            ///< samples the estimator averages over
   Vec3 sigma_mps2 = Vec3::Zero();  ///< per-sample white-noise sd on each axis
+  double start_s = 0.0;            ///< time of the first averaged sample, from the record start
+  double end_s = 0.0;              ///< time of the last averaged sample
 };
 
 /// Canonical unit-row triad T(angle_xy, angle_xz, angle_yz): row x = e_x, row y in the xy

@@ -82,6 +82,14 @@ struct RunResult {
 /// (unknown method, unsimulatable scenario); failed trials are counted, never thrown.
 RunResult run_study(const Scenario& scenario, const RunOptions& options);
 
+/// What a study of the scenario would report of each method, from trials [0, trials) run in
+/// memory exactly as run_study runs them (sample level: readings, detection, the estimators, the
+/// truth and bound of each trial), nothing written: SummaryAccumulator::methods_json() of those
+/// trials. Its crlb_sd is the bound the study reports (averaged over the trials' detected
+/// intervals). Built-in methods only (external ones are refused).
+nlohmann::ordered_json predict_study(const Scenario& scenario, const std::vector<std::string>& methods,
+                                     int trials, int threads = 1);
+
 /// Keys of summary.json that hold timing (they differ between runs that are otherwise
 /// byte-identical): threads, wall_s, trials_per_second, timing.
 const std::vector<std::string>& summary_timing_keys();

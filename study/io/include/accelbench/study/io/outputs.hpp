@@ -29,6 +29,9 @@ const OutputKind& simulate_outputs();
 /// (calib::extended_method_names()), intervals.*, residuals.*
 const OutputKind& calibrate_outputs();
 /// tilt: tilt.csv, tilt.json
+/// design: schedule.csv, scenario.yaml, design.json, instructions.txt, verify/ (a study per
+/// verified schedule), design_verify.{png,svg,gp,dat}
+const OutputKind& design_outputs();
 const OutputKind& tilt_outputs();
 /// allan: allan.csv, allan.json, allan.*
 const OutputKind& allan_outputs();

@@ -1,0 +1,294 @@
+// accelbench design: the model of the scenario's schedule bound, the search over pose counts,
+// the presets at the same budget, the target search, the sample-level predictions and the
+// outputs (design.hpp; the arithmetic is design_search.cpp, the outputs design_output.cpp).
+#include "accelbench/study/scale/design.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <map>
+
+#include "accelbench/calib/calibrate.hpp"
+#include "accelbench/calib/intervals.hpp"
+#include "accelbench/calib/parameters.hpp"
+#include "accelbench/model/linear.hpp"
+#include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/engine/trial.hpp"
+#include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/quote.hpp"
+#include "accelbench/study/sys/text.hpp"
+#include "design_internal.hpp"
+
+namespace accelbench::study {
+
+using namespace design_detail;
+
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+
+bool known_method(const std::string& m) { return m == "known_pose" || m == "orientation_free"; }
+
+/// The reading error a parameter's error makes at 1 g, per unit of the parameter.
+double reading_weight(const std::string& name, double g) {
+  const std::string group = calib::parameter_group(name);
+  if (group == "bias") return 1.0;
+  if (group == "scale" || group == "misalignment" || group == "gain" || group == "angle") return g;
+  throw Error("design: parameter '" + name + "' has no reading scale (group " + group + ")");
+}
+
+Model make_model(const Scenario& sc, const std::string& method) {
+  Model m;
+  m.method = method;
+  m.sensor = sc.sensor;
+  m.truth = model::linear_part(sc.sensor.det);
+  m.gravity_mps2 = sc.rig.gravity_mps2;
+  m.sample_rate_hz = sc.sensor.acq.sample_rate_hz;
+  m.rest_s = sc.schedule.initial_rest_s;
+  m.move_s = sc.schedule.transition_s;
+  m.temperature_c = sc.sensor.temperature.start_c;
+  if (method == "known_pose") {
+    m.min_poses = 4;
+    m.bound = [](const std::vector<CrlbInterval>& ivs) { return crlb_known_pose(ivs); };
+  } else {
+    m.min_poses = 9;
+    const model::LinearCalibration truth = m.truth;
+    m.bound = [truth](const std::vector<CrlbInterval>& ivs) -> std::optional<Eigen::MatrixXd> {
+      try {
+        return crlb_orientation_free(truth, ivs);
+      } catch (const Error&) {
+        return std::nullopt;
+      }
+    };
+  }
+  return m;
+}
+
+std::vector<std::string> method_names(const std::string& method) {
+  const auto& n = method == "known_pose" ? std::vector<std::string>(model::linear_names().begin(), model::linear_names().end())
+                                         : std::vector<std::string>(model::Intrinsic::names().begin(), model::Intrinsic::names().end());
+  return {n.begin(), n.end()};
+}
+
+std::vector<Pose> equal_start(const std::vector<Vec3>& dirs) {
+  std::vector<Pose> p;
+  for (const auto& u : dirs) p.push_back({u, 0.0});
+  return p;
+}
+
+/// Where the search of n poses starts: the regular solids where n has one, the Fibonacci
+/// lattice, two seeded random sets.
+std::vector<std::vector<Pose>> starts_for(int n, std::uint64_t seed) {
+  std::vector<std::vector<Pose>> s;
+  if (n == 4) s.push_back(equal_start(tetrahedron()));
+  if (n == 6) s.push_back(equal_start(preset_dirs("six_position", seed)));
+  if (n == 12) s.push_back(equal_start(preset_dirs("icosahedron_12", seed)));
+  if (n == 20) s.push_back(equal_start(preset_dirs("dodecahedron_20", seed)));
+  s.push_back(equal_start(preset_dirs("fibonacci_" + std::to_string(n), seed)));
+  for (std::uint64_t r = 0; r < 2; ++r)
+    s.push_back(equal_start(preset_dirs("random_" + std::to_string(n), seed + 7919 * (r + 1))));
+  return s;
+}
+
+}  // namespace
+
+std::pair<double, std::string> design_display(const std::string& name, double sd_si, double gravity_mps2) {
+  const std::string group = calib::parameter_group(name);
+  if (group == "bias") return {sd_si / gravity_mps2 * 1e6, "ug"};
+  if (group == "angle") return {sd_si * 1e6, "urad"};
+  return {sd_si * 1e6, "ppm"};
+}
+
+std::pair<std::string, double> parse_design_target(const std::string& text, const std::vector<std::string>& names,
+                                                   double gravity_mps2) {
+  const auto eq = text.find('=');
+  const std::string shown = "--target '" + printable(text) + "'";
+  if (eq == std::string::npos || eq == 0)
+    throw Error(shown + ": expected NAME=SD with a unit, e.g. b0=0.5mg or M00=50ppm");
+  const std::string name = text.substr(0, eq), value = text.substr(eq + 1);
+  if (std::find(names.begin(), names.end(), name) == names.end()) {
+    std::string list;
+    for (const auto& n : names) list += (list.empty() ? "" : ", ") + n;
+    const std::string near = nearest_key(name, names);
+    throw Error(shown + ": no parameter '" + printable(name) + "' in this method (" + list + ")" +
+                (near.empty() ? "" : "; did you mean '" + near + "'?"));
+  }
+  std::size_t used = 0;
+  double v = 0.0;
+  try {
+    v = std::stod(value, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  if (used == 0 || !(std::isfinite(v) && v > 0))
+    throw Error(shown + ": the standard deviation must be a positive number followed by its unit");
+  std::string unit = value.substr(used);
+  unit.erase(0, unit.find_first_not_of(' '));
+  const bool bias = calib::parameter_group(name) == "bias";
+  static const std::map<std::string, double> kBias = {{"g", 1.0}, {"mg", 1e-3}, {"ug", 1e-6}, {"µg", 1e-6}};
+  static const std::map<std::string, double> kRatio = {{"ppm", 1e-6}, {"%", 1e-2},   {"rad", 1.0},
+                                                       {"mrad", 1e-3}, {"urad", 1e-6}, {"µrad", 1e-6},
+                                                       {"deg", kPi / 180.0}};
+  if (bias) {
+    if (unit == "mps2" || unit == "m/s^2") return {name, v};
+    if (auto it = kBias.find(unit); it != kBias.end()) return {name, v * it->second * gravity_mps2};
+    throw Error(shown + ": " + name + " is a bias: give its unit as g, mg, ug or mps2");
+  }
+  if (auto it = kRatio.find(unit); it != kRatio.end()) return {name, v * it->second};
+  throw Error(shown + ": " + name + " is dimensionless or an angle: give its unit as ppm, %, rad, mrad, urad or deg");
+}
+
+namespace design_detail {
+
+std::vector<Vec3> preset_dirs(const std::string& preset, std::uint64_t seed) {
+  sim::ScheduleSpec spec;
+  spec.preset = preset;
+  std::vector<Vec3> dirs;
+  for (const auto& p : sim::expand_poses(spec, seed)) dirs.push_back(p.up_B);
+  return dirs;
+}
+
+Setup make_setup(const DesignRequest& rq) {
+  if (!known_method(rq.method))
+    throw Error("design: --method '" + printable(rq.method) +
+                "': expected known_pose or orientation_free (the methods whose bound the design searches)");
+  if (rq.max_poses < 1 || rq.max_poses > 200)
+    throw Error(fmt::format("design: --max-poses {} out of range 1..200", rq.max_poses));
+  if (rq.threads < 1 || rq.threads > 1024) throw Error(fmt::format("design: --threads {} out of range 1..1024", rq.threads));
+  if (rq.verify_trials < 0) throw Error(fmt::format("design: --verify {} must be a trial count >= 1", rq.verify_trials));
+  if (rq.verify_trials > 0) check_trial_count(rq.verify_trials, "design: --verify");
+  if (rq.predict_trials < 1 || rq.predict_trials > 1000)
+    throw Error(fmt::format("design: {} prediction trials out of range 1..1000", rq.predict_trials));
+  if (rq.targets.empty() && !(std::isfinite(rq.budget_s) && rq.budget_s > 0))
+    throw Error("design: --budget-s must be a positive number of seconds (or give --target NAME=SD)");
+  if (!(std::isfinite(rq.budget_s) && rq.budget_s >= 0))
+    throw Error("design: --budget-s must be a number of seconds >= 0");
+  if (rq.out_dir.empty()) throw Error("design: --out DIR is required");
+
+  Setup s;
+  s.text = read_scenario_text(rq.scenario_path);
+  s.scenario = load_scenario_text(s.text, rq.scenario_path, rq.sets);
+  s.names = method_names(rq.method);
+  s.model = make_model(s.scenario, rq.method);
+  const int fewest = s.model.min_poses;
+  // Default: one pose more than the fewest, so the fit keeps residual freedom for its check.
+  s.min_poses = rq.min_poses.value_or(fewest + 1);
+  if (s.min_poses < fewest)
+    throw Error(fmt::format("design: --min-poses {}: {} needs at least {} poses to determine its parameters",
+                            s.min_poses, rq.method, fewest));
+  if (s.min_poses > rq.max_poses)
+    throw Error(fmt::format("design: --min-poses {} is more than --max-poses {}", s.min_poses, rq.max_poses));
+
+  const double g = s.model.gravity_mps2;
+  s.criterion.mask.assign(s.names.size(), true);
+  s.criterion.weight = Eigen::VectorXd(static_cast<Eigen::Index>(s.names.size()));
+  for (std::size_t j = 0; j < s.names.size(); ++j)
+    s.criterion.weight(static_cast<Eigen::Index>(j)) = reading_weight(s.names[j], g);
+  s.reading_weight = s.criterion.weight;
+  if (!rq.targets.empty()) {
+    s.criterion.kind = Kind::worst;
+    s.criterion.mask.assign(s.names.size(), false);
+    for (const auto& t : rq.targets) {
+      const auto [name, sd] = parse_design_target(t, s.names, g);
+      const auto j = static_cast<std::size_t>(std::find(s.names.begin(), s.names.end(), name) - s.names.begin());
+      if (s.criterion.mask[j]) throw Error("design: --target " + name + " given twice");
+      s.criterion.mask[j] = true;
+      s.criterion.weight(static_cast<Eigen::Index>(j)) = 1.0 / sd;
+      s.targets.emplace_back(name, sd);
+    }
+    s.objective_text = "targets";
+  } else if (rq.objective == "worst") {
+    s.criterion.kind = Kind::worst;
+  } else if (rq.objective == "A") {
+    s.criterion.kind = Kind::a_optimal;
+  } else if (rq.objective == "D") {
+    s.criterion.kind = Kind::d_optimal;
+  } else if (rq.objective.rfind("param:", 0) == 0) {
+    const std::string name = rq.objective.substr(6);
+    const auto it = std::find(s.names.begin(), s.names.end(), name);
+    if (it == s.names.end()) {
+      const std::string near = nearest_key(name, s.names);
+      throw Error("design: --objective param:" + printable(name) + ": no such parameter of " + rq.method +
+                  (near.empty() ? "" : "; did you mean '" + near + "'?"));
+    }
+    s.criterion.kind = Kind::worst;
+    s.criterion.mask.assign(s.names.size(), false);
+    s.criterion.mask[static_cast<std::size_t>(it - s.names.begin())] = true;
+  } else {
+    throw Error("design: --objective '" + printable(rq.objective) + "': expected worst, D, A or param:NAME");
+  }
+  if (s.objective_text.empty()) s.objective_text = rq.objective;
+  return s;
+}
+
+void measure_loss(Setup& s, const DesignRequest& rq) {
+  // The six faces held long enough for any detector setting: what the detector keeps of each
+  // dwell but the first (which also holds the initial rest) is the dwell less loss_s.
+  const calib::DetectorConfig& det = s.scenario.calibration.detector;
+  const double need_s = std::max(det.window_s, det.min_interval_s) + 2.0 * det.trim_s;
+  const double probe_dwell_s = std::max(10.0, 4.0 * need_s);
+  std::vector<sim::PoseSpec> poses;
+  for (const auto& u : preset_dirs("six_position", s.scenario.seed)) {
+    sim::PoseSpec p = sim::pose_from_up(u);
+    p.dwell_s = probe_dwell_s;
+    poses.push_back(p);
+  }
+  const Scenario probe =
+      load_scenario_text(scenario_text_with_poses(s.text, rq.scenario_path, rq.sets, poses, ""), rq.scenario_path);
+  const StudyTruth truth = simulate_truth(probe);
+  const TrialData data = simulate_trial(probe, truth, 0);
+  const auto ivs = calib::detect_static(data.readings, probe.calibration.detector);
+  std::vector<calib::NominalWindow> windows;
+  for (const auto& p : truth.sim.nominal.poses) windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  const calib::Association a = calib::associate(ivs, windows);
+  const double fs = s.model.sample_rate_hz;
+  std::vector<double> losses;
+  for (std::size_t k = 1; k < a.interval_of_pose.size(); ++k) {
+    const int i = a.interval_of_pose[k];
+    if (i < 0) continue;
+    losses.push_back(probe_dwell_s - static_cast<double>(ivs[static_cast<std::size_t>(i)].samples) / fs);
+  }
+  if (losses.size() < 3)
+    throw Error("design: the detector found " + std::to_string(losses.size()) +
+                " of 5 probe dwells of " + fmt::format("{:g}", probe_dwell_s) +
+                " s on this scenario's rig and sensor; check calibration.detector");
+  std::sort(losses.begin(), losses.end());
+  // Negative when the detector keeps some of the moves' smooth ends (it can: docs/calibration.md).
+  s.model.loss_s = losses[losses.size() / 2];
+  // The shortest dwell designed: what the detector needs kept, plus the loss, plus a margin of
+  // half a second so that it is found in every trial.
+  s.model.min_dwell_s = std::max(0.0, s.model.loss_s) + std::max(det.window_s, det.min_interval_s) + 0.5;
+}
+
+std::optional<Found> search(const Setup& s, double budget_s, int max_poses, int refine_iterations) {
+  const Model& m = s.model;
+  std::vector<std::pair<double, Found>> by_n;
+  for (int n = s.min_poses; n <= max_poses; ++n) {
+    const auto f = best_of_n(m, s.criterion, n, budget_s, starts_for(n, s.scenario.seed), 20);
+    if (f) by_n.emplace_back(f->value, *f);
+  }
+  if (by_n.empty()) return std::nullopt;
+  std::sort(by_n.begin(), by_n.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::optional<Found> best;
+  for (std::size_t i = 0; i < std::min<std::size_t>(3, by_n.size()); ++i) {
+    const Found& f = by_n[i].second;
+    auto r = best_of_n(m, s.criterion, static_cast<int>(f.poses.size()), budget_s, {f.poses}, refine_iterations);
+    if (r && r->value > f.value) r = f;
+    if (r && (!best || r->value < best->value)) best = r;
+  }
+  // The order: the shortest path from the first pose, unless that costs bound (it can when the
+  // bound depends on the times: drift).
+  if (best) {
+    std::vector<Pose> ordered = shortest_path_order(best->poses);
+    const double v = evaluate(m, s.criterion, ordered);
+    if (v <= best->value * (1.0 + 1e-9)) best = Found{ordered, std::min(v, best->value)};
+  }
+  return best;
+}
+
+}  // namespace design_detail
+
+}  // namespace accelbench::study

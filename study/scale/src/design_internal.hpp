@@ -1,0 +1,37 @@
+#pragma once
+// The parts of `accelbench design` shared by its search (design.cpp) and its run and outputs
+// (design_run.cpp).
+#include <optional>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "accelbench/study/scale/design.hpp"
+#include "accelbench/study/scenario/scenario.hpp"
+#include "accelbench/study/scale/design_search.hpp"
+
+namespace accelbench::study::design_detail {
+
+/// The request checked and turned into the search's terms.
+struct Setup {
+  std::string text;  ///< the scenario file's bytes (rewritten with each candidate's poses)
+  Scenario scenario;  ///< loaded with the overrides
+  std::vector<std::string> names;  ///< the method's parameters
+  Model model;
+  Criterion criterion;
+  Eigen::VectorXd reading_weight;  ///< per parameter: the reading error at 1 g per unit (design.hpp)
+  int min_poses = 0;
+  std::vector<std::pair<std::string, double>> targets;  ///< name, sd (SI)
+  std::string objective_text;
+};
+
+/// Checks every option and loads the scenario (Error naming the option); touches no file.
+Setup make_setup(const DesignRequest& request);
+/// Measures Model::loss_s in the simulator (six long dwells, one trial) and sets min_dwell_s.
+void measure_loss(Setup& setup, const DesignRequest& request);
+/// The best design within budget_s of min_poses..max_poses poses, in the order it is run.
+std::optional<Found> search(const Setup& setup, double budget_s, int max_poses, int refine_iterations);
+/// The directions of a preset schedule.
+std::vector<Vec3> preset_dirs(const std::string& preset, std::uint64_t seed);
+
+}  // namespace accelbench::study::design_detail

@@ -1,0 +1,77 @@
+// `accelbench design` end to end: the outputs, --verify beside the prediction, the hand-held
+// instructions, a designed schedule that calibrate takes, and an output directory that is
+// replaced only by the same design.
+#include <gmock/gmock.h>
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+
+#include "cli_harness.hpp"
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using ::testing::HasSubstr;
+
+namespace {
+
+using harness::CliRun;
+using harness::q;
+
+TEST(DesignCli, VerifiedDesignHandHeldAndCalibrateTakesItsSchedule) {
+  const fs::path d = harness::fresh_test_dir("design", "cli");
+  const std::string scenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
+  const std::string args = "design " + q(scenario) +
+                           " --set schedule.transition_s=4 --budget-s 140 --verify 200 --threads 2 --hand-held --out " +
+                           q(d / "design");
+  const CliRun r = harness::run_cli(args);
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("design for known_pose"));
+  EXPECT_THAT(r.output, HasSubstr("by hand:"));
+  EXPECT_THAT(r.output, HasSubstr("face up"));
+  for (const char* f : {"schedule.csv", "scenario.yaml", "design.json", "instructions.txt", "verify/design/summary.json"})
+    EXPECT_TRUE(fs::exists(d / "design" / f)) << f;
+
+  // --verify: the Monte Carlo RMSE of the design is its predicted sd within the sampling error
+  // of 200 trials (relative se 1/√400 = 5 %; 4 se allowed per parameter).
+  const json j = json::parse(harness::slurp(d / "design" / "design.json"));
+  ASSERT_TRUE(j["design"].contains("rmse"));
+  for (const auto& [name, pred] : j["design"]["predicted_sd"].items()) {
+    const double rmse = j["design"]["rmse"][name].get<double>();
+    EXPECT_NEAR(rmse / pred.get<double>(), 1.0, 4 * 0.05) << name;
+  }
+  const std::string best = j["best_preset"].get<std::string>();
+  EXPECT_TRUE(fs::exists(d / "design" / "verify" / best / "summary.json")) << best;
+
+  // The designed scenario simulates, and calibrate takes the designed schedule.
+  const CliRun sim = harness::run_cli("simulate " + q(d / "design" / "scenario.yaml") + " --out " + q(d / "sim"));
+  ASSERT_EQ(sim.code, 0) << sim.output;
+  const CliRun cal = harness::run_cli("calibrate --data " + q(d / "sim" / "imu.csv") + " --schedule " +
+                                      q(d / "design" / "schedule.csv") +
+                                      " --method known_pose --no-plots --out " + q(d / "cal"));
+  ASSERT_EQ(cal.code, 0) << cal.output;
+
+  // The same design again replaces its outputs; another one is refused without --force and
+  // leaves them as they were.
+  const std::string before = harness::slurp(d / "design" / "design.json");
+  const CliRun other = harness::run_cli("design " + q(scenario) + " --budget-s 100 --out " + q(d / "design"));
+  EXPECT_NE(other.code, 0) << other.output;
+  EXPECT_EQ(harness::slurp(d / "design" / "design.json"), before);
+  const CliRun forced =
+      harness::run_cli("design " + q(scenario) + " --budget-s 100 --force --out " + q(d / "design"));
+  ASSERT_EQ(forced.code, 0) << forced.output;
+  EXPECT_FALSE(fs::exists(d / "design" / "verify"));
+  EXPECT_FALSE(fs::exists(d / "design" / "instructions.txt"));
+}
+
+TEST(DesignCli, BadTargetIsNamed) {
+  const fs::path d = harness::fresh_test_dir("design", "bad");
+  const std::string scenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
+  const CliRun r = harness::run_cli("design " + q(scenario) + " --target b0=0.5 --out " + q(d / "out"));
+  EXPECT_NE(r.code, 0);
+  EXPECT_THAT(r.output, HasSubstr("--target 'b0=0.5'"));
+  EXPECT_FALSE(fs::exists(d / "out"));
+}
+
+}  // namespace
