@@ -3,9 +3,11 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <Eigen/LU>
+#include <algorithm>
 #include <cmath>
 
 #include "accelbench/model/accelerometer.hpp"
+#include "crlb_jacobian.hpp"
 
 namespace accelbench::study {
 
@@ -56,41 +58,54 @@ std::optional<Eigen::MatrixXd> crlb_known_pose(const std::vector<CrlbInterval>& 
   return invert_information(info);
 }
 
-std::optional<Eigen::MatrixXd> crlb_orientation_free(const model::LinearCalibration& truth,
-                                                     const std::vector<CrlbInterval>& intervals) {
+namespace detail {
+
+OrientationFreeJacobian::OrientationFreeJacobian(const model::LinearCalibration& truth) : truth_(truth) {
   const model::Intrinsic in = model::intrinsic_of(truth);
-  const Vec3 k = in.gain;
+  k_ = in.gain;
   const double ang[3] = {in.angle_xy_rad, in.angle_xz_rad, in.angle_yz_rad};
-  const Mat3 T = canonical_triad(ang[0], ang[1], ang[2]);
-  const Mat3 KT = k.asDiagonal() * T;
-  const Mat3 KT_inv = KT.inverse();
+  T_ = canonical_triad(ang[0], ang[1], ang[2]);
+  KT_ = k_.asDiagonal() * T_;
+  KT_inv_ = KT_.inverse();
   // ∂T/∂angle_j by central differences: T is a smooth closed form, and a step of 1e-6 rad
   // leaves a relative error near 1e-10 in the bound, far below Monte Carlo resolution.
-  Mat3 dT[3];
   for (int j = 0; j < 3; ++j) {
     const double h = 1e-6;
     double ap[3] = {ang[0], ang[1], ang[2]}, am[3] = {ang[0], ang[1], ang[2]};
     ap[j] += h;
     am[j] -= h;
-    dT[j] = (canonical_triad(ap[0], ap[1], ap[2]) - canonical_triad(am[0], am[1], am[2])) / (2 * h);
+    dT_[j] = (canonical_triad(ap[0], ap[1], ap[2]) - canonical_triad(am[0], am[1], am[2])) / (2 * h);
   }
+}
+
+bool OrientationFreeJacobian::of(const Vec3& f_B_mps2, Eigen::Matrix<double, 3, 11>* J) const {
+  const Vec3 v = KT_inv_ * (truth_.M * f_B_mps2);
+  const double vn = v.norm();
+  if (!(vn > 0.0)) return false;
+  // Orthonormal tangent basis of the sphere at v.
+  const Vec3 u = v / vn;
+  const Vec3 a = std::abs(u.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
+  const Vec3 t1 = (a - a.dot(u) * u).normalized();
+  const Vec3 t2 = u.cross(t1);
+  J->setZero();
+  const Vec3 Tv = T_ * v;
+  for (int i = 0; i < 3; ++i) (*J)(i, i) = Tv[i];                              // gains
+  for (int j = 0; j < 3; ++j) J->col(3 + j) = k_.asDiagonal() * (dT_[j] * v);  // angles
+  J->block<3, 3>(0, 6) = Mat3::Identity();                                     // biases
+  J->col(9) = KT_ * t1 * vn;                                                   // direction
+  J->col(10) = KT_ * t2 * vn;
+  return true;
+}
+
+}  // namespace detail
+
+std::optional<Eigen::MatrixXd> crlb_orientation_free(const model::LinearCalibration& truth,
+                                                     const std::vector<CrlbInterval>& intervals) {
+  const detail::OrientationFreeJacobian jac(truth);
   Eigen::Matrix<double, 9, 9> info = Eigen::Matrix<double, 9, 9>::Zero();
   for (const auto& iv : intervals) {
-    const Vec3 v = KT_inv * (truth.M * iv.f_B_mps2);
-    const double vn = v.norm();
-    if (!(vn > 0.0)) return std::nullopt;
-    // Orthonormal tangent basis of the sphere at v.
-    const Vec3 u = v / vn;
-    const Vec3 a = std::abs(u.x()) < 0.9 ? Vec3::UnitX() : Vec3::UnitY();
-    const Vec3 t1 = (a - a.dot(u) * u).normalized();
-    const Vec3 t2 = u.cross(t1);
-    Eigen::Matrix<double, 3, 11> J = Eigen::Matrix<double, 3, 11>::Zero();
-    const Vec3 Tv = T * v;
-    for (int i = 0; i < 3; ++i) J(i, i) = Tv[i];                              // gains
-    for (int j = 0; j < 3; ++j) J.col(3 + j) = k.asDiagonal() * (dT[j] * v);  // angles
-    J.block<3, 3>(0, 6) = Mat3::Identity();                                   // biases
-    J.col(9) = KT * t1 * vn;                                                  // direction
-    J.col(10) = KT * t2 * vn;
+    Eigen::Matrix<double, 3, 11> J;
+    if (!jac.of(iv.f_B_mps2, &J)) return std::nullopt;
     Eigen::Vector3d w;
     for (int i = 0; i < 3; ++i) {
       if (!(iv.sigma_mps2[i] > 0.0)) return std::nullopt;
@@ -133,6 +148,22 @@ std::vector<std::string> crlb_caveats(const model::SensorParams& s, unsigned mod
   add(kCrlbColouredNoise, any(s.noise.random_walk_mps3_rthz), "bias random walk (coloured noise)");
   add(kCrlbAntialias, s.acq.antialias_order > 0, "anti-alias filter (correlated samples)");
   add(kCrlbQuantization, s.acq.resolution_mps2 > 0.0, "quantization");
+  // Rounding is noise (LSB²/12 a sample, independent of the signal) only when the noise before it
+  // spans the LSB: for Gaussian noise of sd σ the error's mean depends on the signal by about
+  // e^{−2π²σ²/LSB²} of an LSB, 3e-9 at σ = LSB. Below that it is a signal-dependent bias.
+  if ((modelled & kCrlbQuantization) && s.acq.resolution_mps2 > 0.0) {
+    // The white noise's per-sample sd after the filter: N √(min(f_s, 2 B_n)), B_n the
+    // Butterworth's noise bandwidth f_c (π/2n)/sin(π/2n).
+    double rate_hz = s.acq.sample_rate_hz;
+    if (s.acq.antialias_order > 0) {
+      const double x = units::kPi / (2.0 * s.acq.antialias_order);
+      rate_hz = std::min(rate_hz, 2.0 * s.acq.antialias_bandwidth_hz * x / std::sin(x));
+    }
+    const double sd_min = s.noise.noise_density_mps2_rthz.minCoeff() * std::sqrt(rate_hz);
+    if (sd_min < s.acq.resolution_mps2)
+      c.push_back(
+          "quantization (the LSB exceeds the noise's per-sample sd: rounding is a signal-dependent bias)");
+  }
   add(kCrlbSpikes, s.noise.spike_rate_hz > 0.0 && s.noise.spike_size_mps2 > 0.0,
       "spikes (non-Gaussian noise)");
   add(kCrlbTiming, s.acq.timestamp_jitter_s > 0.0 || s.acq.drop_probability > 0.0,
