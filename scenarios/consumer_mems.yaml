@@ -33,7 +33,7 @@ sensor:
     bias_instability_tau_s: 100
     turn_on_bias_mg: 5
 calibration:
-  methods: [known_pose, orientation_free]
+  methods: [known_pose, orientation_free, known_pose_gls, orientation_free_gls]
   detector: {window_s: 0.5, min_interval_s: 1.0, trim_s: 0.2}
 montecarlo:
   trials: 200

@@ -33,7 +33,7 @@ sensor:
     random_walk_ug_per_s_rthz: 1
     turn_on_bias_mg: 0.1
 calibration:
-  methods: [known_pose, orientation_free]
+  methods: [known_pose, orientation_free, known_pose_gls, orientation_free_gls]
   detector: {window_s: 0.5, min_interval_s: 1.0, trim_s: 0.2}
 montecarlo:
   trials: 200

@@ -24,6 +24,8 @@ const std::vector<std::string>& extended_method_names() {
     n.push_back("spin_lever_arm");
     n.push_back("spin_size_effect");
     n.push_back("known_pose_thermal");
+    n.push_back("known_pose_gls");
+    n.push_back("orientation_free_gls");
     return n;
   }();
   return names;
@@ -63,6 +65,8 @@ bool supports(const std::string& method, const CalibInput& in) {
     return full >= 2;
   }
   if (method == "known_pose") return all_up(in) && in.poses.size() >= 4;
+  if (method == "known_pose_gls") return all_up(in) && in.poses.size() >= 4 && in.mean_covariance.has_value();
+  if (method == "orientation_free_gls") return in.poses.size() >= 10 && in.mean_covariance.has_value();
   if (method == "known_pose_thermal")
     return all_up(in) && in.poses.size() >= 6 &&
            std::all_of(in.poses.begin(), in.poses.end(),
@@ -106,6 +110,8 @@ Estimate estimate(const std::string& method, const CalibInput& in) {
   if (method == "spin_lever_arm") return spin_lever_arm(in);
   if (method == "spin_size_effect") return spin_size_effect(in);
   if (method == "known_pose_thermal") return known_pose_thermal(in);
+  if (method == "known_pose_gls") return known_pose_gls(in);
+  if (method == "orientation_free_gls") return orientation_free_gls(in);
   throw Error("unknown calibration method '" + method + "'; known: " + detail::join(extended_method_names()));
 }
 

@@ -81,6 +81,8 @@ TEST_P(ShippedScenario, SimulatesAndCalibratesWithAllMethods) {
     // simulate writes EuRoC, which has no temperature column: the thermal method is tested on
     // imu_tk files with one (test_thermal_cli.cpp) and in the study (test_thermal_study.cpp)
     if (m == "known_pose_thermal") continue;
+    // The GLS fits are opt-in (not in `all`): studies run them (test_gls_study.cpp).
+    if (m == "known_pose_gls" || m == "orientation_free_gls") continue;
     bool found = false;
     for (const auto& r : summary["methods"])
       if (r["method"] == m) found = r["ok"].get<bool>();

@@ -401,7 +401,8 @@ TEST(Crlb, EachCaveatAppearsExactlyWhenItsTermIsOn) {
 
 TEST(Crlb, SummarySaysWhetherTheBoundIsABound) {
   // summary.json's crlb block: is_bound true and no caveats for the default scenario (white
-  // noise, linear defects); with a bias random walk on, is_bound false, that caveat alone and
+  // noise, linear defects); with a bias random walk on, is_bound false (the noise method's
+  // bound does not model it), that caveat alone and
   // the note that crlb_sd is the white-noise figure. Caught when broken: is_bound written as
   // true whatever the caveats, the caveats of the scenario's sensor not passed to the summary.
   const std::string dodeca = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
@@ -426,10 +427,11 @@ TEST(Crlb, SummarySaysWhetherTheBoundIsABound) {
   EXPECT_EQ(walk["caveats"], nlohmann::json::array({"bias random walk (coloured noise)"})) << walk.dump();
   ASSERT_TRUE(walk.contains("note")) << walk.dump();
   EXPECT_NE(walk["note"].get<std::string>().find("not a bound"), std::string::npos) << walk.dump();
-  // Per method: known_pose's white-noise bound has the caveat; the study's noise method is listed.
+  // Per method: known_pose's bound models the random walk (the whole-noise bound,
+  // crlb_known_pose_noise); the noise method's does not, and the study's caveat is its.
   ASSERT_TRUE(walk.contains("methods")) << walk.dump();
-  EXPECT_FALSE(walk["methods"]["known_pose"]["is_bound"].get<bool>()) << walk.dump();
-  EXPECT_TRUE(walk["methods"].contains("noise")) << walk.dump();
+  EXPECT_TRUE(walk["methods"]["known_pose"]["is_bound"].get<bool>()) << walk.dump();
+  EXPECT_FALSE(walk["methods"]["noise"]["is_bound"].get<bool>()) << walk.dump();
   const auto tb = crlb_of({"sensor.tb_mg_per_c=[0.05,0,0]"}, "thermal");
   EXPECT_EQ(tb["methods"]["known_pose"]["caveats"], nlohmann::json::array({"temperature terms (TB, TSF)"}))
       << tb.dump();

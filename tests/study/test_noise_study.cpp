@@ -158,10 +158,11 @@ TEST(NoiseAccuracySlow, ConsumerMemsDensityUnderTheFilterMeetsTheBound) {
 }
 
 // Under tactical_grade's filter the truth is the injected density (its 1 ug LSB adds 3e-7 of it)
-// and the noise method's caveats no longer name the filter (the other methods' still do).
+// and the noise method's caveats no longer name the filter; nor do known_pose's (its whole-noise
+// bound models the filter), while a method whose bound is the white one, pose_refine, still does.
 TEST(NoiseStudy, FilteredTruthIsTheInjectedDensityWithoutTheFilterCaveat) {
   const auto sc = study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/tactical_grade.yaml");
-  const auto r = run(sc, scratch("filtered_few"), 4, {"noise", "known_pose"});
+  const auto r = run(sc, scratch("filtered_few"), 4, {"noise", "known_pose", "pose_refine"});
   ASSERT_TRUE(r.complete);
   const double Nd = 30e-6 * 9.80665;
   for (const char* p : {"N_x", "N_y", "N_z"})
@@ -170,10 +171,12 @@ TEST(NoiseStudy, FilteredTruthIsTheInjectedDensityWithoutTheFilterCaveat) {
   const auto& caveats = r.summary["crlb"]["methods"];
   for (const auto& c : caveats["noise"]["caveats"])
     EXPECT_EQ(c.get<std::string>().find("anti-alias"), std::string::npos);
-  bool known_pose_has_it = false;
   for (const auto& c : caveats["known_pose"]["caveats"])
-    known_pose_has_it |= c.get<std::string>().find("anti-alias") != std::string::npos;
-  EXPECT_TRUE(known_pose_has_it);
+    EXPECT_EQ(c.get<std::string>().find("anti-alias"), std::string::npos);
+  bool pose_refine_has_it = false;
+  for (const auto& c : caveats["pose_refine"]["caveats"])
+    pose_refine_has_it |= c.get<std::string>().find("anti-alias") != std::string::npos;
+  EXPECT_TRUE(pose_refine_has_it);
 }
 
 TEST(NoiseStudy, TruthAndBoundAtFewTrials) {

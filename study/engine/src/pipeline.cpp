@@ -12,6 +12,7 @@
 #include "accelbench/calib/noise.hpp"
 #include "accelbench/model/text.hpp"
 #include "accelbench/sim/rig.hpp"
+#include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/spin_windows.hpp"
 #include "accelbench/study/sys/quote.hpp"
 
@@ -69,6 +70,7 @@ PipelineConfig pipeline_config(const Scenario& s) {
   c.noise_terms = s.calibration.noise_terms;
   c.noise = noise_options(s);
   c.tumble_asymmetry = s.calibration.tumble_asymmetry;
+  c.noise_model = s.sensor;
   return c;
 }
 
@@ -189,6 +191,73 @@ void use_faces(const Source& source, Inputs& in, PipelineResult& res) {
 
 bool is_spin_method(const std::string& m) { return m.rfind("spin_", 0) == 0; }
 
+bool is_gls_method(const std::string& m) { return m == "known_pose_gls" || m == "orientation_free_gls"; }
+
+// The noise model of the GLS methods: the config's, else the record's own noise estimate.
+model::SensorParams gls_noise_model(const PipelineConfig& c, const calib::CalibInput& without_poses,
+                                    double sample_rate_hz, std::string* source) {
+  model::SensorParams p;
+  if (c.noise_model) {
+    p = *c.noise_model;
+    *source = "noise model: the scenario's sensor noise";
+  } else {
+    *source = "noise model: the record's own noise estimate (the noise method on the initial rest):";
+    if (!without_poses.noise_statistics)
+      throw Error(
+          "no noise model: give a scenario (--schedule SCENARIO.yaml, its sensor.noise) or readings "
+          "with an initial rest for the noise method");
+    const calib::Estimate n = calib::noise_estimate(*without_poses.noise_statistics);
+    for (std::size_t j = 0; j < n.names.size(); ++j) {
+      const std::string& name = n.names[j];
+      const double v = n.values(static_cast<Eigen::Index>(j));
+      const int i = name.back() - 'x';
+      if (i < 0 || i > 2) continue;
+      if (name.rfind("N_", 0) == 0) p.noise.noise_density_mps2_rthz(i) = v;
+      if (name.rfind("B_", 0) == 0) p.noise.bias_instability_mps2(i) = v;
+      if (name.rfind("tau_", 0) == 0) p.noise.bias_instability_tau_s(i) = v;
+      if (name.rfind("K_", 0) == 0) p.noise.random_walk_mps3_rthz(i) = v;
+      if (name.rfind("N_", 0) == 0 || name.rfind("B_", 0) == 0 || name.rfind("tau_", 0) == 0 ||
+          name.rfind("K_", 0) == 0)
+        *source += " " + name;
+    }
+    *source += " (a term it does not show is taken as absent)";
+    p.acq.antialias_order = c.noise.antialias.order;
+    p.acq.antialias_bandwidth_hz = c.noise.antialias.bandwidth_hz;
+  }
+  p.acq.sample_rate_hz = sample_rate_hz;
+  return p;
+}
+
+// The GLS methods' input: the method's input with the noise model's covariance of its means.
+std::shared_ptr<const calib::CalibInput> with_mean_covariance(const Inputs& inputs, const std::string& m,
+                                                              const model::Readings* readings,
+                                                              const PipelineResult& res,
+                                                              const PipelineConfig& c, std::string* note) {
+  auto in = std::make_shared<calib::CalibInput>(*inputs.for_method(m));
+  const double fs =
+      readings ? readings->sample_rate_hz : (c.noise_model ? c.noise_model->acq.sample_rate_hz : 0.0);
+  std::string source;
+  const model::SensorParams p = gls_noise_model(c, *inputs.without_poses, fs, &source);
+  *note = source;
+  const std::vector<std::size_t>& iv_of = inputs.interval_of_pose(m);
+  std::vector<CrlbInterval> ivs;
+  for (std::size_t k = 0; k < in->poses.size(); ++k) {
+    const calib::PoseObservation& o = in->poses[k];
+    CrlbInterval v;
+    v.f_B_mps2 = o.mean_mps2;  // the sensitive-axis input of the white noise's scaling, near enough
+    v.samples = o.samples;
+    v.sigma_mps2 = white_noise_sigma(p, o.mean_mps2, o.temperature_c.value_or(p.det.theta0_c));
+    if (k < iv_of.size() && iv_of[k] < res.intervals.size()) {
+      const calib::StaticInterval& s = res.intervals[iv_of[k]];
+      v.start_s = static_cast<double>(s.begin) / fs;
+      v.end_s = static_cast<double>(s.end - 1) / fs;
+    }
+    ivs.push_back(v);
+  }
+  in->mean_covariance = interval_mean_covariance(p, ivs, c.noise.antialias.physics_rate_hz);
+  return in;
+}
+
 // The steady spins, measured only when a spin method runs (a schedule whose spins do not suit
 // the estimators must not touch the other methods).
 void use_spins(const model::Readings& readings, const PipelineConfig& c, Inputs& in) {
@@ -250,10 +319,15 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
           o.failure = m + ": external estimators run only inside a study (accelbench run)";
         else
           o.estimate = c.external(m, *inputs.for_method(m), readings);
+      } else if (is_gls_method(m)) {
+        std::string note;
+        o.input = with_mean_covariance(inputs, m, readings, res, c, &note);
+        o.estimate = calib::estimate(m, *o.input);
+        o.estimate->notes.push_back(note);
       } else {
         o.estimate = calib::estimate(m, *inputs.for_method(m));
       }
-      o.input = inputs.for_method(m);
+      if (!o.input) o.input = inputs.for_method(m);
       o.interval_of_pose = inputs.interval_of_pose(m);
     } catch (const std::bad_alloc&) {
       throw;  // out of memory is the run's failure, not the method's
@@ -286,7 +360,10 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
     for (std::size_t i = 0; i < res.intervals.size(); ++i) in.interval_of_pose_without.push_back(i);
     if (windows && !windows->empty()) res.detect_failure = gap_failure(readings, *windows);
     // The noise method reads the samples themselves, once: only when it is asked for.
-    if (std::find(c.methods.begin(), c.methods.end(), "noise") != c.methods.end())
+    // The GLS methods without a noise model read the record's own noise estimate.
+    const bool gls_own_noise =
+        !c.noise_model && std::any_of(c.methods.begin(), c.methods.end(), is_gls_method);
+    if (gls_own_noise || std::find(c.methods.begin(), c.methods.end(), "noise") != c.methods.end())
       in.without_poses->noise_statistics = std::make_shared<const calib::NoiseStatistics>(
           calib::noise_statistics(readings, res.intervals, c.noise));
   }

@@ -1,4 +1,9 @@
 // The linear family: M00..M22, b0..b2 and the intrinsic set, with the bounds of engine/crlb.hpp.
+// With coloured noise (bias instability, random walk, anti-alias filter, quantization) the bounds
+// are the whole-noise ones (crlb_*_noise); with white noise alone the white ones, bit for bit.
+// The bias estimand is b = K0 + turn-on (+ TB (θ − θ0)): the random walk starts at 0 at the
+// record's first sample and the Gauss–Markov process has mean 0, so both are noise of the means,
+// not part of b.
 #include <cmath>
 #include <limits>
 
@@ -16,13 +21,19 @@ int index_in(const auto& names, const std::string& n) {
   return -1;
 }
 
-CrlbInterval to_crlb(const TruthInterval& iv) {
+CrlbInterval to_crlb(const TruthInterval& iv, double sample_rate_hz) {
   CrlbInterval c;
   c.f_B_mps2 = iv.f_B_mps2;
   c.samples = iv.samples;
   c.sigma_mps2 = iv.sigma_mps2;
+  if (iv.detected) {
+    c.start_s = static_cast<double>(iv.detected->begin) / sample_rate_hz;
+    c.end_s = static_cast<double>(iv.detected->end - 1) / sample_rate_hz;
+  }
   return c;
 }
+
+bool coloured(const TruthContext& ctx) { return noise_is_coloured(ctx.truth.params); }
 
 /// Computed once per trial and shared by the methods that need it.
 const std::optional<Eigen::MatrixXd>& cached(const TruthContext& ctx, const std::string& key,
@@ -37,8 +48,14 @@ const std::optional<Eigen::MatrixXd>& known12(const TruthContext& ctx) {
   return cached(ctx, "linear.known12", [&] {
     std::vector<CrlbInterval> ivs;
     for (int k : ctx.interval_of_pose)
-      if (k >= 0) ivs.push_back(to_crlb(ctx.intervals[static_cast<std::size_t>(k)]));
-    return crlb_known_pose(ivs);
+      if (k >= 0)
+        ivs.push_back(to_crlb(ctx.intervals[static_cast<std::size_t>(k)], ctx.readings.sample_rate_hz));
+    if (!coloured(ctx)) return crlb_known_pose(ivs);
+    try {
+      return crlb_known_pose_noise(ctx.truth.params, ivs, ctx.scenario.rig.physics_rate_hz);
+    } catch (const Error&) {
+      return std::optional<Eigen::MatrixXd>();
+    }
   });
 }
 
@@ -55,8 +72,11 @@ const std::optional<Eigen::MatrixXd>& intrinsic_known(const TruthContext& ctx) {
 const std::optional<Eigen::MatrixXd>& intrinsic_free(const TruthContext& ctx) {
   return cached(ctx, "linear.intrinsic_free", [&]() -> std::optional<Eigen::MatrixXd> {
     std::vector<CrlbInterval> ivs;
-    for (const auto& iv : ctx.intervals) ivs.push_back(to_crlb(iv));
+    for (const auto& iv : ctx.intervals) ivs.push_back(to_crlb(iv, ctx.readings.sample_rate_hz));
     try {
+      if (coloured(ctx))
+        return crlb_orientation_free_noise(ctx.truth.linear, ctx.truth.params, ivs,
+                                           ctx.scenario.rig.physics_rate_hz);
       return crlb_orientation_free(ctx.truth.linear, ivs);
     } catch (const Error&) {
       return std::nullopt;
@@ -73,6 +93,14 @@ TruthFamily linear_family() {
     for (const auto& n : e.names)
       if (index_in(model::linear_names(), n) >= 0 || index_in(model::Intrinsic::names(), n) >= 0) return true;
     return false;
+  };
+  // The known-pose and orientation-free bounds model the whole noise (crlb_*_noise); quantization
+  // only where it acts as noise (crlb_caveats says where it does not).
+  f.models = [](const std::string& method, const Scenario&) -> std::optional<unsigned> {
+    if (method != "known_pose" && method != "orientation_free" && method != "known_pose_gls" &&
+        method != "orientation_free_gls")
+      return std::nullopt;
+    return static_cast<unsigned>(kCrlbColouredNoise | kCrlbAntialias | kCrlbQuantization);
   };
   f.evaluate = [](const std::string&, const calib::Estimate& e, bool known_pose_bound,
                   const TruthContext& ctx) {

@@ -54,6 +54,15 @@ Scenario load_from_node(YAML::Node root, const std::string& source,
   read_schedule(ctx, top.node("schedule"), out["schedule"], sc.schedule);
   read_sensor(ctx, top.node("sensor"), out["sensor"], sc.sensor, sc.rig);
   read_calibration(ctx, top.node("calibration"), out["calibration"], sc.calibration, sc.schedule);
+  {
+    // Coloured noise (bias instability, random walk, anti-alias filter, quantization): the default
+    // methods are the GLS fits, which use the noise model (docs/calibration.md).
+    const YAML::Node cal = top.node("calibration");
+    if (noise_is_coloured(sc.sensor) && !(cal && cal.IsMap() && cal["methods"])) {
+      sc.calibration.methods = {"known_pose_gls", "orientation_free_gls"};
+      out["calibration"]["methods"] = sc.calibration.methods;
+    }
+  }
   read_montecarlo(ctx, top.node("montecarlo"), out["montecarlo"], sc.montecarlo);
   top.finish();
   try {
@@ -66,6 +75,12 @@ Scenario load_from_node(YAML::Node root, const std::string& source,
 }
 
 }  // namespace
+
+bool noise_is_coloured(const model::SensorParams& s) {
+  const auto any = [](const Vec3& v) { return (v.array() != 0.0).any(); };
+  return any(s.noise.bias_instability_mps2) || any(s.noise.random_walk_mps3_rthz) ||
+         s.acq.antialias_order > 0 || s.acq.resolution_mps2 > 0.0;
+}
 
 void check_trial_count(long long trials, const std::string& what) {
   if (trials < 1 || trials > kMaxTrials)

@@ -35,6 +35,9 @@
 //                                                                   [N_x.., Nu_x.., Nt_x.., B_x.., K_x..]
 //   known_pose_thermal  known_pose with temperature terms about θ0 (thermal.hpp)   [M00..M22, b0..b2,
 //                    TB0..2, TSF0..2 (+ TBq0..2, TSFq0..2 with thermal_quadratic)]
+//   known_pose_gls, orientation_free_gls  known_pose and orientation_free by generalised least
+//                    squares under the noise model's covariance of the means (mean_covariance:
+//                    bias instability, random walk, anti-alias filter, quantization; gls.cpp)
 //   orientation_free_ladder  the richest rung of {bias_gain, bias_gain_orthogonality (= orientation_free)}
 //                    the data determine and need (orientation_free_ladder below)
 //
@@ -149,6 +152,10 @@ struct CalibInput {
   /// the poses' temperatures, said in the notes) and whether to fit the quadratic terms too.
   std::optional<double> theta0_c;
   bool thermal_quadratic = false;
+  /// known_pose_gls, orientation_free_gls: per axis the K×K covariance of the poses' means (pose
+  /// order) under the noise model (the study fills it: study::interval_mean_covariance). Unset:
+  /// those methods refuse.
+  std::optional<std::array<Eigen::MatrixXd, 3>> mean_covariance;
 };
 
 /// Every method name `all` runs, in a fixed order (studies and their recorded outputs are held
@@ -174,6 +181,10 @@ Estimate ieee1293_tumble(const CalibInput& input);
 Estimate pose_refine(const CalibInput& input);
 /// The ladder's rung "bias_gain" alone: m_k = g diag(gain) u_k + b, u_k ∈ S² unknown.
 Estimate orientation_free_gain(const CalibInput& input);
+
+/// known_pose and orientation_free by generalised least squares under mean_covariance (gls.cpp).
+Estimate known_pose_gls(const CalibInput& input);
+Estimate orientation_free_gls(const CalibInput& input);
 
 /// y = M f + b with temperature bias and scale terms about θ0 (thermal.hpp).
 Estimate known_pose_thermal(const CalibInput& input);

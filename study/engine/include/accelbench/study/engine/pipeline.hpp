@@ -56,6 +56,11 @@ struct PipelineConfig {
   /// noise: what the method is told of the sensor (its anti-alias filter).
   calib::NoiseOptions noise;
   bool tumble_asymmetry = false;  ///< ieee1293_tumble: fit the scale asymmetry dK1_j too
+  /// known_pose_gls, orientation_free_gls: the sensor whose noise (noise, acq: rate, filter,
+  /// quantization) gives the covariance of the means (interval_mean_covariance; the filter runs
+  /// at noise.antialias.physics_rate_hz). A scenario's sensor; unset: the record's own noise
+  /// estimate (the noise method on the initial rest) with noise.antialias.
+  std::optional<model::SensorParams> noise_model;
   /// Runs "external:NAME" methods (the study supplies it); unset: such methods fail with a reason.
   std::function<calib::Estimate(const std::string& method, const calib::CalibInput& input,
                                 const model::Readings* readings)>

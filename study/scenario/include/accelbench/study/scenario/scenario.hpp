@@ -75,4 +75,9 @@ struct Scenario {
   nlohmann::json resolved;  ///< the scenario as loaded, all overrides applied (unit keys)
 };
 
+/// Whether the sensor's noise is more than white: bias instability, random walk, an anti-alias
+/// filter or quantization. Then the whole-noise bounds (engine/crlb.hpp) differ from the white
+/// ones, and a scenario without calibration.methods runs the GLS fits.
+bool noise_is_coloured(const model::SensorParams& sensor);
+
 }  // namespace accelbench::study
