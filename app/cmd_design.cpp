@@ -24,8 +24,8 @@ std::string sd_text(const std::string& name, double sd, double g) {
 void print_result(const study::DesignRequest& rq, const study::DesignResult& r, double g) {
   const study::DesignCandidate& d = r.design;
   fmt::print("design for {} ({}), budget {:.1f} s: {} poses, {:.1f} s, {:.0f}° of travel\n", rq.method,
-             study::printable(r.json.value("objective", std::string())), r.budget_s, d.poses.size(), d.duration_s,
-             d.travel_deg);
+             study::printable(r.json.value("objective", std::string())), r.budget_s, d.poses.size(),
+             d.duration_s, d.travel_deg);
   for (std::size_t k = 0; k < d.poses.size(); ++k)
     fmt::print("  pose {:2d}: up [{:+.4f}, {:+.4f}, {:+.4f}]  dwell {:.3f} s\n", k + 1, d.poses[k].up_B.x(),
                d.poses[k].up_B.y(), d.poses[k].up_B.z(), d.poses[k].dwell_s.value_or(0.0));
@@ -34,13 +34,15 @@ void print_result(const study::DesignRequest& rq, const study::DesignResult& r, 
       r.best_preset >= 0 ? &r.presets[static_cast<std::size_t>(r.best_preset)] : nullptr;
   fmt::print("\npredicted sd (the bound a study reports){}\n",
              bp ? fmt::format("; best preset at this budget: {}", study::printable(bp->name)) : "");
-  fmt::print("  {:<10} {:>14} {:>14} {:>8}{}\n", "parameter", "design", bp ? "best preset" : "", bp ? "ratio" : "",
+  fmt::print("  {:<10} {:>14} {:>14} {:>8}{}\n", "parameter", "design", bp ? "best preset" : "",
+             bp ? "ratio" : "",
              d.rmse ? fmt::format(" {:>14} {:>14}", "design rmse", bp && bp->rmse ? "preset rmse" : "") : "");
   for (std::size_t j = 0; j < r.names.size(); ++j) {
     const auto i = static_cast<Eigen::Index>(j);
-    std::string line = fmt::format("  {:<10} {:>14} {:>14} {:>8}", r.names[j], sd_text(r.names[j], d.predicted_sd(i), g),
-                                   bp ? sd_text(r.names[j], bp->predicted_sd(i), g) : "",
-                                   bp ? fmt::format("{:.3f}", d.predicted_sd(i) / bp->predicted_sd(i)) : "");
+    std::string line =
+        fmt::format("  {:<10} {:>14} {:>14} {:>8}", r.names[j], sd_text(r.names[j], d.predicted_sd(i), g),
+                    bp ? sd_text(r.names[j], bp->predicted_sd(i), g) : "",
+                    bp ? fmt::format("{:.3f}", d.predicted_sd(i) / bp->predicted_sd(i)) : "");
     if (d.rmse)
       line += fmt::format(" {:>14} {:>14}", sd_text(r.names[j], (*d.rmse)(i), g),
                           bp && bp->rmse ? sd_text(r.names[j], (*bp->rmse)(i), g) : "");
@@ -67,7 +69,8 @@ void register_design(CLI::App& app, Runner& run) {
       "design", "Design the pose schedule that minimises the Cramér–Rao bound within a time budget");
   auto rq = std::make_shared<study::DesignRequest>();
   auto flags = std::make_shared<OutputFlags>();
-  sub->add_option("scenario", rq->scenario_path, "scenario YAML file (its rig, sensor and detector)")->required();
+  sub->add_option("scenario", rq->scenario_path, "scenario YAML file (its rig, sensor and detector)")
+      ->required();
   sub->add_option("--budget-s", rq->budget_s,
                   "total schedule time, s: initial rest, moves and dwells (with --target: not needed)");
   sub->add_option("--objective", rq->objective,
@@ -87,8 +90,10 @@ void register_design(CLI::App& app, Runner& run) {
   sub->add_option("--verify", rq->verify_trials,
                   "Monte Carlo of the design and of the best preset with this many trials (in DIR/verify/)");
   sub->add_option("--threads", rq->threads, "worker threads of the predictions and --verify")->default_val(1);
-  sub->add_flag("--hand-held", rq->hand_held, "also write instructions a person can follow (instructions.txt)");
-  sub->add_flag("--no-plots", [rq](std::int64_t) { rq->plots = false; }, "skip the --verify figure");
+  sub->add_flag("--hand-held", rq->hand_held,
+                "also write instructions a person can follow (instructions.txt)");
+  sub->add_flag(
+      "--no-plots", [rq](std::int64_t) { rq->plots = false; }, "skip the --verify figure");
   sub->add_option("--out", rq->out_dir, "output directory")->required();
   add_output_flags(sub, *flags,
                    "replace the design in --out if it is another one (its outputs are removed first; other "

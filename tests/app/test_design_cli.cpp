@@ -22,15 +22,17 @@ using harness::q;
 TEST(DesignCli, VerifiedDesignHandHeldAndCalibrateTakesItsSchedule) {
   const fs::path d = harness::fresh_test_dir("design", "cli");
   const std::string scenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
-  const std::string args = "design " + q(scenario) +
-                           " --set schedule.transition_s=4 --budget-s 140 --verify 200 --threads 2 --hand-held --out " +
-                           q(d / "design");
+  const std::string args =
+      "design " + q(scenario) +
+      " --set schedule.transition_s=4 --budget-s 140 --verify 200 --threads 2 --hand-held --out " +
+      q(d / "design");
   const CliRun r = harness::run_cli(args);
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("design for known_pose"));
   EXPECT_THAT(r.output, HasSubstr("by hand:"));
   EXPECT_THAT(r.output, HasSubstr("face up"));
-  for (const char* f : {"schedule.csv", "scenario.yaml", "design.json", "instructions.txt", "verify/design/summary.json"})
+  for (const char* f :
+       {"schedule.csv", "scenario.yaml", "design.json", "instructions.txt", "verify/design/summary.json"})
     EXPECT_TRUE(fs::exists(d / "design" / f)) << f;
 
   // --verify: the Monte Carlo RMSE of the design is its predicted sd within the sampling error
@@ -45,7 +47,8 @@ TEST(DesignCli, VerifiedDesignHandHeldAndCalibrateTakesItsSchedule) {
   EXPECT_TRUE(fs::exists(d / "design" / "verify" / best / "summary.json")) << best;
 
   // The designed scenario simulates, and calibrate takes the designed schedule.
-  const CliRun sim = harness::run_cli("simulate " + q(d / "design" / "scenario.yaml") + " --out " + q(d / "sim"));
+  const CliRun sim =
+      harness::run_cli("simulate " + q(d / "design" / "scenario.yaml") + " --out " + q(d / "sim"));
   ASSERT_EQ(sim.code, 0) << sim.output;
   const CliRun cal = harness::run_cli("calibrate --data " + q(d / "sim" / "imu.csv") + " --schedule " +
                                       q(d / "design" / "schedule.csv") +

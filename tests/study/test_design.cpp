@@ -48,7 +48,8 @@ Criterion worst_reading(const std::vector<std::string>& names) {
   c.kind = Kind::worst;
   c.mask.assign(names.size(), true);
   c.weight = Eigen::VectorXd(static_cast<Eigen::Index>(names.size()));
-  for (std::size_t j = 0; j < names.size(); ++j) c.weight(static_cast<Eigen::Index>(j)) = names[j][0] == 'b' ? 1.0 : kG;
+  for (std::size_t j = 0; j < names.size(); ++j)
+    c.weight(static_cast<Eigen::Index>(j)) = names[j][0] == 'b' ? 1.0 : kG;
   return c;
 }
 
@@ -110,8 +111,10 @@ TEST(DesignSearch, KnownPoseReachesTheIsotropicOptimum) {
     EXPECT_GE(f->value, optimum * (1 - 1e-6)) << n;
     EXPECT_LE(f->value, optimum * 1.01) << n;  // the ms rounding of the dwells costs < 0.1 %
     // And the equal-dwell Fibonacci start it came from was worse.
-    EXPECT_GT(evaluate(m, c, *equal_dwell(m, {fib[0].up_B, fib[1].up_B, fib[2].up_B, fib[3].up_B, fib[4].up_B}, 140.0)),
-              f->value);
+    EXPECT_GT(
+        evaluate(m, c,
+                 *equal_dwell(m, {fib[0].up_B, fib[1].up_B, fib[2].up_B, fib[3].up_B, fib[4].up_B}, 140.0)),
+        f->value);
   }
 }
 
@@ -129,7 +132,8 @@ TEST(DesignSearch, ObjectivesAndOrder) {
   EXPECT_TRUE(std::isinf(objective(c, std::nullopt)));
 
   // Pose 0 stays first; the path visits neighbours in turn.
-  std::vector<Pose> p = {{Vec3::UnitZ(), 1}, {-Vec3::UnitZ(), 2}, {Vec3(1, 0, 1).normalized(), 3}, {Vec3::UnitX(), 4}};
+  std::vector<Pose> p = {
+      {Vec3::UnitZ(), 1}, {-Vec3::UnitZ(), 2}, {Vec3(1, 0, 1).normalized(), 3}, {Vec3::UnitX(), 4}};
   const auto o = shortest_path_order(p);
   ASSERT_EQ(o.size(), 4u);
   EXPECT_EQ(o[0].dwell_s, 1);
@@ -145,9 +149,9 @@ TEST(DesignTargets, ParsesUnitsAndRefusesWhatItCannotRead) {
   EXPECT_NEAR(parse_design_target("M00=50ppm", names, kG).second, 50e-6, 1e-18);
   EXPECT_NEAR(parse_design_target("M01=0.1mrad", names, kG).second, 1e-4, 1e-18);
   EXPECT_NEAR(parse_design_target("b2=0.01mps2", names, kG).second, 0.01, 1e-18);
-  EXPECT_THROW(parse_design_target("b0=0.5", names, kG), Error);      // no unit
-  EXPECT_THROW(parse_design_target("b0=0.5ppm", names, kG), Error);   // not a bias unit
-  EXPECT_THROW(parse_design_target("M00=1mg", names, kG), Error);     // not a ratio unit
+  EXPECT_THROW(parse_design_target("b0=0.5", names, kG), Error);     // no unit
+  EXPECT_THROW(parse_design_target("b0=0.5ppm", names, kG), Error);  // not a bias unit
+  EXPECT_THROW(parse_design_target("M00=1mg", names, kG), Error);    // not a ratio unit
   EXPECT_THROW(parse_design_target("b0=-1mg", names, kG), Error);
   try {
     parse_design_target("bb0=1mg", names, kG);
@@ -173,7 +177,8 @@ TEST(DesignRun, SlowMovesBeatTheDodecahedronAndEveryPreset) {
   }
   ASSERT_NE(dodeca, nullptr);
   for (Eigen::Index j = 0; j < r.design.predicted_sd.size(); ++j)
-    EXPECT_LE(r.design.predicted_sd(j), 0.8 * dodeca->predicted_sd(j)) << r.names[static_cast<std::size_t>(j)];
+    EXPECT_LE(r.design.predicted_sd(j), 0.8 * dodeca->predicted_sd(j))
+        << r.names[static_cast<std::size_t>(j)];
   // The files: the schedule reads back with the design's poses and the scenario loads with them.
   const fs::path dir(rq.out_dir);
   const auto windows = read_schedule_csv((dir / "schedule.csv").string());
@@ -215,6 +220,24 @@ TEST(DesignRun, TargetSearchReturnsTheShortestScheduleThatMeetsThem) {
   const DesignResult u = run_design(rq);
   EXPECT_FALSE(u.targets_met);
   EXPECT_NE(u.target_note.find("cannot be met"), std::string::npos) << u.target_note;
+}
+
+TEST(DesignRun, DriftLimitedBiasIsLeftOutAndTheRestBeatsEveryPreset) {
+  // tactical_grade: 20 µg of bias instability with τ = 300 s sets the bias bound whatever the
+  // schedule of 160 s; the design is made for the other parameters and says so.
+  DesignRequest rq;
+  rq.scenario_path = scenario("tactical_grade.yaml");
+  rq.method = "known_pose_gls";
+  rq.budget_s = 160.0;
+  rq.out_dir = scratch("drift").string();
+  const DesignResult r = run_design(rq);
+  ASSERT_FALSE(r.notes.empty());
+  EXPECT_NE(r.notes[0].find("b0, b1, b2"), std::string::npos) << r.notes[0];
+  for (const auto& p : r.presets) {
+    EXPECT_LE(r.design.objective, p.objective * 1.001) << p.name;
+    for (Eigen::Index j = 9; j < 12; ++j)  // the biases: at the floor for every schedule
+      EXPECT_LE(r.design.predicted_sd(j), 1.02 * p.predicted_sd(j)) << p.name << " " << j;
+  }
 }
 
 TEST(DesignRun, BadOptionsAreRefusedBeforeTheOutputIsTouched) {

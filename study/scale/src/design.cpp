@@ -30,7 +30,10 @@ namespace {
 
 constexpr double kPi = 3.14159265358979323846;
 
-bool known_method(const std::string& m) { return m == "known_pose" || m == "orientation_free"; }
+bool known_method(const std::string& m) {
+  return m == "known_pose" || m == "orientation_free" || m == "known_pose_gls" || m == "orientation_free_gls";
+}
+bool known_pose_family(const std::string& m) { return m.rfind("known_pose", 0) == 0; }
 
 /// The reading error a parameter's error makes at 1 g, per unit of the parameter.
 double reading_weight(const std::string& name, double g) {
@@ -50,26 +53,35 @@ Model make_model(const Scenario& sc, const std::string& method) {
   m.rest_s = sc.schedule.initial_rest_s;
   m.move_s = sc.schedule.transition_s;
   m.temperature_c = sc.sensor.temperature.start_c;
-  if (method == "known_pose") {
-    m.min_poses = 4;
-    m.bound = [](const std::vector<CrlbInterval>& ivs) { return crlb_known_pose(ivs); };
-  } else {
-    m.min_poses = 9;
-    const model::LinearCalibration truth = m.truth;
-    m.bound = [truth](const std::vector<CrlbInterval>& ivs) -> std::optional<Eigen::MatrixXd> {
-      try {
-        return crlb_orientation_free(truth, ivs);
-      } catch (const Error&) {
-        return std::nullopt;
-      }
-    };
-  }
+  // The whole noise model where the sensor has more than white noise: the interval means are
+  // then correlated, and the bound depends on when each interval is (drift makes order and
+  // revisits count).
+  const model::Stochastic& n = sc.sensor.noise;
+  m.coloured = (n.bias_instability_mps2.array() > 0).any() || (n.random_walk_mps3_rthz.array() > 0).any() ||
+               sc.sensor.acq.antialias_order > 0 || sc.sensor.acq.resolution_mps2 > 0;
+  const double physics_hz = sc.rig.physics_rate_hz;
+  const model::SensorParams sensor = sc.sensor;
+  const model::LinearCalibration truth = m.truth;
+  const bool coloured = m.coloured;
+  const bool known = known_pose_family(method);
+  m.min_poses = known ? 4 : 9;
+  m.bound = [=](const std::vector<CrlbInterval>& ivs) -> std::optional<Eigen::MatrixXd> {
+    try {
+      if (known) return coloured ? crlb_known_pose_noise(sensor, ivs, physics_hz) : crlb_known_pose(ivs);
+      return coloured ? crlb_orientation_free_noise(truth, sensor, ivs, physics_hz)
+                      : crlb_orientation_free(truth, ivs);
+    } catch (const Error&) {
+      return std::nullopt;  // intervals that do not determine the parameters
+    }
+  };
   return m;
 }
 
 std::vector<std::string> method_names(const std::string& method) {
-  const auto& n = method == "known_pose" ? std::vector<std::string>(model::linear_names().begin(), model::linear_names().end())
-                                         : std::vector<std::string>(model::Intrinsic::names().begin(), model::Intrinsic::names().end());
+  const auto& n =
+      known_pose_family(method)
+          ? std::vector<std::string>(model::linear_names().begin(), model::linear_names().end())
+          : std::vector<std::string>(model::Intrinsic::names().begin(), model::Intrinsic::names().end());
   return {n.begin(), n.end()};
 }
 
@@ -102,7 +114,8 @@ std::pair<double, std::string> design_display(const std::string& name, double sd
   return {sd_si * 1e6, "ppm"};
 }
 
-std::pair<std::string, double> parse_design_target(const std::string& text, const std::vector<std::string>& names,
+std::pair<std::string, double> parse_design_target(const std::string& text,
+                                                   const std::vector<std::string>& names,
                                                    double gravity_mps2) {
   const auto eq = text.find('=');
   const std::string shown = "--target '" + printable(text) + "'";
@@ -129,8 +142,8 @@ std::pair<std::string, double> parse_design_target(const std::string& text, cons
   unit.erase(0, unit.find_first_not_of(' '));
   const bool bias = calib::parameter_group(name) == "bias";
   static const std::map<std::string, double> kBias = {{"g", 1.0}, {"mg", 1e-3}, {"ug", 1e-6}, {"µg", 1e-6}};
-  static const std::map<std::string, double> kRatio = {{"ppm", 1e-6}, {"%", 1e-2},   {"rad", 1.0},
-                                                       {"mrad", 1e-3}, {"urad", 1e-6}, {"µrad", 1e-6},
+  static const std::map<std::string, double> kRatio = {{"ppm", 1e-6},       {"%", 1e-2},    {"rad", 1.0},
+                                                       {"mrad", 1e-3},      {"urad", 1e-6}, {"µrad", 1e-6},
                                                        {"deg", kPi / 180.0}};
   if (bias) {
     if (unit == "mps2" || unit == "m/s^2") return {name, v};
@@ -138,7 +151,8 @@ std::pair<std::string, double> parse_design_target(const std::string& text, cons
     throw Error(shown + ": " + name + " is a bias: give its unit as g, mg, ug or mps2");
   }
   if (auto it = kRatio.find(unit); it != kRatio.end()) return {name, v * it->second};
-  throw Error(shown + ": " + name + " is dimensionless or an angle: give its unit as ppm, %, rad, mrad, urad or deg");
+  throw Error(shown + ": " + name +
+              " is dimensionless or an angle: give its unit as ppm, %, rad, mrad, urad or deg");
 }
 
 namespace design_detail {
@@ -153,12 +167,16 @@ std::vector<Vec3> preset_dirs(const std::string& preset, std::uint64_t seed) {
 
 Setup make_setup(const DesignRequest& rq) {
   if (!known_method(rq.method))
-    throw Error("design: --method '" + printable(rq.method) +
-                "': expected known_pose or orientation_free (the methods whose bound the design searches)");
+    throw Error(
+        "design: --method '" + printable(rq.method) +
+        "': expected known_pose, orientation_free, known_pose_gls or orientation_free_gls (the methods "
+        "whose bound the design searches)");
   if (rq.max_poses < 1 || rq.max_poses > 200)
     throw Error(fmt::format("design: --max-poses {} out of range 1..200", rq.max_poses));
-  if (rq.threads < 1 || rq.threads > 1024) throw Error(fmt::format("design: --threads {} out of range 1..1024", rq.threads));
-  if (rq.verify_trials < 0) throw Error(fmt::format("design: --verify {} must be a trial count >= 1", rq.verify_trials));
+  if (rq.threads < 1 || rq.threads > 1024)
+    throw Error(fmt::format("design: --threads {} out of range 1..1024", rq.threads));
+  if (rq.verify_trials < 0)
+    throw Error(fmt::format("design: --verify {} must be a trial count >= 1", rq.verify_trials));
   if (rq.verify_trials > 0) check_trial_count(rq.verify_trials, "design: --verify");
   if (rq.predict_trials < 1 || rq.predict_trials > 1000)
     throw Error(fmt::format("design: {} prediction trials out of range 1..1000", rq.predict_trials));
@@ -193,7 +211,8 @@ Setup make_setup(const DesignRequest& rq) {
     s.criterion.mask.assign(s.names.size(), false);
     for (const auto& t : rq.targets) {
       const auto [name, sd] = parse_design_target(t, s.names, g);
-      const auto j = static_cast<std::size_t>(std::find(s.names.begin(), s.names.end(), name) - s.names.begin());
+      const auto j =
+          static_cast<std::size_t>(std::find(s.names.begin(), s.names.end(), name) - s.names.begin());
       if (s.criterion.mask[j]) throw Error("design: --target " + name + " given twice");
       s.criterion.mask[j] = true;
       s.criterion.weight(static_cast<Eigen::Index>(j)) = 1.0 / sd;
@@ -236,8 +255,8 @@ void measure_loss(Setup& s, const DesignRequest& rq) {
     p.dwell_s = probe_dwell_s;
     poses.push_back(p);
   }
-  const Scenario probe =
-      load_scenario_text(scenario_text_with_poses(s.text, rq.scenario_path, rq.sets, poses, ""), rq.scenario_path);
+  const Scenario probe = load_scenario_text(
+      scenario_text_with_poses(s.text, rq.scenario_path, rq.sets, poses, ""), rq.scenario_path);
   const StudyTruth truth = simulate_truth(probe);
   const TrialData data = simulate_trial(probe, truth, 0);
   const auto ivs = calib::detect_static(data.readings, probe.calibration.detector);
@@ -252,8 +271,8 @@ void measure_loss(Setup& s, const DesignRequest& rq) {
     losses.push_back(probe_dwell_s - static_cast<double>(ivs[static_cast<std::size_t>(i)].samples) / fs);
   }
   if (losses.size() < 3)
-    throw Error("design: the detector found " + std::to_string(losses.size()) +
-                " of 5 probe dwells of " + fmt::format("{:g}", probe_dwell_s) +
+    throw Error("design: the detector found " + std::to_string(losses.size()) + " of 5 probe dwells of " +
+                fmt::format("{:g}", probe_dwell_s) +
                 " s on this scenario's rig and sensor; check calibration.detector");
   std::sort(losses.begin(), losses.end());
   // Negative when the detector keeps some of the moves' smooth ends (it can: docs/calibration.md).
@@ -261,6 +280,44 @@ void measure_loss(Setup& s, const DesignRequest& rq) {
   // The shortest dwell designed: what the detector needs kept, plus the loss, plus a margin of
   // half a second so that it is found in every trial.
   s.model.min_dwell_s = std::max(0.0, s.model.loss_s) + std::max(det.window_s, det.min_interval_s) + 0.5;
+}
+
+std::vector<std::string> leave_out_floors(Setup& s, double budget_s) {
+  std::vector<std::string> notes;
+  if (!s.model.coloured || !s.targets.empty() || s.objective_text.rfind("param:", 0) == 0) return notes;
+  // The floor: the bound with the white noise and the rounding taken away, what the slow noise
+  // (bias instability, random walk) alone leaves; judged on a reference schedule at the budget.
+  Model floor_model = s.model;
+  floor_model.sensor.noise.noise_density_mps2_rthz.setZero();
+  floor_model.sensor.acq.resolution_mps2 = 0.0;
+  std::optional<std::vector<Pose>> ref;
+  for (const char* name : {"dodecahedron_20", "icosahedron_12", "six_position"}) {
+    ref = equal_dwell(s.model, preset_dirs(name, s.scenario.seed), budget_s);
+    if (ref && s.model.bound(intervals(s.model, *ref))) break;
+    ref.reset();
+  }
+  if (!ref) return notes;
+  const auto full = s.model.bound(intervals(s.model, *ref));
+  const auto floor = floor_model.bound(intervals(floor_model, *ref));
+  if (!full || !floor) return notes;
+  std::vector<bool> mask = s.criterion.mask;
+  std::string names;
+  for (std::size_t j = 0; j < s.names.size(); ++j) {
+    const auto i = static_cast<Eigen::Index>(j);
+    // Half the sd or more from the floor: no schedule of this length does much for it.
+    if (mask[j] && std::sqrt((*floor)(i, i)) >= 0.5 * std::sqrt((*full)(i, i))) {
+      mask[j] = false;
+      names += (names.empty() ? "" : ", ") + s.names[j];
+    }
+  }
+  if (names.empty() || std::none_of(mask.begin(), mask.end(), [](bool b) { return b; })) return notes;
+  s.criterion.mask = mask;
+  notes.push_back(
+      "left out of the objective: " + names +
+      ": the sensor's bias instability or random walk alone sets half or more of their bound at this "
+      "budget (the bound with the white noise taken away), which no schedule of this length lowers "
+      "much; --objective param:NAME or --target still takes them");
+  return notes;
 }
 
 std::optional<Found> search(const Setup& s, double budget_s, int max_poses, int refine_iterations) {
@@ -275,7 +332,8 @@ std::optional<Found> search(const Setup& s, double budget_s, int max_poses, int 
   std::optional<Found> best;
   for (std::size_t i = 0; i < std::min<std::size_t>(3, by_n.size()); ++i) {
     const Found& f = by_n[i].second;
-    auto r = best_of_n(m, s.criterion, static_cast<int>(f.poses.size()), budget_s, {f.poses}, refine_iterations);
+    auto r =
+        best_of_n(m, s.criterion, static_cast<int>(f.poses.size()), budget_s, {f.poses}, refine_iterations);
     if (r && r->value > f.value) r = f;
     if (r && (!best || r->value < best->value)) best = r;
   }

@@ -7,15 +7,15 @@
 #include <vector>
 
 #include "accelbench/study/scale/design.hpp"
-#include "accelbench/study/scenario/scenario.hpp"
 #include "accelbench/study/scale/design_search.hpp"
+#include "accelbench/study/scenario/scenario.hpp"
 
 namespace accelbench::study::design_detail {
 
 /// The request checked and turned into the search's terms.
 struct Setup {
-  std::string text;  ///< the scenario file's bytes (rewritten with each candidate's poses)
-  Scenario scenario;  ///< loaded with the overrides
+  std::string text;                ///< the scenario file's bytes (rewritten with each candidate's poses)
+  Scenario scenario;               ///< loaded with the overrides
   std::vector<std::string> names;  ///< the method's parameters
   Model model;
   Criterion criterion;
@@ -29,6 +29,9 @@ struct Setup {
 Setup make_setup(const DesignRequest& request);
 /// Measures Model::loss_s in the simulator (six long dwells, one trial) and sets min_dwell_s.
 void measure_loss(Setup& setup, const DesignRequest& request);
+/// With coloured noise, takes out of the objective (worst, A, D) the parameters whose bound the
+/// slow noise alone sets by half or more at this budget; returns the note that says so.
+std::vector<std::string> leave_out_floors(Setup& setup, double budget_s);
 /// The best design within budget_s of min_poses..max_poses poses, in the order it is run.
 std::optional<Found> search(const Setup& setup, double budget_s, int max_poses, int refine_iterations);
 /// The directions of a preset schedule.

@@ -41,8 +41,9 @@ std::vector<sim::PoseSpec> pose_specs(const std::vector<Pose>& poses) {
 
 std::string candidate_text(const Setup& s, const DesignRequest& rq, const std::vector<Pose>& poses,
                            const std::string& what) {
-  return scenario_text_with_poses(s.text, rq.scenario_path, rq.sets, pose_specs(poses),
-                                  s.scenario.description.empty() ? what : s.scenario.description + " — " + what);
+  return scenario_text_with_poses(
+      s.text, rq.scenario_path, rq.sets, pose_specs(poses),
+      s.scenario.description.empty() ? what : s.scenario.description + " — " + what);
 }
 
 /// The bound a study of the candidate reports, per parameter (predict_study, sample level).
@@ -87,9 +88,8 @@ std::vector<Pose> as_poses(const DesignCandidate& c) {
 
 /// The presets at the budget, each at the equal dwell that fills it; fibonacci_N and random_N
 /// at their best N in [fewest, max_poses] by the search's bound.
-std::vector<std::pair<std::string, std::vector<Pose>>> preset_candidates(const Setup& s, double budget_s,
-                                                                       int max_poses,
-                                                                       std::vector<std::string>& infeasible) {
+std::vector<std::pair<std::string, std::vector<Pose>>> preset_candidates(
+    const Setup& s, double budget_s, int max_poses, std::vector<std::string>& infeasible) {
   std::vector<std::pair<std::string, std::vector<Pose>>> out;
   const auto add = [&](const std::string& name) {
     const auto poses = equal_dwell(s.model, preset_dirs(name, s.scenario.seed), budget_s);
@@ -127,7 +127,8 @@ double shortest_budget(const Setup& s) {
 double target_budget(const Setup& s, const DesignRequest& rq, DesignResult& res) {
   const double lo0 = shortest_budget(s), hi0 = rq.max_budget_s;
   if (!(hi0 > lo0))
-    throw Error(fmt::format("design: --max-budget-s {:g} is shorter than the shortest schedule ({:.1f} s)", hi0, lo0));
+    throw Error(fmt::format("design: --max-budget-s {:g} is shorter than the shortest schedule ({:.1f} s)",
+                            hi0, lo0));
   const auto value = [&](double T) {
     const auto f = search(s, T, rq.max_poses, 40);
     return f ? f->value : std::numeric_limits<double>::infinity();
@@ -160,7 +161,8 @@ nlohmann::ordered_json candidate_json(const Setup& s, const DesignCandidate& c) 
   j["name"] = c.name;
   j["duration_s"] = c.duration_s;
   j["travel_deg"] = c.travel_deg;
-  j["objective"] = std::isfinite(c.objective) ? nlohmann::ordered_json(c.objective) : nlohmann::ordered_json(nullptr);
+  j["objective"] =
+      std::isfinite(c.objective) ? nlohmann::ordered_json(c.objective) : nlohmann::ordered_json(nullptr);
   auto poses = nlohmann::ordered_json::array();
   for (const auto& p : c.poses)
     poses.push_back({{"up", {p.up_B.x(), p.up_B.y(), p.up_B.z()}}, {"dwell_s", p.dwell_s.value_or(0.0)}});
@@ -199,8 +201,9 @@ std::string hand_held_line(std::size_t k, const sim::PoseSpec& p, double move_s)
                            axis[b]);
     tilt = fmt::format(", tilted {:.0f}° toward {}", tilt_deg, toward);
   }
-  return fmt::format("pose {:2d}: {}{}; hold still {:.1f} s{}", k + 1, face, tilt, p.dwell_s.value_or(0.0),
-                     k == 0 ? " (after the first rest)" : fmt::format(" (move there within {:.1f} s)", move_s));
+  return fmt::format(
+      "pose {:2d}: {}{}; hold still {:.1f} s{}", k + 1, face, tilt, p.dwell_s.value_or(0.0),
+      k == 0 ? " (after the first rest)" : fmt::format(" (move there within {:.1f} s)", move_s));
 }
 
 void verify(const Setup& s, const DesignRequest& rq, DesignCandidate& c, const std::string& dir) {
@@ -253,7 +256,12 @@ std::vector<std::string> verify_figure(const Setup& s, const DesignResult& res, 
   r.xlabel = p.xlabel;
   r.ylabel = "ratio";
   for (const double level : {0.93, 1.0, 1.07})
-    r.series.push_back({"", {-0.5, static_cast<double>(s.names.size()) - 0.5}, {level, level}, "lines", "#999999", 1.0,
+    r.series.push_back({"",
+                        {-0.5, static_cast<double>(s.names.size()) - 0.5},
+                        {level, level},
+                        "lines",
+                        "#999999",
+                        1.0,
                         level == 1.0 ? "" : "2"});
   const auto ratio = [&](const DesignCandidate& c, const std::string& color) {
     plot::Series sr;
@@ -287,16 +295,19 @@ DesignResult run_design(const DesignRequest& rq) {
   res.names = s.names;
   measure_loss(s, rq);
   if (!s.scenario.schedule.spins.empty())
-    res.notes.push_back("the scenario's spin segments are not part of the designed schedule (scenario.yaml has none)");
+    res.notes.push_back(
+        "the scenario's spin segments are not part of the designed schedule (scenario.yaml has none)");
 
   res.budget_s = s.targets.empty() ? rq.budget_s : target_budget(s, rq, res);
+  for (const auto& n : leave_out_floors(s, res.budget_s)) res.notes.push_back(n);
   std::optional<Found> found = search(s, res.budget_s, rq.max_poses, 150);
   if (!found)
-    throw Error(fmt::format(
-        "design: no schedule of {} to {} poses fits {:.1f} s on this rig (initial rest {:g} s, {:g} s per move, "
-        "dwells of at least {:.2f} s): the shortest takes {:.1f} s",
-        s.min_poses, rq.max_poses, res.budget_s, s.model.rest_s, s.model.move_s, s.model.min_dwell_s,
-        shortest_budget(s)));
+    throw Error(
+        fmt::format("design: no schedule of {} to {} poses fits {:.1f} s on this rig (initial rest {:g} s, "
+                    "{:g} s per move, "
+                    "dwells of at least {:.2f} s): the shortest takes {:.1f} s",
+                    s.min_poses, rq.max_poses, res.budget_s, s.model.rest_s, s.model.move_s,
+                    s.model.min_dwell_s, shortest_budget(s)));
   // The targets on the sample-level prediction: the search's loss model is an average, so a
   // design may miss by a little; lengthen it by what the bound's √time scaling asks, at most thrice.
   res.design = make_candidate(s, rq, "design", found->poses);
@@ -314,28 +325,32 @@ DesignResult run_design(const DesignRequest& rq) {
     double worst = 0.0;
     std::string limiting;
     for (const auto& [name, sd] : s.targets) {
-      const auto j = static_cast<Eigen::Index>(std::find(s.names.begin(), s.names.end(), name) - s.names.begin());
+      const auto j =
+          static_cast<Eigen::Index>(std::find(s.names.begin(), s.names.end(), name) - s.names.begin());
       const double r = res.design.predicted_sd(j) / sd;
       if (!(r <= worst)) worst = r, limiting = name;
     }
     res.targets_met = res.targets_met && worst <= 1.0;
-    const auto j = static_cast<Eigen::Index>(std::find(s.names.begin(), s.names.end(), limiting) - s.names.begin());
+    const auto j =
+        static_cast<Eigen::Index>(std::find(s.names.begin(), s.names.end(), limiting) - s.names.begin());
     const auto [v, unit] = design_display(limiting, res.design.predicted_sd(j), s.model.gravity_mps2);
     const auto [tv, tunit] = design_display(limiting, 1.0 / s.criterion.weight(j), s.model.gravity_mps2);
     res.target_note =
         res.targets_met
             ? fmt::format("every target met in {:.1f} s; the closest is {} at {:.4g} {} (target {:.4g} {})",
                           res.design.duration_s, limiting, v, unit, tv, tunit)
-            : fmt::format("target {} = {:.4g} {} cannot be met within --max-budget-s {:g}: the best reachable is "
-                          "{:.4g} {}",
-                          limiting, tv, tunit, rq.max_budget_s, v, unit);
+            : fmt::format(
+                  "target {} = {:.4g} {} cannot be met within --max-budget-s {:g}: the best reachable is "
+                  "{:.4g} {}",
+                  limiting, tv, tunit, rq.max_budget_s, v, unit);
   }
 
   for (const auto& [name, poses] : preset_candidates(s, res.budget_s, rq.max_poses, res.infeasible_presets))
     res.presets.push_back(make_candidate(s, rq, name, poses));
   for (std::size_t i = 0; i < res.presets.size(); ++i)
     if (std::isfinite(res.presets[i].objective) &&
-        (res.best_preset < 0 || res.presets[i].objective < res.presets[static_cast<std::size_t>(res.best_preset)].objective))
+        (res.best_preset < 0 ||
+         res.presets[i].objective < res.presets[static_cast<std::size_t>(res.best_preset)].objective))
       res.best_preset = static_cast<int>(i);
   if (rq.hand_held)
     for (std::size_t k = 0; k < res.design.poses.size(); ++k)
@@ -343,18 +358,15 @@ DesignResult run_design(const DesignRequest& rq) {
   res.search_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 
   // Every input checked and the design made: only now is DIR touched.
-  const std::string design_text =
-      candidate_text(s, rq, as_poses(res.design), fmt::format("schedule designed by accelbench design ({}, {:.0f} s)",
-                                                              s.objective_text, res.budget_s));
+  const std::string design_text = candidate_text(
+      s, rq, as_poses(res.design),
+      fmt::format("schedule designed by accelbench design ({}, {:.0f} s)", s.objective_text, res.budget_s));
   const Scenario designed = load_scenario_text(design_text, rq.scenario_path);
   const StudyTruth truth = simulate_truth(designed);
   OutputDirOptions od;
-  od.identity = nlohmann::json{{"scenario", designed.resolved},
-                               {"method", rq.method},
-                               {"objective", s.objective_text},
-                               {"targets", rq.targets},
-                               {"budget_s", res.budget_s},
-                               {"verify", rq.verify_trials}}
+  od.identity = nlohmann::json{{"scenario", designed.resolved}, {"method", rq.method},
+                               {"objective", s.objective_text}, {"targets", rq.targets},
+                               {"budget_s", res.budget_s},      {"verify", rq.verify_trials}}
                     .dump();
   od.force = rq.force;
   od.inputs = {rq.scenario_path};
@@ -399,7 +411,8 @@ DesignResult run_design(const DesignRequest& rq) {
               {"transition_s", s.model.move_s},
               {"dwell_loss_s", s.model.loss_s},
               {"min_dwell_s", s.model.min_dwell_s}};
-  j["predicted_from"] = fmt::format("the bound of {} sample-level trials of each schedule (predict_study)", rq.predict_trials);
+  j["predicted_from"] =
+      fmt::format("the bound of {} sample-level trials of each schedule (predict_study)", rq.predict_trials);
   j["design"] = candidate_json(s, res.design);
   auto presets = nlohmann::ordered_json::array();
   for (const auto& c : res.presets) presets.push_back(candidate_json(s, c));

@@ -76,7 +76,8 @@ Eigen::VectorXd gradient(const Model& m, const Criterion& c, const Layout& lay, 
 }
 
 /// Quasi-Newton (BFGS, Armijo backtracking) on the smooth objective from x.
-Eigen::VectorXd refine(const Model& m, const Criterion& c, const Layout& lay, Eigen::VectorXd x, int iterations) {
+Eigen::VectorXd refine(const Model& m, const Criterion& c, const Layout& lay, Eigen::VectorXd x,
+                       int iterations) {
   double f = smooth_value(m, c, lay, x);
   if (!std::isfinite(f)) return x;
   Eigen::VectorXd g = gradient(m, c, lay, x);
@@ -176,7 +177,8 @@ double objective(const Criterion& c, const std::optional<Eigen::MatrixXd>& cov) 
       const auto p = static_cast<Eigen::Index>(idx.size());
       Eigen::MatrixXd S(p, p);
       for (Eigen::Index a = 0; a < p; ++a)
-        for (Eigen::Index b = 0; b < p; ++b) S(a, b) = c.weight(idx[a]) * C(idx[a], idx[b]) * c.weight(idx[b]);
+        for (Eigen::Index b = 0; b < p; ++b)
+          S(a, b) = c.weight(idx[a]) * C(idx[a], idx[b]) * c.weight(idx[b]);
       const Eigen::LDLT<Eigen::MatrixXd> ldlt(S);
       const Eigen::VectorXd d = ldlt.vectorD();
       if (ldlt.info() != Eigen::Success || (d.array() <= 0).any()) return kInf;
@@ -250,7 +252,9 @@ std::vector<Pose> shortest_path_order(const std::vector<Pose>& poses) {
     order.push_back(best);
   }
   // 2-opt on an open path whose first pose stays first: reverse order[i..j] when it shortens it.
-  const auto d = [&](std::size_t a, std::size_t b) { return angle_rad(poses[order[a]].up_B, poses[order[b]].up_B); };
+  const auto d = [&](std::size_t a, std::size_t b) {
+    return angle_rad(poses[order[a]].up_B, poses[order[b]].up_B);
+  };
   for (bool improved = true; improved;) {
     improved = false;
     for (std::size_t i = 1; i + 1 < order.size(); ++i)
@@ -258,7 +262,8 @@ std::vector<Pose> shortest_path_order(const std::vector<Pose>& poses) {
         const double before = d(i - 1, i) + (j + 1 < order.size() ? d(j, j + 1) : 0.0);
         const double after = d(i - 1, j) + (j + 1 < order.size() ? d(i, j + 1) : 0.0);
         if (after < before - 1e-12) {
-          std::reverse(order.begin() + static_cast<std::ptrdiff_t>(i), order.begin() + static_cast<std::ptrdiff_t>(j) + 1);
+          std::reverse(order.begin() + static_cast<std::ptrdiff_t>(i),
+                       order.begin() + static_cast<std::ptrdiff_t>(j) + 1);
           improved = true;
         }
       }

@@ -29,18 +29,18 @@ namespace accelbench::study {
 
 struct DesignRequest {
   std::string scenario_path;
-  std::vector<std::string> sets;     ///< --set key=value overrides, as run takes them
+  std::vector<std::string> sets;      ///< --set key=value overrides, as run takes them
   std::string method = "known_pose";  ///< known_pose or orientation_free
   double budget_s = 0.0;              ///< total schedule time; 0 with targets: the shortest that meets them
   std::string objective = "worst";    ///< worst, D, A or param:NAME
   int max_poses = 20;
-  std::optional<int> min_poses;         ///< default: the fewest that leave the fit residual freedom
-  std::vector<std::string> targets;     ///< NAME=SD with a unit (b0=0.5mg, M00=50ppm, angle_xy=20urad)
-  double max_budget_s = 4.0 * 3600.0;   ///< the longest schedule a target search considers
-  int verify_trials = 0;                ///< > 0: Monte Carlo of the design and of the best preset
-  int predict_trials = 8;               ///< sample-level trials behind each prediction
+  std::optional<int> min_poses;        ///< default: the fewest that leave the fit residual freedom
+  std::vector<std::string> targets;    ///< NAME=SD with a unit (b0=0.5mg, M00=50ppm, angle_xy=20urad)
+  double max_budget_s = 4.0 * 3600.0;  ///< the longest schedule a target search considers
+  int verify_trials = 0;               ///< > 0: Monte Carlo of the design and of the best preset
+  int predict_trials = 8;              ///< sample-level trials behind each prediction
   int threads = 1;
-  bool hand_held = false;               ///< also write instructions a person can follow
+  bool hand_held = false;  ///< also write instructions a person can follow
   bool plots = true;
   std::string out_dir;
   bool force = false;
@@ -67,7 +67,7 @@ struct DesignResult {
   int best_preset = -1;                         ///< index into presets
   double budget_s = 0.0;                        ///< the budget designed for (the target search's answer)
   bool targets_met = true;
-  std::string target_note;  ///< which target could not be met and the best reachable value
+  std::string target_note;   ///< which target could not be met and the best reachable value
   std::string instructions;  ///< hand-held: one line per pose
   std::vector<std::string> notes;
   std::vector<std::string> files;  ///< written, in DIR
@@ -86,7 +86,8 @@ std::pair<double, std::string> design_display(const std::string& name, double sd
 
 /// "NAME=SD UNIT" of a target, in SI (Error naming the target, the unit expected for the
 /// parameter and the method's parameter names for an unknown one).
-std::pair<std::string, double> parse_design_target(const std::string& text, const std::vector<std::string>& names,
+std::pair<std::string, double> parse_design_target(const std::string& text,
+                                                   const std::vector<std::string>& names,
                                                    double gravity_mps2);
 
 }  // namespace accelbench::study

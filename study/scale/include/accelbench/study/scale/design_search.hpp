@@ -55,7 +55,8 @@ struct Model {
   double loss_s = 0.0;       ///< samples a dwell loses to settling and the detector's edges
   double min_dwell_s = 1.0;  ///< shortest dwell the detector accepts (design.cpp)
   double temperature_c = 25.0;
-  int min_poses = 4;  ///< the method's least count that determines its parameters
+  int min_poses = 4;      ///< the method's least count that determines its parameters
+  bool coloured = false;  ///< the bound is the whole noise model's (it depends on the times)
   /// The bound of an interval set (method order), nullopt when it does not determine them.
   std::function<std::optional<Eigen::MatrixXd>(const std::vector<CrlbInterval>&)> bound;
 };
