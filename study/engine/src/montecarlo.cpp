@@ -462,6 +462,16 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.resolved = s.scenario.resolved;
   info.methods = s.method_names;
   info.method_caveats = s.method_caveats;
+  if (noise_is_coloured(s.scenario.sensor))
+    info.crlb_model =
+        "Fisher information of the static-interval means at each trial's true parameters under the sensor's "
+        "whole noise model for the linear methods (per axis the means' covariance from white noise, bias "
+        "instability, random walk, the anti-alias filter and quantization; docs/calibration.md), the "
+        "white-noise one for the others (crlb.methods says where a term is not modelled); sample counts and "
+        "places of the intervals each estimator was given; known-pose methods: 12 linear parameters "
+        "(intrinsic set through the Jacobian); orientation-free methods: intrinsic set with the pose "
+        "directions as nuisance parameters (Schur complement). crlb_sd = sqrt(mean over trials of the "
+        "bound's variance), efficiency = rmse / crlb_sd";
 
   std::vector<TiltRow> tilt;
   auto last_partial = std::chrono::steady_clock::now();

@@ -36,11 +36,15 @@ nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInf
   j["methods"] = methods;
   nlohmann::ordered_json crlb;
   crlb["model"] =
-      "white-noise Fisher information of the static-interval means at each trial's true parameters; "
-      "sample counts of the intervals each estimator was given; known-pose methods: 12 linear parameters "
-      "(intrinsic set through the Jacobian); orientation-free methods: intrinsic set with the pose "
-      "directions as nuisance parameters (Schur complement). crlb_sd = sqrt(mean over trials of the bound's "
-      "variance), efficiency = rmse / crlb_sd";
+      !info.crlb_model.empty()
+          ? info.crlb_model
+          : "white-noise Fisher information of the static-interval means at each trial's true parameters; "
+            "sample counts of the intervals each estimator was given; known-pose methods: 12 linear "
+            "parameters "
+            "(intrinsic set through the Jacobian); orientation-free methods: intrinsic set with the pose "
+            "directions as nuisance parameters (Schur complement). crlb_sd = sqrt(mean over trials of the "
+            "bound's "
+            "variance), efficiency = rmse / crlb_sd";
   // The study's caveats: every method's, first-seen order; is_bound when no method has any.
   std::vector<std::string> caveats;
   nlohmann::ordered_json by_method = nlohmann::ordered_json::object();

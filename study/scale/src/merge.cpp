@@ -192,6 +192,8 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
     else
       info.method_caveats.emplace_back();
   }
+  // The shards' own text of the bound (white-noise or whole-noise), as the unsharded run writes it.
+  if (crlb.contains("model") && crlb["model"].is_string()) info.crlb_model = crlb["model"].get<std::string>();
   info.timing = {{"merged_shards", ref.count}, {"shard_wall_s", shard_wall}};
   res.summary = build_summary(acc, info);
   write_file_atomic(res.summary_path, res.summary.dump(2) + "\n");

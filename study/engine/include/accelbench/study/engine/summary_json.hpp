@@ -24,6 +24,9 @@ struct RunInfo {
   std::vector<std::string> methods;
   /// Per method (order of methods): why its bound is not a bound for this sensor (empty: it is).
   std::vector<std::vector<std::string>> method_caveats;
+  /// crlb.model's text when it is not the white-noise one (coloured noise: the linear methods'
+  /// bound is the whole-noise one); empty: the white-noise text.
+  std::string crlb_model;
   nlohmann::ordered_json timing = nlohmann::ordered_json::object();
 };
 
