@@ -153,10 +153,15 @@ int run_calibrate(const CalibrateOptions& o) {
   if (!o.antialias.empty()) cfg.noise.antialias = study::parse_antialias(o.antialias);
   // Default methods: the model ladder always (the richest orientation-free model the data
   // determine); with known poses also every known-pose method the data support.
+  // A scenario whose noise is coloured adds the GLS fits under its noise model.
   const auto default_methods = [&](bool poses_known) {
-    if (cfg.methods.empty())
-      cfg.methods = poses_known ? std::vector<std::string>{"all", "orientation_free_ladder"}
-                                : std::vector<std::string>{"orientation_free_ladder"};
+    if (!cfg.methods.empty()) return;
+    cfg.methods = poses_known ? std::vector<std::string>{"all", "orientation_free_ladder"}
+                              : std::vector<std::string>{"orientation_free_ladder"};
+    if (scenario && study::noise_is_coloured(scenario->sensor)) {
+      if (poses_known) cfg.methods.push_back("known_pose_gls");
+      cfg.methods.push_back("orientation_free_gls");
+    }
   };
 
   study::ReadReport rep;
@@ -303,7 +308,8 @@ void register_calibrate(CLI::App& app, Runner& run) {
   o->in.add_options(sub, false, true);
   sub->add_option("--method,-m", o->methods,
                   "method(s) to run, or all (every method of calib::method_names() the data support); "
-                  "default: orientation_free_ladder, and with known poses all as well");
+                  "default: orientation_free_ladder, and with known poses all as well; with a SCENARIO.yaml "
+                  "whose noise is coloured also known_pose_gls and orientation_free_gls");
   sub->add_option("--schedule,-s", o->schedule,
                   "nominal poses: schedule.csv (from simulate), a scenario YAML, or faces (the six "
                   "+-axis faces matched to the intervals by direction; a file named faces: ./faces)");
