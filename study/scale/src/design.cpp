@@ -56,9 +56,7 @@ Model make_model(const Scenario& sc, const std::string& method) {
   // The whole noise model where the sensor has more than white noise: the interval means are
   // then correlated, and the bound depends on when each interval is (drift makes order and
   // revisits count).
-  const model::Stochastic& n = sc.sensor.noise;
-  m.coloured = (n.bias_instability_mps2.array() > 0).any() || (n.random_walk_mps3_rthz.array() > 0).any() ||
-               sc.sensor.acq.antialias_order > 0 || sc.sensor.acq.resolution_mps2 > 0;
+  m.coloured = noise_is_coloured(sc.sensor);
   const double physics_hz = sc.rig.physics_rate_hz;
   const model::SensorParams sensor = sc.sensor;
   const model::LinearCalibration truth = m.truth;
