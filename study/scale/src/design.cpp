@@ -28,8 +28,6 @@ using namespace design_detail;
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
-
 bool known_method(const std::string& m) {
   return m == "known_pose" || m == "orientation_free" || m == "known_pose_gls" || m == "orientation_free_gls";
 }
@@ -140,9 +138,13 @@ std::pair<std::string, double> parse_design_target(const std::string& text,
   unit.erase(0, unit.find_first_not_of(' '));
   const bool bias = calib::parameter_group(name) == "bias";
   static const std::map<std::string, double> kBias = {{"g", 1.0}, {"mg", 1e-3}, {"ug", 1e-6}, {"µg", 1e-6}};
-  static const std::map<std::string, double> kRatio = {{"ppm", 1e-6},       {"%", 1e-2},    {"rad", 1.0},
-                                                       {"mrad", 1e-3},      {"urad", 1e-6}, {"µrad", 1e-6},
-                                                       {"deg", kPi / 180.0}};
+  static const std::map<std::string, double> kRatio = {{"ppm", 1e-6},
+                                                       {"%", 1e-2},
+                                                       {"rad", 1.0},
+                                                       {"mrad", 1e-3},
+                                                       {"urad", 1e-6},
+                                                       {"µrad", 1e-6},
+                                                       {"deg", units::kDegToRad}};
   if (bias) {
     if (unit == "mps2" || unit == "m/s^2") return {name, v};
     if (auto it = kBias.find(unit); it != kBias.end()) return {name, v * it->second * gravity_mps2};

@@ -46,17 +46,27 @@ std::string candidate_text(const Setup& s, const DesignRequest& rq, const std::v
       s.scenario.description.empty() ? what : s.scenario.description + " — " + what);
 }
 
+Scenario candidate_scenario(const Setup& s, const DesignRequest& rq, const std::vector<Pose>& poses) {
+  return load_scenario_text(candidate_text(s, rq, poses, ""), rq.scenario_path);
+}
+
+/// One field of every parameter of the method in a summary's "methods" block (NaN where absent).
+Eigen::VectorXd per_parameter(const nlohmann::ordered_json& methods, const std::string& method,
+                              const std::vector<std::string>& names, const char* key) {
+  Eigen::VectorXd v = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(names.size()), kNaN);
+  if (!methods.contains(method)) return v;
+  const auto& params = methods[method]["parameters"];
+  for (std::size_t j = 0; j < names.size(); ++j)
+    if (params.contains(names[j]) && params[names[j]][key].is_number())
+      v(static_cast<Eigen::Index>(j)) = params[names[j]][key].get<double>();
+  return v;
+}
+
 /// The bound a study of the candidate reports, per parameter (predict_study, sample level).
 Eigen::VectorXd predicted_sd(const Setup& s, const DesignRequest& rq, const std::vector<Pose>& poses) {
-  const Scenario sc = load_scenario_text(candidate_text(s, rq, poses, ""), rq.scenario_path);
-  const auto methods = predict_study(sc, {rq.method}, rq.predict_trials, rq.threads);
-  Eigen::VectorXd sd = Eigen::VectorXd::Constant(static_cast<Eigen::Index>(s.names.size()), kNaN);
-  if (!methods.contains(rq.method)) return sd;
-  const auto& params = methods[rq.method]["parameters"];
-  for (std::size_t j = 0; j < s.names.size(); ++j)
-    if (params.contains(s.names[j]) && params[s.names[j]]["crlb_sd"].is_number())
-      sd(static_cast<Eigen::Index>(j)) = params[s.names[j]]["crlb_sd"].get<double>();
-  return sd;
+  const auto methods =
+      predict_study(candidate_scenario(s, rq, poses), {rq.method}, rq.predict_trials, rq.threads);
+  return per_parameter(methods, rq.method, s.names, "crlb_sd");
 }
 
 /// The objective of a predicted sd vector (worst and A on the diagonal; D from the search's
@@ -74,7 +84,7 @@ DesignCandidate make_candidate(const Setup& s, const DesignRequest& rq, const st
   c.name = name;
   c.poses = pose_specs(poses);
   c.duration_s = duration_s(s.model, poses);
-  c.travel_deg = travel_rad(poses) * 180.0 / 3.14159265358979323846;
+  c.travel_deg = travel_rad(poses) * units::kRadToDeg;
   c.predicted_sd = predicted_sd(s, rq, poses);
   c.objective = objective_of(s, c.predicted_sd, poses);
   return c;
@@ -185,7 +195,7 @@ std::string hand_held_line(std::size_t k, const sim::PoseSpec& p, double move_s)
   std::string face = fmt::format("{}{} face up", sgn(u(a)), axis[a]);
   const Vec3 e = Vec3::Unit(a) * (u(a) >= 0 ? 1.0 : -1.0);
   const Vec3 perp = u - u.dot(e) * e;
-  const double tilt_deg = std::atan2(perp.norm(), u.dot(e)) * 180.0 / 3.14159265358979323846;
+  const double tilt_deg = std::atan2(perp.norm(), u.dot(e)) * units::kRadToDeg;
   std::string tilt;
   if (tilt_deg >= 2.0) {
     const Eigen::Index b = (a + 1) % 3, c = (a + 2) % 3;
@@ -197,8 +207,7 @@ std::string hand_held_line(std::size_t k, const sim::PoseSpec& p, double move_s)
       toward = fmt::format("{}{}", sgn(pc), axis[c]);
     else
       toward = fmt::format("{}{} and {}{} ({:.0f}° from {}{})", sgn(pb), axis[b], sgn(pc), axis[c],
-                           std::atan2(std::abs(pc), std::abs(pb)) * 180.0 / 3.14159265358979323846, sgn(pb),
-                           axis[b]);
+                           std::atan2(std::abs(pc), std::abs(pb)) * units::kRadToDeg, sgn(pb), axis[b]);
     tilt = fmt::format(", tilted {:.0f}° toward {}", tilt_deg, toward);
   }
   return fmt::format(
@@ -207,7 +216,6 @@ std::string hand_held_line(std::size_t k, const sim::PoseSpec& p, double move_s)
 }
 
 void verify(const Setup& s, const DesignRequest& rq, DesignCandidate& c, const std::string& dir) {
-  const Scenario sc = load_scenario_text(candidate_text(s, rq, as_poses(c), ""), rq.scenario_path);
   RunOptions o;
   o.trials = rq.verify_trials;
   o.threads = rq.threads;
@@ -215,20 +223,11 @@ void verify(const Setup& s, const DesignRequest& rq, DesignCandidate& c, const s
   o.methods = {rq.method};
   o.plots = false;
   o.max_memory = rq.max_memory;
-  const RunResult r = run_study(sc, o);
-  const auto& params = r.summary["methods"][rq.method]["parameters"];
-  Eigen::VectorXd rmse = Eigen::VectorXd::Constant(c.predicted_sd.size(), kNaN), se = rmse;
-  for (std::size_t j = 0; j < s.names.size(); ++j) {
-    if (!params.contains(s.names[j])) continue;
-    const auto& pj = params[s.names[j]];
-    if (!pj["rmse"].is_number()) continue;
-    const double n = pj.value("n", 0.0);
-    rmse(static_cast<Eigen::Index>(j)) = pj["rmse"].get<double>();
-    // The RMSE of n normal errors has a relative standard error of about 1/√(2n).
-    se(static_cast<Eigen::Index>(j)) = n > 0 ? pj["rmse"].get<double>() / std::sqrt(2.0 * n) : kNaN;
-  }
-  c.rmse = rmse;
-  c.rmse_se = se;
+  const RunResult r = run_study(candidate_scenario(s, rq, as_poses(c)), o);
+  c.rmse = per_parameter(r.summary["methods"], rq.method, s.names, "rmse");
+  const Eigen::VectorXd n = per_parameter(r.summary["methods"], rq.method, s.names, "n");
+  // The RMSE of n normal errors has a relative standard error of about 1/√(2n).
+  c.rmse_se = c.rmse->cwiseQuotient((2.0 * n.array()).sqrt().matrix());
 }
 
 std::vector<std::string> verify_figure(const Setup& s, const DesignResult& res, const std::string& base) {
