@@ -14,13 +14,12 @@ option(ACCELBENCH_BUILD_TESTS "Build the test suite" ON)
 option(ACCELBENCH_BUILD_BENCH "Build the Google Benchmark targets" ON)
 set(ACCELBENCH_SANITIZE "" CACHE STRING "Sanitizers to enable, e.g. address,undefined or thread")
 option(ACCELBENCH_FUZZ "Build libFuzzer targets (clang only)" OFF)
-# Unity builds for the sanitizer, thread and fuzz stages (scripts/test.sh, scripts/fuzz.sh):
-# each batch of a target's sources is one translation unit, so the heavy headers (Eigen, Ceres,
-# nlohmann_json, gtest) are parsed and their inline templates instrumented once per batch, not
-# once per file. Off by default: the release build keeps one TU per file, so a file that does
-# not compile on its own still fails there. Every target defined below picks it up, new files
-# included.
-option(ACCELBENCH_UNITY "Unity (jumbo) builds of every target" OFF)
+# Unity (jumbo) builds: each batch of a library's or the CLI's sources is one translation unit,
+# so the heavy headers (Eigen, Ceres, nlohmann_json) are parsed and their templates instantiated
+# once per batch, not once per file (about a third less compile time). On by default, so what
+# CI builds and tests is what a user builds. The test executables stay one TU per file
+# (tests/CMakeLists.txt). -DACCELBENCH_UNITY=OFF builds every file on its own.
+option(ACCELBENCH_UNITY "Unity (jumbo) builds of the libraries and the CLI" ON)
 set(ACCELBENCH_UNITY_BATCH 8 CACHE STRING "Sources per unity translation unit (ACCELBENCH_UNITY)")
 if(ACCELBENCH_UNITY)
   set(CMAKE_UNITY_BUILD ON)

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets with clang (ASan + UBSan) in build-fuzz/ and runs each for a
+# Builds the libFuzzer targets in the clang ASan + UBSan build (build-asan/, scripts/common.sh;
+# already built when the sanitizer stage ran first) and runs each for a
 # bounded time from its committed seed corpus (tests/fuzz/corpus/<target>/), after replaying
 # the committed crash inputs (tests/fuzz/regressions/<target>/).
 #   FUZZ_SECONDS   time per target (default 60)
@@ -7,28 +8,19 @@
 #   FUZZ_TARGETS   targets to run (default: fuzz_scenario fuzz_readers fuzz_expressions fuzz_writers)
 # Fails on any crash, hang, sanitizer report, leak, out-of-memory or uncaught exception;
 # the offending input is left in build-fuzz/artifacts/<target>/.
-set -euo pipefail
-ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/common.sh"
+ROOT="$ACCELBENCH_ROOT"
 cd "$ROOT"
 
 seconds="${FUZZ_SECONDS:-60}"
 timeout_s="${FUZZ_TIMEOUT:-10}"
 targets=(${FUZZ_TARGETS:-fuzz_scenario fuzz_readers fuzz_expressions fuzz_writers})
-build="$ROOT/build-fuzz"
+build="$ACCELBENCH_ASAN_BUILD"   # shared with the sanitizer stage (common.sh)
+work_root="$ROOT/build-fuzz"     # corpora grown by the runs and failing inputs
 jobs="$(nproc 2>/dev/null || echo 2)"
 
-"$ROOT/scripts/deps.sh" clang libclang-rt-14-dev
-
-mkdir -p "$build"
-echo "configure: $build (clang, libFuzzer, ASan+UBSan)"
-# -O1 with line tables only: what libFuzzer and the sanitizers need for exact reports, at a
-# fraction of the build time of -O2 -g on two cores.
-CC=clang CXX=clang++ cmake -S "$ROOT" -B "$build" -DCMAKE_BUILD_TYPE=Release \
-  "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG -gline-tables-only" \
-  -DACCELBENCH_FUZZ=ON -DACCELBENCH_BUILD_TESTS=OFF -DACCELBENCH_BUILD_BENCH=OFF -DACCELBENCH_UNITY=ON \
-  -DACCELBENCH_SANITIZE=address,undefined -DCMAKE_CXX_FLAGS=-fsanitize=fuzzer-no-link \
-  >"$build.configure.log" 2>&1 || { cat "$build.configure.log"; exit 1; }
-echo "build: fuzz targets (-j$jobs)"
+accelbench_configure_asan
+echo "build: fuzz targets in $build (-j$jobs)"
 cmake --build "$build" --target "${targets[@]}" -j"$jobs"
 
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:allocator_may_return_null=0"
@@ -38,16 +30,16 @@ for t in "${targets[@]}"; do
   exe="$build/tests/fuzz/$t"
   seeds="$ROOT/tests/fuzz/corpus/$t"
   regressions="$ROOT/tests/fuzz/regressions/$t"
-  work="$build/corpus/$t"          # grows during the run; the committed seeds stay as they are
-  artifacts="$build/artifacts/$t/"
+  work="$work_root/corpus/$t"          # grows during the run; the committed seeds stay as they are
+  artifacts="$work_root/artifacts/$t/"
   mkdir -p "$work" "$artifacts"
-  log="$build/$t.log"
+  log="$work_root/$t.log"
 
   # Replay the committed crash inputs first: each must now pass.
   mapfile -t old < <(find "$regressions" -type f ! -name '*.md' 2>/dev/null | sort)
   if [ ${#old[@]} -gt 0 ]; then
-    if ! "$exe" -timeout="$timeout_s" "${old[@]}" >"$build/$t.regressions.log" 2>&1; then
-      echo "fuzz: $t: a committed regression input fails again:"; tail -n 40 "$build/$t.regressions.log"
+    if ! "$exe" -timeout="$timeout_s" "${old[@]}" >"$work_root/$t.regressions.log" 2>&1; then
+      echo "fuzz: $t: a committed regression input fails again:"; tail -n 40 "$work_root/$t.regressions.log"
       status=1; continue
     fi
   fi

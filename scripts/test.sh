@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # Installs what is missing, builds everything and runs the whole suite with ctest.
 #   ./scripts/test.sh             Release build in build/, full suite
-#   ./scripts/test.sh --sanitize  AddressSanitizer + UBSan build in build-asan/, full suite
+#   ./scripts/test.sh --sanitize  AddressSanitizer + UBSan build (clang) in build-asan/, the suite but `slow`
 #   ./scripts/test.sh --tsan      ThreadSanitizer build in build-tsan/, the parallel study tests
-#   ./scripts/test.sh --fuzz      libFuzzer targets (clang), bounded run from the seed corpus
+#   ./scripts/test.sh --fuzz      libFuzzer targets (in build-asan/), bounded run from the seed corpus
 #   ./scripts/test.sh --ci        every CI stage in order (scripts/ci.sh; what .ci/run runs)
 source "$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)/common.sh"
 cd "$ACCELBENCH_ROOT"
@@ -24,23 +24,21 @@ case "$mode" in
     cd build && ctest --output-on-failure -j"$jobs" --timeout 900
     ;;
   asan)
-    mkdir -p build-asan
     # -O1: the usual optimisation for sanitizer builds; it halves the build time of -O3 on two
-    # cores and keeps stack traces exact.
-    # Unity batches (ACCELBENCH_UNITY, CMakeLists.txt): the release stage already compiles each
-    # file on its own; here the shared headers are instrumented once per batch instead.
-    accelbench_build build-asan -DACCELBENCH_SANITIZE=address,undefined -DACCELBENCH_BUILD_TESTS=ON \
-      -DACCELBENCH_BUILD_BENCH=OFF -DACCELBENCH_UNITY=ON "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG"
+    # cores and keeps stack traces exact. The build is shared with the fuzz stage (common.sh).
+    accelbench_configure_asan
+    echo "build: build-asan (-j$jobs)"
+    cmake --build build-asan -j"$jobs"
     cd build-asan && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
       ctest --output-on-failure -j"$jobs" --timeout 1800 -LE slow
     ;;
   tsan)
-    # The tests labelled tsan (tests/CMakeLists.txt: the suites that exercise threads) and the
-    # executables they need (target tsan_tests).
+    # The tests labelled tsan (tests/CMakeLists.txt: the suites that exercise threads), built
+    # from the test files that hold them (target tsan_tests). Clang, for the reason in common.sh.
     mkdir -p build-tsan
-    "$ACCELBENCH_ROOT/scripts/deps.sh"
-    cmake -S "$ACCELBENCH_ROOT" -B build-tsan -DCMAKE_BUILD_TYPE=Release -DACCELBENCH_SANITIZE=thread \
-      -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF -DACCELBENCH_UNITY=ON "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
+    "$ACCELBENCH_ROOT/scripts/deps.sh" clang libclang-rt-14-dev
+    CC=clang CXX=clang++ cmake -S "$ACCELBENCH_ROOT" -B build-tsan -DCMAKE_BUILD_TYPE=Release -DACCELBENCH_SANITIZE=thread \
+      -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
     echo "build: build-tsan (tsan_tests, -j$jobs)"
     cmake --build build-tsan --target tsan_tests -j"$jobs"
     cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \

@@ -3,7 +3,8 @@ include(GoogleTest)
 
 # The suites that exercise threads. The ThreadSanitizer stage (scripts/test.sh --tsan) builds
 # the target tsan_tests and runs exactly the tests labelled tsan (ctest -L tsan); a suite added
-# here is in that stage, whatever its name.
+# here is in that stage, whatever its name. A ThreadSanitizer build compiles only the test files
+# that define these suites (found by their TEST lines), since it runs nothing else.
 set(_tsan_suites_model ParallelDeterminism)
 set(_tsan_suites_sim ParallelSim)
 set(_tsan_suites_study ParallelMonteCarlo ParallelMonteCarloExternal ParallelRegress ParallelRead)
@@ -11,12 +12,31 @@ add_custom_target(tsan_tests)
 # Suites too long for the sanitizer stage (scripts/test.sh runs ctest -LE slow there): label
 # <area>_slow, which -L slow and -LE slow both match.
 set(_slow_suites_app RealCorpusSlow ReducedAccuracySlow ThermalMonteCarloSlow)
-set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow)
-add_dependencies(tsan_tests accelbench)
+# DesignRunSlow: schedule searches checked against Monte Carlo of every preset (minutes under ASan;
+# the design code's paths are in the sanitizer stage through DesignCli and DesignSearch and DesignRun).
+set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow DesignRunSlow)
+set(_tsan_build OFF)
+if(ACCELBENCH_SANITIZE MATCHES "thread")
+  set(_tsan_build ON)
+endif()
 
 # One test executable per folder of the house plan: tests/<area>/*.cpp -> test_<area>.
 function(accelbench_test_area area)
   file(GLOB _srcs CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp")
+  if(_tsan_build)
+    if(NOT DEFINED _tsan_suites_${area})
+      return()
+    endif()
+    list(JOIN _tsan_suites_${area} "|" _alternatives)
+    set(_held "")
+    foreach(_src ${_srcs})
+      file(STRINGS ${_src} _defines REGEX "^TEST(_F|_P)?\\((${_alternatives}),")
+      if(_defines)
+        list(APPEND _held ${_src})
+      endif()
+    endforeach()
+    set(_srcs ${_held})
+  endif()
   if(NOT _srcs)
     return()
   endif()

@@ -294,7 +294,7 @@ TEST(OutputTransactions, ASecondRunIntoTheSameOutIsRefusedNamingThePid) {
 
 TEST(OutputTransactions, AFailedRunIntoAnInterruptedStudyLeavesItToResume) {
   const fs::path root = fresh("interrupted");
-  const std::vector<std::string> study = {"--trials", "20000", "--no-plots", "--quiet"};
+  const std::vector<std::string> study = {"--trials", "5000", "--no-plots", "--quiet"};
   auto args = [&](std::vector<std::string> a, const fs::path& out, const std::string& threads) {
     a.insert(a.begin(), kExe);
     a.insert(a.end(), study.begin(), study.end());

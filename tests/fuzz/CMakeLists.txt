@@ -1,6 +1,6 @@
-# libFuzzer targets (clang only). scripts/fuzz.sh configures build-fuzz with clang and
-# -DACCELBENCH_FUZZ=ON, instruments the libraries (-fsanitize=fuzzer-no-link,address,undefined)
-# and runs each target for a bounded time from tests/fuzz/corpus/<target>/.
+# libFuzzer targets (clang only). scripts/common.sh configures build-asan with clang and
+# -DACCELBENCH_FUZZ=ON, instruments the libraries (-fsanitize=fuzzer-no-link,address,undefined);
+# scripts/fuzz.sh runs each target for a bounded time from tests/fuzz/corpus/<target>/.
 if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "ACCELBENCH_FUZZ needs clang (CMAKE_CXX_COMPILER=clang++); got ${CMAKE_CXX_COMPILER_ID}")
 endif()

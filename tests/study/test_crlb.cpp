@@ -424,7 +424,7 @@ TEST(Crlb, SummarySaysWhetherTheBoundIsABound) {
   EXPECT_FALSE(white.contains("note")) << white.dump();
   const auto walk = crlb_of({"sensor.noise.random_walk_ug_per_s_rthz=10"}, "walk");
   EXPECT_FALSE(walk["is_bound"].get<bool>()) << walk.dump();
-  EXPECT_EQ(walk["caveats"], nlohmann::json::array({"bias random walk (coloured noise)"})) << walk.dump();
+  EXPECT_EQ(walk["caveats"].dump(), R"j(["bias random walk (coloured noise)"])j") << walk.dump();
   ASSERT_TRUE(walk.contains("note")) << walk.dump();
   EXPECT_NE(walk["note"].get<std::string>().find("not a bound"), std::string::npos) << walk.dump();
   // Per method: known_pose's bound models the random walk (the whole-noise bound,
@@ -433,7 +433,7 @@ TEST(Crlb, SummarySaysWhetherTheBoundIsABound) {
   EXPECT_TRUE(walk["methods"]["known_pose"]["is_bound"].get<bool>()) << walk.dump();
   EXPECT_FALSE(walk["methods"]["noise"]["is_bound"].get<bool>()) << walk.dump();
   const auto tb = crlb_of({"sensor.tb_mg_per_c=[0.05,0,0]"}, "thermal");
-  EXPECT_EQ(tb["methods"]["known_pose"]["caveats"], nlohmann::json::array({"temperature terms (TB, TSF)"}))
+  EXPECT_EQ(tb["methods"]["known_pose"]["caveats"].dump(), R"j(["temperature terms (TB, TSF)"])j")
       << tb.dump();
   EXPECT_TRUE(tb["methods"]["noise"]["is_bound"].get<bool>()) << tb.dump();
 }

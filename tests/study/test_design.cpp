@@ -161,7 +161,7 @@ TEST(DesignTargets, ParsesUnitsAndRefusesWhatItCannotRead) {
   }
 }
 
-TEST(DesignRun, SlowMovesBeatTheDodecahedronAndEveryPreset) {
+TEST(DesignRunSlow, SlowMovesBeatTheDodecahedronAndEveryPreset) {
   // The rig: 4 s per move, 140 s in all, white noise, known poses.
   DesignRequest rq;
   rq.scenario_path = scenario("seed_3d_dodecahedron.yaml");
@@ -195,7 +195,7 @@ TEST(DesignRun, SlowMovesBeatTheDodecahedronAndEveryPreset) {
   EXPECT_EQ(j["design"]["poses"].size(), r.design.poses.size());
 }
 
-TEST(DesignRun, TargetSearchReturnsTheShortestScheduleThatMeetsThem) {
+TEST(DesignRunSlow, TargetSearchReturnsTheShortestScheduleThatMeetsThem) {
   DesignRequest rq;
   rq.scenario_path = scenario("seed_3d_dodecahedron.yaml");
   rq.targets = {"b0=0.1mg", "M11=200ppm"};
@@ -222,7 +222,7 @@ TEST(DesignRun, TargetSearchReturnsTheShortestScheduleThatMeetsThem) {
   EXPECT_NE(u.target_note.find("cannot be met"), std::string::npos) << u.target_note;
 }
 
-TEST(DesignRun, DriftLimitedBiasIsLeftOutAndTheRestBeatsEveryPreset) {
+TEST(DesignRunSlow, DriftLimitedBiasIsLeftOutAndTheRestBeatsEveryPreset) {
   // tactical_grade: 20 µg of bias instability with τ = 300 s sets the bias bound whatever the
   // schedule of 160 s; the design is made for the other parameters and says so.
   DesignRequest rq;
