@@ -107,9 +107,12 @@ void register_run(CLI::App& app, Runner& run) {
         fmt::print("resumed {}: {} finished trials kept, {} run now\n", oc.out_dir, r.trials_resumed,
                    r.trials_done - r.trials_resumed);
       if (!a->quiet) fmt::print("{}", study::format_summary_table(r.summary));
-      fmt::print("{} trials in {:.2f} s ({:.0f} trials/s, {} thread{})\nwrote {}\n      {}\n", r.trials_done,
-                 r.wall_s, r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0, a->threads,
-                 a->threads == 1 ? "" : "s", r.summary_path, r.trials_path);
+      fmt::print(
+          "{} trials in {:.2f} s ({:.0f} trials/s, {} thread{}, {:.0f} µs of CPU per trial)\nwrote {}\n      "
+          "{}\n",
+          r.trials_done, r.wall_s, r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0,
+          a->threads, a->threads == 1 ? "" : "s",
+          r.summary["timing"].value("trial_loop_cpu_us_per_trial", 0.0), r.summary_path, r.trials_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
       if (r.kept_trial_dirs > 0)
         fmt::print(

@@ -13,6 +13,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <sstream>
 
 #include "cli_harness.hpp"
@@ -169,6 +170,23 @@ TEST(Commands, PaperCaseOneTableGivesItsKAndB) {
   // the JSON is SI: b in m/s^2; the paper's b is in g
   EXPECT_NEAR(j["parameters"]["b"].get<double>() / 9.80665, -0.075375156, 1e-9);
   EXPECT_EQ(j["source"]["input_units"], "g");
+}
+
+// The throughput line of run: trials/s of wall time and the CPU time (all threads) per trial,
+// the latter also in summary.json's timing.
+TEST(Commands, RunPrintsTrialsPerSecondAndCpuPerTrial) {
+  const fs::path d = out_dir("throughput");
+  const CliRun r = run("run " + q(scenario("seed_3d_dodecahedron.yaml")) +
+                       " --trials 12 --threads 2 --no-plots --quiet --out " + q((d / "out").string()));
+  ASSERT_EQ(r.code, 0) << r.output;
+  std::smatch m;
+  const std::regex line(
+      R"(12 trials in [0-9.]+ s \([0-9]+ trials/s, 2 threads, ([0-9]+) µs of CPU per trial\))");
+  ASSERT_TRUE(std::regex_search(r.output, m, line)) << r.output;
+  const double printed_us = std::stod(m[1].str());
+  const double summary_us = read_json(d / "out" / "summary.json")["timing"]["trial_loop_cpu_us_per_trial"];
+  EXPECT_GT(summary_us, 0.0);
+  EXPECT_NEAR(printed_us, summary_us, 0.5 + 1e-9);
 }
 
 // ---- bad input: exit code and message naming the line and key/field ------------------------

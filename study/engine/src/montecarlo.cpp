@@ -8,6 +8,7 @@
 #include <chrono>
 #include <cmath>
 #include <condition_variable>
+#include <ctime>
 #include <filesystem>
 #include <map>
 #include <mutex>
@@ -548,9 +549,14 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
     }
   }
   const auto t_loop = std::chrono::steady_clock::now();
+  // std::clock: the process's CPU time, every thread's together, so the cost of a trial is
+  // comparable across thread counts (and shows what threads lose to each other).
+  const std::clock_t cpu_loop = std::clock();
   run_ordered(begin + resumed, end, opt.threads, trial_fn, commit, opt.stop);
   csv.flush();
   const double loop_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_loop).count();
+  const double loop_cpu_s = static_cast<double>(std::clock() - cpu_loop) / CLOCKS_PER_SEC;
+  const std::uint64_t loop_trials = done - resumed;
   bar.finish();
 
   RunResult res;
@@ -565,7 +571,9 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.timing = {
       {"simulate_truth_s", sim_s},
       {"trial_loop_s", loop_s},
-      {"trial_loop_trials_per_second", loop_s > 0 ? static_cast<double>(done - resumed) / loop_s : 0.0}};
+      {"trial_loop_trials_per_second", loop_s > 0 ? static_cast<double>(loop_trials) / loop_s : 0.0},
+      {"trial_loop_cpu_us_per_trial",
+       loop_trials > 0 ? 1e6 * loop_cpu_s / static_cast<double>(loop_trials) : 0.0}};
   res.summary = build_summary(acc, info);
   write_file_atomic(summary_path, res.summary.dump(2) + "\n");
   res.summary_path = summary_path;
