@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 
 #include "accelbench/calib/calibrate.hpp"
+#include "support/normal_draws.hpp"
 #include "synth.hpp"
 
 namespace accelbench::calib {
@@ -88,7 +89,7 @@ TEST(Covariance, IntrinsicJacobianMatchesCentralDifferences) {
     model::LinearCalibration c;
     for (int i = 0; i < 3; ++i)
       for (int j = 0; j < 3; ++j) c.M(i, j) = (i == j ? 1.0 : 0.0) + 0.15 * rng.normal();
-    c.b_mps2 = Vec3(rng.normal(), rng.normal(), rng.normal());
+    c.b_mps2 = accelbench::test::normal_vec3(rng);
     const Eigen::Matrix<double, 9, 12> J = intrinsic_jacobian(c);
     const double h = 1e-6;
     for (int p = 0; p < 12; ++p) {

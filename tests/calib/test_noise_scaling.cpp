@@ -11,6 +11,7 @@
 #include "accelbench/calib/noise.hpp"
 #include "accelbench/calib/noise_scaling.hpp"
 #include "accelbench/model/rng.hpp"
+#include "support/normal_draws.hpp"
 
 namespace accelbench::calib {
 namespace {
@@ -69,7 +70,7 @@ CalibInput input(const Record& s, NoiseScalingTerms terms, std::optional<double>
 std::vector<Vec3> directions(int K, std::uint64_t seed) {
   model::RandomStream rng(seed, 0, "directions");
   std::vector<Vec3> up;
-  for (int k = 0; k < K; ++k) up.push_back(Vec3(rng.normal(), rng.normal(), rng.normal()).normalized());
+  for (int k = 0; k < K; ++k) up.push_back(accelbench::test::normal_vec3(rng).normalized());
   return up;
 }
 

@@ -8,6 +8,7 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
+#include "support/normal_draws.hpp"
 
 using namespace accelbench;
 using namespace accelbench::study;
@@ -45,7 +46,7 @@ Synthetic make(const std::vector<Vec3>& dirs, double sigma_mps2, std::uint64_t t
   std::int64_t k = 0;
   auto push = [&](const Vec3& up) {
     s.readings.t_ns.push_back(k * 10'000'000);
-    Vec3 n(rng.normal(), rng.normal(), rng.normal());
+    Vec3 n = test::normal_vec3(rng);
     s.readings.y_mps2.push_back(s.truth.forward(g * up) + sigma_mps2 * n);
     ++k;
   };

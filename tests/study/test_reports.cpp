@@ -15,6 +15,7 @@
 #include "accelbench/study/io/calibration_report.hpp"
 #include "accelbench/study/io/tilt_report.hpp"
 #include "accelbench/study/sys/version.hpp"
+#include "support/normal_draws.hpp"
 
 using namespace accelbench;
 using namespace accelbench::study;
@@ -87,7 +88,7 @@ TEST(AllanReport, CsvHeaderAndRowsAreTheCurves) {
 TEST(AllanReport, CsvRowsMatchModelCurvesOfARecord) {
   model::Readings r = record(4096, 200.0);
   model::RandomStream rng(3, 0, "test.reports.allan");
-  for (auto& y : r.y_mps2) y += 0.01 * Vec3(rng.normal(), rng.normal(), rng.normal());
+  for (auto& y : r.y_mps2) y += 0.01 * test::normal_vec3(rng);
   const AllanAnalysis a = analyse_allan(r, 2);
   const auto curves = model::allan_deviation(r, 2);
   const auto l = lines_of(allan_csv(a));
@@ -143,7 +144,7 @@ TEST(AllanReport, LongestStaticPartIsTheLongestDwell) {
   std::int64_t k = 0;
   const auto push = [&](const Vec3& f) {
     r.t_ns.push_back(k++ * 10'000'000);
-    r.y_mps2.push_back(f + 0.01 * Vec3(rng.normal(), rng.normal(), rng.normal()));
+    r.y_mps2.push_back(f + 0.01 * test::normal_vec3(rng));
   };
   const std::vector<Vec3> up = {Vec3::UnitZ(), Vec3::UnitX(), -Vec3::UnitY()};
   const int dwell[3] = {300, 800, 400};

@@ -34,6 +34,7 @@
 #include "accelbench/model/misalignment.hpp"
 #include "accelbench/model/rng.hpp"
 #include "accelbench/model/rotation.hpp"
+#include "support/normal_draws.hpp"
 
 namespace accelbench::corpus {
 
@@ -91,7 +92,7 @@ inline std::vector<Vec3> random_directions(int n, std::uint64_t seed) {
   model::RandomStream rng(seed, 0, "corpus_directions");
   std::vector<Vec3> v;
   while (static_cast<int>(v.size()) < n) {
-    const Vec3 d(rng.normal(), rng.normal(), rng.normal());
+    const Vec3 d = test::normal_vec3(rng);
     if (d.norm() > 1e-3) v.push_back(d.normalized());
   }
   return v;
@@ -116,7 +117,7 @@ inline std::vector<Vec3> shuffled_repeats(const std::vector<Vec3>& dirs, int rep
 inline std::vector<Vec3> perturbed(std::vector<Vec3> dirs, double sd_rad, std::uint64_t seed) {
   model::RandomStream rng(seed, 0, "corpus_placement");
   for (Vec3& d : dirs) {
-    const Vec3 w = sd_rad / std::sqrt(2.0) * Vec3(rng.normal(), rng.normal(), rng.normal());
+    const Vec3 w = sd_rad / std::sqrt(2.0) * test::normal_vec3(rng);
     d = (model::rotation_from_rotvec(w - w.dot(d) * d) * d).normalized();
   }
   return dirs;
@@ -129,12 +130,12 @@ inline std::vector<Vec3> perturbed(std::vector<Vec3> dirs, double sd_rad, std::u
 inline model::SensorParams sensor_of(const CaseSpec& c) {
   model::RandomStream rng(c.seed, 0, "corpus_sensor");
   model::SensorParams p;
-  p.det.K0_mps2 = 0.4 * Vec3(rng.normal(), rng.normal(), rng.normal());  // ~40 mg
-  const Vec3 scale = 0.01 * Vec3(rng.normal(), rng.normal(), rng.normal());
+  p.det.K0_mps2 = 0.4 * test::normal_vec3(rng);  // ~40 mg
+  const Vec3 scale = 0.01 * test::normal_vec3(rng);
   model::AngleVector ang;
   for (int i = 0; i < 6; ++i) ang(i) = 0.004 * rng.normal();
   p.det.M_dev = model::M_dev_from_angles(scale, ang);
-  p.det.C_SB_rotvec_rad = 0.02 * Vec3(rng.normal(), rng.normal(), rng.normal());
+  p.det.C_SB_rotvec_rad = 0.02 * test::normal_vec3(rng);
   const double k = c.cross_coupling_per_g / kG;
   p.det.Kip_per_mps2 = Vec3::Constant(k);
   p.det.Kio_per_mps2 = Vec3::Constant(-0.5 * k);
