@@ -13,8 +13,10 @@ add_custom_target(tsan_tests)
 # <area>_slow, which -L slow and -LE slow both match.
 set(_slow_suites_app RealCorpusSlow ReducedAccuracySlow ThermalMonteCarloSlow)
 # DesignRunSlow: schedule searches checked against Monte Carlo of every preset (minutes under ASan;
-# the design code's paths are in the sanitizer stage through DesignCli and DesignSearch and DesignRun).
-set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow DesignRunSlow)
+# the design code's paths are in the sanitizer stage through DesignCli, DesignSearch and DesignRun).
+# GlsAccuracySlow: 300-trial studies of the GLS fits (their code is there through tests/calib's
+# Gls suite and CrlbColoured).
+set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow DesignRunSlow GlsAccuracySlow)
 set(_tsan_build OFF)
 if(ACCELBENCH_SANITIZE MATCHES "thread")
   set(_tsan_build ON)
@@ -101,8 +103,14 @@ file(GLOB _shell CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/shell/*.sh")
 foreach(script ${_shell})
   get_filename_component(_name ${script} NAME_WE)
   add_test(NAME shell.${_name} COMMAND bash ${script})
+  set(_env "ACCELBENCH_EXE=$<TARGET_FILE:accelbench>;ACCELBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR};ACCELBENCH_BINARY_DIR=${PROJECT_BINARY_DIR}")
+  if(ACCELBENCH_SANITIZE)
+    # A resumed study equals the uninterrupted one at any length; under a sanitizer's 10-20x
+    # slow-down a shorter one (still interrupted after 100 of its trials) keeps the stage short.
+    list(APPEND _env "RESUME_TRIALS=1000")
+  endif()
   set_tests_properties(shell.${_name} PROPERTIES
-    ENVIRONMENT "ACCELBENCH_EXE=$<TARGET_FILE:accelbench>;ACCELBENCH_SOURCE_DIR=${PROJECT_SOURCE_DIR};ACCELBENCH_BINARY_DIR=${PROJECT_BINARY_DIR}"
+    ENVIRONMENT "${_env}"
     LABELS shell SKIP_RETURN_CODE 77)
 endforeach()
 

@@ -51,6 +51,6 @@ void expect_gls_on_target(const std::string& scenario) {
 
 }  // namespace
 
-TEST(GlsAccuracy, TacticalGradeMeetsTheWholeNoiseBound) { expect_gls_on_target("tactical_grade"); }
+TEST(GlsAccuracySlow, TacticalGradeMeetsTheWholeNoiseBound) { expect_gls_on_target("tactical_grade"); }
 
-TEST(GlsAccuracy, ConsumerMemsMeetsTheWholeNoiseBound) { expect_gls_on_target("consumer_mems"); }
+TEST(GlsAccuracySlow, ConsumerMemsMeetsTheWholeNoiseBound) { expect_gls_on_target("consumer_mems"); }
