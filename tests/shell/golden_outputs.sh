@@ -44,12 +44,12 @@ run_quiet allan --data "$work/sim/imu.csv" --longest-static --out "$work/allan"
 cd "$work"
 # Figures (png, svg) are left out: they embed gnuplot's version. JSON is hashed with this run's
 # directory replaced by WORK and the wall-clock figures (wall_s, *_s of the timing block,
-# trials per second) removed: everything else in it is deterministic.
+# trials per second, CPU per trial) removed: everything else in it is deterministic.
 : >"$work/hashes"
 while IFS= read -r f; do
   case "$f" in
     *.json) h="$(sed -E -e "s#$work#WORK#g" \
-                 -e '/"(wall_s|simulate_truth_s|trial_loop_s|[a-z_]*trials_per_second)":/d' "$f" | sha256sum)" ;;
+                 -e '/"(wall_s|simulate_truth_s|trial_loop_s|[a-z_]*trials_per_second|[a-z_]*_us_per_trial)":/d' "$f" | sha256sum)" ;;
     *) h="$(sed -e "s#$work#WORK#g" "$f" | sha256sum)" ;;
   esac
   echo "${h%% *}  $f" >>"$work/hashes"
