@@ -24,8 +24,7 @@ case "$mode" in
     cd build && ctest --output-on-failure -j"$jobs" --timeout 900
     ;;
   asan)
-    # -O1: the usual optimisation for sanitizer builds; it halves the build time of -O3 on two
-    # cores and keeps stack traces exact. The build is shared with the fuzz stage (common.sh).
+    # Shared with the fuzz stage (common.sh).
     accelbench_configure_asan
     echo "build: build-asan (-j$jobs)"
     cmake --build build-asan -j"$jobs"
@@ -34,11 +33,8 @@ case "$mode" in
     ;;
   tsan)
     # The tests labelled tsan (tests/CMakeLists.txt: the suites that exercise threads), built
-    # from the test files that hold them (target tsan_tests). Clang, for the reason in common.sh.
-    mkdir -p build-tsan
-    "$ACCELBENCH_ROOT/scripts/deps.sh" clang libclang-rt-14-dev
-    CC=clang CXX=clang++ cmake -S "$ACCELBENCH_ROOT" -B build-tsan -DCMAKE_BUILD_TYPE=Release -DACCELBENCH_SANITIZE=thread \
-      -DACCELBENCH_BUILD_TESTS=ON -DACCELBENCH_BUILD_BENCH=OFF "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG" >build-tsan.configure.log 2>&1 || { cat build-tsan.configure.log; exit 1; }
+    # from the test files that hold them (target tsan_tests).
+    accelbench_configure_clang build-tsan thread "-DCMAKE_CXX_FLAGS_RELEASE=-O1 -DNDEBUG"
     echo "build: build-tsan (tsan_tests, -j$jobs)"
     cmake --build build-tsan --target tsan_tests -j"$jobs"
     cd build-tsan && TSAN_OPTIONS="halt_on_error=1 second_deadlock_stack=1" \

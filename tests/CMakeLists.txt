@@ -52,7 +52,8 @@ function(accelbench_test_area area)
     ACCELBENCH_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     ACCELBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ACCELBENCH_EXE="$<TARGET_FILE:accelbench>"
-    ACCELBENCH_VERSION="${PROJECT_VERSION}")
+    ACCELBENCH_VERSION="${PROJECT_VERSION}"
+    ACCELBENCH_TEST_SANITIZED=$<BOOL:${ACCELBENCH_SANITIZE}>)
   accelbench_warnings(test_${area})
   # An area may have both: the tsan suites, the slow suites, and the rest, each test in one.
   set(_rest "")

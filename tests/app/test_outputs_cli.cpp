@@ -464,18 +464,9 @@ TEST(Resources, SizesBeyondTheLimitAreRefusedBeforeAnythingIsWritten) {
   EXPECT_FALSE(fs::exists(root / "o"));
 }
 
-// GCC says __SANITIZE_ADDRESS__ / __SANITIZE_THREAD__; clang 14 only __has_feature.
-#if defined(__has_feature)
-#if __has_feature(address_sanitizer) || __has_feature(thread_sanitizer)
-#define ACCELBENCH_TEST_CLANG_SANITIZED 1
-#endif
-#endif
-#ifndef ACCELBENCH_TEST_CLANG_SANITIZED
-#define ACCELBENCH_TEST_CLANG_SANITIZED 0
-#endif
-
 TEST(Resources, OutOfMemoryIsSaidSoNotAnInternalError) {
-#if defined(__SANITIZE_ADDRESS__) || defined(__SANITIZE_THREAD__) || ACCELBENCH_TEST_CLANG_SANITIZED
+#if ACCELBENCH_TEST_SANITIZED  // tests/CMakeLists.txt: 1 in an ACCELBENCH_SANITIZE build, whatever the
+                               // compiler
   GTEST_SKIP() << "an address-space limit does not go with a sanitizer's shadow memory";
 #endif
   const fs::path root = fresh("oom");
