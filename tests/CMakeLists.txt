@@ -17,6 +17,10 @@ set(_slow_suites_app RealCorpusSlow ReducedAccuracySlow ThermalMonteCarloSlow)
 # GlsAccuracySlow: 300-trial studies of the GLS fits (their code is there through tests/calib's
 # Gls suite and CrlbColoured).
 set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow DesignRunSlow GlsAccuracySlow)
+set(_sanitized 0)  # ACCELBENCH_TEST_SANITIZED in the tests
+if(ACCELBENCH_SANITIZE)
+  set(_sanitized 1)
+endif()
 set(_tsan_build OFF)
 if(ACCELBENCH_SANITIZE MATCHES "thread")
   set(_tsan_build ON)
@@ -53,7 +57,7 @@ function(accelbench_test_area area)
     ACCELBENCH_BINARY_DIR="${PROJECT_BINARY_DIR}"
     ACCELBENCH_EXE="$<TARGET_FILE:accelbench>"
     ACCELBENCH_VERSION="${PROJECT_VERSION}"
-    ACCELBENCH_TEST_SANITIZED=$<BOOL:${ACCELBENCH_SANITIZE}>)
+    ACCELBENCH_TEST_SANITIZED=${_sanitized})
   accelbench_warnings(test_${area})
   # An area may have both: the tsan suites, the slow suites, and the rest, each test in one.
   set(_rest "")
