@@ -76,7 +76,9 @@ void register_design(CLI::App& app, Runner& run) {
   sub->add_option("--objective", rq->objective,
                   "worst (largest sd as reading error at 1 g), D, A or param:NAME")
       ->default_val("worst");
-  sub->add_option("--method", rq->method, "known_pose or orientation_free")->default_val("known_pose");
+  sub->add_option("--method", rq->method,
+                  "known_pose, orientation_free, known_pose_gls, orientation_free_gls or ieee1293_tumble")
+      ->default_val("known_pose");
   sub->add_option("--max-poses", rq->max_poses, "most poses considered")->default_val(20);
   sub->add_option("--min-poses", rq->min_poses,
                   "fewest poses considered (default: one more than the method needs, so the fit has "

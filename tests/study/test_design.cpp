@@ -2,6 +2,7 @@
 // the presets, the target search, the outputs and their checks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -153,6 +154,20 @@ TEST(DesignTargets, ParsesUnitsAndRefusesWhatItCannotRead) {
   EXPECT_THROW(parse_design_target("b0=0.5ppm", names, kG), Error);  // not a bias unit
   EXPECT_THROW(parse_design_target("M00=1mg", names, kG), Error);    // not a ratio unit
   EXPECT_THROW(parse_design_target("b0=-1mg", names, kG), Error);
+  // The tumble's terms, in the units its scenario keys use; design_display gives them back.
+  const std::vector<std::string> tumble = {"K0_0", "K1_0", "K2_0", "K3_0", "Kip_2", "delta_0_2"};
+  EXPECT_NEAR(parse_design_target("K0_0=20ug", tumble, kG).second, 20e-6 * kG, 1e-15);
+  EXPECT_NEAR(parse_design_target("K1_0=30ppm", tumble, kG).second, 30e-6, 1e-18);
+  EXPECT_NEAR(parse_design_target("K2_0=5ug/g2", tumble, kG).second, 5e-6 / kG, 1e-18);
+  EXPECT_NEAR(parse_design_target("K3_0=2ug/g3", tumble, kG).second, 2e-6 / (kG * kG), 1e-18);
+  EXPECT_NEAR(parse_design_target("Kip_2=5ug/g2", tumble, kG).second, 5e-6 / kG, 1e-18);
+  EXPECT_NEAR(parse_design_target("delta_0_2=10urad", tumble, kG).second, 10e-6, 1e-18);
+  EXPECT_THROW(parse_design_target("K2_0=5ppm", tumble, kG), Error);    // not a second-order unit
+  EXPECT_THROW(parse_design_target("K3_0=5ug/g2", tumble, kG), Error);  // the second-order unit
+  EXPECT_NEAR(design_display("K2_0", 5e-6 / kG, kG).first, 5.0, 1e-12);
+  EXPECT_EQ(design_display("K2_0", 5e-6 / kG, kG).second, "ug/g2");
+  EXPECT_NEAR(design_display("K3_0", 2e-6 / (kG * kG), kG).first, 2.0, 1e-12);
+  EXPECT_EQ(design_display("K0_0", 20e-6 * kG, kG).second, "ug");
   try {
     parse_design_target("bb0=1mg", names, kG);
     FAIL();
@@ -240,6 +255,50 @@ TEST(DesignRunSlow, DriftLimitedBiasIsLeftOutAndTheRestBeatsEveryPreset) {
   }
 }
 
+TEST(DesignRun, TumbleChoosesTheCountAndDwellOfAnEquallySpacedTumble) {
+  // ieee_tumble_12's sensor and rig (2 s moves), 200 s: the count of equally spaced positions
+  // about body y and their dwell, every parameter of the 12-point tumble determined.
+  DesignRequest rq;
+  rq.scenario_path = scenario("ieee_tumble_12.yaml");
+  rq.method = "ieee1293_tumble";
+  rq.budget_s = 200.0;
+  rq.max_poses = 36;
+  rq.predict_trials = 2;
+  rq.plots = false;
+  rq.out_dir = scratch("tumble").string();
+  const DesignResult r = run_design(rq);
+  for (const char* name : {"K0_1", "K0_0", "K1_0", "K2_0", "K3_0", "K0_2", "K1_2", "K2_2", "K3_2"})
+    EXPECT_NE(std::find(r.names.begin(), r.names.end(), name), r.names.end()) << name;
+  EXPECT_LE(r.design.duration_s, 200.0 + 1e-9);
+  const std::size_t n = r.design.poses.size();
+  ASSERT_GE(n, 7u);
+  const double step = 2.0 * M_PI / static_cast<double>(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const Vec3& u = r.design.poses[k].up_B;
+    EXPECT_NEAR(u.y(), 0.0, 1e-9) << k;  // in the tumble plane
+    if (k > 0) {
+      const Vec3& v = r.design.poses[k - 1].up_B;
+      EXPECT_NEAR(std::acos(std::clamp(u.dot(v), -1.0, 1.0)), step, 1e-9) << k;  // equally spaced
+      EXPECT_NEAR(*r.design.poses[k].dwell_s, *r.design.poses[0].dwell_s, 1e-3) << k;
+    }
+  }
+  for (Eigen::Index j = 0; j < r.design.predicted_sd.size(); ++j)
+    EXPECT_TRUE(std::isfinite(r.design.predicted_sd(j))) << r.names[static_cast<std::size_t>(j)];
+  ASSERT_FALSE(r.presets.empty());
+  bool has_12 = false;
+  for (const auto& p : r.presets) {
+    has_12 = has_12 || p.name == "tumble_12";
+    // The search covers every preset's count; the predictions are sample-level bounds, whose
+    // detected interval lengths differ from the search's by a few samples in ~10 s.
+    EXPECT_LE(r.design.objective, p.objective * 1.005) << p.name;
+  }
+  EXPECT_TRUE(has_12);
+  const auto j = nlohmann::json::parse(read(fs::path(rq.out_dir) / "design.json"));
+  EXPECT_EQ(j["method"], "ieee1293_tumble");
+  EXPECT_NE(j["notes"][0].get<std::string>().find("equally spaced positions about the tumble axis"),
+            std::string::npos);
+}
+
 TEST(DesignRun, BadOptionsAreRefusedBeforeTheOutputIsTouched) {
   DesignRequest rq;
   rq.scenario_path = scenario("seed_3d_dodecahedron.yaml");
@@ -273,4 +332,9 @@ TEST(DesignRun, BadOptionsAreRefusedBeforeTheOutputIsTouched) {
   q = rq;
   q.sets = {"schedule.nonsense=1"};
   refused(q, "nonsense");
+  q = rq;
+  q.scenario_path = scenario("ieee_tumble_12.yaml");
+  q.method = "ieee1293_tumble";
+  q.sets = {"schedule.tumble_axis=[1,1,0]"};
+  refused(q, "is not a body axis");
 }

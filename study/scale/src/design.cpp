@@ -16,6 +16,7 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/engine/reduced_truth.hpp"
 #include "accelbench/study/engine/trial.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "accelbench/study/sys/quote.hpp"
@@ -29,19 +30,43 @@ using namespace design_detail;
 namespace {
 
 bool known_method(const std::string& m) {
-  return m == "known_pose" || m == "orientation_free" || m == "known_pose_gls" || m == "orientation_free_gls";
+  return m == "known_pose" || m == "orientation_free" || m == "known_pose_gls" ||
+         m == "orientation_free_gls" || tumble_method(m);
 }
 bool known_pose_family(const std::string& m) { return m.rfind("known_pose", 0) == 0; }
 
-/// The reading error a parameter's error makes at 1 g, per unit of the parameter.
+/// The reading error a parameter's error makes at 1 g, per unit of the parameter: a bias as it
+/// is, a scale factor or angle times g, a second-order term times g², a third-order one times g³.
 double reading_weight(const std::string& name, double g) {
-  const std::string group = calib::parameter_group(name);
-  if (group == "bias") return 1.0;
-  if (group == "scale" || group == "misalignment" || group == "gain" || group == "angle") return g;
-  throw Error("design: parameter '" + name + "' has no reading scale (group " + group + ")");
+  const std::string unit = calib::parameter_unit(name);
+  if (unit == "m/s^2") return 1.0;
+  if (unit == "1" || unit == "rad") return g;
+  if (unit == "1/(m/s^2)") return g * g;
+  if (unit == "1/(m/s^2)^2") return g * g * g;
+  throw Error("design: parameter '" + name + "' has no reading scale (unit " + unit + ")");
 }
 
-Model make_model(const Scenario& sc, const std::string& method) {
+/// The tumble's bound of an interval set: its own (reduced_truth.hpp) for the parameters named,
+/// the poses' directions those of the intervals' specific force.
+std::optional<Eigen::MatrixXd> tumble_bound(const model::Deterministic& det,
+                                            const std::vector<std::string>& names, double g,
+                                            double temperature_c, const std::vector<CrlbInterval>& ivs) {
+  std::vector<ReducedPose> poses;
+  for (const auto& iv : ivs) {
+    ReducedPose p;
+    p.up_B = iv.f_B_mps2.normalized();
+    p.weight = iv.samples * iv.sigma_mps2.cwiseProduct(iv.sigma_mps2).cwiseInverse();
+    p.temperature_c = temperature_c;
+    poses.push_back(p);
+  }
+  try {
+    return tumble_truth_bound(det, Vec3::Zero(), poses, names, g).bound;
+  } catch (const Error&) {
+    return std::nullopt;
+  }
+}
+
+Model make_model(const Scenario& sc, const std::string& method, const std::vector<std::string>& names) {
   Model m;
   m.method = method;
   m.sensor = sc.sensor;
@@ -59,6 +84,16 @@ Model make_model(const Scenario& sc, const std::string& method) {
   const model::SensorParams sensor = sc.sensor;
   const model::LinearCalibration truth = m.truth;
   const bool coloured = m.coloured;
+  if (tumble_method(method)) {
+    // The tumble's bound is the white-noise one (its caveats in crlb.methods say what it leaves out).
+    m.coloured = false;
+    m.min_poses = 3;
+    const double g = m.gravity_mps2, temperature_c = m.temperature_c;
+    m.bound = [det = sc.sensor.det, names, g, temperature_c](const std::vector<CrlbInterval>& ivs) {
+      return tumble_bound(det, names, g, temperature_c, ivs);
+    };
+    return m;
+  }
   const bool known = known_pose_family(method);
   m.min_poses = known ? 4 : 9;
   m.bound = [=](const std::vector<CrlbInterval>& ivs) -> std::optional<Eigen::MatrixXd> {
@@ -71,6 +106,29 @@ Model make_model(const Scenario& sc, const std::string& method) {
     }
   };
   return m;
+}
+
+/// The tumble's parameters: those its estimator reports on a 12-position tumble about the
+/// scenario's axis (its options, the asymmetry column among them, decide which), from one
+/// sample-level trial.
+std::vector<std::string> tumble_names(const std::string& text, const DesignRequest& rq, const Scenario& sc) {
+  std::vector<sim::PoseSpec> poses;
+  for (const auto& u : tumble_dirs(sc, 12)) {
+    sim::PoseSpec p = sim::pose_from_up(u);
+    p.dwell_s = 10.0;
+    poses.push_back(p);
+  }
+  const Scenario ref = load_scenario_text(
+      scenario_text_with_poses(text, rq.scenario_path, rq.sets, poses, ""), rq.scenario_path);
+  const auto methods = predict_study(ref, {rq.method}, 1, 1);
+  std::vector<std::string> names;
+  if (methods.contains(rq.method))
+    for (const auto& [name, v] : methods[rq.method]["parameters"].items())
+      if (v["crlb_sd"].is_number()) names.push_back(name);
+  if (names.empty())
+    throw Error(
+        "design: ieee1293_tumble estimated nothing with a bound on a 12-position tumble of this scenario");
+  return names;
 }
 
 std::vector<std::string> method_names(const std::string& method) {
@@ -104,9 +162,11 @@ std::vector<std::vector<Pose>> starts_for(int n, std::uint64_t seed) {
 }  // namespace
 
 std::pair<double, std::string> design_display(const std::string& name, double sd_si, double gravity_mps2) {
-  const std::string group = calib::parameter_group(name);
-  if (group == "bias") return {sd_si / gravity_mps2 * 1e6, "ug"};
-  if (group == "angle") return {sd_si * 1e6, "urad"};
+  const std::string unit = calib::parameter_unit(name);
+  if (unit == "m/s^2") return {sd_si / gravity_mps2 * 1e6, "ug"};
+  if (unit == "rad") return {sd_si * 1e6, "urad"};
+  if (unit == "1/(m/s^2)") return {sd_si * gravity_mps2 * 1e6, "ug/g2"};
+  if (unit == "1/(m/s^2)^2") return {sd_si * gravity_mps2 * gravity_mps2 * 1e6, "ug/g3"};
   return {sd_si * 1e6, "ppm"};
 }
 
@@ -136,7 +196,8 @@ std::pair<std::string, double> parse_design_target(const std::string& text,
     throw Error(shown + ": the standard deviation must be a positive number followed by its unit");
   std::string unit = value.substr(used);
   unit.erase(0, unit.find_first_not_of(' '));
-  const bool bias = calib::parameter_group(name) == "bias";
+  const std::string si_unit = calib::parameter_unit(name);
+  const bool bias = si_unit == "m/s^2";
   static const std::map<std::string, double> kBias = {{"g", 1.0}, {"mg", 1e-3}, {"ug", 1e-6}, {"µg", 1e-6}};
   static const std::map<std::string, double> kRatio = {{"ppm", 1e-6},
                                                        {"%", 1e-2},
@@ -150,6 +211,15 @@ std::pair<std::string, double> parse_design_target(const std::string& text,
     if (auto it = kBias.find(unit); it != kBias.end()) return {name, v * it->second * gravity_mps2};
     throw Error(shown + ": " + name + " is a bias: give its unit as g, mg, ug or mps2");
   }
+  // Second- and third-order terms as the scenario keys spell them (k2_ug_per_g2, k3_ug_per_g3).
+  if (si_unit == "1/(m/s^2)") {
+    if (unit == "ug/g2" || unit == "µg/g2") return {name, v * 1e-6 / gravity_mps2};
+    throw Error(shown + ": " + name + " is a second-order coefficient: give its unit as ug/g2");
+  }
+  if (si_unit == "1/(m/s^2)^2") {
+    if (unit == "ug/g3" || unit == "µg/g3") return {name, v * 1e-6 / (gravity_mps2 * gravity_mps2)};
+    throw Error(shown + ": " + name + " is a third-order coefficient: give its unit as ug/g3");
+  }
   if (auto it = kRatio.find(unit); it != kRatio.end()) return {name, v * it->second};
   throw Error(shown + ": " + name +
               " is dimensionless or an angle: give its unit as ppm, %, rad, mrad, urad or deg");
@@ -157,9 +227,25 @@ std::pair<std::string, double> parse_design_target(const std::string& text,
 
 namespace design_detail {
 
-std::vector<Vec3> preset_dirs(const std::string& preset, std::uint64_t seed) {
+std::vector<Vec3> tumble_dirs(const Scenario& sc, int n) {
+  const Vec3& k = sc.schedule.tumble_axis_B;
+  if (k.cwiseAbs().maxCoeff() < 1.0 - 1e-9)
+    throw Error(fmt::format(
+        "design --method ieee1293_tumble: schedule.tumble_axis [{:g}, {:g}, {:g}] is not a body axis (the "
+        "estimator tumbles about one: give [1,0,0], [0,1,0] or [0,0,1])",
+        k.x(), k.y(), k.z()));
+  return preset_dirs("tumble_" + std::to_string(n), sc.seed, k);
+}
+
+const std::vector<int>& tumble_preset_counts() {
+  static const std::vector<int> counts = {8, 12, 16, 24, 36};
+  return counts;
+}
+
+std::vector<Vec3> preset_dirs(const std::string& preset, std::uint64_t seed, const Vec3& tumble_axis_B) {
   sim::ScheduleSpec spec;
   spec.preset = preset;
+  spec.tumble_axis_B = tumble_axis_B;
   std::vector<Vec3> dirs;
   for (const auto& p : sim::expand_poses(spec, seed)) dirs.push_back(p.up_B);
   return dirs;
@@ -169,8 +255,8 @@ Setup make_setup(const DesignRequest& rq) {
   if (!known_method(rq.method))
     throw Error(
         "design: --method '" + printable(rq.method) +
-        "': expected known_pose, orientation_free, known_pose_gls or orientation_free_gls (the methods "
-        "whose bound the design searches)");
+        "': expected known_pose, orientation_free, known_pose_gls, orientation_free_gls or ieee1293_tumble "
+        "(the methods whose bound the design searches)");
   if (rq.max_poses < 1 || rq.max_poses > 200)
     throw Error(fmt::format("design: --max-poses {} out of range 1..200", rq.max_poses));
   if (rq.threads < 1 || rq.threads > 1024)
@@ -189,8 +275,19 @@ Setup make_setup(const DesignRequest& rq) {
   Setup s;
   s.text = read_scenario_text(rq.scenario_path);
   s.scenario = load_scenario_text(s.text, rq.scenario_path, rq.sets);
-  s.names = method_names(rq.method);
-  s.model = make_model(s.scenario, rq.method);
+  s.names = tumble_method(rq.method) ? tumble_names(s.text, rq, s.scenario) : method_names(rq.method);
+  s.model = make_model(s.scenario, rq.method, s.names);
+  if (tumble_method(rq.method)) {
+    // The fewest equally spaced positions whose bound determines every parameter (dwells of 10 s).
+    const int limit = std::max(rq.max_poses, 12);
+    int n = s.model.min_poses;
+    for (; n <= limit; ++n) {
+      std::vector<Pose> poses;
+      for (const auto& u : tumble_dirs(s.scenario, n)) poses.push_back({u, 10.0});
+      if (s.model.bound(intervals(s.model, poses))) break;
+    }
+    s.model.min_poses = n;
+  }
   const int fewest = s.model.min_poses;
   // Default: one pose more than the fewest, so the fit keeps residual freedom for its check.
   s.min_poses = rq.min_poses.value_or(fewest + 1);
@@ -322,6 +419,20 @@ std::vector<std::string> leave_out_floors(Setup& s, double budget_s) {
 
 std::optional<Found> search(const Setup& s, double budget_s, int max_poses, int refine_iterations) {
   const Model& m = s.model;
+  if (tumble_method(m.method)) {
+    // The tumble's design is its count and dwell: equally spaced positions at equal dwells make
+    // the harmonic columns orthogonal with equal weight, which no other spacing or split of a
+    // white-noise budget improves on (docs/design.md); the order is the tumble's own, the
+    // shortest path.
+    std::optional<Found> best;
+    for (int n = s.min_poses; n <= max_poses; ++n) {
+      const auto poses = equal_dwell(m, tumble_dirs(s.scenario, n), budget_s);
+      if (!poses) continue;
+      const double v = evaluate(m, s.criterion, *poses);
+      if (std::isfinite(v) && (!best || v < best->value)) best = Found{*poses, v};
+    }
+    return best;
+  }
   std::vector<std::pair<double, Found>> by_n;
   for (int n = s.min_poses; n <= max_poses; ++n) {
     const auto f = best_of_n(m, s.criterion, n, budget_s, starts_for(n, s.scenario.seed), 20);

@@ -34,7 +34,15 @@ void measure_loss(Setup& setup, const DesignRequest& request);
 std::vector<std::string> leave_out_floors(Setup& setup, double budget_s);
 /// The best design within budget_s of min_poses..max_poses poses, in the order it is run.
 std::optional<Found> search(const Setup& setup, double budget_s, int max_poses, int refine_iterations);
-/// The directions of a preset schedule.
-std::vector<Vec3> preset_dirs(const std::string& preset, std::uint64_t seed);
+/// The directions of a preset schedule (tumble_N about tumble_axis_B).
+std::vector<Vec3> preset_dirs(const std::string& preset, std::uint64_t seed,
+                              const Vec3& tumble_axis_B = Vec3::UnitY());
+/// ieee1293_tumble: its schedules are n equally spaced positions about the scenario's tumble axis.
+inline bool tumble_method(const std::string& method) { return method == "ieee1293_tumble"; }
+/// The n directions of the tumble about the scenario's axis, which must be a body axis (the
+/// estimator finds its plane as the one perpendicular to a body axis); Error otherwise.
+std::vector<Vec3> tumble_dirs(const Scenario& scenario, int n);
+/// The tumble presets compared with a tumble design (tumble_N, IEEE 1293's usual counts).
+const std::vector<int>& tumble_preset_counts();
 
 }  // namespace accelbench::study::design_detail

@@ -101,6 +101,16 @@ std::vector<Pose> as_poses(const DesignCandidate& c) {
 std::vector<std::pair<std::string, std::vector<Pose>>> preset_candidates(
     const Setup& s, double budget_s, int max_poses, std::vector<std::string>& infeasible) {
   std::vector<std::pair<std::string, std::vector<Pose>>> out;
+  if (tumble_method(s.model.method)) {
+    for (const int n : tumble_preset_counts()) {
+      const auto poses = equal_dwell(s.model, tumble_dirs(s.scenario, n), budget_s);
+      if (poses && std::isfinite(evaluate(s.model, s.criterion, *poses)))
+        out.emplace_back("tumble_" + std::to_string(n), *poses);
+      else
+        infeasible.push_back("tumble_" + std::to_string(n));
+    }
+    return out;
+  }
   const auto add = [&](const std::string& name) {
     const auto poses = equal_dwell(s.model, preset_dirs(name, s.scenario.seed), budget_s);
     if (poses && std::isfinite(evaluate(s.model, s.criterion, *poses)))
@@ -293,6 +303,17 @@ DesignResult run_design(const DesignRequest& rq) {
   DesignResult res;
   res.names = s.names;
   measure_loss(s, rq);
+  if (tumble_method(rq.method)) {
+    const Vec3& k = s.scenario.schedule.tumble_axis_B;
+    res.notes.push_back(
+        fmt::format("ieee1293_tumble: the schedule is equally spaced positions about the tumble axis [{:g}, "
+                    "{:g}, {:g}] at "
+                    "equal dwells; the design chooses their count and dwell",
+                    k.x(), k.y(), k.z()));
+    if (noise_is_coloured(s.scenario.sensor))
+      res.notes.push_back(
+          "the sensor's noise is coloured; the tumble's bound, and so this design, assume white noise");
+  }
   if (!s.scenario.schedule.spins.empty())
     res.notes.push_back(
         "the scenario's spin segments are not part of the designed schedule (scenario.yaml has none)");

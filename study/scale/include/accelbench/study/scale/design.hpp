@@ -12,7 +12,8 @@
 // RMSE beside it.
 //
 // Objectives, over the method's parameters (each parameter's sd scaled to the reading error it
-// makes at 1 g: a bias as it is, a scale factor, misalignment, gain or angle times g):
+// makes at 1 g: a bias as it is, a scale factor, misalignment, gain or angle times g, a second-
+// order or cross-coupling term times g², a third-order one times g³):
 //   worst        the largest scaled sd            A   the rms scaled sd
 //   D            det(W C W)^(1/2p), the geometric mean of the scaled error ellipsoid's axes
 //   param:NAME   that parameter's sd
@@ -30,7 +31,7 @@ namespace accelbench::study {
 struct DesignRequest {
   std::string scenario_path;
   std::vector<std::string> sets;      ///< --set key=value overrides, as run takes them
-  std::string method = "known_pose";  ///< known_pose or orientation_free
+  std::string method = "known_pose";  ///< known_pose, orientation_free, their _gls forms, ieee1293_tumble
   double budget_s = 0.0;              ///< total schedule time; 0 with targets: the shortest that meets them
   std::string objective = "worst";    ///< worst, D, A or param:NAME
   int max_poses = 20;
