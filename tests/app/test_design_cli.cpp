@@ -68,6 +68,35 @@ TEST(DesignCli, VerifiedDesignHandHeldAndCalibrateTakesItsSchedule) {
   EXPECT_FALSE(fs::exists(d / "design" / "instructions.txt"));
 }
 
+TEST(DesignCli, TumbleDesignVerifiesAndCalibrateTakesItsSchedule) {
+  // The tumble's count and dwell; its Monte Carlo RMSE is the predicted sd within the sampling
+  // error of 200 trials (4 se of 5 % per parameter), and ieee1293_tumble calibrates its recording.
+  const fs::path d = harness::fresh_test_dir("design", "tumble");
+  const std::string scenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/ieee_tumble_12.yaml";
+  const CliRun r = harness::run_cli("design " + q(scenario) +
+                                    " --method ieee1293_tumble --budget-s 200 --verify 200 --threads 2 "
+                                    "--no-plots --out " +
+                                    q(d / "design"));
+  ASSERT_EQ(r.code, 0) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("design for ieee1293_tumble"));
+  EXPECT_THAT(r.output, HasSubstr("tumble_12"));
+  const json j = json::parse(harness::slurp(d / "design" / "design.json"));
+  ASSERT_TRUE(j["design"].contains("rmse"));
+  ASSERT_TRUE(j["design"]["predicted_sd"].contains("K3_0"));
+  for (const auto& [name, pred] : j["design"]["predicted_sd"].items()) {
+    const double rmse = j["design"]["rmse"][name].get<double>();
+    EXPECT_NEAR(rmse / pred.get<double>(), 1.0, 4 * 0.05) << name;
+  }
+  const CliRun sim =
+      harness::run_cli("simulate " + q(d / "design" / "scenario.yaml") + " --out " + q(d / "sim"));
+  ASSERT_EQ(sim.code, 0) << sim.output;
+  const CliRun cal = harness::run_cli("calibrate --data " + q(d / "sim" / "imu.csv") + " --schedule " +
+                                      q(d / "design" / "schedule.csv") +
+                                      " --method ieee1293_tumble --no-plots --out " + q(d / "cal"));
+  ASSERT_EQ(cal.code, 0) << cal.output;
+  EXPECT_THAT(cal.output, HasSubstr("K3_0"));
+}
+
 TEST(DesignCli, BadTargetIsNamed) {
   const fs::path d = harness::fresh_test_dir("design", "bad");
   const std::string scenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
