@@ -16,6 +16,9 @@ set(_slow_suites_app RealCorpusSlow ReducedAccuracySlow ThermalMonteCarloSlow)
 # the design code's paths are in the sanitizer stage through DesignCli, DesignSearch and DesignRun).
 # GlsAccuracySlow: 300-trial studies of the GLS fits (their code is there through tests/calib's
 # Gls suite and CrlbColoured).
+# RngSlow: the generator's normality on 10⁸ draws and independence across streams (seconds in
+# Release; nothing a sanitizer would find that Rng does not reach).
+set(_slow_suites_model RngSlow)
 set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow DesignRunSlow GlsAccuracySlow)
 set(_sanitized 0)  # ACCELBENCH_TEST_SANITIZED in the tests
 if(ACCELBENCH_SANITIZE)

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <string>
 #include <vector>
 
 #include "accelbench/model/rng.hpp"
@@ -104,4 +105,120 @@ TEST(Rng, GoldenValues) {
   EXPECT_EQ(n1, 0x1.48183968d2d29p-2);
   EXPECT_EQ(n2, 0x1.1687cadaf0e55p-1);
   EXPECT_EQ(v0, 0x1.6c7128768be48p-1);
+}
+
+namespace {
+
+// χ²(dof) upper quantile at 1 − 1e-6 (Wilson–Hilferty; z = 4.753), the bound of the goodness-of-
+// fit tests below; a fixed seed cannot flake.
+double chi2_bound(double dof) {
+  const double z = 4.753, a = 2.0 / (9.0 * dof);
+  return dof * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
+}
+
+double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
+
+}  // namespace
+
+TEST(RngSlow, NormalityOfOneHundredMillionDraws) {
+  // Binned χ² against Φ: bins 0.05 wide on [−6, 6) and a tail bin each side, bins merged until
+  // every one expects at least 1,000 draws (the χ² approximation then holds), 10⁸ draws in
+  // blocks. The ziggurat's layers are 128 strips of the density, an error in one shows in the
+  // bins it covers: a sampler 0.2 % too wide with 0.5 % of one bin's draws moved elsewhere gives
+  // χ² ≈ 1,000 against the bound of 263 (tried).
+  const std::size_t n = 100'000'000, block = 1 << 16;
+  const double lo = -6.0, width = 0.05;
+  const int bins = 240;
+  std::vector<double> count(bins + 2, 0.0);  // [0]: x < lo, [bins + 1]: x ≥ 6
+  std::vector<double> x(block);
+  RandomStream r(2026, 0, "normality");
+  double beyond4 = 0, beyond5 = 0;
+  for (std::size_t done = 0; done < n; done += block) {
+    r.fill_normal(x.data(), block);
+    for (double v : x) {
+      const double f = (v - lo) / width;
+      const int b = f < 0 ? 0 : (f >= bins ? bins + 1 : static_cast<int>(f) + 1);
+      count[static_cast<std::size_t>(b)] += 1.0;
+      beyond4 += std::abs(v) > 4.0;
+      beyond5 += std::abs(v) > 5.0;
+    }
+  }
+  const double dn = static_cast<double>((n + block - 1) / block * block);
+  std::vector<double> expect(bins + 2);
+  expect[0] = dn * normal_cdf(lo);
+  expect[bins + 1] = dn * normal_cdf(lo);
+  for (int b = 0; b < bins; ++b)
+    expect[static_cast<std::size_t>(b + 1)] =
+        dn * (normal_cdf(lo + (b + 1) * width) - normal_cdf(lo + b * width));
+  double chi2 = 0.0, e_acc = 0.0, o_acc = 0.0;
+  int cells = 0;
+  for (std::size_t b = 0; b < expect.size(); ++b) {
+    e_acc += expect[b];
+    o_acc += count[b];
+    if (e_acc >= 1000.0 || b + 1 == expect.size()) {
+      chi2 += (o_acc - e_acc) * (o_acc - e_acc) / e_acc;
+      ++cells;
+      e_acc = o_acc = 0.0;
+    }
+  }
+  ASSERT_GT(cells, 150);
+  EXPECT_LT(chi2, chi2_bound(cells - 1)) << cells << " cells";
+  // The tails the ziggurat draws by its own algorithm: counts beyond 4 and 5 sd against their
+  // binomial sd (5 sd allowed).
+  const double p4 = 2.0 * normal_cdf(-4.0), p5 = 2.0 * normal_cdf(-5.0);
+  EXPECT_NEAR(beyond4, dn * p4, 5.0 * std::sqrt(dn * p4));
+  EXPECT_NEAR(beyond5, dn * p5, 5.0 * std::sqrt(dn * p5));
+}
+
+TEST(RngSlow, StreamsOfEveryKeyPartAreIndependent) {
+  // Pairs of streams that differ in one part of the key (seed, trial, stream name, axis) and one
+  // stream against itself at lags 1–8: the correlation of n pairs has sd 1/√n (5 sd allowed),
+  // and the joint distribution of the pairs, binned 10 × 10 by the normal deciles, is the
+  // product of its margins (χ² on 81 dof, bound at 1 − 1e-6).
+  const std::size_t n = 4'000'000;
+  const auto decile = [](double v) {
+    static const double q[9] = {-1.2815516, -0.8416212, -0.5244005, -0.2533471, 0.0,
+                                0.2533471,  0.5244005,  0.8416212,  1.2815516};
+    return static_cast<int>(std::upper_bound(q, q + 9, v) - q);
+  };
+  const auto check = [&](const std::vector<double>& a, const std::vector<double>& b, const char* what) {
+    double s = 0.0;
+    std::vector<double> cell(100, 0.0);
+    for (std::size_t k = 0; k < a.size(); ++k) {
+      s += a[k] * b[k];
+      cell[static_cast<std::size_t>(10 * decile(a[k]) + decile(b[k]))] += 1.0;
+    }
+    const double dn = static_cast<double>(a.size());
+    EXPECT_LT(std::abs(s / dn), 5.0 / std::sqrt(dn)) << what;
+    std::vector<double> ra(10, 0.0), rb(10, 0.0);
+    for (int i = 0; i < 10; ++i)
+      for (int j = 0; j < 10; ++j) {
+        ra[static_cast<std::size_t>(i)] += cell[static_cast<std::size_t>(10 * i + j)];
+        rb[static_cast<std::size_t>(j)] += cell[static_cast<std::size_t>(10 * i + j)];
+      }
+    double chi2 = 0.0;
+    for (int i = 0; i < 10; ++i)
+      for (int j = 0; j < 10; ++j) {
+        const double e = ra[static_cast<std::size_t>(i)] * rb[static_cast<std::size_t>(j)] / dn;
+        const double o = cell[static_cast<std::size_t>(10 * i + j)];
+        chi2 += (o - e) * (o - e) / e;
+      }
+    EXPECT_LT(chi2, chi2_bound(81.0)) << what;
+  };
+  const auto draws = [&](std::uint64_t seed, std::uint64_t trial, const char* stream, int axis) {
+    std::vector<double> v(n);
+    RandomStream(seed, trial, stream, axis).fill_normal(v.data(), n);
+    return v;
+  };
+  const auto ref = draws(1, 0, "white", 0);
+  check(ref, draws(2, 0, "white", 0), "seed");
+  check(ref, draws(1, 1, "white", 0), "trial");
+  check(ref, draws(1, 0, "instability", 0), "stream name");
+  check(ref, draws(1, 0, "white", 1), "axis");
+  check(ref, draws(0, 1, "white", 0), "seed and trial swapped");
+  for (std::size_t lag = 1; lag <= 8; ++lag) {
+    const std::vector<double> a(ref.begin(), ref.end() - static_cast<std::ptrdiff_t>(lag));
+    const std::vector<double> b(ref.begin() + static_cast<std::ptrdiff_t>(lag), ref.end());
+    check(a, b, ("lag " + std::to_string(lag)).c_str());
+  }
 }
