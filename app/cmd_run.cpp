@@ -30,6 +30,7 @@ struct RunArgs {
   bool quiet = false;
   bool allow_external = false;
   std::string resume;
+  std::string fidelity = "sample";
   OutputFlags flags;
 };
 }  // namespace
@@ -51,6 +52,11 @@ void register_run(CLI::App& app, Runner& run) {
       "estimators to run (repeatable; default: the scenario's calibration.methods; external:NAME too; "
       "all: every method the scenario's poses support)");
   sub->add_option("--out", a->out, "output directory (trials.csv, summary.json, figures)");
+  sub->add_option("--fidelity", a->fidelity,
+                  "sample (readings and detection every trial) or means (the interval means drawn from "
+                  "their joint distribution, the intervals of one detection; the methods that read samples "
+                  "are left out; docs/studies.md)")
+      ->default_val("sample");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress bar and no table");
   sub->add_flag(
@@ -70,9 +76,10 @@ void register_run(CLI::App& app, Runner& run) {
       study::RunOptions& opt = req.options;
       if (!a->resume.empty()) {
         if (!a->scenario.empty() || a->trials || a->seed || a->shard != "1/1" || !a->sets.empty() ||
-            !a->methods.empty() || !a->out.empty() || a->flags.force)
+            !a->methods.empty() || !a->out.empty() || a->flags.force || a->fidelity != "sample")
           throw Error(
-              "run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method and --out "
+              "run --resume DIR takes the scenario, --trials, --seed, --shard, --set, --method, --fidelity "
+              "and --out "
               "from DIR/summary.json; give only --threads, --no-plots, --quiet, --max-memory, "
               "--allow-external "
               "with it");
@@ -87,6 +94,7 @@ void register_run(CLI::App& app, Runner& run) {
         opt.shard = a->shard == "slurm" ? study::shard_from_slurm_env() : study::parse_shard(a->shard);
         opt.out_dir = a->out;
         opt.methods = a->methods;
+        opt.fidelity = a->fidelity;
       }
       opt.threads = a->threads;
       opt.plots = !a->no_plots;
@@ -108,11 +116,14 @@ void register_run(CLI::App& app, Runner& run) {
                    r.trials_done - r.trials_resumed);
       if (!a->quiet) fmt::print("{}", study::format_summary_table(r.summary));
       fmt::print(
-          "{} trials in {:.2f} s ({:.0f} trials/s, {} thread{}, {:.0f} µs of CPU per trial)\nwrote {}\n      "
+          "{} trials in {:.2f} s ({:.0f} trials/s, {} thread{}, {:.0f} µs of CPU per trial{})\nwrote {}\n    "
+          "  "
           "{}\n",
           r.trials_done, r.wall_s, r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0,
           a->threads, a->threads == 1 ? "" : "s",
-          r.summary["timing"].value("trial_loop_cpu_us_per_trial", 0.0), r.summary_path, r.trials_path);
+          r.summary["timing"].value("trial_loop_cpu_us_per_trial", 0.0),
+          r.summary.value("fidelity", "sample") == "means" ? ", means level" : "", r.summary_path,
+          r.trials_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
       if (r.kept_trial_dirs > 0)
         fmt::print(

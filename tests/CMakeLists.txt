@@ -16,10 +16,12 @@ set(_slow_suites_app RealCorpusSlow ReducedAccuracySlow ThermalMonteCarloSlow)
 # the design code's paths are in the sanitizer stage through DesignCli, DesignSearch and DesignRun).
 # GlsAccuracySlow: 300-trial studies of the GLS fits (their code is there through tests/calib's
 # Gls suite and CrlbColoured).
+# MeansLevelSlow: 2,000-trial studies at both fidelities (the drawing and the study path are in the
+# sanitizer stage through MeansLevel).
 # RngSlow: the generator's normality on 10⁸ draws and independence across streams (seconds in
 # Release; nothing a sanitizer would find that Rng does not reach).
 set(_slow_suites_model RngSlow)
-set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow DesignRunSlow GlsAccuracySlow)
+set(_slow_suites_study MonteCarloAccuracySlow NoiseAccuracySlow DesignRunSlow GlsAccuracySlow MeansLevelSlow)
 set(_sanitized 0)  # ACCELBENCH_TEST_SANITIZED in the tests
 if(ACCELBENCH_SANITIZE)
   set(_sanitized 1)

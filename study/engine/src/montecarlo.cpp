@@ -23,6 +23,7 @@
 #include "accelbench/sim/rig.hpp"
 #include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/external_estimator.hpp"
+#include "accelbench/study/engine/means_level.hpp"
 #include "accelbench/study/engine/memory_estimate.hpp"
 #include "accelbench/study/engine/pipeline.hpp"
 #include "accelbench/study/engine/summary_json.hpp"
@@ -36,6 +37,7 @@
 #include "accelbench/study/sys/atomic_write.hpp"
 #include "accelbench/study/sys/output_dir.hpp"
 #include "accelbench/study/sys/progress.hpp"
+#include "accelbench/study/sys/quote.hpp"
 #include "accelbench/study/sys/version.hpp"
 
 namespace accelbench::study {
@@ -153,6 +155,8 @@ struct Study {
   std::string work_dir;
   const std::atomic<bool>* stop = nullptr;
   double pose_sd_rad = 0.0;
+  std::string fidelity = "sample";
+  std::optional<MeansLevel> means;  // --fidelity means: the fixed intervals
 };
 
 /// The truth mean specific force over [start_ns, end_ns] (inclusive sample stamps).
@@ -262,7 +266,17 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   std::vector<calib::StaticInterval> intervals;
   calib::Association assoc;
   try {
-    TrialData data = simulate_trial(s.scenario, s.truth, t);
+    TrialData data;
+    if (s.means) {
+      // Means level: the trial's sensor and turn-on bias as simulate_trial draws them, no samples.
+      data.params = sensor_for_trial(s.scenario, t);
+      data.key = model::TrialKey{s.seed, t};
+      data.turn_on_bias_mps2 = model::turn_on_bias(data.params, data.key);
+      data.readings.sample_rate_hz = s.means->sample_rate_hz;
+      intervals = draw_interval_means(*s.means, data.params, data.turn_on_bias_mps2, data.key);
+    } else {
+      data = simulate_trial(s.scenario, s.truth, t);
+    }
     truth.params = std::move(data.params);
     truth.turn_on_bias_mps2 = data.turn_on_bias_mps2;
     truth.linear = model::linear_part(truth.params.det);
@@ -278,7 +292,12 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   }
   std::optional<PipelineResult> piped;
   try {
-    if (!s.pipeline.methods.empty()) {
+    if (s.means) {
+      piped = run_pipeline_intervals(intervals, &s.windows, s.pipeline);
+      if (!piped->detect_failure.empty()) throw Error(piped->detect_failure);
+      intervals = piped->intervals;
+      assoc = piped->association;
+    } else if (!s.pipeline.methods.empty()) {
       piped = run_pipeline(readings, &s.windows, s.pipeline);
       if (!piped->detect_failure.empty()) throw Error(piped->detect_failure);
       intervals = piped->intervals;
@@ -381,8 +400,26 @@ void prepare_study(Study& s, const Scenario& scenario_in, const RunOptions& opt)
     s.scenario.resolved["seed"] = s.seed;
     s.scenario.resolved["montecarlo"]["trials"] = trials;
   }
-  s.method_names =
-      study_methods(s.scenario, opt.methods.empty() ? s.scenario.calibration.methods : opt.methods);
+  const std::vector<std::string>& asked = opt.methods.empty() ? s.scenario.calibration.methods : opt.methods;
+  s.method_names = study_methods(s.scenario, asked);
+  if (opt.fidelity != "sample" && opt.fidelity != "means")
+    throw Error("run: --fidelity '" + printable(opt.fidelity) + "': expected sample or means");
+  s.fidelity = opt.fidelity;
+  if (s.fidelity == "means") {
+    // The methods that read the samples have nothing to read: the noise method every study adds is
+    // left out, one asked for by name is refused.
+    if (std::find(asked.begin(), asked.end(), "noise") == asked.end())
+      s.method_names.erase(std::remove(s.method_names.begin(), s.method_names.end(), "noise"),
+                           s.method_names.end());
+    for (const auto& n : s.method_names)
+      if (n == "noise" || n == "all" || n.rfind("spin_", 0) == 0 || n.rfind("external:", 0) == 0 ||
+          (opt.registry && opt.registry->find(n)) || Registry::global().find(n) ||
+          std::find(calib::extended_method_names().begin(), calib::extended_method_names().end(), n) ==
+              calib::extended_method_names().end())
+        throw Error("run: --fidelity means: method '" + printable(n) +
+                    "' reads the samples (or is not a built-in calibrator of interval means); run it at "
+                    "--fidelity sample");
+  }
   if (s.method_names.empty()) throw Error("run: no calibration method configured");
   {
     // Consent before anything is written; a registered estimator of that name runs no program.
@@ -419,6 +456,9 @@ void simulate_study_truth(Study& s) {
   for (std::size_t i = 0; i < f.size(); ++i) s.f_prefix[i + 1] = s.f_prefix[i] + f[i];
   for (const auto& p : s.truth.sim.nominal.poses)
     s.windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  if (s.fidelity == "means")
+    s.means = prepare_means_level(s.scenario, s.truth, s.pipeline.detector,
+                                  [&s](std::int64_t a, std::int64_t b) { return truth_mean_f(s, a, b); });
 }
 
 }  // namespace
@@ -460,6 +500,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
       {"scenario", s.scenario.resolved},
       {"methods", s.method_names},
       {"shard", opt.shard.str()},
+      {"fidelity", opt.fidelity},
       {"version",
        version()}}.dump();
   od.force = opt.force;
@@ -494,6 +535,7 @@ RunResult run_study(const Scenario& scenario_in, const RunOptions& opt) {
   info.resolved = s.scenario.resolved;
   info.methods = s.method_names;
   info.method_caveats = s.method_caveats;
+  info.fidelity = s.fidelity;
   if (noise_is_coloured(s.scenario.sensor))
     info.crlb_model =
         "Fisher information of the static-interval means at each trial's true parameters under the sensor's "

@@ -341,31 +341,28 @@ void run_methods(const Inputs& inputs, const model::Readings* readings, const Pi
 
 }  // namespace
 
-PipelineResult run_pipeline(const model::Readings& readings, const std::vector<calib::NominalWindow>* windows,
-                            const PipelineConfig& c) {
-  PipelineResult res;
+namespace {
+
+// Everything after detection: the inputs of the methods from the intervals (and the record, when
+// there is one: the gap check, the noise method and the spins read it), then the methods.
+void run_on_intervals(PipelineResult& res, const model::Readings* readings,
+                      const std::vector<calib::NominalWindow>* windows, const PipelineConfig& c) {
   Inputs in;
   base(*in.with_poses, c);
   base(*in.without_poses, c);
-  try {
-    res.intervals = calib::detect_static(readings, c.detector);
-  } catch (const std::bad_alloc&) {
-    throw;
-  } catch (const std::exception& e) {
-    res.detect_failure = e.what();
-  }
   if (res.detect_failure.empty()) {
     in.without_poses->intervals = res.intervals;
     in.without_poses->poses = calib::observations(res.intervals);
     for (std::size_t i = 0; i < res.intervals.size(); ++i) in.interval_of_pose_without.push_back(i);
-    if (windows && !windows->empty()) res.detect_failure = gap_failure(readings, *windows);
+    if (readings && windows && !windows->empty()) res.detect_failure = gap_failure(*readings, *windows);
     // The noise method reads the samples themselves, once: only when it is asked for.
     // The GLS methods without a noise model read the record's own noise estimate.
     const bool gls_own_noise =
         !c.noise_model && std::any_of(c.methods.begin(), c.methods.end(), is_gls_method);
-    if (gls_own_noise || std::find(c.methods.begin(), c.methods.end(), "noise") != c.methods.end())
+    if (readings &&
+        (gls_own_noise || std::find(c.methods.begin(), c.methods.end(), "noise") != c.methods.end()))
       in.without_poses->noise_statistics = std::make_shared<const calib::NoiseStatistics>(
-          calib::noise_statistics(readings, res.intervals, c.noise));
+          calib::noise_statistics(*readings, res.intervals, c.noise));
   }
   if (res.detect_failure.empty()) {
     if (c.faces) {
@@ -379,10 +376,34 @@ PipelineResult run_pipeline(const model::Readings& readings, const std::vector<c
         if (res.association.interval_of_pose[p] >= 0)
           in.interval_of_pose_with.push_back(static_cast<std::size_t>(res.association.interval_of_pose[p]));
       in.have_poses = true;
-      use_spins(readings, c, in);
+      if (readings) use_spins(*readings, c, in);
     }
   }
-  run_methods(in, &readings, c, res);
+  run_methods(in, readings, c, res);
+}
+
+}  // namespace
+
+PipelineResult run_pipeline(const model::Readings& readings, const std::vector<calib::NominalWindow>* windows,
+                            const PipelineConfig& c) {
+  PipelineResult res;
+  try {
+    res.intervals = calib::detect_static(readings, c.detector);
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& e) {
+    res.detect_failure = e.what();
+  }
+  run_on_intervals(res, &readings, windows, c);
+  return res;
+}
+
+PipelineResult run_pipeline_intervals(std::vector<calib::StaticInterval> intervals,
+                                      const std::vector<calib::NominalWindow>* windows,
+                                      const PipelineConfig& c) {
+  PipelineResult res;
+  res.intervals = std::move(intervals);
+  run_on_intervals(res, nullptr, windows, c);
   return res;
 }
 

@@ -29,6 +29,7 @@ nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInf
                   {"trial_begin", info.shard.begin(info.trials_requested)},
                   {"trial_end", info.shard.end(info.trials_requested)}};
   }
+  j["fidelity"] = info.fidelity;
   j["threads"] = info.threads;
   j["wall_s"] = info.wall_s;
   j["trials_per_second"] = info.wall_s > 0 ? static_cast<double>(acc.trials()) / info.wall_s : 0.0;

@@ -39,6 +39,7 @@ ResumePoint read_resume_point(const std::string& dir) {
       p.shard.index = s["shard"]["index"].get<int>();
       p.shard.count = s["shard"]["count"].get<int>();
     }
+    if (s.contains("fidelity")) p.fidelity = s["fidelity"].get<std::string>();
     for (const auto& [name, m] : need("methods").items()) {
       (void)m;
       p.methods.push_back(name);
@@ -98,6 +99,7 @@ RunOutcome start_run(RunRequest req) {
     opt.methods = p.methods;
     opt.out_dir = p.dir;
     opt.shard = p.shard;
+    opt.fidelity = p.fidelity;
     opt.resume = true;
   } else {
     // One read: the text loaded is the text kept for --resume, even if the file changes meanwhile.

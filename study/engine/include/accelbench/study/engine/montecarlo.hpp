@@ -52,6 +52,9 @@ struct RunOptions {
   bool force = false;
   /// --max-memory ("": the default, sys/memory.hpp); the estimate is engine/memory_estimate.hpp's.
   std::string max_memory;
+  /// "sample": readings and detection each trial; "means": the interval means drawn from their
+  /// joint distribution (means_level.hpp), the methods that read samples left out.
+  std::string fidelity = "sample";
   /// Called once out_dir is locked and checked, before run writes anything there (the CLI keeps
   /// the run's input in run_input.json).
   std::function<void(const std::string& out_dir)> on_locked;

@@ -113,6 +113,13 @@ struct PipelineResult {
 PipelineResult run_pipeline(const model::Readings& readings, const std::vector<calib::NominalWindow>* windows,
                             const PipelineConfig& config);
 
+/// Static intervals already found (their means, sds, counts and places), without the record:
+/// what run_pipeline does after detection, but the methods that read the samples (noise, the
+/// spins; GLS without a noise model) fail for want of them. The means-level fidelity's path.
+PipelineResult run_pipeline_intervals(std::vector<calib::StaticInterval> intervals,
+                                      const std::vector<calib::NominalWindow>* windows,
+                                      const PipelineConfig& config);
+
 /// A table of interval means (no time series, no detection).
 PipelineResult run_pipeline_table(const std::vector<calib::PoseObservation>& poses,
                                   const PipelineConfig& config);

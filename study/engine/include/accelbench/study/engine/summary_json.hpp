@@ -27,11 +27,13 @@ struct RunInfo {
   /// crlb.model's text when it is not the white-noise one (coloured noise: the linear methods'
   /// bound is the whole-noise one); empty: the white-noise text.
   std::string crlb_model;
+  /// "sample" (readings, detection) or "means" (interval means drawn: means_level.hpp).
+  std::string fidelity = "sample";
   nlohmann::ordered_json timing = nlohmann::ordered_json::object();
 };
 
 /// summary.json content. Keys, in order: complete, accelbench_version, scenario_name, seed,
-/// trials, trials_requested, trial_begin, trial_end, [shard], threads, wall_s,
+/// trials, trials_requested, trial_begin, trial_end, [shard], fidelity, threads, wall_s,
 /// trials_per_second, methods, crlb, scenario, timing. Timing keys: see summary_timing_keys().
 nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInfo& info);
 

@@ -27,6 +27,7 @@ struct ResumePoint {
   int trials = 0;  ///< of the whole study (all shards)
   ShardSpec shard;
   std::vector<std::string> methods;  ///< in the summary's order
+  std::string fidelity = "sample";   ///< the summary's (absent in summaries before it: sample)
   bool complete = false;             ///< the summary says the study already finished
 };
 
