@@ -21,6 +21,7 @@ struct SweepArgs {
   std::optional<std::uint64_t> seed;
   bool no_plots = false, quiet = false, allow_external = false;
   std::string shard = "1/1";
+  std::string fidelity = "sample";
   OutputFlags flags;
 };
 }  // namespace
@@ -41,6 +42,9 @@ void register_sweep(CLI::App& app, Runner& run) {
   sub->add_option("--shard", a->shard,
                   "run grid-point block I/N (1-based, contiguous), or 'slurm' for the job array's task; "
                   "the same sweep without --shard then collects the points");
+  sub->add_option("--fidelity", a->fidelity,
+                  "sample or means, as run's (every point's summary.json says which)")
+      ->default_val("sample");
   sub->add_flag("--no-plots", a->no_plots, "skip the figures");
   sub->add_flag("--quiet", a->quiet, "no progress");
   add_output_flags(sub, a->flags,
@@ -69,8 +73,10 @@ void register_sweep(CLI::App& app, Runner& run) {
       o.stop = guard.flag();
       o.force = a->flags.force;
       o.max_memory = a->flags.max_memory;
+      o.fidelity = a->fidelity;
       const study::SweepResult r = study::run_sweep(o);
-      fmt::print("sweep: {} of {} points\nwrote {}\n", r.points_done, r.points, r.csv_path);
+      fmt::print("sweep: {} of {} points{}\nwrote {}\n", r.points_done, r.points,
+                 o.fidelity == "means" ? " (means level)" : "", r.csv_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
       if (r.interrupted) {
         fmt::print(stderr, "accelbench sweep: interrupted after {} of {} points\n", r.points_done, r.points);

@@ -66,7 +66,8 @@ TEST(MeansLevel, DrawnMeansHaveTheNoiseModelsCovarianceAndWeights) {
   std::vector<Eigen::MatrixXd> draws(3, Eigen::MatrixXd(T, static_cast<Eigen::Index>(K)));
   Eigen::MatrixXd sd2_sum = Eigen::MatrixXd::Zero(3, static_cast<Eigen::Index>(K));
   for (int t = 0; t < T; ++t) {
-    const auto ivs = draw_interval_means(m, sc.sensor, Vec3::Zero(), {sc.seed, static_cast<std::uint64_t>(t)});
+    const auto ivs =
+        draw_interval_means(m, sc.sensor, Vec3::Zero(), {sc.seed, static_cast<std::uint64_t>(t)});
     ASSERT_EQ(ivs.size(), K);
     for (std::size_t k = 0; k < K; ++k)
       for (int i = 0; i < 3; ++i) {
@@ -86,7 +87,8 @@ TEST(MeansLevel, DrawnMeansHaveTheNoiseModelsCovarianceAndWeights) {
       ASSERT_GT(v, 0.0);
       // sd² = v χ²_ν/ν: relative sd √(2/ν), and of the mean of T of them √(2/(ν T)).
       const double nu = static_cast<double>(m.intervals[static_cast<std::size_t>(k)].samples) - 1.0;
-      EXPECT_NEAR(sd2_sum(i, k) / T / v, 1.0, 5.0 * std::sqrt(2.0 / (nu * T))) << "axis " << i << " interval " << k;
+      EXPECT_NEAR(sd2_sum(i, k) / T / v, 1.0, 5.0 * std::sqrt(2.0 / (nu * T)))
+          << "axis " << i << " interval " << k;
     }
     const Eigen::Index a = 0, b = static_cast<Eigen::Index>(K) - 1;
     const double r_model = sigma(a, b) / std::sqrt(sigma(a, a) * sigma(b, b));
@@ -191,5 +193,6 @@ TEST(MeansLevelSlow, SameRmseAsTheSampleLevelWithWhiteNoise) {
 }
 
 TEST(MeansLevelSlow, SameRmseAsTheSampleLevelWithColouredNoise) {
-  expect_same_rmse("tactical_grade", {"known_pose", "orientation_free", "known_pose_gls", "orientation_free_gls"});
+  expect_same_rmse("tactical_grade",
+                   {"known_pose", "orientation_free", "known_pose_gls", "orientation_free_gls"});
 }

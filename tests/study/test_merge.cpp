@@ -93,6 +93,19 @@ TEST_F(MergeRefusals, DifferentVersions) {
   EXPECT_TRUE(has(e, "0.0.9")) << e;
 }
 
+TEST_F(MergeRefusals, DifferentFidelitiesAndTheMergedOnesSays) {
+  const auto m = copy(shard("a2", 2, 2), "means2");
+  edit(m, [](auto& j) { j["fidelity"] = "means"; });
+  const auto e = merge_error({shard("a1", 1, 2), m});
+  EXPECT_TRUE(has(e, "fidelities")) << e;
+  EXPECT_TRUE(has(e, "means")) << e;
+  // Shards of one fidelity: the merged summary says it.
+  const auto m1 = copy(shard("a1", 1, 2), "means1");
+  edit(m1, [](auto& j) { j["fidelity"] = "means"; });
+  const auto r = study::merge_shards({m1, m}, (root() / "merged").string());
+  EXPECT_EQ(r.summary["fidelity"], "means");
+}
+
 TEST_F(MergeRefusals, DifferentShardCounts) {
   const auto e = merge_error({shard("a1", 1, 2), shard("t2of3", 2, 3)});
   EXPECT_TRUE(has(e, "shard counts")) << e;

@@ -166,3 +166,30 @@ TEST(Sweep, ShardedPointsCollectToTheSingleProcessSweep) {
   EXPECT_EQ(reseeded.points_reused, 0u);
   EXPECT_NE(slurp(reseeded.csv_path), slurp(single.csv_path));
 }
+
+TEST(Sweep, MeansLevelPointsSayItAndAreNotReusedAtTheSampleLevel) {
+  const fs::path base = fs::path(ACCELBENCH_BINARY_DIR) / "test_scratch" / "sweep_means";
+  fs::remove_all(base);
+  study::SweepOptions o;
+  o.scenario_path = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/noise_sweep.yaml";
+  o.axes = {study::parse_vary("sensor.noise.noise_density_ug_rthz=250:1000:2:log")};
+  o.trials = 4;
+  o.plots = false;
+  o.fidelity = "means";
+  o.out_dir = (base / "sweep").string();
+  const auto means = study::run_sweep(o);
+  ASSERT_TRUE(means.complete);
+  for (const char* point : {"000", "001"}) {
+    std::ifstream in(base / "sweep" / "points" / point / "summary.json");
+    const auto j = nlohmann::json::parse(in);
+    EXPECT_EQ(j["fidelity"], "means") << point;
+    EXPECT_FALSE(j["methods"].contains("noise")) << point;
+  }
+  EXPECT_EQ(study::run_sweep(o).points_reused, 2u);  // the same sweep continues
+  const std::string means_csv = slurp(means.csv_path);
+  o.fidelity = "sample";
+  o.force = true;
+  const auto sample = study::run_sweep(o);
+  EXPECT_EQ(sample.points_reused, 0u);
+  EXPECT_NE(slurp(sample.csv_path), means_csv);
+}

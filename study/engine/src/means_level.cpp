@@ -71,19 +71,20 @@ bool same_noise(const MeansLevel& m, const model::SensorParams& p) {
       a.bias_instability_tau_s != b.bias_instability_tau_s ||
       a.random_walk_mps3_rthz != b.random_walk_mps3_rthz ||
       a.noise_orientation_coeff != b.noise_orientation_coeff ||
-      a.noise_temperature_coeff_per_K != b.noise_temperature_coeff_per_K || qa.sample_rate_hz != qb.sample_rate_hz ||
-      qa.antialias_order != qb.antialias_order || qa.antialias_bandwidth_hz != qb.antialias_bandwidth_hz ||
-      qa.resolution_mps2 != qb.resolution_mps2)
+      a.noise_temperature_coeff_per_K != b.noise_temperature_coeff_per_K ||
+      qa.sample_rate_hz != qb.sample_rate_hz || qa.antialias_order != qb.antialias_order ||
+      qa.antialias_bandwidth_hz != qb.antialias_bandwidth_hz || qa.resolution_mps2 != qb.resolution_mps2)
     return false;
   // The white sd scales with the sensitive-axis input (through the trial's mounting and
   // misalignment) only where an orientation coefficient is set.
-  return a.noise_orientation_coeff.isZero() || (m.nominal.det.M_dev == p.det.M_dev &&
-                                                m.nominal.det.C_SB_rotvec_rad == p.det.C_SB_rotvec_rad);
+  return a.noise_orientation_coeff.isZero() ||
+         (m.nominal.det.M_dev == p.det.M_dev && m.nominal.det.C_SB_rotvec_rad == p.det.C_SB_rotvec_rad);
 }
 
 }  // namespace
 
-MeansLevel prepare_means_level(const Scenario& sc, const StudyTruth& truth, const calib::DetectorConfig& detector,
+MeansLevel prepare_means_level(const Scenario& sc, const StudyTruth& truth,
+                               const calib::DetectorConfig& detector,
                                const std::function<Vec3(std::int64_t, std::int64_t)>& truth_mean_f) {
   MeansLevel m;
   const TrialData data = simulate_trial(sc, truth, 0);
@@ -100,7 +101,8 @@ MeansLevel prepare_means_level(const Scenario& sc, const StudyTruth& truth, cons
   for (const auto& iv : m.intervals) {
     m.f_B_mps2.push_back(truth_mean_f(iv.start_ns, iv.end_ns));
     // As the sample level's truth takes it (montecarlo.cpp): the recorded mean, else the start.
-    m.temperature_c.push_back(std::isfinite(iv.temperature_c) ? iv.temperature_c : sc.sensor.temperature.start_c);
+    m.temperature_c.push_back(std::isfinite(iv.temperature_c) ? iv.temperature_c
+                                                              : sc.sensor.temperature.start_c);
   }
   const Factors f = factors(m, m.nominal);
   m.chol = f.chol;
@@ -120,7 +122,8 @@ std::vector<calib::StaticInterval> draw_interval_means(const MeansLevel& m, cons
   Eigen::VectorXd z(K), u(K);
   for (int i = 0; i < 3; ++i) {
     model::RandomStream(key.seed, key.trial, "means", i).fill_normal(z.data(), static_cast<std::size_t>(K));
-    model::RandomStream(key.seed, key.trial, "means_sd", i).fill_normal(u.data(), static_cast<std::size_t>(K));
+    model::RandomStream(key.seed, key.trial, "means_sd", i)
+        .fill_normal(u.data(), static_cast<std::size_t>(K));
     const Eigen::VectorXd e = chol[static_cast<std::size_t>(i)].triangularView<Eigen::Lower>() * z;
     for (Eigen::Index k = 0; k < K; ++k) {
       auto& iv = out[static_cast<std::size_t>(k)];

@@ -401,16 +401,13 @@ void prepare_study(Study& s, const Scenario& scenario_in, const RunOptions& opt)
     s.scenario.resolved["montecarlo"]["trials"] = trials;
   }
   const std::vector<std::string>& asked = opt.methods.empty() ? s.scenario.calibration.methods : opt.methods;
-  s.method_names = study_methods(s.scenario, asked);
   if (opt.fidelity != "sample" && opt.fidelity != "means")
     throw Error("run: --fidelity '" + printable(opt.fidelity) + "': expected sample or means");
   s.fidelity = opt.fidelity;
+  s.method_names = study_methods(s.scenario, asked, s.fidelity);
   if (s.fidelity == "means") {
-    // The methods that read the samples have nothing to read: the noise method every study adds is
-    // left out, one asked for by name is refused.
-    if (std::find(asked.begin(), asked.end(), "noise") == asked.end())
-      s.method_names.erase(std::remove(s.method_names.begin(), s.method_names.end(), "noise"),
-                           s.method_names.end());
+    // The methods that read the samples have nothing to read (study_methods leaves out the noise
+    // method every study adds); one asked for by name is refused.
     for (const auto& n : s.method_names)
       if (n == "noise" || n == "all" || n.rfind("spin_", 0) == 0 || n.rfind("external:", 0) == 0 ||
           (opt.registry && opt.registry->find(n)) || Registry::global().find(n) ||

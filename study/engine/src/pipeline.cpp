@@ -74,10 +74,13 @@ PipelineConfig pipeline_config(const Scenario& s) {
   return c;
 }
 
-std::vector<std::string> study_methods(const Scenario& s, const std::vector<std::string>& names) {
-  // Every study reports the noise coefficients as estimands too, unless the scenario opts out.
+std::vector<std::string> study_methods(const Scenario& s, const std::vector<std::string>& names,
+                                       const std::string& fidelity) {
+  // Every study reports the noise coefficients as estimands too, unless the scenario opts out
+  // or its means are drawn (no samples to read them from).
   const auto with_noise = [&](std::vector<std::string> out) {
-    if (s.calibration.estimate_noise && std::find(out.begin(), out.end(), "noise") == out.end())
+    if (s.calibration.estimate_noise && fidelity != "means" &&
+        std::find(out.begin(), out.end(), "noise") == out.end())
       out.push_back("noise");
     return out;
   };

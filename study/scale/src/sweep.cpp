@@ -57,8 +57,9 @@ std::optional<nlohmann::ordered_json> reusable_point(const std::string& dir, con
   if (!j.contains("scenario") || j["scenario"] != expected) return std::nullopt;
   if (j.value("accelbench_version", std::string()) != version()) return std::nullopt;
   if (j.value("seed", std::uint64_t{0}) != seed) return std::nullopt;
+  if (j.value("fidelity", std::string("sample")) != o.fidelity) return std::nullopt;
   const std::vector<std::string> want =
-      study_methods(sc, o.methods.empty() ? sc.calibration.methods : o.methods);
+      study_methods(sc, o.methods.empty() ? sc.calibration.methods : o.methods, o.fidelity);
   if (!j.contains("methods") || j["methods"].size() != want.size()) return std::nullopt;
   for (const auto& m : want)
     if (!j["methods"].contains(m)) return std::nullopt;
@@ -83,7 +84,8 @@ SweepResult run_sweep(const SweepOptions& o) {
     std::vector<std::string> sets = o.sets;
     for (auto& s : pt.overrides(o.axes)) sets.push_back(s);
     Scenario sc = load_scenario(o.scenario_path, sets);
-    for (const auto& m : study_methods(sc, o.methods.empty() ? sc.calibration.methods : o.methods))
+    for (const auto& m :
+         study_methods(sc, o.methods.empty() ? sc.calibration.methods : o.methods, o.fidelity))
       (void)resolve_estimator(m, o.registry, sc.calibration.external, sc.calibration.external_timeout_s);
     check_memory("sweep", study_memory_estimate(sc, o.threads), memory_limit(o.max_memory));
     scenarios.push_back(std::move(sc));
@@ -98,6 +100,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       {"trials", o.trials ? *o.trials : -1},
       {"seed", o.seed ? std::to_string(*o.seed) : ""},
       {"methods", o.methods},
+      {"fidelity", o.fidelity},
       {"version",
        version()}}.dump();
   od.force = o.force;
@@ -156,6 +159,7 @@ SweepResult run_sweep(const SweepOptions& o) {
       ro.threads = o.threads;
       ro.seed = o.seed;
       ro.methods = o.methods;
+      ro.fidelity = o.fidelity;
       ro.registry = o.registry;
       ro.stop = o.stop;
       ro.allow_external = o.allow_external;

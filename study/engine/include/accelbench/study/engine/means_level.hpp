@@ -49,8 +49,9 @@ struct MeansLevel {
   std::vector<double> temperature_c;             ///< mean sensor temperature of each interval
   double sample_rate_hz = 0.0;
   double physics_rate_hz = 0.0;
-  model::SensorParams nominal;  ///< the scenario's sensor: its factors below are reused by trials whose noise is the same
-  std::array<Eigen::MatrixXd, 3> chol;   ///< L_i, lower, Σ_i = L_i L_iᵀ
+  model::SensorParams
+      nominal;  ///< the scenario's sensor: its factors below are reused by trials whose noise is the same
+  std::array<Eigen::MatrixXd, 3> chol;    ///< L_i, lower, Σ_i = L_i L_iᵀ
   std::array<Eigen::VectorXd, 3> within;  ///< v_k per axis
 };
 

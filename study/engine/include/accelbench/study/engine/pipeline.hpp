@@ -83,9 +83,11 @@ PipelineConfig pipeline_config(const Scenario& scenario);
 /// The methods a study of the scenario runs: names with "all" expanded to every built-in method
 /// the scenario's nominal poses support (calib::supports on the poses of sim::plan, with their
 /// directions, the dwell's sample count and the positioning error), in calib::method_names()
-/// order, each once; then "noise" unless listed or calibration.estimate_noise is false (every
-/// study reports the noise coefficients). Error when "all" finds none.
-std::vector<std::string> study_methods(const Scenario& scenario, const std::vector<std::string>& names);
+/// order, each once; then "noise" unless listed, calibration.estimate_noise is false or the
+/// fidelity is "means" (every study reports the noise coefficients, where it has samples to read
+/// them from). Error when "all" finds none.
+std::vector<std::string> study_methods(const Scenario& scenario, const std::vector<std::string>& names,
+                                       const std::string& fidelity = "sample");
 
 struct MethodOutcome {
   std::string method;

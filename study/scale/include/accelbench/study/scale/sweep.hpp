@@ -35,7 +35,8 @@ struct SweepOptions {
   /// figures removed first, points outside this grid removed, points of another study replaced);
   /// not with a shard. Without it such a directory is refused; the same sweep continues.
   bool force = false;
-  std::string max_memory;  ///< per grid point, as run's (sys/memory.hpp)
+  std::string max_memory;           ///< per grid point, as run's (sys/memory.hpp)
+  std::string fidelity = "sample";  ///< RunOptions::fidelity of every point
 };
 
 struct SweepResult {
