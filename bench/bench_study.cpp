@@ -13,28 +13,38 @@
 
 using namespace accelbench;
 
+// Arg 0: threads; arg 1: 0 sample level (the default study: known_pose, orientation_free and the
+// noise method every study adds), 1 means level (--fidelity means: known_pose, orientation_free).
 static void BM_MonteCarloDodecahedron(benchmark::State& state) {
   const auto sc =
       study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
   const auto out = std::filesystem::temp_directory_path() / "accelbench-bench-study";
-  const int trials = bench::size(2000, 10);
-  double loop_s = 0, n = 0;
+  const bool means = state.range(1) == 1;
+  const int trials = bench::size(means ? 20000 : 2000, 10);
+  double loop_s = 0, n = 0, cpu_us = 0;
   for (auto _ : state) {
     study::RunOptions o;
     o.trials = trials;
     o.threads = static_cast<int>(state.range(0));
     o.out_dir = out.string();
     o.plots = false;
+    o.force = true;
+    o.fidelity = means ? "means" : "sample";
     const auto r = study::run_study(sc, o);
     loop_s += r.summary["timing"]["trial_loop_s"].get<double>();
+    cpu_us += r.summary["timing"]["trial_loop_cpu_us_per_trial"].get<double>() * static_cast<double>(r.trials_done);
     n += static_cast<double>(r.trials_done);
   }
+  state.SetLabel(means ? "means level" : "sample level");
   state.counters["trials_per_s"] = n / loop_s;  // the trial loop, without the one-off truth simulation
+  state.counters["cpu_us_per_trial"] = cpu_us / n;
   std::filesystem::remove_all(out);
 }
 BENCHMARK(BM_MonteCarloDodecahedron)
-    ->Arg(1)
-    ->Arg(2)
+    ->Args({1, 0})
+    ->Args({2, 0})
+    ->Args({1, 1})
+    ->Args({2, 1})
     ->Unit(benchmark::kMillisecond)
     ->Iterations(bench::size(2, 1))
     ->UseRealTime();
