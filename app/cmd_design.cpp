@@ -91,6 +91,10 @@ void register_design(CLI::App& app, Runner& run) {
       ->default_val(4.0 * 3600.0);
   sub->add_option("--verify", rq->verify_trials,
                   "Monte Carlo of the design and of the best preset with this many trials (in DIR/verify/)");
+  sub->add_option("--fidelity", rq->fidelity,
+                  "fidelity of the --verify studies: sample or means (as run's; the predictions are always "
+                  "sample level)")
+      ->default_val("sample");
   sub->add_option("--threads", rq->threads, "worker threads of the predictions and --verify")->default_val(1);
   sub->add_flag("--hand-held", rq->hand_held,
                 "also write instructions a person can follow (instructions.txt)");

@@ -32,7 +32,8 @@ static void BM_MonteCarloDodecahedron(benchmark::State& state) {
     o.fidelity = means ? "means" : "sample";
     const auto r = study::run_study(sc, o);
     loop_s += r.summary["timing"]["trial_loop_s"].get<double>();
-    cpu_us += r.summary["timing"]["trial_loop_cpu_us_per_trial"].get<double>() * static_cast<double>(r.trials_done);
+    cpu_us +=
+        r.summary["timing"]["trial_loop_cpu_us_per_trial"].get<double>() * static_cast<double>(r.trials_done);
     n += static_cast<double>(r.trials_done);
   }
   state.SetLabel(means ? "means level" : "sample level");

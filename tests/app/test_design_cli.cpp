@@ -69,13 +69,14 @@ TEST(DesignCli, VerifiedDesignHandHeldAndCalibrateTakesItsSchedule) {
 }
 
 TEST(DesignCli, TumbleDesignVerifiesAndCalibrateTakesItsSchedule) {
-  // The tumble's count and dwell; its Monte Carlo RMSE is the predicted sd within the sampling
-  // error of 200 trials (4 se of 5 % per parameter), and ieee1293_tumble calibrates its recording.
+  // The tumble's count and dwell, verified at the means level: its Monte Carlo RMSE is the
+  // predicted (sample-level) sd within the sampling error of 200 trials (4 se of 5 % per
+  // parameter), and ieee1293_tumble calibrates the designed schedule's recording.
   const fs::path d = harness::fresh_test_dir("design", "tumble");
   const std::string scenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/ieee_tumble_12.yaml";
   const CliRun r = harness::run_cli("design " + q(scenario) +
                                     " --method ieee1293_tumble --budget-s 200 --verify 200 --threads 2 "
-                                    "--no-plots --out " +
+                                    "--fidelity means --no-plots --out " +
                                     q(d / "design"));
   ASSERT_EQ(r.code, 0) << r.output;
   EXPECT_THAT(r.output, HasSubstr("design for ieee1293_tumble"));
@@ -83,6 +84,10 @@ TEST(DesignCli, TumbleDesignVerifiesAndCalibrateTakesItsSchedule) {
   const json j = json::parse(harness::slurp(d / "design" / "design.json"));
   ASSERT_TRUE(j["design"].contains("rmse"));
   ASSERT_TRUE(j["design"]["predicted_sd"].contains("K3_0"));
+  // Verified at the means level, and its studies say so.
+  EXPECT_EQ(j["verify_fidelity"], "means");
+  EXPECT_EQ(json::parse(harness::slurp(d / "design" / "verify" / "design" / "summary.json"))["fidelity"],
+            "means");
   for (const auto& [name, pred] : j["design"]["predicted_sd"].items()) {
     const double rmse = j["design"]["rmse"][name].get<double>();
     EXPECT_NEAR(rmse / pred.get<double>(), 1.0, 4 * 0.05) << name;

@@ -233,6 +233,7 @@ void verify(const Setup& s, const DesignRequest& rq, DesignCandidate& c, const s
   o.methods = {rq.method};
   o.plots = false;
   o.max_memory = rq.max_memory;
+  o.fidelity = rq.fidelity;
   const RunResult r = run_study(candidate_scenario(s, rq, as_poses(c)), o);
   c.rmse = per_parameter(r.summary["methods"], rq.method, s.names, "rmse");
   const Eigen::VectorXd n = per_parameter(r.summary["methods"], rq.method, s.names, "n");
@@ -386,7 +387,8 @@ DesignResult run_design(const DesignRequest& rq) {
   OutputDirOptions od;
   od.identity = nlohmann::json{{"scenario", designed.resolved}, {"method", rq.method},
                                {"objective", s.objective_text}, {"targets", rq.targets},
-                               {"budget_s", res.budget_s},      {"verify", rq.verify_trials}}
+                               {"budget_s", res.budget_s},      {"verify", rq.verify_trials},
+                               {"verify_fidelity", rq.fidelity}}
                     .dump();
   od.force = rq.force;
   od.inputs = {rq.scenario_path};
@@ -443,7 +445,10 @@ DesignResult run_design(const DesignRequest& rq) {
     j["best_preset"] = bp.name;
     j["design_over_best_preset"] = sd_json(s, res.design.predicted_sd.cwiseQuotient(bp.predicted_sd));
   }
-  if (rq.verify_trials > 0) j["verify_trials"] = rq.verify_trials;
+  if (rq.verify_trials > 0) {
+    j["verify_trials"] = rq.verify_trials;
+    j["verify_fidelity"] = rq.fidelity;
+  }
   j["notes"] = res.notes;
   j["search_s"] = res.search_s;
   res.json = j;

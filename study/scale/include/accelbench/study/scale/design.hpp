@@ -45,7 +45,8 @@ struct DesignRequest {
   bool plots = true;
   std::string out_dir;
   bool force = false;
-  std::string max_memory;  ///< --max-memory of the --verify studies
+  std::string max_memory;           ///< --max-memory of the --verify studies
+  std::string fidelity = "sample";  ///< --fidelity of the --verify studies (RunOptions::fidelity)
 };
 
 /// One schedule of the comparison: the design or a preset at the same budget.
