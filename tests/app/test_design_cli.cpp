@@ -19,6 +19,26 @@ namespace {
 using harness::CliRun;
 using harness::q;
 
+// --verify: the Monte Carlo RMSE of the design is its predicted sd within the sampling error of
+// 200 trials (relative se 1/√400 = 5 %; 4 se allowed per parameter).
+void expect_verified(const json& design) {
+  ASSERT_TRUE(design["design"].contains("rmse"));
+  for (const auto& [name, pred] : design["design"]["predicted_sd"].items()) {
+    const double rmse = design["design"]["rmse"][name].get<double>();
+    EXPECT_NEAR(rmse / pred.get<double>(), 1.0, 4 * 0.05) << name;
+  }
+}
+
+// The designed scenario simulates, and calibrate takes the designed schedule with `method`.
+CliRun calibrate_designed(const fs::path& d, const std::string& method) {
+  const CliRun sim =
+      harness::run_cli("simulate " + q(d / "design" / "scenario.yaml") + " --out " + q(d / "sim"));
+  EXPECT_EQ(sim.code, 0) << sim.output;
+  return harness::run_cli("calibrate --data " + q(d / "sim" / "imu.csv") + " --schedule " +
+                          q(d / "design" / "schedule.csv") + " --method " + method + " --no-plots --out " +
+                          q(d / "cal"));
+}
+
 TEST(DesignCli, VerifiedDesignHandHeldAndCalibrateTakesItsSchedule) {
   const fs::path d = harness::fresh_test_dir("design", "cli");
   const std::string scenario = std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml";
@@ -35,24 +55,12 @@ TEST(DesignCli, VerifiedDesignHandHeldAndCalibrateTakesItsSchedule) {
        {"schedule.csv", "scenario.yaml", "design.json", "instructions.txt", "verify/design/summary.json"})
     EXPECT_TRUE(fs::exists(d / "design" / f)) << f;
 
-  // --verify: the Monte Carlo RMSE of the design is its predicted sd within the sampling error
-  // of 200 trials (relative se 1/√400 = 5 %; 4 se allowed per parameter).
   const json j = json::parse(harness::slurp(d / "design" / "design.json"));
-  ASSERT_TRUE(j["design"].contains("rmse"));
-  for (const auto& [name, pred] : j["design"]["predicted_sd"].items()) {
-    const double rmse = j["design"]["rmse"][name].get<double>();
-    EXPECT_NEAR(rmse / pred.get<double>(), 1.0, 4 * 0.05) << name;
-  }
+  expect_verified(j);
   const std::string best = j["best_preset"].get<std::string>();
   EXPECT_TRUE(fs::exists(d / "design" / "verify" / best / "summary.json")) << best;
 
-  // The designed scenario simulates, and calibrate takes the designed schedule.
-  const CliRun sim =
-      harness::run_cli("simulate " + q(d / "design" / "scenario.yaml") + " --out " + q(d / "sim"));
-  ASSERT_EQ(sim.code, 0) << sim.output;
-  const CliRun cal = harness::run_cli("calibrate --data " + q(d / "sim" / "imu.csv") + " --schedule " +
-                                      q(d / "design" / "schedule.csv") +
-                                      " --method known_pose --no-plots --out " + q(d / "cal"));
+  const CliRun cal = calibrate_designed(d, "known_pose");
   ASSERT_EQ(cal.code, 0) << cal.output;
 
   // The same design again replaces its outputs; another one is refused without --force and
@@ -82,22 +90,13 @@ TEST(DesignCli, TumbleDesignVerifiesAndCalibrateTakesItsSchedule) {
   EXPECT_THAT(r.output, HasSubstr("design for ieee1293_tumble"));
   EXPECT_THAT(r.output, HasSubstr("tumble_12"));
   const json j = json::parse(harness::slurp(d / "design" / "design.json"));
-  ASSERT_TRUE(j["design"].contains("rmse"));
   ASSERT_TRUE(j["design"]["predicted_sd"].contains("K3_0"));
   // Verified at the means level, and its studies say so.
   EXPECT_EQ(j["verify_fidelity"], "means");
   EXPECT_EQ(json::parse(harness::slurp(d / "design" / "verify" / "design" / "summary.json"))["fidelity"],
             "means");
-  for (const auto& [name, pred] : j["design"]["predicted_sd"].items()) {
-    const double rmse = j["design"]["rmse"][name].get<double>();
-    EXPECT_NEAR(rmse / pred.get<double>(), 1.0, 4 * 0.05) << name;
-  }
-  const CliRun sim =
-      harness::run_cli("simulate " + q(d / "design" / "scenario.yaml") + " --out " + q(d / "sim"));
-  ASSERT_EQ(sim.code, 0) << sim.output;
-  const CliRun cal = harness::run_cli("calibrate --data " + q(d / "sim" / "imu.csv") + " --schedule " +
-                                      q(d / "design" / "schedule.csv") +
-                                      " --method ieee1293_tumble --no-plots --out " + q(d / "cal"));
+  expect_verified(j);
+  const CliRun cal = calibrate_designed(d, "ieee1293_tumble");
   ASSERT_EQ(cal.code, 0) << cal.output;
   EXPECT_THAT(cal.output, HasSubstr("K3_0"));
 }
