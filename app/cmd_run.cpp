@@ -8,6 +8,7 @@
 #include "accelbench/study/engine/external_estimator.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
 #include "accelbench/study/engine/shard.hpp"
+#include "accelbench/study/engine/summary_json.hpp"
 #include "accelbench/study/scale/resume.hpp"
 #include "accelbench/study/scale/slurm.hpp"
 #include "accelbench/study/sys/progress.hpp"
@@ -122,7 +123,7 @@ void register_run(CLI::App& app, Runner& run) {
           r.trials_done, r.wall_s, r.wall_s > 0 ? static_cast<double>(r.trials_done) / r.wall_s : 0.0,
           a->threads, a->threads == 1 ? "" : "s",
           r.summary["timing"].value("trial_loop_cpu_us_per_trial", 0.0),
-          r.summary.value("fidelity", "sample") == "means" ? ", means level" : "", r.summary_path,
+          study::summary_fidelity(r.summary) == "means" ? ", means level" : "", r.summary_path,
           r.trials_path);
       for (const auto& p : r.plots) fmt::print("      {}\n", p);
       if (r.kept_trial_dirs > 0)

@@ -8,25 +8,20 @@
 
 #include "accelbench/model/rng.hpp"
 #include "accelbench/study/engine/crlb.hpp"
+#include "accelbench/study/engine/truth.hpp"
 
 namespace accelbench::study {
 
 namespace {
 
-/// The per-axis white sd of every interval for sensor p (orientation and temperature scaling in).
+/// The intervals as the bound sees them for sensor p (its white sd with the orientation and
+/// temperature scaling in).
 std::vector<CrlbInterval> crlb_intervals(const MeansLevel& m, const model::SensorParams& p) {
   std::vector<CrlbInterval> ivs;
   ivs.reserve(m.intervals.size());
-  for (std::size_t k = 0; k < m.intervals.size(); ++k) {
-    const auto& iv = m.intervals[k];
-    CrlbInterval c;
-    c.f_B_mps2 = m.f_B_mps2[k];
-    c.samples = static_cast<double>(iv.samples);
-    c.sigma_mps2 = white_noise_sigma(p, m.f_B_mps2[k], m.temperature_c[k]);
-    c.start_s = static_cast<double>(iv.begin) / m.sample_rate_hz;
-    c.end_s = static_cast<double>(iv.end - 1) / m.sample_rate_hz;
-    ivs.push_back(c);
-  }
+  for (std::size_t k = 0; k < m.intervals.size(); ++k)
+    ivs.push_back(
+        to_crlb(truth_interval(m.intervals[k], m.f_B_mps2[k], p, m.temperature_c[k]), m.sample_rate_hz));
   return ivs;
 }
 
@@ -87,7 +82,7 @@ MeansLevel prepare_means_level(const Scenario& sc, const StudyTruth& truth,
                                const calib::DetectorConfig& detector,
                                const std::function<Vec3(std::int64_t, std::int64_t)>& truth_mean_f) {
   MeansLevel m;
-  const TrialData data = simulate_trial(sc, truth, 0);
+  const TrialData data = simulate_trial(sc, truth, 0);  // the detection the intervals come from
   try {
     m.intervals = calib::detect_static(data.readings, detector);
   } catch (const Error& e) {
@@ -100,9 +95,7 @@ MeansLevel prepare_means_level(const Scenario& sc, const StudyTruth& truth,
   m.nominal = sc.sensor;
   for (const auto& iv : m.intervals) {
     m.f_B_mps2.push_back(truth_mean_f(iv.start_ns, iv.end_ns));
-    // As the sample level's truth takes it (montecarlo.cpp): the recorded mean, else the start.
-    m.temperature_c.push_back(std::isfinite(iv.temperature_c) ? iv.temperature_c
-                                                              : sc.sensor.temperature.start_c);
+    m.temperature_c.push_back(interval_temperature_c(iv, sc));
   }
   const Factors f = factors(m, m.nominal);
   m.chol = f.chol;

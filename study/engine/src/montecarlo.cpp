@@ -127,6 +127,11 @@ std::uint64_t run_ordered(std::uint64_t begin, std::uint64_t end, int threads,
 
 // ------------------------------------------------------------------------------------------
 
+void check_fidelity(const std::string& fidelity, const std::string& command) {
+  if (fidelity != "sample" && fidelity != "means")
+    throw Error(command + ": --fidelity '" + printable(fidelity) + "': expected sample or means");
+}
+
 const std::vector<std::string>& summary_timing_keys() {
   static const std::vector<std::string> k = {"threads", "wall_s", "trials_per_second", "timing"};
   return k;
@@ -176,18 +181,11 @@ Vec3 truth_mean_f(const Study& s, std::int64_t start_ns, std::int64_t end_ns) {
 std::vector<TruthInterval> truth_intervals(const Study& s, const TrialTruth& truth,
                                            const std::vector<calib::StaticInterval>& intervals,
                                            const calib::Association& assoc) {
-  std::vector<TruthInterval> out(intervals.size());
-  for (std::size_t k = 0; k < intervals.size(); ++k) {
-    const auto& iv = intervals[k];
-    auto& t = out[k];
-    t.detected = &iv;
-    t.f_B_mps2 = truth_mean_f(s, iv.start_ns, iv.end_ns);
-    t.samples = static_cast<double>(iv.samples);
-    // The interval's mean recorded temperature (calib::summarize), else the profile's start.
-    t.temperature_c =
-        std::isfinite(iv.temperature_c) ? iv.temperature_c : s.scenario.sensor.temperature.start_c;
-    t.sigma_mps2 = white_noise_sigma(truth.params, t.f_B_mps2, t.temperature_c);
-  }
+  std::vector<TruthInterval> out;
+  out.reserve(intervals.size());
+  for (const auto& iv : intervals)
+    out.push_back(truth_interval(iv, truth_mean_f(s, iv.start_ns, iv.end_ns), truth.params,
+                                 interval_temperature_c(iv, s.scenario)));
   for (std::size_t p = 0; p < assoc.interval_of_pose.size(); ++p) {
     const int k = assoc.interval_of_pose[p];
     if (k >= 0) out[static_cast<std::size_t>(k)].pose = static_cast<int>(p);
@@ -266,16 +264,10 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   std::vector<calib::StaticInterval> intervals;
   calib::Association assoc;
   try {
-    TrialData data;
+    TrialData data = s.means ? draw_trial(s.scenario, t) : simulate_trial(s.scenario, s.truth, t);
     if (s.means) {
-      // Means level: the trial's sensor and turn-on bias as simulate_trial draws them, no samples.
-      data.params = sensor_for_trial(s.scenario, t);
-      data.key = model::TrialKey{s.seed, t};
-      data.turn_on_bias_mps2 = model::turn_on_bias(data.params, data.key);
-      data.readings.sample_rate_hz = s.means->sample_rate_hz;
+      data.readings.sample_rate_hz = s.means->sample_rate_hz;  // what the bounds read of the record
       intervals = draw_interval_means(*s.means, data.params, data.turn_on_bias_mps2, data.key);
-    } else {
-      data = simulate_trial(s.scenario, s.truth, t);
     }
     truth.params = std::move(data.params);
     truth.turn_on_bias_mps2 = data.turn_on_bias_mps2;
@@ -293,7 +285,7 @@ TrialResult run_trial(const Study& s, std::uint64_t t, std::vector<TiltRow>* til
   std::optional<PipelineResult> piped;
   try {
     if (s.means) {
-      piped = run_pipeline_intervals(intervals, &s.windows, s.pipeline);
+      piped = run_pipeline_intervals(std::move(intervals), &s.windows, s.pipeline);
       if (!piped->detect_failure.empty()) throw Error(piped->detect_failure);
       intervals = piped->intervals;
       assoc = piped->association;
@@ -401,15 +393,14 @@ void prepare_study(Study& s, const Scenario& scenario_in, const RunOptions& opt)
     s.scenario.resolved["montecarlo"]["trials"] = trials;
   }
   const std::vector<std::string>& asked = opt.methods.empty() ? s.scenario.calibration.methods : opt.methods;
-  if (opt.fidelity != "sample" && opt.fidelity != "means")
-    throw Error("run: --fidelity '" + printable(opt.fidelity) + "': expected sample or means");
+  check_fidelity(opt.fidelity, "run");
   s.fidelity = opt.fidelity;
   s.method_names = study_methods(s.scenario, asked, s.fidelity);
   if (s.fidelity == "means") {
     // The methods that read the samples have nothing to read (study_methods leaves out the noise
     // method every study adds); one asked for by name is refused.
     for (const auto& n : s.method_names)
-      if (n == "noise" || n == "all" || n.rfind("spin_", 0) == 0 || n.rfind("external:", 0) == 0 ||
+      if (n == "noise" || n.rfind("spin_", 0) == 0 || n.rfind("external:", 0) == 0 ||
           (opt.registry && opt.registry->find(n)) || Registry::global().find(n) ||
           std::find(calib::extended_method_names().begin(), calib::extended_method_names().end(), n) ==
               calib::extended_method_names().end())

@@ -13,6 +13,10 @@
 
 namespace accelbench::study {
 
+std::string summary_fidelity(const nlohmann::ordered_json& summary) {
+  return summary.value("fidelity", std::string("sample"));
+}
+
 nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInfo& info) {
   nlohmann::ordered_json j;
   j["complete"] = info.complete;

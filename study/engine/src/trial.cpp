@@ -16,11 +16,16 @@ StudyTruth simulate_truth(const Scenario& scenario) {
   return t;
 }
 
-TrialData simulate_trial(const Scenario& scenario, const StudyTruth& truth, std::uint64_t trial) {
+TrialData draw_trial(const Scenario& scenario, std::uint64_t trial) {
   TrialData d;
   d.params = sensor_for_trial(scenario, trial);
   d.key = model::TrialKey{scenario.seed, trial};
   d.turn_on_bias_mps2 = model::turn_on_bias(d.params, d.key);
+  return d;
+}
+
+TrialData simulate_trial(const Scenario& scenario, const StudyTruth& truth, std::uint64_t trial) {
+  TrialData d = draw_trial(scenario, trial);
   const auto& base = scenario.sensor.acq;
   const bool same_sampling = !truth.sensor_motion.f_B_mps2.empty() &&
                              d.params.acq.sample_rate_hz == base.sample_rate_hz &&

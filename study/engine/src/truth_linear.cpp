@@ -21,18 +21,6 @@ int index_in(const auto& names, const std::string& n) {
   return -1;
 }
 
-CrlbInterval to_crlb(const TruthInterval& iv, double sample_rate_hz) {
-  CrlbInterval c;
-  c.f_B_mps2 = iv.f_B_mps2;
-  c.samples = iv.samples;
-  c.sigma_mps2 = iv.sigma_mps2;
-  if (iv.detected) {
-    c.start_s = static_cast<double>(iv.detected->begin) / sample_rate_hz;
-    c.end_s = static_cast<double>(iv.detected->end - 1) / sample_rate_hz;
-  }
-  return c;
-}
-
 bool coloured(const TruthContext& ctx) { return noise_is_coloured(ctx.truth.params); }
 
 /// Computed once per trial and shared by the methods that need it.

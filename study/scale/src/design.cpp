@@ -264,8 +264,7 @@ Setup make_setup(const DesignRequest& rq) {
   if (rq.verify_trials < 0)
     throw Error(fmt::format("design: --verify {} must be a trial count >= 1", rq.verify_trials));
   if (rq.verify_trials > 0) check_trial_count(rq.verify_trials, "design: --verify");
-  if (rq.fidelity != "sample" && rq.fidelity != "means")
-    throw Error("design: --fidelity '" + printable(rq.fidelity) + "': expected sample or means");
+  check_fidelity(rq.fidelity, "design");
   if (rq.predict_trials < 1 || rq.predict_trials > 1000)
     throw Error(fmt::format("design: {} prediction trials out of range 1..1000", rq.predict_trials));
   if (rq.targets.empty() && !(std::isfinite(rq.budget_s) && rq.budget_s > 0))

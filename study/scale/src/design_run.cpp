@@ -101,24 +101,19 @@ std::vector<Pose> as_poses(const DesignCandidate& c) {
 std::vector<std::pair<std::string, std::vector<Pose>>> preset_candidates(
     const Setup& s, double budget_s, int max_poses, std::vector<std::string>& infeasible) {
   std::vector<std::pair<std::string, std::vector<Pose>>> out;
-  if (tumble_method(s.model.method)) {
-    for (const int n : tumble_preset_counts()) {
-      const auto poses = equal_dwell(s.model, tumble_dirs(s.scenario, n), budget_s);
-      if (poses && std::isfinite(evaluate(s.model, s.criterion, *poses)))
-        out.emplace_back("tumble_" + std::to_string(n), *poses);
-      else
-        infeasible.push_back("tumble_" + std::to_string(n));
-    }
-    return out;
-  }
-  const auto add = [&](const std::string& name) {
-    const auto poses = equal_dwell(s.model, preset_dirs(name, s.scenario.seed), budget_s);
+  const auto add = [&](const std::string& name, const std::vector<Vec3>& dirs) {
+    const auto poses = equal_dwell(s.model, dirs, budget_s);
     if (poses && std::isfinite(evaluate(s.model, s.criterion, *poses)))
       out.emplace_back(name, *poses);
     else
       infeasible.push_back(name);
   };
-  for (const char* p : {"six_position", "icosahedron_12", "dodecahedron_20"}) add(p);
+  if (tumble_method(s.model.method)) {
+    for (const int n : tumble_preset_counts()) add("tumble_" + std::to_string(n), tumble_dirs(s.scenario, n));
+    return out;
+  }
+  for (const char* p : {"six_position", "icosahedron_12", "dodecahedron_20"})
+    add(p, preset_dirs(p, s.scenario.seed));
   for (const char* family : {"fibonacci_", "random_"}) {
     std::string best_name;
     std::vector<Pose> best;

@@ -82,7 +82,7 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
     };
     differ("accelbench versions", ref.summary["accelbench_version"], s.summary["accelbench_version"]);
     differ("seeds", ref.summary["seed"], s.summary["seed"]);
-    differ("fidelities", ref.summary.value("fidelity", "sample"), s.summary.value("fidelity", "sample"));
+    differ("fidelities", summary_fidelity(ref.summary), summary_fidelity(s.summary));
     differ("trial counts (trials_requested)", ref.summary["trials_requested"], s.summary["trials_requested"]);
     if (ref.summary["scenario"] != s.summary["scenario"]) {
       std::string key = "?";
@@ -128,7 +128,7 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
                                {"trials", ref.summary["trials_requested"]},
                                {"methods", method_names},
                                {"shards", ref.count},
-                               {"fidelity", ref.summary.value("fidelity", "sample")},
+                               {"fidelity", summary_fidelity(ref.summary)},
                                {"version", ref.summary["accelbench_version"]}}
                     .dump();
   od.force = force;
@@ -137,7 +137,7 @@ MergeResult merge_shards(const std::vector<std::string>& dirs, const std::string
   for (const auto& [m, _] : ref.summary["methods"].items()) order.push_back(m);
   SummaryAccumulator acc(order);
   RunInfo info;
-  info.fidelity = ref.summary.value("fidelity", "sample");
+  info.fidelity = summary_fidelity(ref.summary);
   double wall = 0;
   int threads = 1;
   nlohmann::ordered_json shard_wall = nlohmann::ordered_json::array();

@@ -39,7 +39,7 @@ ResumePoint read_resume_point(const std::string& dir) {
       p.shard.index = s["shard"]["index"].get<int>();
       p.shard.count = s["shard"]["count"].get<int>();
     }
-    if (s.contains("fidelity")) p.fidelity = s["fidelity"].get<std::string>();
+    p.fidelity = summary_fidelity(s);
     for (const auto& [name, m] : need("methods").items()) {
       (void)m;
       p.methods.push_back(name);

@@ -57,7 +57,7 @@ std::optional<nlohmann::ordered_json> reusable_point(const std::string& dir, con
   if (!j.contains("scenario") || j["scenario"] != expected) return std::nullopt;
   if (j.value("accelbench_version", std::string()) != version()) return std::nullopt;
   if (j.value("seed", std::uint64_t{0}) != seed) return std::nullopt;
-  if (j.value("fidelity", std::string("sample")) != o.fidelity) return std::nullopt;
+  if (summary_fidelity(j) != o.fidelity) return std::nullopt;
   const std::vector<std::string> want =
       study_methods(sc, o.methods.empty() ? sc.calibration.methods : o.methods, o.fidelity);
   if (!j.contains("methods") || j["methods"].size() != want.size()) return std::nullopt;
@@ -74,6 +74,7 @@ SweepResult run_sweep(const SweepOptions& o) {
         "sweep: --force with --shard would remove what the other shards write; clear --out with the whole "
         "sweep (without --shard) or give a new directory");
   if (o.trials) check_trial_count(*o.trials, "sweep: --trials");
+  check_fidelity(o.fidelity, "sweep");
   const auto grid = make_grid(o.axes);
   // Consent before anything is written (each point's run_study checks again).
   require_external_consent(load_scenario(o.scenario_path, o.sets).calibration, o.methods, o.allow_external,

@@ -62,6 +62,9 @@ struct RunOptions {
   std::function<void(std::uint64_t, std::uint64_t)> on_progress;
 };
 
+/// Error "COMMAND: --fidelity '…': expected sample or means" unless fidelity is one of them.
+void check_fidelity(const std::string& fidelity, const std::string& command);
+
 struct RunResult {
   bool complete = false;
   std::uint64_t trials_done = 0;

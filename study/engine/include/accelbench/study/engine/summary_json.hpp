@@ -37,6 +37,9 @@ struct RunInfo {
 /// trials_per_second, methods, crlb, scenario, timing. Timing keys: see summary_timing_keys().
 nlohmann::ordered_json build_summary(const SummaryAccumulator& acc, const RunInfo& info);
 
+/// A summary's fidelity: its "fidelity", or "sample" for a summary written before the key.
+std::string summary_fidelity(const nlohmann::ordered_json& summary);
+
 /// Reads and parses a summary.json (Error naming the file on failure).
 nlohmann::ordered_json read_summary(const std::string& path);
 

@@ -39,8 +39,12 @@ struct TrialData {
   model::Readings readings;
 };
 
-/// Trial `trial` of the scenario (seed: scenario.seed). Throws Error when the trial's sensor
-/// cannot be drawn or sampled.
+/// Trial `trial`'s sensor, key and turn-on bias, without readings (what the means level needs of
+/// a trial). Throws Error when the trial's sensor cannot be drawn.
+TrialData draw_trial(const Scenario& scenario, std::uint64_t trial);
+
+/// Trial `trial` of the scenario (seed: scenario.seed): draw_trial and its readings. Throws Error
+/// when the trial's sensor cannot be drawn or sampled.
 TrialData simulate_trial(const Scenario& scenario, const StudyTruth& truth, std::uint64_t trial);
 
 }  // namespace accelbench::study

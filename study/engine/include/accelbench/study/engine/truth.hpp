@@ -21,6 +21,7 @@
 #include "accelbench/model/params.hpp"
 #include "accelbench/model/readings.hpp"
 #include "accelbench/sim/schedule.hpp"
+#include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/scenario/scenario.hpp"
 
 namespace accelbench::study {
@@ -44,6 +45,18 @@ struct TruthInterval {
       Vec3::Zero();            ///< white-noise sd of one sample per axis (orientation, temperature terms in)
   double temperature_c = 0.0;  ///< mean sensor temperature over the interval
 };
+
+/// The mean sensor temperature of a detected interval as the truth takes it: the recorded mean,
+/// else the scenario's profile start.
+double interval_temperature_c(const calib::StaticInterval& detected, const Scenario& scenario);
+
+/// A detected interval as a bound sees it for sensor `params`: f_B_mps2 the truth mean specific
+/// force over it, σ the white sd there (white_noise_sigma); pose unset.
+TruthInterval truth_interval(const calib::StaticInterval& detected, const Vec3& f_B_mps2,
+                             const model::SensorParams& params, double temperature_c);
+
+/// The interval as engine/crlb.hpp's CrlbInterval (times from its sample indices at sample_rate_hz).
+CrlbInterval to_crlb(const TruthInterval& interval, double sample_rate_hz);
 
 /// Everything a family may use, for one trial.
 struct TruthContext {
