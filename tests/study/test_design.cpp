@@ -182,9 +182,21 @@ TEST(DesignRunSlow, SlowMovesBeatTheDodecahedronAndEveryPreset) {
   rq.scenario_path = scenario("seed_3d_dodecahedron.yaml");
   rq.sets = {"schedule.transition_s=4"};
   rq.budget_s = 140.0;
+  rq.verify_trials = 2000;
+  rq.threads = 2;
+  rq.plots = false;
   rq.out_dir = scratch("slow_moves").string();
   const DesignResult r = run_design(rq);
   EXPECT_LE(r.design.duration_s, 140.0 + 1e-9);
+  // --verify: Monte Carlo RMSE within 7 % of the predicted sd for every parameter of the design and
+  // of the best preset (relative se at 2,000 trials 1/√4000 = 1.6 %: 7 % is 4.4 se).
+  ASSERT_GE(r.best_preset, 0);
+  for (const DesignCandidate* c : {&r.design, &r.presets[static_cast<std::size_t>(r.best_preset)]}) {
+    ASSERT_TRUE(c->rmse.has_value()) << c->name;
+    for (Eigen::Index j = 0; j < c->predicted_sd.size(); ++j)
+      EXPECT_NEAR((*c->rmse)(j) / c->predicted_sd(j), 1.0, 0.07)
+          << c->name << " " << r.names[static_cast<std::size_t>(j)];
+  }
   const DesignCandidate* dodeca = nullptr;
   for (const auto& p : r.presets) {
     if (p.name == "dodecahedron_20") dodeca = &p;
@@ -214,11 +226,18 @@ TEST(DesignRunSlow, TargetSearchReturnsTheShortestScheduleThatMeetsThem) {
   DesignRequest rq;
   rq.scenario_path = scenario("seed_3d_dodecahedron.yaml");
   rq.targets = {"b0=0.1mg", "M11=200ppm"};
+  rq.verify_trials = 2000;
+  rq.threads = 2;
+  rq.plots = false;
   rq.out_dir = scratch("target").string();
   const DesignResult r = run_design(rq);
   ASSERT_TRUE(r.targets_met) << r.target_note;
   EXPECT_LE(r.design.predicted_sd(9), 0.1e-3 * kG);  // b0
   EXPECT_LE(r.design.predicted_sd(4), 200e-6);       // M11
+  // --verify confirms it: Monte Carlo RMSE ≤ 1.05 × target (its se at 2,000 trials is 1.6 %).
+  ASSERT_TRUE(r.design.rmse.has_value());
+  EXPECT_LE((*r.design.rmse)(9), 1.05 * 0.1e-3 * kG);
+  EXPECT_LE((*r.design.rmse)(4), 1.05 * 200e-6);
   // Shortest: a budget 10 % shorter misses a target.
   DesignRequest shorter = rq;
   shorter.targets.clear();
@@ -253,6 +272,20 @@ TEST(DesignRunSlow, DriftLimitedBiasIsLeftOutAndTheRestBeatsEveryPreset) {
     for (Eigen::Index j = 9; j < 12; ++j)  // the biases: at the floor for every schedule
       EXPECT_LE(r.design.predicted_sd(j), 1.02 * p.predicted_sd(j)) << p.name << " " << j;
   }
+}
+
+TEST(DesignRunSlow, OrientationFreeConsumerIsNoWorseThanAnyPreset) {
+  // consumer_mems (filter, bias instability, random walk, quantization), orientation_free_gls,
+  // 200 s: the design's objective is no worse than any preset's at the same budget.
+  DesignRequest rq;
+  rq.scenario_path = scenario("consumer_mems.yaml");
+  rq.method = "orientation_free_gls";
+  rq.budget_s = 200.0;
+  rq.plots = false;
+  rq.out_dir = scratch("consumer").string();
+  const DesignResult r = run_design(rq);
+  ASSERT_FALSE(r.presets.empty());
+  for (const auto& p : r.presets) EXPECT_LE(r.design.objective, p.objective * 1.001) << p.name;
 }
 
 TEST(DesignRun, TumbleChoosesTheCountAndDwellOfAnEquallySpacedTumble) {
