@@ -7,6 +7,8 @@
 #include "accelbench/model/linear.hpp"
 #include "accelbench/study/engine/crlb.hpp"
 #include "accelbench/study/engine/montecarlo.hpp"
+#include "accelbench/study/engine/pipeline.hpp"
+#include "accelbench/study/engine/trial.hpp"
 #include "accelbench/study/scale/design.hpp"
 #include "accelbench/study/scenario/loader.hpp"
 #include "smoke.hpp"
@@ -90,6 +92,47 @@ static void BM_CrlbOrientationFree20(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(study::crlb_orientation_free(c, ivs));
 }
 BENCHMARK(BM_CrlbOrientationFree20);
+
+// One trial of the default study, stage by stage (docs/studies.md's step table): 0 the trial's
+// readings (simulate_trial), 1 static detection, 2 the pipeline after detection (the methods and
+// not the noise method, which reads samples: run_pipeline_intervals), 3 the whole pipeline,
+// 4 and 5 the methods on intervals with known_pose or orientation_free alone. The trial's truth and
+// bounds (compare) and its CSV rows are the rest of BM_MonteCarloDodecahedron's CPU per trial.
+static void BM_TrialStage(benchmark::State& state) {
+  static const auto sc =
+      study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
+  static const study::StudyTruth truth = study::simulate_truth(sc);
+  static const study::TrialData data = study::simulate_trial(sc, truth, 1);
+  study::PipelineConfig c = study::pipeline_config(sc);
+  c.methods = study::study_methods(sc, sc.calibration.methods, "sample");
+  std::vector<calib::NominalWindow> windows;
+  for (const auto& p : truth.sim.nominal.poses) windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
+  if (state.range(0) == 4) c.methods = {"known_pose"};
+  if (state.range(0) == 5) c.methods = {"orientation_free"};
+  const auto intervals = calib::detect_static(data.readings, c.detector);
+  std::uint64_t t = 1;
+  for (auto _ : state) {
+    switch (state.range(0)) {
+      case 0:
+        benchmark::DoNotOptimize(study::simulate_trial(sc, truth, ++t));
+        break;
+      case 1:
+        benchmark::DoNotOptimize(calib::detect_static(data.readings, c.detector));
+        break;
+      case 2:
+      case 4:
+      case 5:
+        benchmark::DoNotOptimize(study::run_pipeline_intervals(intervals, &windows, c));
+        break;
+      case 3:
+        benchmark::DoNotOptimize(study::run_pipeline(data.readings, &windows, c));
+    }
+  }
+  const char* labels[] = {"simulate_trial", "detect_static",           "methods on intervals",
+                          "run_pipeline",   "known_pose on intervals", "orientation_free on intervals"};
+  state.SetLabel(labels[state.range(0)]);
+}
+BENCHMARK(BM_TrialStage)->DenseRange(0, 5)->Unit(benchmark::kMicrosecond);
 
 // `accelbench design` of the slow rig: 4 s moves, 140 s, known poses, up to 20 poses
 // (the search of every count, the loss probe and the sample-level predictions of the design and

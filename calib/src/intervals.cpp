@@ -282,9 +282,27 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   }
   static_assert(sizeof(Vec3) == 3 * sizeof(double), "readings are packed x, y, z triples");
   const double* y = readings.y_mps2.front().data();  // y[3 j + i]: sample j, axis i
+  // One pass for both the finiteness and the record's scale: |v| ≤ DBL_MAX is false for NaN and
+  // ±∞, and four running maxima keep the loop free of a dependency chain and of early exits.
+  double scale = 1e-3;
   {
-    const Eigen::Map<const Eigen::ArrayXd> flat(y, static_cast<Eigen::Index>(3 * n));
-    if (!flat.allFinite())
+    double top[4] = {0.0, 0.0, 0.0, 0.0};
+    bool finite[4] = {true, true, true, true};
+    const std::size_t m = 3 * n;
+    std::size_t j = 0;
+    for (; j + 4 <= m; j += 4)
+      for (int a = 0; a < 4; ++a) {
+        const double v = std::abs(y[j + a]);
+        finite[a] &= v <= std::numeric_limits<double>::max();
+        top[a] = v > top[a] ? v : top[a];
+      }
+    for (; j < m; ++j) {
+      const double v = std::abs(y[j]);
+      finite[0] &= v <= std::numeric_limits<double>::max();
+      top[0] = v > top[0] ? v : top[0];
+    }
+    for (int a = 0; a < 4; ++a) scale = std::max(scale, top[a]);
+    if (!(finite[0] && finite[1] && finite[2] && finite[3]))
       for (std::size_t j = 0; j < n; ++j)
         if (!readings.y_mps2[j].allFinite()) {
           std::ostringstream os;
@@ -307,8 +325,6 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   // quantization step q (smallest non-zero change, q²/12): noise-free records. The exact q takes
   // a pass over the record; the smallest change among the first samples bounds it from above, and
   // when the floor estimate stays above that bound q cannot matter (see noise_floor).
-  const double scale =
-      std::max(1e-3, Eigen::Map<const Eigen::ArrayXd>(y, static_cast<Eigen::Index>(3 * n)).abs().maxCoeff());
   const auto floor_with = [&](const Vec3& q) {
     Vec3 f;
     for (int i = 0; i < 3; ++i)
@@ -318,10 +334,15 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   Vec3 q_upper;
   for (int i = 0; i < 3; ++i) q_upper(i) = quantization_step(y, std::min<std::size_t>(n, 257), i);
 
-  // Window variances (WindowVariances): computed block by block where they are used, twice (for
-  // the noise floor's sub-sample, then for the classification), never stored for the whole record.
+  // Window variances (WindowVariances): computed once and kept for the classification up to
+  // config.max_stored_windows (a study's trials reuse the thread's buffer); a longer record
+  // computes them again, block by block, for the second pass.
   const std::size_t nw = n - w + 1;
   const WindowVariances variances(y, w, nw);
+  thread_local std::vector<double> stored;
+  const bool keep_variances = nw <= config.max_stored_windows;
+  if (keep_variances) stored.resize(3 * nw);
+  double* const store = keep_variances ? stored.data() : nullptr;  // the thread-local looked up once
 
   // A window spanning a timestamp gap is never static. The largest sample step bounds every
   // window's span, so a record without gaps (the common case) skips the per-window test.
@@ -350,8 +371,15 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   std::vector<std::uint8_t> sub_gap;
   for (int i = 0; i < 3; ++i) sub[i].reserve(nw / stride + 1);
   sub_gap.reserve(nw / stride + 1);
+  std::size_t next_sub = 0;  // the next multiple of stride (a division per window costs more than the window)
   variances.for_each([&](std::size_t k, const double var[3]) {
-    if (k % stride != 0) return;
+    if (store) {  // element by element: a 16-byte copy of var would wait on its 8-byte stores
+      store[3 * k] = var[0];
+      store[3 * k + 1] = var[1];
+      store[3 * k + 2] = var[2];
+    }
+    if (k != next_sub) return;
+    next_sub += stride;
     for (int i = 0; i < 3; ++i) sub[i].push_back(var[i]);
     sub_gap.push_back(gap(k));
   });
@@ -416,7 +444,7 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   };
   std::size_t n_static = 0, run_begin = 0, run_end = 0;  // run_end == 0: no run open
   const Vec3 inv = sigma2.cwiseInverse() * dof1;
-  variances.for_each([&](std::size_t k, const double var[3]) {
+  const auto classify = [&](std::size_t k, const double var[3]) {
     const double st = var[0] * inv(0) + var[1] * inv(1) + var[2] * inv(2);
     if (!(st < thr) || gap(k)) return;
     ++n_static;
@@ -427,7 +455,11 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
       run_begin = k;
     }
     run_end = k + w;
-  });
+  };
+  if (store)
+    for (std::size_t k = 0; k < nw; ++k) classify(k, store + 3 * k);
+  else
+    variances.for_each(classify);
   if (run_end != 0) close_run(run_begin, run_end);
   report.static_fraction = static_cast<double>(n_static) / static_cast<double>(nw);
 

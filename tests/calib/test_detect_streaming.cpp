@@ -1,7 +1,7 @@
-// The detector computes its window variances block by block, twice, instead of keeping three
-// doubles a window for the whole record: on a seeded recording (eight poses, linear moves, a
-// 2 s timestamp gap inside the third dwell) it finds what the stored-variance detector found,
-// to the bit (the figures below were printed by that detector).
+// The detector computes its window variances block by block, and computes them twice for a
+// record longer than max_stored_windows instead of keeping three doubles a window: on a seeded recording
+// (eight poses, linear moves, a 2 s timestamp gap inside the third dwell) it finds what the stored-variance
+// detector found, to the bit (the figures below were printed by that detector).
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -59,9 +59,15 @@ struct BitHash {
 
 }  // namespace
 
-TEST(DetectStatic, StreamedWindowStatisticsFindWhatStoredOnesFound) {
+// Both ways of the second pass: the variances kept from the first (the default for a record
+// this short) and computed again (max_stored_windows below the record's windows).
+class DetectStatic : public ::testing::TestWithParam<std::size_t> {};
+
+TEST_P(DetectStatic, StreamedWindowStatisticsFindWhatStoredOnesFound) {
   const model::Readings r = seeded_recording();
-  const calib::DetectionReport rep = calib::detect_static_report(r, calib::DetectorConfig{});
+  calib::DetectorConfig config;
+  config.max_stored_windows = GetParam();
+  const calib::DetectionReport rep = calib::detect_static_report(r, config);
   const std::vector<std::pair<std::size_t, std::size_t>> expected = {
       {50, 3951},     {4647, 8554},   {9249, 10950},  {11050, 13150}, {13847, 17754},
       {18448, 22352}, {23046, 26954}, {27645, 31553}, {32248, 36151}};
@@ -81,3 +87,6 @@ TEST(DetectStatic, StreamedWindowStatisticsFindWhatStoredOnesFound) {
   EXPECT_EQ(rep.static_fraction, 0.85103948121304596);
   EXPECT_EQ(h.h, 4937912840360009308ULL) << "means, sds, noise floor or threshold changed in some bit";
 }
+
+INSTANTIATE_TEST_SUITE_P(KeptOrRecomputed, DetectStatic,
+                         ::testing::Values(calib::DetectorConfig{}.max_stored_windows, std::size_t{1000}));

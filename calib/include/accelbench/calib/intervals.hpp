@@ -53,6 +53,10 @@ struct DetectorConfig {
   /// An axis that never changes is a dead axis and an Error, unless this is set (noise-free
   /// simulations in which an axis sees no input, e.g. the rotation axis of a tumble).
   bool allow_constant_axis = false;
+  /// Memory against time: the window variances (24 bytes a window) are kept between the noise
+  /// floor's pass and the classification for records of up to this many windows (48 MB; hours
+  /// at 100 Hz), and computed twice for longer ones. Both give the same bits.
+  std::size_t max_stored_windows = std::size_t{1} << 21;
 };
 
 /// Diagnostics of one detection run, for reports and plots.
