@@ -34,20 +34,23 @@ DataCentre data_centre(const std::vector<Vec3>& means) {
   d.centre = c0;
   d.radius = s0;
   if (!(s0 > 0.0) || !std::isfinite(s0) || means.size() < 4) return d;
-  // ‖x‖² + pᵀx + e = 0 on x = (m − c0)/s0: rows [x, 1] · [p; e] = −‖x‖².
-  const auto K = static_cast<Eigen::Index>(means.size());
-  Eigen::MatrixXd A(K, 4);
-  Eigen::VectorXd y(K);
-  for (Eigen::Index k = 0; k < K; ++k) {
-    const Vec3 x = (means[static_cast<std::size_t>(k)] - c0) / s0;
-    A.row(k) << x.transpose(), 1.0;
-    y(k) = -x.squaredNorm();
+  // ‖x‖² + pᵀx + e = 0 on x = (m − c0)/s0: rows a_k = [x, 1] · [p; e] = −‖x‖², solved by its 4×4
+  // normal equations. The columns are O(1) after the centring and scaling, so squaring the
+  // condition (at most 10³, so 10⁶, below) costs no accuracy a centre needs, at a fraction of the
+  // cost of an SVD of the K×4 matrix.
+  Eigen::Matrix4d AtA = Eigen::Matrix4d::Zero();
+  Eigen::Vector4d Aty = Eigen::Vector4d::Zero();
+  for (const Vec3& m : means) {
+    const Vec3 x = (m - c0) / s0;
+    const Eigen::Vector4d a(x(0), x(1), x(2), 1.0);
+    AtA.noalias() += a * a.transpose();
+    Aty += -x.squaredNorm() * a;
   }
-  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(A, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd sv = svd.singularValues();
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> es(AtA);
+  const Eigen::Vector4d lam = es.eigenvalues();  // ascending: σ_i² of the K×4 matrix
   // Means in (or near) one plane leave the sphere's centre free along the normal.
-  if (!(sv(3) > 1e-3 * sv(0))) return d;
-  const Eigen::Vector4d pe = svd.solve(y);
+  if (!(lam(0) > 1e-6 * lam(3))) return d;
+  const Eigen::Vector4d pe = es.eigenvectors() * (es.eigenvectors().transpose() * Aty).cwiseQuotient(lam);
   const Vec3 cx = -0.5 * pe.head<3>();
   const double r2 = cx.squaredNorm() - pe(3);
   if (!(r2 > 0.0) || !cx.allFinite()) return d;

@@ -1,19 +1,18 @@
 // The orientation-free rungs: m_k = g U u_k + b with unknown directions u_k ∈ S² (nuisance,
-// ceres::SphereManifold), marginalised by the Schur complement in the covariance.
+// solved by solve_free in free_solve.hpp), marginalised by the Schur complement in the covariance.
 //   bias_gain_orthogonality (orientation_free)  U upper triangular, 9 parameters
-//   bias_gain (orientation_free_gain)           U diagonal (U01, U02, U12 held at 0 by a
-//                                               SubsetManifold), 6 parameters
+//   bias_gain (orientation_free_gain)           U diagonal (U01, U02, U12 held at 0), 6 parameters
 // Both run on the means normalised by the data (normalisation.hpp) and map the result back.
-#include <ceres/manifold.h>
-
 #include <Eigen/Dense>
 #include <algorithm>
+#include <memory>
 
 #include "accelbench/calib/normalisation.hpp"
 #include "ceres_common.hpp"
 #include "common.hpp"
 #include "fit_diagnostics.hpp"
 #include "free_fit.hpp"
+#include "free_solve.hpp"
 
 namespace accelbench::calib {
 
@@ -269,38 +268,32 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
   }
   double Uv[6];
   for (int a = 0; a < 6; ++a) Uv[a] = U(kUpperIdx[a] / 3, kUpperIdx[a] % 3);
-  double bv[3] = {b(0), b(1), b(2)};
-  std::vector<std::array<double, 3>> uv(K);
   const Mat3 Uinv = U.triangularView<Eigen::Upper>().solve(Mat3::Identity());
-  ceres::Problem::Options po;
-  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
-  ceres::SphereManifold<3> sphere;
-  ceres::SubsetManifold diagonal_only(6, {1, 2, 4});  // bias_gain: U01, U02, U12 stay 0
+  detail::FreeProblem fp;
+  fp.g = g;
+  fp.diagonal = !full;
+  fp.max_iterations = in.max_iterations;
+  const std::unique_ptr<ceres::LossFunction> loss(detail::robust_loss(in));
+  fp.loss = loss.get();
   for (std::size_t k = 0; k < K; ++k) {
-    const Vec3 d = (Uinv * (in.poses[k].mean_mps2 - b)).normalized();
-    uv[k] = {d(0), d(1), d(2)};
-    problem.AddResidualBlock(detail::triangular_cost(in.poses[k].mean_mps2, w[k].cwiseSqrt(), g),
-                             detail::robust_loss(in), Uv, bv, uv[k].data());
-    problem.SetManifold(uv[k].data(), &sphere);
+    fp.m.push_back(in.poses[k].mean_mps2);
+    fp.sqrt_w.push_back(w[k].cwiseSqrt());
+    u[k] = (Uinv * (in.poses[k].mean_mps2 - b)).normalized();
   }
-  if (!full) problem.SetManifold(Uv, &diagonal_only);
-  // The Schur ordering given, not searched for: directions first (eliminated), then U, b.
-  ceres::Solver::Options options = detail::solver_options(in);
-  options.linear_solver_ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (auto& d : uv) options.linear_solver_ordering->AddElementToGroup(d.data(), 0);
-  options.linear_solver_ordering->AddElementToGroup(Uv, 1);
-  options.linear_solver_ordering->AddElementToGroup(bv, 1);
-  ceres::Solver::Summary summary;
-  ceres::Solve(options, &problem, &summary);
-  double all[9] = {Uv[0], Uv[1], Uv[2], Uv[3], Uv[4], Uv[5], bv[0], bv[1], bv[2]};
-  detail::check_summary(method, summary, all, 9);
+  const detail::FreeSolution solved = detail::solve_free(fp, Uv, b, u);
+  {
+    bool finite = std::isfinite(solved.cost) && b.allFinite();
+    for (double v : Uv) finite = finite && std::isfinite(v);
+    if (!solved.converged || !finite)
+      throw Error(method + ": the solve failed (" + std::to_string(solved.iterations) +
+                  " iterations): " + solved.message + (finite ? "" : "; non-finite cost or parameters"));
+  }
+  const double bv[3] = {b(0), b(1), b(2)};
 
   model::LinearCalibration lc;
   lc.M.setZero();
   for (int a = 0; a < 6; ++a) lc.M(kUpperIdx[a] / 3, kUpperIdx[a] % 3) = Uv[a];
   lc.b_mps2 = Vec3(bv[0], bv[1], bv[2]);
-  for (std::size_t k = 0; k < K; ++k) u[k] = Vec3(uv[k][0], uv[k][1], uv[k][2]);
   if (!(lc.M.diagonal().array() > 0.0).all())
     throw Error(method + ": the solve ended with a gain <= 0 (" + fmt(Vec3(lc.M.diagonal())) +
                 "): the data do not determine the model");
@@ -324,10 +317,10 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
   double rss = 0.0;
   for (std::size_t k = 0; k < K; ++k) rss += (in.poses[k].mean_mps2 - lc.forward(g * u[k])).squaredNorm();
   Estimate e = detail::base_estimate(method, in);
-  e.chi2 = robust ? chi2_plain : 2.0 * summary.final_cost;
+  e.chi2 = robust ? chi2_plain : 2.0 * solved.cost;
   e.dof = static_cast<int>(K) - P;
   e.residual_rms_mps2 = std::sqrt(rss / static_cast<double>(3 * K));
-  e.iterations = static_cast<int>(summary.iterations.size());
+  e.iterations = solved.iterations;
   // Fixed-size matrices as before the ladder existed: the same products, the same bits.
   Eigen::Matrix<double, 9, 9> C9 = reduce_upper(H12).ldlt().solve(Eigen::Matrix<double, 9, 9>::Identity());
   Eigen::Matrix<double, 6, 6> C6 = reduce_diagonal(H12).ldlt().solve(Eigen::Matrix<double, 6, 6>::Identity());

@@ -203,8 +203,8 @@ TEST(FailedSolve, ReportsTheSolverReason) {
     for (int i = 0; i < 3; ++i) p.mean_mps2(i) += 0.02 * rng.normal();
   in.max_iterations = 1;
   const std::string m = error_of("orientation_free", in);
-  EXPECT_THAT(m, AllOf(HasSubstr("the solve failed"), HasSubstr("NO_CONVERGENCE"),
-                       HasSubstr("Maximum number of iterations")));
+  EXPECT_THAT(m, AllOf(HasSubstr("the solve failed"), HasSubstr("no convergence"),
+                       HasSubstr("maximum number of iterations (1)")));
   in.max_iterations = 100;
   EXPECT_EQ(error_of("orientation_free", in), "(no error)");
 }
