@@ -189,8 +189,8 @@ FreeSolution solve_free(const FreeProblem& p, double U6[6], Vec3& b, std::vector
     }
   }
   if (!sol.converged && sol.message.empty())
-    sol.message = "no convergence: the maximum number of iterations (" + std::to_string(p.max_iterations) +
-                  ") reached";
+    sol.message =
+        "no convergence: the maximum number of iterations (" + std::to_string(p.max_iterations) + ") reached";
   sol.cost = cost;
   for (int a = 0; a < 6; ++a) U6[a] = x(a);
   b = x.tail<3>();

@@ -20,7 +20,7 @@ struct FreeProblem {
   std::vector<Vec3> m;       ///< interval means
   std::vector<Vec3> sqrt_w;  ///< √ of each mean's per-axis weight
   double g = 0.0;
-  bool diagonal = false;                       ///< bias_gain: U01, U02, U12 held at 0
+  bool diagonal = false;                      ///< bias_gain: U01, U02, U12 held at 0
   const ceres::LossFunction* loss = nullptr;  ///< none: plain least squares
   int max_iterations = 100;
 };

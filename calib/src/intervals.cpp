@@ -26,11 +26,7 @@ double nominal_rate_hz(const model::Readings& r) {
   throw Error("detect_static: readings have no sample_rate_hz and no usable timestamps");
 }
 
-double median_of(std::vector<double>& v) {
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
-}
+double median_of(std::vector<double>& v) { return stats::kth_smallest(v, v.size() / 2); }
 
 /// The χ² quantiles the detector needs for one window length; the quantile functions bisect,
 /// so they are computed once per thread for the last (dof, false_alarm) asked for.
@@ -52,9 +48,7 @@ const ChiSquareConstants& chi_square_constants(double dof, double false_alarm) {
 }
 
 double quantile_of(std::vector<double>& v, double q) {
-  const auto k = static_cast<std::ptrdiff_t>(std::floor(q * static_cast<double>(v.size() - 1)));
-  std::nth_element(v.begin(), v.begin() + k, v.end());
-  return v[static_cast<std::size_t>(k)];
+  return stats::kth_smallest(v, static_cast<std::size_t>(std::floor(q * static_cast<double>(v.size() - 1))));
 }
 
 /// Smallest non-zero change of axis i over the first n packed samples (∞ if none).

@@ -52,7 +52,8 @@ Reference ceres_optimum(const CalibInput& in, const Estimate& e, bool diagonal, 
   const model::LinearCalibration& lc = *e.linear;
   const Eigen::VectorXd se = e.linear_covariance->diagonal().cwiseSqrt();
   Reference r;
-  for (int a = 0; a < 6; ++a) r.U[static_cast<std::size_t>(a)] = lc.M(kUpper[a] / 3, kUpper[a] % 3) + shift * se(kUpper[a]);
+  for (int a = 0; a < 6; ++a)
+    r.U[static_cast<std::size_t>(a)] = lc.M(kUpper[a] / 3, kUpper[a] % 3) + shift * se(kUpper[a]);
   if (diagonal) r.U[1] = r.U[2] = r.U[4] = 0.0;
   for (int i = 0; i < 3; ++i) r.b(i) = lc.b_mps2(i) + shift * se(9 + i);
   Mat3 U;

@@ -5,9 +5,19 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstddef>
 #include <limits>
+#include <vector>
 
 namespace accelbench::calib::stats {
+
+/// The k-th smallest of v (0-based, k < v.size(); v may be reordered), the value std::nth_element finds, by
+/// radix selection on the bits of the doubles: for non-negative doubles the order of the bit patterns is the
+/// order of the values. nth_element's partitions branch on every comparison, and on fresh noise each branch
+/// is a coin flip (about 12 µs for 2,300 window variances, against 3 µs when the data repeat and the
+/// predictor learns them); counting digits does not branch on the data. A negative value (or −0) falls back
+/// to nth_element.
+double kth_smallest(std::vector<double>& v, std::size_t k);
 
 /// ln Γ(x) for x > 0, thread-safe: std::lgamma writes the sign into the global signgam, a data
 /// race when studies calibrate on several threads; lgamma_r returns the same value.
