@@ -41,13 +41,15 @@ IntervalResiduals interval_residuals(const model::Readings& r, const StaticInter
     out.rss_mps2sq[i] = std::max(0.0, syy[i] - (stt > 0.0 ? sty[i] * sty[i] / stt : 0.0));
   // Lag-1 products of the residuals, for the test of correlated samples.
   const Vec3 slope = stt > 0.0 ? Vec3(sty / stt) : Vec3::Zero();
-  Vec3 prev = Vec3::Zero();
+  // Summed in a local, not in `out`: through memory each step would wait on the last one's store.
+  Vec3 prev = Vec3::Zero(), lag1 = out.lag1_mps2sq;
   for (std::size_t j = s.begin; j < s.end; ++j) {
     const double dt = static_cast<double>(r.t_ns[j] - t0) * 1e-9 - t_mean;
     const Vec3 res = r.y_mps2[j] - y_mean - slope * dt;
-    if (j > s.begin) out.lag1_mps2sq += res.cwiseProduct(prev);
+    if (j > s.begin) lag1 += res.cwiseProduct(prev);
     prev = res;
   }
+  out.lag1_mps2sq = lag1;
   return out;
 }
 
