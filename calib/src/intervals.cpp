@@ -171,19 +171,35 @@ struct FloorInput {
 /// caller's bound on where a different floor could have changed the result).
 Vec3 noise_floor(const FloorInput& in, const Vec3& floor2, const Vec3& watch, bool* below_watch) {
   const std::size_t ns = in.gap.size();
-  const auto usable = [&](int i, std::size_t q) { return in.clipped[i].empty() || !in.clipped[i][q]; };
   const auto floored = [&](int i, double raw) {
     if (raw < watch(i)) *below_watch = true;
     return std::max(floor2(i), raw);
   };
   *below_watch = false;
   std::vector<double> v;
-  v.reserve(ns);
+  // v = axis i's variances of the windows where keep(q), in order; written without a branch on
+  // the data (each window is written, and counted when kept), which on fresh noise is a coin flip.
+  const auto gather = [&](int i, auto keep) {
+    v.resize(ns);
+    std::size_t m = 0;
+    const double* var = in.var[i].data();
+    if (in.clipped[i].empty()) {
+      for (std::size_t q = 0; q < ns; ++q) {
+        v[m] = var[q];
+        m += keep(q) ? 1 : 0;
+      }
+    } else {
+      const std::uint8_t* clipped = in.clipped[i].data();
+      for (std::size_t q = 0; q < ns; ++q) {
+        v[m] = var[q];
+        m += keep(q) && !clipped[q] ? 1 : 0;
+      }
+    }
+    v.resize(m);
+  };
   Vec3 sigma2;
   for (int i = 0; i < 3; ++i) {
-    v.clear();
-    for (std::size_t q = 0; q < ns; ++q)
-      if (usable(i, q)) v.push_back(in.var[i][q]);
+    gather(i, [](std::size_t) { return true; });
     sigma2(i) = floored(i, quantile_of(v, 0.05) * in.q05_corr);
   }
   std::vector<std::uint8_t> is_static(ns, 0);
@@ -198,9 +214,7 @@ Vec3 noise_floor(const FloorInput& in, const Vec3& floor2, const Vec3& watch, bo
     if (count == 0) break;
     Vec3 next = sigma2;
     for (int i = 0; i < 3; ++i) {
-      v.clear();
-      for (std::size_t q = 0; q < ns; ++q)
-        if (is_static[q] && usable(i, q)) v.push_back(in.var[i][q]);
+      gather(i, [&](std::size_t q) { return is_static[q] != 0; });
       if (!v.empty()) next(i) = floored(i, median_of(v) * in.q50_corr);
     }
     const bool settled = ((next - sigma2).array().abs() <= 1e-3 * sigma2.array()).all();
