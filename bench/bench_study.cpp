@@ -1,6 +1,7 @@
 // Study throughput: Monte Carlo trials per second of seed_3d_dodecahedron (known_pose and
 // orientation_free) at 1 and 2 threads, and the cost of the bounds. Figures go to docs/studies.md.
 #include <benchmark/benchmark.h>
+#include <malloc.h>
 
 #include <filesystem>
 
@@ -99,12 +100,19 @@ BENCHMARK(BM_CrlbOrientationFree20);
 // 4 and 5 the methods on intervals with known_pose or orientation_free alone. The trial's truth and
 // bounds (compare) and its CSV rows are the rest of BM_MonteCarloDodecahedron's CPU per trial.
 static void BM_TrialStage(benchmark::State& state) {
+  // A study's trials run on worker threads, whose arenas keep their memory; on the benchmark's
+  // main thread glibc would trim the heap after each trial's records and fault it back in (up to
+  // 230 µs a trial of simulate_trial, measured), which no study pays. Process-wide: the design
+  // benchmark below runs with it too.
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
   static const auto sc =
       study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
   static const study::StudyTruth truth = study::simulate_truth(sc);
   static const study::TrialData data = study::simulate_trial(sc, truth, 1);
   study::PipelineConfig c = study::pipeline_config(sc);
   c.methods = study::study_methods(sc, sc.calibration.methods, "sample");
+  c.diagnostics = false;  // as a study's trials run them
   std::vector<calib::NominalWindow> windows;
   for (const auto& p : truth.sim.nominal.poses) windows.push_back({p.up_B, p.dwell_start_ns, p.dwell_end_ns});
   if (state.range(0) == 4) c.methods = {"known_pose"};

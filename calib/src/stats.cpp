@@ -1,8 +1,8 @@
+#include "accelbench/calib/stats.hpp"
+
 #include <algorithm>
 #include <cstdint>
 #include <cstring>
-
-#include "accelbench/calib/stats.hpp"
 
 namespace accelbench::calib::stats {
 

@@ -27,9 +27,9 @@ std::vector<std::vector<double>> cases() {
     std::vector<double> chi2(n), wide(n), ties(n);
     for (std::size_t j = 0; j < n; ++j) {
       const double z = rng.normal();
-      chi2[j] = 1e-4 * (1.0 + 0.3 * z) * (1.0 + 0.3 * z);            // window variances: one binade or two
-      wide[j] = std::exp(40.0 * rng.uniform() - 20.0);                // many binades
-      ties[j] = std::floor(8.0 * rng.uniform()) * 0.25;               // eight values, zero among them
+      chi2[j] = 1e-4 * (1.0 + 0.3 * z) * (1.0 + 0.3 * z);  // window variances: one binade or two
+      wide[j] = std::exp(40.0 * rng.uniform() - 20.0);     // many binades
+      ties[j] = std::floor(8.0 * rng.uniform()) * 0.25;    // eight values, zero among them
     }
     out.push_back(chi2);
     out.push_back(wide);
@@ -37,7 +37,8 @@ std::vector<std::vector<double>> cases() {
   }
   std::vector<double> odd(300, 3.5);  // one value repeated
   out.push_back(odd);
-  for (std::size_t j = 0; j < 100; ++j) odd[j] = std::numeric_limits<double>::denorm_min() * static_cast<double>(j);
+  for (std::size_t j = 0; j < 100; ++j)
+    odd[j] = std::numeric_limits<double>::denorm_min() * static_cast<double>(j);
   odd[150] = std::numeric_limits<double>::max();
   out.push_back(odd);
   odd[7] = -1.0;  // the fallback
