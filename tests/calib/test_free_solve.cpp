@@ -1,8 +1,8 @@
 // The orientation-free fits solve their least squares by their own Levenberg–Marquardt
 // (free_solve.hpp). Held here against Ceres on the same problem (TriangularMeanResidual with
 // the directions on ceres::SphereManifold, bias_gain's off-diagonal entries held by a
-// SubsetManifold, the same robust loss): both must reach the same optimum, to a small fraction
-// of a standard error, and the estimator's optimum must be a stationary point of the cost.
+// SubsetManifold, the same robust loss, Huber or Cauchy): both must reach the same optimum, to a small
+// fraction of a standard error, and the estimator's optimum must be a stationary point of the cost.
 #include <ceres/ceres.h>
 #include <gtest/gtest.h>
 
@@ -69,8 +69,9 @@ Reference ceres_optimum(const CalibInput& in, const Estimate& e, bool diagonal, 
     const Vec3 d = U.triangularView<Eigen::Upper>().solve(p.mean_mps2 - r.b).normalized();
     u[k] = {d(0), d(1), d(2)};
     const Vec3 sw = (p.samples / p.sd_mps2.array().square()).sqrt().matrix();
-    ceres::LossFunction* loss =
-        in.robust_loss == RobustLoss::huber ? new ceres::HuberLoss(in.robust_scale_sigma) : nullptr;
+    ceres::LossFunction* loss = nullptr;
+    if (in.robust_loss == RobustLoss::huber) loss = new ceres::HuberLoss(in.robust_scale_sigma);
+    if (in.robust_loss == RobustLoss::cauchy) loss = new ceres::CauchyLoss(in.robust_scale_sigma);
     problem.AddResidualBlock(new ceres::AutoDiffCostFunction<TriangularMeanResidual, 3, 6, 3, 3>(
                                  new TriangularMeanResidual(p.mean_mps2, sw, kG)),
                              loss, r.U.data(), r.b.data(), u[k].data());
@@ -92,7 +93,7 @@ Reference ceres_optimum(const CalibInput& in, const Estimate& e, bool diagonal, 
 struct Case {
   const char* method;
   bool diagonal;
-  bool huber;
+  RobustLoss loss;
 };
 
 class FreeSolve : public ::testing::TestWithParam<Case> {};
@@ -100,9 +101,9 @@ class FreeSolve : public ::testing::TestWithParam<Case> {};
 TEST_P(FreeSolve, ReachesCeressOptimumOfTheSameProblem) {
   const Case c = GetParam();
   for (std::uint64_t seed = 1; seed <= 5; ++seed) {
-    CalibInput in = noisy_table(seed, c.huber);
-    if (c.huber) {
-      in.robust_loss = RobustLoss::huber;
+    CalibInput in = noisy_table(seed, c.loss != RobustLoss::none);
+    if (c.loss != RobustLoss::none) {
+      in.robust_loss = c.loss;
       in.robust_scale_sigma = 3.0;
     }
     const Estimate e = estimate(c.method, in);
@@ -127,12 +128,16 @@ TEST_P(FreeSolve, ReachesCeressOptimumOfTheSameProblem) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Rungs, FreeSolve,
-                         ::testing::Values(Case{"orientation_free", false, false},
-                                           Case{"orientation_free_gain", true, false},
-                                           Case{"orientation_free", false, true}),
+                         ::testing::Values(Case{"orientation_free", false, RobustLoss::none},
+                                           Case{"orientation_free_gain", true, RobustLoss::none},
+                                           Case{"orientation_free", false, RobustLoss::huber},
+                                           Case{"orientation_free", false, RobustLoss::cauchy}),
                          [](const auto& info) {
+                           const RobustLoss l = info.param.loss;
                            return std::string(info.param.diagonal ? "gain" : "full") +
-                                  (info.param.huber ? "_huber" : "");
+                                  (l == RobustLoss::huber    ? "_huber"
+                                   : l == RobustLoss::cauchy ? "_cauchy"
+                                                             : "");
                          });
 
 }  // namespace
