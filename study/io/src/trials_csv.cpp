@@ -15,10 +15,26 @@
 
 namespace accelbench::study {
 
+namespace {
+
+// A number as trials.csv writes it (shortest round-trip; nan, inf, -inf), appended to a row
+// being built (no string per number).
+void append_double(fmt::memory_buffer& out, double v) {
+  if (std::isnan(v)) {
+    out.append(std::string_view("nan"));
+  } else if (std::isinf(v)) {
+    out.append(std::string_view(v > 0 ? "inf" : "-inf"));
+  } else {
+    fmt::format_to(std::back_inserter(out), "{}", v);
+  }
+}
+
+}  // namespace
+
 std::string format_double(double v) {
-  if (std::isnan(v)) return "nan";
-  if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
-  return fmt::format("{}", v);  // shortest round-trip representation
+  fmt::memory_buffer b;
+  append_double(b, v);
+  return fmt::to_string(b);
 }
 
 nlohmann::ordered_json json_number(double v) {
@@ -27,19 +43,26 @@ nlohmann::ordered_json json_number(double v) {
 }
 
 std::string format_trial_rows(const TrialResult& t) {
-  std::string out;
+  fmt::memory_buffer out;
+  const auto put = [&out](std::string_view s) { out.append(s); };
   for (const auto& m : t.methods) {
+    const std::string method = csv_field(m.method);
     if (!m.ok) {
-      out += fmt::format("{},{},,failed,,,,,,,{}\n", t.trial, csv_field(m.method), csv_field(m.reason));
+      fmt::format_to(std::back_inserter(out), "{},{},,failed,,,,,,,{}\n", t.trial, method,
+                     csv_field(m.reason));
       continue;
     }
-    const std::string nees = format_double(m.nees);
-    for (const auto& p : m.params)
-      out += fmt::format("{},{},{},ok,{},{},{},{},{},{},\n", t.trial, csv_field(m.method), csv_field(p.name),
-                         format_double(p.truth), format_double(p.estimate), format_double(p.std_error),
-                         format_double(p.error), format_double(p.crlb_sd), nees);
+    for (const auto& p : m.params) {
+      fmt::format_to(std::back_inserter(out), "{},{},{},ok,", t.trial, method, csv_field(p.name));
+      for (const double v : {p.truth, p.estimate, p.std_error, p.error, p.crlb_sd}) {
+        append_double(out, v);
+        put(",");
+      }
+      append_double(out, m.nees);
+      put(",\n");
+    }
   }
-  return out;
+  return fmt::to_string(out);
 }
 
 TrialsCsvWriter::TrialsCsvWriter(const std::string& path, bool append) : path_(path) {
