@@ -7,6 +7,7 @@
 #include <string>
 
 #include "accelbench/model/types.hpp"  // accelbench::Error, the one error type of every library
+#include "accelbench/study/sys/memory.hpp"
 #include "commands.hpp"
 
 namespace accelbench::app {
@@ -20,6 +21,7 @@ Runner not_built(const char* name) {
 
 int main(int argc, char** argv) {
   using namespace accelbench::app;
+  accelbench::study::keep_freed_memory();
   CLI::App app{"accelbench: a test bench for accelerometer calibration (simulate, calibrate, study)",
                "accelbench"};
   app.set_version_flag("--version", std::string("accelbench ") + ACCELBENCH_VERSION);

@@ -1,7 +1,6 @@
 // Study throughput: Monte Carlo trials per second of seed_3d_dodecahedron (known_pose and
 // orientation_free) at 1 and 2 threads, and the cost of the bounds. Figures go to docs/studies.md.
 #include <benchmark/benchmark.h>
-#include <malloc.h>
 
 #include <filesystem>
 
@@ -12,6 +11,7 @@
 #include "accelbench/study/engine/trial.hpp"
 #include "accelbench/study/scale/design.hpp"
 #include "accelbench/study/scenario/loader.hpp"
+#include "accelbench/study/sys/memory.hpp"
 #include "smoke.hpp"
 
 using namespace accelbench;
@@ -22,6 +22,7 @@ static void BM_MonteCarloDodecahedron(benchmark::State& state) {
   const auto sc =
       study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
   const auto out = std::filesystem::temp_directory_path() / "accelbench-bench-study";
+  study::keep_freed_memory();  // as accelbench does at start
   const bool means = state.range(1) == 1;
   const int trials = bench::size(means ? 20000 : 2000, 10);
   double loop_s = 0, n = 0, cpu_us = 0;
@@ -100,12 +101,8 @@ BENCHMARK(BM_CrlbOrientationFree20);
 // 4 and 5 the methods on intervals with known_pose or orientation_free alone. The trial's truth and
 // bounds (compare) and its CSV rows are the rest of BM_MonteCarloDodecahedron's CPU per trial.
 static void BM_TrialStage(benchmark::State& state) {
-  // A study's trials run on worker threads, whose arenas keep their memory; on the benchmark's
-  // main thread glibc would trim the heap after each trial's records and fault it back in (up to
-  // 230 µs a trial of simulate_trial, measured), which no study pays. Process-wide: the design
-  // benchmark below runs with it too.
-  mallopt(M_TRIM_THRESHOLD, 256 << 20);
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  study::keep_freed_memory();  // as accelbench does (without it up to 230 µs of simulate_trial were page
+                               // faults)
   static const auto sc =
       study::load_scenario(std::string(ACCELBENCH_SOURCE_DIR) + "/scenarios/seed_3d_dodecahedron.yaml");
   static const study::StudyTruth truth = study::simulate_truth(sc);

@@ -8,6 +8,10 @@
 #include <fstream>
 #include <sstream>
 
+#ifdef __GLIBC__
+#include <malloc.h>
+#endif
+
 #include "accelbench/model/types.hpp"
 
 namespace accelbench::study {
@@ -118,6 +122,13 @@ void check_memory(const std::string& command, const MemoryEstimate& e, const Mem
                   "--max-memory",
                   command, memory_text(total), parts, memory_text(static_cast<double>(limit.bytes)),
                   limit.origin, e.knobs.empty() ? "use smaller inputs" : e.knobs));
+}
+
+void keep_freed_memory() {
+#ifdef __GLIBC__
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);  // a fixed threshold: blocks below it come from the heap
+  mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
 }
 
 }  // namespace accelbench::study

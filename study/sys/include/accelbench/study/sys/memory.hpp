@@ -39,4 +39,11 @@ std::string memory_text(double bytes);
 /// or raise --max-memory" when the estimate exceeds the limit.
 void check_memory(const std::string& command, const MemoryEstimate& estimate, const MemoryLimit& limit);
 
+/// Process-wide, once at start: the allocator keeps what it frees below 32 MB for reuse instead
+/// of handing it back to the system. With glibc's defaults a study's trial records (a few hundred
+/// kB each, allocated and freed every trial) were at times trimmed and mapped afresh, a page fault
+/// per 4 kB: 46 faults and about 60 µs a trial on one thread, measured. What the process holds
+/// stays at its peak, which for a study does not grow with the trials. A no-op off glibc.
+void keep_freed_memory();
+
 }  // namespace accelbench::study
