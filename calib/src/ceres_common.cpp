@@ -23,14 +23,20 @@ ceres::Solver::Options solver_options(const CalibInput& in) {
   return o;
 }
 
-void check_summary(const std::string& method, const ceres::Solver::Summary& s, const double* x, int n) {
-  bool finite = std::isfinite(s.final_cost);
+void check_solve(const std::string& method, bool converged, const std::string& what,
+                 const std::string& message, double cost, const double* x, int n) {
+  bool finite = std::isfinite(cost);
   for (int i = 0; i < n; ++i) finite = finite && std::isfinite(x[i]);
-  if (s.termination_type != ceres::CONVERGENCE || !finite)
-    throw Error(method + ": the solve failed (" +
-                std::string(ceres::TerminationTypeToString(s.termination_type)) + ", " +
-                std::to_string(s.iterations.size()) + " iterations): " + s.message +
+  if (!converged || !finite)
+    throw Error(method + ": the solve failed (" + what + "): " + message +
                 (finite ? "" : "; non-finite cost or parameters"));
+}
+
+void check_summary(const std::string& method, const ceres::Solver::Summary& s, const double* x, int n) {
+  check_solve(method, s.termination_type == ceres::CONVERGENCE,
+              std::string(ceres::TerminationTypeToString(s.termination_type)) + ", " +
+                  std::to_string(s.iterations.size()) + " iterations",
+              s.message, s.final_cost, x, n);
 }
 
 namespace {

@@ -14,7 +14,11 @@
 namespace accelbench::calib::detail {
 
 ceres::Solver::Options solver_options(const CalibInput& in);
-/// Throws Error with Ceres's termination type and message unless the solve converged to finite values.
+/// Throws Error "METHOD: the solve failed (WHAT): MESSAGE" unless the solve converged to a finite
+/// cost and parameters x[0, n).
+void check_solve(const std::string& method, bool converged, const std::string& what,
+                 const std::string& message, double cost, const double* x, int n);
+/// check_solve with Ceres's termination type, iterations and message.
 void check_summary(const std::string& method, const ceres::Solver::Summary& s, const double* x, int n);
 
 inline ceres::CostFunction* triangular_cost(const Vec3& m, const Vec3& sqrt_w, double g) {

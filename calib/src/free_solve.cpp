@@ -23,13 +23,17 @@ Mat3 upper(const Vec9& x) {
   return U;
 }
 
+/// r_k = √w_k ∘ (m_k − (g U u_k + b)) at x = (U6, b): TriangularMeanResidual's value, written
+/// with the products the recorded outputs were computed with.
+Vec3 residual(const FreeProblem& p, const Vec9& x, const Vec3& uk, std::size_t k) {
+  return p.sqrt_w[k].cwiseProduct(p.m[k] - (p.g * upper(x) * uk + x.tail<3>()));
+}
+
 /// ½ Σ ρ(‖r_k‖²) at x = (U6, b) and directions u.
 double cost_at(const FreeProblem& p, const Vec9& x, const std::vector<Vec3>& u) {
-  const Mat3 U = upper(x);
-  const Vec3 b = x.tail<3>();
   double c = 0.0;
   for (std::size_t k = 0; k < u.size(); ++k) {
-    const double s = p.sqrt_w[k].cwiseProduct(p.m[k] - (p.g * U * u[k] + b)).squaredNorm();
+    const double s = residual(p, x, u[k], k).squaredNorm();
     if (p.loss) {
       double rho[3];
       p.loss->Evaluate(s, rho);
@@ -48,13 +52,13 @@ struct Normal {
   std::vector<Mat92> E;
   std::vector<Eigen::Matrix2d> D;
   std::vector<Eigen::Vector2d> gu;
-  std::vector<Mat32> B;  // tangent basis of each u_k
+  std::vector<Mat32> B;               // tangent basis of each u_k
+  std::vector<Eigen::Matrix2d> Dinv;  // scratch of damped_step: the damped D_k⁻¹
 };
 
 void linearise(const FreeProblem& p, const Vec9& x, const std::vector<Vec3>& u, Normal& n) {
   const std::size_t K = u.size();
   const Mat3 U = upper(x);
-  const Vec3 b = x.tail<3>();
   n.A.setZero();
   n.gx.setZero();
   n.E.resize(K);
@@ -64,7 +68,7 @@ void linearise(const FreeProblem& p, const Vec9& x, const std::vector<Vec3>& u, 
   for (std::size_t k = 0; k < K; ++k) {
     const Vec3& sw = p.sqrt_w[k];
     const Vec3& uk = u[k];
-    Vec3 r = sw.cwiseProduct(p.m[k] - (p.g * U * uk + b));
+    Vec3 r = residual(p, x, uk, k);
     double scale = 1.0;  // √ρ'(s): the step's weight of this pose
     if (p.loss) {
       double rho[3];
@@ -100,12 +104,13 @@ void linearise(const FreeProblem& p, const Vec9& x, const std::vector<Vec3>& u, 
 
 /// The damped step (Marquardt: μ times the diagonal added) by the Schur complement of the
 /// directions. False when the reduced system is not positive definite.
-bool damped_step(const Normal& n, double mu, Vec9& dx, std::vector<Eigen::Vector2d>& du) {
+bool damped_step(Normal& n, double mu, Vec9& dx, std::vector<Eigen::Vector2d>& du) {
   const std::size_t K = n.D.size();
   Mat9 S = n.A;
   S.diagonal() += mu * n.A.diagonal();
   Vec9 rhs = -n.gx;
-  std::vector<Eigen::Matrix2d> Dinv(K);
+  std::vector<Eigen::Matrix2d>& Dinv = n.Dinv;
+  Dinv.resize(K);
   for (std::size_t k = 0; k < K; ++k) {
     Eigen::Matrix2d D = n.D[k];
     D.diagonal() += mu * n.D[k].diagonal();

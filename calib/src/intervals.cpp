@@ -183,17 +183,10 @@ Vec3 noise_floor(const FloorInput& in, const Vec3& floor2, const Vec3& watch, bo
     v.resize(ns);
     std::size_t m = 0;
     const double* var = in.var[i].data();
-    if (in.clipped[i].empty()) {
-      for (std::size_t q = 0; q < ns; ++q) {
-        v[m] = var[q];
-        m += keep(q) ? 1 : 0;
-      }
-    } else {
-      const std::uint8_t* clipped = in.clipped[i].data();
-      for (std::size_t q = 0; q < ns; ++q) {
-        v[m] = var[q];
-        m += keep(q) && !clipped[q] ? 1 : 0;
-      }
+    const std::uint8_t* clipped = in.clipped[i].empty() ? nullptr : in.clipped[i].data();
+    for (std::size_t q = 0; q < ns; ++q) {
+      v[m] = var[q];
+      m += keep(q) && !(clipped && clipped[q]) ? 1 : 0;
     }
     v.resize(m);
   };
@@ -296,19 +289,16 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   {
     double top[4] = {0.0, 0.0, 0.0, 0.0};
     bool finite[4] = {true, true, true, true};
+    const auto see = [&](int a, double x) {
+      const double v = std::abs(x);
+      finite[a] &= v <= std::numeric_limits<double>::max();
+      top[a] = v > top[a] ? v : top[a];
+    };
     const std::size_t m = 3 * n;
     std::size_t j = 0;
     for (; j + 4 <= m; j += 4)
-      for (int a = 0; a < 4; ++a) {
-        const double v = std::abs(y[j + a]);
-        finite[a] &= v <= std::numeric_limits<double>::max();
-        top[a] = v > top[a] ? v : top[a];
-      }
-    for (; j < m; ++j) {
-      const double v = std::abs(y[j]);
-      finite[0] &= v <= std::numeric_limits<double>::max();
-      top[0] = v > top[0] ? v : top[0];
-    }
+      for (int a = 0; a < 4; ++a) see(a, y[j + a]);
+    for (; j < m; ++j) see(0, y[j]);
     for (int a = 0; a < 4; ++a) scale = std::max(scale, top[a]);
     if (!(finite[0] && finite[1] && finite[2] && finite[3]))
       for (std::size_t j = 0; j < n; ++j)
@@ -348,9 +338,9 @@ DetectionReport detect_static_report(const model::Readings& readings, const Dete
   const std::size_t nw = n - w + 1;
   const WindowVariances variances(y, w, nw);
   thread_local std::vector<double> stored;
-  const bool keep_variances = nw <= config.max_stored_windows;
-  if (keep_variances) stored.resize(3 * nw);
-  double* const store = keep_variances ? stored.data() : nullptr;  // the thread-local looked up once
+  if (nw <= config.max_stored_windows) stored.resize(3 * nw);
+  // The kept variances (null: computed again); the thread-local looked up once, not per window.
+  double* const store = nw <= config.max_stored_windows ? stored.data() : nullptr;
 
   // A window spanning a timestamp gap is never static. The largest sample step bounds every
   // window's span, so a record without gaps (the common case) skips the per-window test.

@@ -281,19 +281,14 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
     u[k] = (Uinv * (in.poses[k].mean_mps2 - b)).normalized();
   }
   const detail::FreeSolution solved = detail::solve_free(fp, Uv, b, u);
-  {
-    bool finite = std::isfinite(solved.cost) && b.allFinite();
-    for (double v : Uv) finite = finite && std::isfinite(v);
-    if (!solved.converged || !finite)
-      throw Error(method + ": the solve failed (" + std::to_string(solved.iterations) +
-                  " iterations): " + solved.message + (finite ? "" : "; non-finite cost or parameters"));
-  }
-  const double bv[3] = {b(0), b(1), b(2)};
+  const double all[9] = {Uv[0], Uv[1], Uv[2], Uv[3], Uv[4], Uv[5], b(0), b(1), b(2)};
+  detail::check_solve(method, solved.converged, std::to_string(solved.iterations) + " iterations",
+                      solved.message, solved.cost, all, 9);
 
   model::LinearCalibration lc;
   lc.M.setZero();
   for (int a = 0; a < 6; ++a) lc.M(kUpperIdx[a] / 3, kUpperIdx[a] % 3) = Uv[a];
-  lc.b_mps2 = Vec3(bv[0], bv[1], bv[2]);
+  lc.b_mps2 = b;
   if (!(lc.M.diagonal().array() > 0.0).all())
     throw Error(method + ": the solve ended with a gain <= 0 (" + fmt(Vec3(lc.M.diagonal())) +
                 "): the data do not determine the model");

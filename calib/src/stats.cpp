@@ -12,10 +12,10 @@ double kth_smallest(std::vector<double>& v, std::size_t k) {
     std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(k), v.end());
     return v[k];
   }
-  thread_local std::vector<std::uint64_t> buffer;
-  std::vector<std::uint64_t>& key = buffer;
-  std::uint64_t lo = ~std::uint64_t{0}, hi = 0;
+  thread_local std::vector<std::uint64_t> buffer;  // the bits of v, reused from call to call
+  std::vector<std::uint64_t>& key = buffer;        // the thread-local looked up once, not per element
   key.resize(n);
+  std::uint64_t lo = ~std::uint64_t{0}, hi = 0;
   std::memcpy(key.data(), v.data(), n * sizeof(double));
   for (const std::uint64_t x : key) {
     lo = std::min(lo, x);
