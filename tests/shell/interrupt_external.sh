@@ -20,7 +20,7 @@ sensor: {sample_rate_hz: 100, noise: {noise_density_ug_rthz: 1000}}
 calibration:
   methods: [known_pose, external:sleeper]
   external:
-    - {name: sleeper, command: "sh '$fixture' '$flag' '$pids' {readings} {schedule} {out}", shell: false}
+    - {name: sleeper, command: "sh '$fixture' '$flag' '$pids' {readings} {schedule} {out}"}
   external_timeout_s: 120
 montecarlo: {trials: 6}
 YAML

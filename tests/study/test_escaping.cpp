@@ -606,8 +606,9 @@ TEST(SplitCommandWords, QuotesAndBackslashesAndNothingElse) {
     EXPECT_THROW(split_command_words(bad), Error) << printable(bad);
   try {
     split_command_words("prog {out} > log");
+    ADD_FAILURE() << "a redirection was split into words";
   } catch (const Error& e) {
-    EXPECT_THAT(e.what(), HasSubstr("shell: true"));
+    EXPECT_THAT(e.what(), HasSubstr("shell syntax"));
     EXPECT_THAT(e.what(), HasSubstr("offset 11"));
   }
 }

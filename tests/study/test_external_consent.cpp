@@ -1,6 +1,6 @@
 // External estimator programs: nothing runs without the user's consent (run, sweep, regress
 // refuse before writing anything), a command runs by argv with each placeholder one argv word
-// (or, asked for with shell: true, by /bin/sh with shell-quoted words), the loader's shell key,
+// and never through a shell (the loader refuses a shell key and shell syntax),
 // the scratch directory of a failed trial kept, and the stop flag that stops a running program's
 // whole process group.
 #include <gmock/gmock.h>
@@ -51,11 +51,11 @@ std::string error_of(const std::function<void()>& f) {
 }
 
 // A short study that names one external estimator.
-std::string scenario_text(const std::string& command, bool shell = false) {
+std::string scenario_text(const std::string& command, const std::string& extra = "") {
   return "name: consent\nseed: 3\nschedule: {preset: dodecahedron_20, dwell_s: 3.0, transition_s: 1.0}\n"
          "sensor: {sample_rate_hz: 100, noise: {noise_density_ug_rthz: 1000}}\n"
          "calibration:\n  methods: [known_pose, external:prog]\n  external:\n    - {name: prog, command: " +
-         yaml_scalar(command) + (shell ? ", shell: true" : "") + "}\nmontecarlo: {trials: 2}\n";
+         yaml_scalar(command) + extra + "}\nmontecarlo: {trials: 2}\n";
 }
 
 // ---- consent --------------------------------------------------------------------------------
@@ -80,10 +80,12 @@ TEST(ExternalConsent, RunRefusesBeforeWritingAnythingNamingMethodAndProgram) {
   EXPECT_TRUE(run_study(sc, o).complete);
 }
 
-TEST(ExternalConsent, ShellCommandsSayTheyRunThroughTheShell) {
-  const Scenario sc = load_scenario_text(scenario_text("cat {readings} | my_calib > {out}", true), "s.yaml");
-  EXPECT_THAT(error_of([&] { require_external_consent(sc.calibration, {}, false, "run"); }),
-              HasSubstr("'external:prog' runs '/bin/sh' (calibration.external 'prog', through /bin/sh -c"));
+TEST(ExternalConsent, TheRefusalNamesTheProgramAndItsWholeCommand) {
+  const Scenario sc = load_scenario_text(scenario_text("my_calib --in {readings} --out {out}"), "s.yaml");
+  EXPECT_THAT(
+      error_of([&] { require_external_consent(sc.calibration, {}, false, "run"); }),
+      HasSubstr("'external:prog' runs 'my_calib' (calibration.external 'prog', by argv: my_calib --in "
+                "{readings} --out {out})"));
   EXPECT_NO_THROW(require_external_consent(sc.calibration, {}, true, "run"));
   EXPECT_NO_THROW(require_external_consent(sc.calibration, {"known_pose"}, false, "run"));
 }
@@ -111,7 +113,7 @@ TEST(ExternalConsent, SweepAndRegressRefuseBeforeRunningAnything) {
   EXPECT_FALSE(fs::exists(ro.baseline_path));
 }
 
-// ---- argv and shell ---------------------------------------------------------------------------
+// ---- argv, never a shell ----------------------------------------------------------------------
 
 // Each placeholder's value is one argv word, whatever it holds, and is never parsed again: the
 // program prints its arguments back exactly and nothing the values say runs.
@@ -127,41 +129,41 @@ TEST(ExternalArgv, PlaceholderValuesAreWholeWordsNeverParsed) {
                                            "",
                                            "%s %d \\",
                                            "*"};
-  for (const bool shell : {false, true}) {
-    for (const auto& v : values) {
-      const ExternalEstimatorSpec spec{"p", "printf '[%s]\\n' {out} --result={out} {readings}", shell};
-      const auto argv = external_argv(spec, {{"out", v}, {"readings", "r"}});
-      if (!shell) {
-        EXPECT_EQ(argv, (std::vector<std::string>{"printf", "[%s]\\n", v, "--result=" + v, "r"}));
-      } else {
-        ASSERT_EQ(argv.size(), 3u);
-        EXPECT_EQ(argv[0], "/bin/sh");
-      }
-      SubprocessOptions o;
-      o.timeout_s = 30;
-      const auto r = run_subprocess(argv, o);
-      EXPECT_EQ(r.exit_code, 0) << r.err;
-      EXPECT_EQ(r.out, "[" + v + "]\n[--result=" + v + "]\n[r]\n")
-          << (shell ? "shell: " : "argv: ") << printable(v);
-    }
+  for (const auto& v : values) {
+    const ExternalEstimatorSpec spec{"p", "printf '[%s]\\n' {out} --result={out} {readings}"};
+    const auto argv = external_argv(spec, {{"out", v}, {"readings", "r"}});
+    EXPECT_EQ(argv, (std::vector<std::string>{"printf", "[%s]\\n", v, "--result=" + v, "r"}));
+    SubprocessOptions o;
+    o.timeout_s = 30;
+    const auto r = run_subprocess(argv, o);
+    EXPECT_EQ(r.exit_code, 0) << r.err;
+    EXPECT_EQ(r.out, "[" + v + "]\n[--result=" + v + "]\n[r]\n") << printable(v);
   }
   EXPECT_FALSE(fs::exists(canary)) << "a placeholder value ran a command";
-  EXPECT_THROW(external_argv({"p", "prog {nope} {out}", false}, {{"out", "o"}}), Error);
-  EXPECT_THROW(external_argv({"p", "prog {out} ; rm x", false}, {{"out", "o"}}), Error);
-  EXPECT_THROW(external_argv({"p", "   ", false}, {}), Error);
+  EXPECT_THROW(external_argv({"p", "prog {nope} {out}"}, {{"out", "o"}}), Error);
+  EXPECT_THROW(external_argv({"p", "prog {out} ; rm x"}, {{"out", "o"}}), Error);
+  EXPECT_THROW(external_argv({"p", "   "}, {}), Error);
 }
 
-TEST(ExternalArgv, LoaderReadsShellAndRefusesShellSyntaxWithoutIt) {
+// No scenario can ask for a shell: the shell key is refused at load, true or false, and so is a
+// command written for one, each naming its key and pointing to a script instead.
+TEST(ExternalArgv, LoaderRefusesTheShellKeyAndShellSyntax) {
   const Scenario a = load_scenario_text(scenario_text("prog {readings} {out}"), "s.yaml");
   ASSERT_EQ(a.calibration.external.size(), 1u);
-  EXPECT_FALSE(a.calibration.external[0].shell);
-  EXPECT_EQ(a.resolved["calibration"]["external"][0]["shell"], false);
-  const Scenario b = load_scenario_text(scenario_text("prog {readings} > {out}", true), "s.yaml");
-  EXPECT_TRUE(b.calibration.external[0].shell);
+  EXPECT_EQ(a.calibration.external[0].command, "prog {readings} {out}");
+  EXPECT_FALSE(a.resolved["calibration"]["external"][0].contains("shell"));
+  for (const std::string value : {"true", "false"}) {
+    const std::string msg = error_of(
+        [&] { load_scenario_text(scenario_text("prog {readings} {out}", ", shell: " + value), "s.yaml"); });
+    EXPECT_THAT(msg, HasSubstr("calibration.external[0].shell"));
+    EXPECT_THAT(msg, HasSubstr("argv only"));
+    EXPECT_THAT(msg, HasSubstr("script"));
+  }
   const std::string msg =
       error_of([] { load_scenario_text(scenario_text("prog {readings} > {out}"), "s.yaml"); });
   EXPECT_THAT(msg, HasSubstr("calibration.external[0].command"));
-  EXPECT_THAT(msg, HasSubstr("shell: true"));
+  EXPECT_THAT(msg, HasSubstr("shell syntax"));
+  EXPECT_THAT(msg, HasSubstr("script"));
   EXPECT_THAT(
       error_of([] { load_scenario_text(scenario_text("prog 'unclosed {readings} {out}"), "s.yaml"); }),
       HasSubstr("unclosed single quote"));
@@ -221,7 +223,9 @@ TEST(ExternalStop, TheStopFlagStopsTheWholeGroupFromTheWaitLoop) {
   const auto t0 = std::chrono::steady_clock::now();
   // The shell ignores SIGTERM, so only the SIGKILL after the grace period ends it.
   const auto r = run_subprocess(
-      shell_argv("trap '' TERM; sleep 60 & echo $! > " + shell_quote(pid_file.string()) + "; wait; wait"), o);
+      {"/bin/sh", "-c",
+       "trap '' TERM; sleep 60 & echo $! > " + shell_quote(pid_file.string()) + "; wait; wait"},
+      o);
   setter.join();
   const double took_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   EXPECT_TRUE(r.interrupted);

@@ -61,9 +61,12 @@ TEST(ParallelMonteCarloExternal, ProgramsRunPerTrialAndFailuresAreCountedWithRea
 }
 
 TEST(MonteCarloExternal, PlaceholdersAndResultForms) {
-  EXPECT_EQ(study::substitute_placeholders("x {out} y", {{"out", "/a b/c'd"}}), "x '/a b/c'\\''d' y");
-  EXPECT_THROW(study::substitute_placeholders("x {nope}", {{"out", "o"}}), Error);
-  EXPECT_THROW(study::substitute_placeholders("x {out", {{"out", "o"}}), Error);
+  // A placeholder is replaced by the raw value inside its word; an unknown or unclosed one is an
+  // Error.
+  EXPECT_EQ(study::external_argv({"p", "x --o={out} y"}, {{"out", "/a b/c'd"}}),
+            (std::vector<std::string>{"x", "--o=/a b/c'd", "y"}));
+  EXPECT_THROW(study::external_argv({"p", "x {nope}"}, {{"out", "o"}}), Error);
+  EXPECT_THROW(study::external_argv({"p", "x {out"}, {{"out", "o"}}), Error);
   // The bench's own schema.
   auto j = nlohmann::json::parse(R"({"parameters": {"M": [[1,0,0],[0,1,0],[0,0,1]], "bias": [0.1, 0.2, 0.3]},
                                      "std_errors": {"M": [[1e-3,1e-3,1e-3],[1e-3,1e-3,1e-3],[1e-3,1e-3,1e-3]],

@@ -29,6 +29,9 @@ namespace {
 namespace fs = std::filesystem;
 using ::testing::HasSubstr;
 
+// The tests' own shell scripts (no production code runs a shell).
+std::vector<std::string> shell_argv(const std::string& script) { return {"/bin/sh", "-c", script}; }
+
 struct TempDir {
   fs::path path;
   TempDir() {

@@ -21,11 +21,10 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// Substitutes each {name} of text by quote(value); an unknown name or an unclosed '{' is an Error
+// Substitutes each {name} of text by its raw value; an unknown name or an unclosed '{' is an Error
 // naming command.
-template <class Quote>
 std::string substitute(const std::string& command, const std::string& text,
-                       const std::vector<std::pair<std::string, std::string>>& values, Quote quote) {
+                       const std::vector<std::pair<std::string, std::string>>& values) {
   std::string out;
   for (std::size_t i = 0; i < text.size(); ++i) {
     if (text[i] != '{') {
@@ -39,7 +38,7 @@ std::string substitute(const std::string& command, const std::string& text,
     bool found = false;
     for (const auto& [k, v] : values)
       if (k == key) {
-        out += quote(v);
+        out += v;
         found = true;
       }
     if (!found) {
@@ -61,18 +60,12 @@ const std::vector<std::pair<std::string, std::string>>& blank_values() {
 
 }  // namespace
 
-std::string substitute_placeholders(const std::string& command,
-                                    const std::vector<std::pair<std::string, std::string>>& values) {
-  return substitute(command, command, values, [](const std::string& v) { return shell_quote(v); });
-}
-
 std::vector<std::string> external_argv(const ExternalEstimatorSpec& spec,
                                        const std::vector<std::pair<std::string, std::string>>& values) {
-  if (spec.shell) return shell_argv(substitute_placeholders(spec.command, values));
   std::vector<std::string> argv;
   // Split first, substitute after: a value is never split or parsed again.
   for (const std::string& word : split_command_words(spec.command))
-    argv.push_back(substitute(spec.command, word, values, [](const std::string& v) { return v; }));
+    argv.push_back(substitute(spec.command, word, values));
   if (argv.empty()) throw Error("external command '" + printable(spec.command) + "' is empty");
   return argv;
 }
@@ -84,18 +77,15 @@ std::vector<std::string> external_programs(const CalibrationConfig& calibration,
     if (m.rfind("external:", 0) != 0) continue;
     for (const ExternalEstimatorSpec& x : calibration.external) {
       if (x.name != m.substr(9) && x.name != m) continue;
-      std::string program = "/bin/sh";
-      if (!x.shell) {
-        try {
-          const auto words = split_command_words(x.command);
-          program = words.empty() ? std::string() : words.front();
-        } catch (const Error&) {
-          program = "(a command that cannot be split into words)";
-        }
+      std::string program;
+      try {
+        const auto words = split_command_words(x.command);
+        program = words.empty() ? std::string() : words.front();
+      } catch (const Error&) {
+        program = "(a command that cannot be split into words)";
       }
-      lines.push_back(fmt::format("'{}' runs '{}' (calibration.external '{}', {}: {})", printable(m),
-                                  printable(program), printable(x.name),
-                                  x.shell ? "through /bin/sh -c" : "by argv", printable(x.command)));
+      lines.push_back(fmt::format("'{}' runs '{}' (calibration.external '{}', by argv: {})", printable(m),
+                                  printable(program), printable(x.name), printable(x.command)));
       break;
     }
   }
@@ -301,10 +291,6 @@ class External final : public Estimator {
       reason = fmt::format("timeout: killed after {:g} s", timeout_s_);
     else if (po.signal)
       reason = fmt::format("crashed: killed by signal {} ({})", po.signal, strsignal(po.signal));
-    else if (spec_.shell && po.exit_code > 128 &&
-             po.exit_code < 128 + 65)  // the shell's 128 + N: its command died of signal N
-      reason = fmt::format("crashed: killed by signal {} ({}), exit status {}", po.exit_code - 128,
-                           strsignal(po.exit_code - 128), po.exit_code);
     else if (po.exit_code != 0)
       reason = fmt::format("exit status {}: {}", po.exit_code, tail());
     if (!reason.empty()) throw Error(reason);

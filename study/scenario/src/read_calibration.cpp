@@ -42,12 +42,16 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
         e.fail_here("missing required key 'command' (with {readings} {schedule} {out} placeholders)");
       const std::string name = e.string("name", "");
       const std::string cmd = e.string("command", "");
-      const bool shell = e.boolean("shell", false);
+      if (e.has("shell"))
+        e.fail("shell",
+               "external commands run by argv only, never through a shell, so 'shell' is not a key; a "
+               "pipeline or redirection belongs in a script of your own that the command names, e.g. "
+               "command: \"sh my_estimator.sh {readings} {out}\"");
       if (cmd.find("{out}") == std::string::npos)
         e.fail("command", "the command must contain the {out} placeholder (where it writes its result JSON)");
       if (cmd.find("{readings}") == std::string::npos)
         e.fail("command", "the command must contain the {readings} placeholder");
-      if (!shell) {
+      {
         // Run by argv: a command that is not a list of words fails here, not in every trial.
         std::string why;
         try {
@@ -60,7 +64,7 @@ void read_calibration(const LoadContext& ctx, const YAML::Node& node, json& out,
       for (const auto& other : c.external)
         if (other.name == name) e.fail("name", "duplicate external estimator name '" + name + "'");
       e.finish();
-      c.external.push_back({name, cmd, shell});
+      c.external.push_back({name, cmd});
     }
   } else {
     r.out()["external"] = json::array();

@@ -88,7 +88,7 @@ std::vector<std::string> split_command_words(std::string_view command) {
   };
   const auto shell_syntax = [&](std::size_t at, char c, const char* where) {
     fail(at, fmt::format("'{}' {}: this is shell syntax, and the command runs without a shell (quote it "
-                         "to pass it literally, or set shell: true on the external entry)",
+                         "to pass it literally, or put the pipeline in a script the command names)",
                          c, where));
   };
   for (std::size_t i = 0; i < command.size(); ++i) {

@@ -113,8 +113,6 @@ struct SpawnSetup {
 
 }  // namespace
 
-std::vector<std::string> shell_argv(const std::string& command) { return {"/bin/sh", "-c", command}; }
-
 SubprocessResult run_subprocess(const std::vector<std::string>& argv, const SubprocessOptions& options) {
   SubprocessResult r;
   if (argv.empty()) {

@@ -1,7 +1,7 @@
 #pragma once
 // External estimator programs in a study (`external:NAME`).
 //
-// The scenario names a command line (calibration.external: [{name, command, shell}]) with
+// The scenario names a command line (calibration.external: [{name, command}]) with
 // placeholders, substituted per trial:
 //   {readings}  the trial's readings, EuRoC imu0/data.csv layout (ns, gyro columns 0, m/s²)
 //   {schedule}  the nominal schedule as JSON: {"gravity_mps2": g, "poses": [{"up_B": [3],
@@ -13,11 +13,10 @@
 // refused (require_external_consent, before anything is written) unless the user allowed it
 // (--allow-external, RunOptions::allow_external).
 //
-// By default the command runs by argv, never through a shell: split_command_words
-// (sys/quote.hpp) splits it into words (blanks, '…', "…", backslash; no expansion), and each
-// placeholder is substituted inside its word by the raw value, which is never split or parsed
-// again. With shell: true the command line runs by /bin/sh -c, each placeholder substituted by
-// the shell-quoted value. Either way it runs through run_subprocess (sys/subprocess.hpp) in its
+// The command runs by argv, never through a shell: split_command_words (sys/quote.hpp) splits
+// it into words (blanks, '…', "…", backslash; no expansion), and each placeholder is substituted
+// inside its word by the raw value, which is never split or parsed again. A pipeline belongs in
+// a script the command names. It runs through run_subprocess (sys/subprocess.hpp) in its
 // own process group, stdin from /dev/null, stdout and stderr appended to {dir}/log.txt, with a
 // time limit (calibration.external_timeout_s): on timeout the whole group gets SIGKILL, and
 // what the program leaves running in its group when it exits is killed too. When the study's
@@ -54,19 +53,14 @@
 
 namespace accelbench::study {
 
-/// Substitutes {name} placeholders by shell-quoted values (a shell: true command line); an
-/// unknown placeholder is an Error.
-std::string substitute_placeholders(const std::string& command,
-                                    const std::vector<std::pair<std::string, std::string>>& values);
-
-/// The argv an external estimator's command runs as (see above): by words with the values
-/// substituted raw, or {"/bin/sh", "-c", line} with shell-quoted values when spec.shell. Throws
+/// The argv an external estimator's command runs as (see above): its words with the values
+/// substituted raw. Throws
 /// Error for an unknown placeholder or a command that split_command_words refuses.
 std::vector<std::string> external_argv(const ExternalEstimatorSpec& spec,
                                        const std::vector<std::pair<std::string, std::string>>& values);
 
 /// What each external method among methods would run, one line each: "external:NAME runs
-/// PROGRAM (command: …)", PROGRAM being the first word or /bin/sh. Methods not of the form
+/// PROGRAM (command: …)", PROGRAM being the first word. Methods not of the form
 /// external:NAME, or naming no entry of calibration.external, run no program and are skipped.
 std::vector<std::string> external_programs(const CalibrationConfig& calibration,
                                            const std::vector<std::string>& methods);

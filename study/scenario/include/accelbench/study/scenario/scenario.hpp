@@ -29,11 +29,10 @@ struct ParamDraw {
 /// An external estimator program (calibration.external[]), run as the method external:NAME.
 struct ExternalEstimatorSpec {
   std::string name;
-  /// Command line with {readings} {schedule} {out} … placeholders. Run by argv: split into words
-  /// by split_command_words (sys/quote.hpp), each placeholder substituted inside its word.
+  /// Command line with {readings} {schedule} {out} … placeholders. Run by argv, never through a
+  /// shell: split into words by split_command_words (sys/quote.hpp), each placeholder
+  /// substituted inside its word.
   std::string command;
-  /// true: run by /bin/sh -c instead, the placeholders substituted as shell-quoted words.
-  bool shell = false;
 };
 
 struct CalibrationConfig {

@@ -73,8 +73,4 @@ struct SubprocessResult {
 /// and reaping the child.
 SubprocessResult run_subprocess(const std::vector<std::string>& argv, const SubprocessOptions& options);
 
-/// {"/bin/sh", "-c", command}: argv for a command line the shell interprets (quote the words
-/// substituted into it with shell_quote, sys/quote.hpp).
-std::vector<std::string> shell_argv(const std::string& command);
-
 }  // namespace accelbench::study
