@@ -1,26 +1,106 @@
 #include "accelbench/model/rng.hpp"
 
-#include <boost/random/normal_distribution.hpp>
+#include <cmath>
 #include <cstring>
-#include <new>
-#include <pcg_random.hpp>
-#include <type_traits>
+
+#include "accelbench/model/ziggurat_tables.hpp"
 
 namespace accelbench::model {
 namespace {
 
-using Engine = pcg64;
-static_assert(sizeof(Engine) == 32, "RandomStream's opaque state must hold exactly one pcg64");
-static_assert(alignof(Engine) <= 16, "RandomStream's opaque state alignment");
-static_assert(std::is_trivially_copyable_v<Engine>, "RandomStream is copied bytewise");
-static_assert(std::is_trivially_destructible_v<Engine>, "RandomStream has no destructor");
+using namespace ziggurat;
 
-// Boost's ziggurat: stateless besides (mean, sigma), so a fresh object per call is free.
-using Normal = boost::random::normal_distribution<double>;
+// Two xoshiro256++ lanes, one per element (GCC's vector extensions; one SSE2 register a word).
+using U64x2 = std::uint64_t __attribute__((vector_size(16)));
 
-inline Engine& engine(unsigned char* s) { return *std::launder(reinterpret_cast<Engine*>(s)); }
+// Two lanes of RandomStream's main engine, their state words in registers.
+struct LanePair {
+  U64x2 s0, s1, s2, s3;
+
+  // Lanes first and first + 1 of state[j][lane].
+  void load(const std::uint64_t (&state)[4][4], int first) {
+    std::memcpy(&s0, &state[0][first], sizeof s0);
+    std::memcpy(&s1, &state[1][first], sizeof s1);
+    std::memcpy(&s2, &state[2][first], sizeof s2);
+    std::memcpy(&s3, &state[3][first], sizeof s3);
+  }
+  void store(std::uint64_t (&state)[4][4], int first) const {
+    std::memcpy(&state[0][first], &s0, sizeof s0);
+    std::memcpy(&state[1][first], &s1, sizeof s1);
+    std::memcpy(&state[2][first], &s2, sizeof s2);
+    std::memcpy(&state[3][first], &s3, sizeof s3);
+  }
+  // One xoshiro256++ step of both lanes; their outputs into out[0], out[1].
+  [[gnu::always_inline]] void step(std::uint64_t* out) {
+    const U64x2 sum = s0 + s3;
+    const U64x2 w = ((sum << 23) | (sum >> 41)) + s0;
+    const U64x2 t = s1 << 17;
+    s2 ^= s0;
+    s3 ^= s1;
+    s1 ^= s2;
+    s0 ^= s3;
+    s2 ^= t;
+    s3 = (s3 << 45) | (s3 >> 19);
+    std::memcpy(out, &w, sizeof w);
+  }
+};
 
 inline double to_unit(std::uint64_t x) { return static_cast<double>(x >> 11) * 0x1.0p-53; }
+
+// (w >> 12) · 2⁻⁵² exactly: the 52 bits as the mantissa of a double in [1, 2), less 1.
+inline double mantissa_unit(std::uint64_t w) {
+  const std::uint64_t bits = 0x3ff0000000000000ULL | (w >> 12);
+  double d;
+  std::memcpy(&d, &bits, sizeof d);
+  return d - 1.0;
+}
+
+// The ziggurat's fast step on w: x ≥ 0 in layer w & 255, accepted when below the next edge.
+struct Step {
+  unsigned layer;
+  double x;
+  bool accepted;
+};
+inline Step step(std::uint64_t w) {
+  const unsigned i = static_cast<unsigned>(w & 0xff);
+  const double x = mantissa_unit(w) * kZigX[i];
+  return {i, x, x < kZigX[i + 1]};
+}
+
+// Bit 8 of w as the sign of x ≥ 0.
+inline double with_sign(double x, std::uint64_t w) {
+  std::uint64_t bits;
+  std::memcpy(&bits, &x, sizeof bits);
+  bits ^= (w << 55) & 0x8000000000000000ULL;
+  std::memcpy(&x, &bits, sizeof x);
+  return x;
+}
+
+// The rare rest of a step that was not accepted (|x| ≥ X[i+1]): the tail or the wedge test,
+// then new steps until one is accepted, every draw from fix. Returns |normal|.
+[[gnu::noinline]] double rejected(Xoshiro256pp& fix, Step s) {
+  for (;;) {
+    if (s.layer == 0) {
+      // Marsaglia's tail beyond R: 1 − U ∈ (0, 1], so the logarithms are finite.
+      double a, b;
+      do {
+        a = -std::log(1.0 - mantissa_unit(fix())) / kZigR;
+        b = -std::log(1.0 - mantissa_unit(fix()));
+      } while (b + b < a * a);
+      return kZigR + a;
+    }
+    const double y = kZigF[s.layer] + mantissa_unit(fix()) * (kZigF[s.layer + 1] - kZigF[s.layer]);
+    if (y < std::exp(-0.5 * s.x * s.x)) return s.x;
+    s = step(fix());
+    if (s.accepted) return s.x;
+  }
+}
+
+inline double normal_of(std::uint64_t w, Xoshiro256pp& fix) {
+  const Step s = step(w);
+  if (__builtin_expect(s.accepted, 1)) return with_sign(s.x, w);
+  return with_sign(rejected(fix, s), w);
+}
 
 }  // namespace
 
@@ -49,44 +129,77 @@ std::uint64_t stream_key(std::uint64_t seed, std::uint64_t trial, std::string_vi
 }
 
 RandomStream::RandomStream(std::uint64_t seed, std::uint64_t trial, std::string_view stream, int axis) {
-  // Expand the key into 256 bits: 128 for the state, 128 for the stream selector.
-  std::uint64_t w[4];
+  // Expand the key into 5 × 256 bits by splitmix64: lanes 0 to 3, then fix. splitmix64(0) ≠ 0,
+  // so no two consecutive words are zero and no engine starts in its one fixed point.
   std::uint64_t x = stream_key(seed, trial, stream, axis);
-  for (auto& wi : w) {
+  for (int lane = 0; lane < 4; ++lane)
+    for (auto& row : lanes_) {
+      x = splitmix64(x);
+      row[lane] = x;
+    }
+  for (auto& word : fix_.s) {
     x = splitmix64(x);
-    wi = x;
+    word = x;
   }
-  const pcg_extras::pcg128_t state = (static_cast<pcg_extras::pcg128_t>(w[0]) << 64) | w[1];
-  const pcg_extras::pcg128_t selector = (static_cast<pcg_extras::pcg128_t>(w[2]) << 64) | w[3];
-  ::new (static_cast<void*>(state_)) Engine(state, selector);
 }
 
-double RandomStream::normal() { return Normal{}(engine(state_)); }
-
-double RandomStream::uniform() { return to_unit(engine(state_)()); }
-
-std::uint64_t RandomStream::next_u64() { return engine(state_)(); }
-
-// flatten: inline the whole ziggurat (table lookup, engine step) into the loop.
-[[gnu::flatten]] void RandomStream::fill_normal(double* out, std::size_t n) {
-  // Work on a local copy so the compiler keeps the engine state in registers.
-  Engine e = engine(state_);
-  Normal dist;
-  for (std::size_t k = 0; k < n; ++k) out[k] = dist(e);
-  engine(state_) = e;
+void RandomStream::draw_words(std::uint64_t* out, std::size_t n) {
+  std::size_t k = 0;
+  while (k < n && used_ < 4) out[k++] = block_[used_++];
+  if (k == n) return;
+  // The four lanes as two pairs, their state in registers.
+  LanePair lo, hi;
+  lo.load(lanes_, 0);
+  hi.load(lanes_, 2);
+  for (; k + 4 <= n; k += 4) {
+    lo.step(out + k);
+    hi.step(out + k + 2);
+  }
+  if (k < n) {
+    lo.step(block_);
+    hi.step(block_ + 2);
+    used_ = 0;
+    while (k < n) out[k++] = block_[used_++];
+  }
+  lo.store(lanes_, 0);
+  hi.store(lanes_, 2);
 }
 
-[[gnu::flatten]] void RandomStream::fill_normal(double* out, std::size_t n, double sigma) {
-  Engine e = engine(state_);
-  Normal dist;
-  for (std::size_t k = 0; k < n; ++k) out[k] = sigma * dist(e);
-  engine(state_) = e;
+std::uint64_t RandomStream::next_u64() {
+  std::uint64_t w;
+  draw_words(&w, 1);
+  return w;
 }
 
-[[gnu::flatten]] void RandomStream::fill_uniform(double* out, std::size_t n) {
-  Engine e = engine(state_);
-  for (std::size_t k = 0; k < n; ++k) out[k] = to_unit(e());
-  engine(state_) = e;
+double RandomStream::normal() { return normal_of(next_u64(), fix_); }
+
+double RandomStream::uniform() { return to_unit(next_u64()); }
+
+// Two passes: main's words into out (the lanes alone in the loop), then each word transformed in
+// place; the same values as n calls of normal().
+void RandomStream::fill_normal(double* out, std::size_t n) { fill_normal(out, n, 1.0); }
+
+void RandomStream::fill_normal(double* out, std::size_t n, double sigma) {
+  static_assert(sizeof(double) == sizeof(std::uint64_t));
+  auto* words = reinterpret_cast<std::uint64_t*>(out);
+  draw_words(words, n);
+  Xoshiro256pp fix = fix_;
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint64_t w;
+    std::memcpy(&w, out + k, sizeof w);
+    out[k] = sigma * normal_of(w, fix);
+  }
+  fix_ = fix;
+}
+
+void RandomStream::fill_uniform(double* out, std::size_t n) {
+  auto* words = reinterpret_cast<std::uint64_t*>(out);
+  draw_words(words, n);
+  for (std::size_t k = 0; k < n; ++k) {
+    std::uint64_t w;
+    std::memcpy(&w, out + k, sizeof w);
+    out[k] = to_unit(w);
+  }
 }
 
 }  // namespace accelbench::model

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "accelbench/model/rng.hpp"
+#include "accelbench/model/ziggurat_tables.hpp"
 
 using accelbench::model::RandomStream;
 
@@ -91,8 +92,8 @@ TEST(Rng, UniformMomentsWithinSamplingError) {
   EXPECT_LT(hi, 1.0);
 }
 
-// Bit-exact first draws of one key. A change in pcg-cpp, Boost.Random's ziggurat or the key
-// hash changes every simulated data set; this test makes that visible instead of silent.
+// Bit-exact first draws of one key. A change in the engines, the ziggurat or its tables, or the
+// key hash changes every simulated data set; this test makes that visible instead of silent.
 TEST(Rng, GoldenValues) {
   RandomStream r(1, 0, "white", 0);
   const std::uint64_t u0 = r.next_u64();
@@ -100,11 +101,35 @@ TEST(Rng, GoldenValues) {
   const double v0 = r.uniform();
   if (std::getenv("ACCELBENCH_PRINT_GOLDEN"))
     std::printf("%#llxULL %a %a %a %a\n", static_cast<unsigned long long>(u0), n0, n1, n2, v0);
-  EXPECT_EQ(u0, 0x6f6626f952e94e7cULL);
-  EXPECT_EQ(n0, 0x1.148de5ebd3d99p+0);
-  EXPECT_EQ(n1, 0x1.48183968d2d29p-2);
-  EXPECT_EQ(n2, 0x1.1687cadaf0e55p-1);
-  EXPECT_EQ(v0, 0x1.6c7128768be48p-1);
+  EXPECT_EQ(u0, 0x14beb391e219eef8ULL);
+  EXPECT_EQ(n0, 0x1.415223a34adcap+0);
+  EXPECT_EQ(n1, -0x1.c5822f7ad6703p-11);
+  EXPECT_EQ(n2, 0x1.0ce98aeb9818p+0);
+  EXPECT_EQ(v0, 0x1.250bf6c0fe128p-4);
+}
+
+// The ziggurat's tables (generated, ziggurat_tables.hpp) are what they say: edges falling from
+// X[0] = V / f(R) through X[1] = R to X[256] = 0, F = f(X), and every layer of area V, the base
+// strip with its tail and the cap included. An edge or a value wrong in its last digits would
+// tilt the distribution by far less than the χ² test below can see; this sees it.
+TEST(Rng, ZigguratTablesAreLayersOfEqualArea) {
+  using namespace accelbench::model::ziggurat;
+  const auto f = [](double x) { return std::exp(-0.5 * x * x); };
+  EXPECT_EQ(kZigX[1], kZigR);
+  EXPECT_EQ(kZigX[256], 0.0);
+  EXPECT_EQ(kZigF[256], 1.0);
+  EXPECT_NEAR(kZigX[0], kZigV / f(kZigR), 1e-15 * kZigX[0]);
+  // The base strip and the tail: R f(R) + ∫_R^∞ f.
+  EXPECT_NEAR(kZigR * f(kZigR) + std::sqrt(M_PI / 2.0) * std::erfc(kZigR / std::sqrt(2.0)), kZigV, 1e-15);
+  for (int i = 0; i < 256; ++i) {
+    EXPECT_GT(kZigX[i], kZigX[i + 1]) << i;
+    // F is f of the exact edge; f of the rounded edge differs by x² times its rounding (2⁻⁵³
+    // relative), and exp and the rounding of F add an ulp each.
+    EXPECT_NEAR(kZigF[i], f(kZigX[i]), (kZigX[i] * kZigX[i] * 0x1p-53 + 0x1p-51) * kZigF[i]) << i;
+    if (i >= 1) {
+      EXPECT_NEAR(kZigX[i] * (kZigF[i + 1] - kZigF[i]), kZigV, 1e-13 * kZigV) << "layer " << i;
+    }
+  }
 }
 
 namespace {
@@ -123,7 +148,7 @@ double normal_cdf(double x) { return 0.5 * std::erfc(-x / std::sqrt(2.0)); }
 TEST(RngSlow, NormalityOfOneHundredMillionDraws) {
   // Binned χ² against Φ: bins 0.05 wide on [−6, 6) and a tail bin each side, bins merged until
   // every one expects at least 1,000 draws (the χ² approximation then holds), 10⁸ draws in
-  // blocks. The ziggurat's layers are 128 strips of the density, an error in one shows in the
+  // blocks. The ziggurat's layers are 256 strips of the density, an error in one shows in the
   // bins it covers: a sampler 0.2 % too wide with 0.5 % of one bin's draws moved elsewhere gives
   // χ² ≈ 1,000 against the bound of 263 (tried).
   const std::size_t n = 100'000'000, block = 1 << 16;
