@@ -66,7 +66,8 @@ double quantization_step(const double* y, std::size_t n, int i) {
 /// The variance test is blind to a slow onset: a window passes while its last few samples are
 /// already several σ off, so the union of static windows reaches into the move, and samples far
 /// below σ still bias a mean of hundreds. At each end the tail of m samples is compared with the
-/// mean of the run's central half: T_m = m Σ_i (d̄_i/σ_i)² ~ χ²(3) while still. Its maximum over
+/// mean of the run's central half (n_c samples, disjoint from the tail, its own noise σ²/n_c):
+/// T_m = m Σ_i (d̄_i/σ_i)² / (1 + m/n_c) ~ χ²(3) while still. Its maximum over
 /// m is the likeliest change point; when that maximum exceeds the χ²(3) quantile at 1 − 10⁻⁶ the
 /// end moves in by that m, and the test repeats on what is left (a few rounds), never cutting
 /// more than min(w, length/4) in all. It runs before trim_s, on the union's raw ends, where the
@@ -80,7 +81,8 @@ void refine_edges(const double* y, const Vec3& sigma2, std::size_t w, std::size_
   const auto sample = [&](std::size_t j) { return Vec3(y[3 * j], y[3 * j + 1], y[3 * j + 2]); };
   Vec3 mu = Vec3::Zero();
   for (std::size_t j = *begin + len / 4; j < *end - len / 4; ++j) mu += sample(j);
-  mu /= static_cast<double>(len - 2 * (len / 4));
+  const double n_centre = static_cast<double>(len - 2 * (len / 4));
+  mu /= n_centre;
   const Vec3 inv_var = sigma2.cwiseInverse();
   // Total cut at one end; sample_at(k) is the k-th sample inwards from that end.
   const auto cut_from = [&](auto sample_at) {
@@ -91,7 +93,9 @@ void refine_edges(const double* y, const Vec3& sigma2, std::size_t w, std::size_
       std::size_t best_m = 0;
       for (std::size_t m = 1; cut + m <= reach; ++m) {
         sum += sample_at(cut + m - 1) - mu;
-        const double t = sum.cwiseAbs2().cwiseProduct(inv_var).sum() / static_cast<double>(m);
+        // var(Σ d) = σ² (m + m²/n_c): the tail's noise and the centre's, m times over.
+        const double md = static_cast<double>(m);
+        const double t = sum.cwiseAbs2().cwiseProduct(inv_var).sum() / (md + md * md / n_centre);
         if (t > best) {
           best = t;
           best_m = m;
