@@ -344,6 +344,18 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
       CW = lw.solve(PMat::Identity(p, p));
       delta = -CW * gW;  // the correction of θ for leaving the flagged out
     }
+    // With the noise estimated from these residuals, T_k in their units is measured with a noise
+    // that pose k itself inflates (a pose far off hides behind its own residual). So it is
+    // divided by the noise estimated without it, (χ² − T_k) / (ν − dof_k), and T_k / dof_k is
+    // F(dof_k, ν − dof_k); χ² and ν are those of the fit without the flagged intervals.
+    double chi2_round = 0.0;
+    int nu_round = -static_cast<int>(p);
+    if (!noise_known)
+      for (std::size_t k = 0; k < K; ++k) {
+        if (out[k]) continue;
+        chi2_round += (R.rt[k] - R.Xt[k] * delta).squaredNorm();
+        nu_round += static_cast<int>(R.rt[k].size());
+      }
     std::size_t worst = K;
     for (std::size_t k = 0; k < K; ++k) {
       if (out[k]) continue;
@@ -353,7 +365,17 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
         ic.statistic = st.T;
         ic.dof = st.dof;
       }
-      ic.p_value = ic.dof > 0 ? stats::chi2_sf(ic.statistic, ic.dof) : 1.0;
+      if (noise_known) {
+        ic.p_value = ic.dof > 0 ? stats::chi2_sf(ic.statistic, ic.dof) : 1.0;
+      } else {
+        const int nu_without = nu_round - ic.dof;
+        const double chi2_without = chi2_round - ic.statistic;
+        ic.p_value = 1.0;
+        if (ic.dof > 0 && nu_without > 0 && chi2_without > 0.0) {
+          ic.statistic *= static_cast<double>(nu_without) / chi2_without;
+          ic.p_value = stats::f_sf(ic.statistic / ic.dof, ic.dof, nu_without);
+        }
+      }
       ic.z = ic.dof > 0 ? stats::normal_upper_quantile(0.5 * ic.p_value) : 0.0;
       if (ic.p_value < alpha &&
           (worst == K || ic.p_value < D.intervals[worst].p_value ||

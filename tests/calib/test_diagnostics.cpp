@@ -401,8 +401,31 @@ TEST(Diagnostics, NoiseFromResidualsHasNoGoodnessOfFit) {
   EXPECT_FALSE(e.misfit);
   EXPECT_EQ(e.primary, CovarianceKind::white);
   EXPECT_EQ(e.diagnostics.noise, "from the residuals");
-  // The displaced pose still stands out against the noise estimated from the others.
-  EXPECT_THAT(e.diagnostics.flagged, Contains(4u));
+}
+
+// With the noise estimated from the residuals, a pose displaced by 20 σ of its mean inflates the
+// noise it is measured with; it is tested against the noise estimated without it (F, not χ²).
+// Over 400 seeds it is flagged in 357 (89 %; tested against the pooled noise, 128); at 80 % the
+// bound is 5.7 binomial sd below. Without a displaced pose, any interval is flagged in 8 of
+// 2,000 recordings; the family rate is meant to be at most 1 %, and 20 + 4 √20 = 38 allows its
+// sampling error.
+TEST(Diagnostics, NoiseFromResidualsFlagsADisplacedPoseAtItsFamilyRate) {
+  int flagged = 0;
+  for (std::uint64_t seed = 1; seed <= 400; ++seed) {
+    CalibInput in = displaced(true, 4, seed);
+    in.noise_from_residuals = true;
+    const auto& f = known_pose(in).diagnostics.flagged;
+    flagged += std::find(f.begin(), f.end(), 4u) != f.end();
+  }
+  EXPECT_GE(flagged, 320) << "of 400";
+  int false_alarms = 0;
+  for (std::uint64_t seed = 1; seed <= 2000; ++seed) {
+    CalibInput in = test::noisy_table(truth(), test::dodecahedron(), kSigma, kN, seed, 0, true);
+    in.noise_from_residuals = true;
+    in.diagnostics = true;
+    false_alarms += !known_pose(in).diagnostics.flagged.empty();
+  }
+  EXPECT_LE(false_alarms, 38) << "of 2,000";
 }
 
 TEST(Diagnostics, CanBeSkippedWithoutChangingTheEstimate) {

@@ -1,6 +1,7 @@
 // Recorded files as they come: raw counts, clocks that are not clean (jitter, bursts, gaps,
 // repeated stamps), --rate, imu_tk's calibration file, a byte-order mark, and the messages for a
 // directory, binary bytes, an overflowing sample and a pose table with sd = 0.
+#include <fmt/format.h>
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 #include <unistd.h>
@@ -151,8 +152,12 @@ TEST(ClockStats, JitterIsTheRobustSdOfTheSteps) {
   std::vector<std::int64_t> u = uniform_stamps(20001);
   for (auto& x : u) x += static_cast<std::int64_t>(std::llround(2e6 * rng2.normal()));
   const ClockStats j = clock_stats(u);
+  // The robust sd of 20,000 steps has an sd of 0.027 ms here (400 seeds): 0.1 ms is 3.7 of them.
   EXPECT_NEAR(j.jitter_s, std::sqrt(2.0) * 2e-3, 0.1e-3);
-  EXPECT_THAT(j.warnings(), ::testing::Contains(HasSubstr("jitter 2.8")));
+  // The warning gives the jitter measured, and its share of the step.
+  EXPECT_THAT(j.warnings(), ::testing::Contains(
+                                ::testing::AllOf(HasSubstr(fmt::format("jitter {:.3g} ms", j.jitter_s * 1e3)),
+                                                 HasSubstr("% of the median step"))));
 }
 
 TEST(ClockStats, BurstyStampsUseTheMeanRate) {

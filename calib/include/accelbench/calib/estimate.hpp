@@ -51,10 +51,12 @@ struct IntervalCheck {
   Vec3 residual_sigma = Vec3::Zero();  ///< √w ∘ (m − m̂), noise-σ units
   /// T above, against the fit without the intervals flagged before this one (the backward search
   /// of FitDiagnostics::flagged); with the noise known, T is this pose's own deletion statistic.
+  /// With the noise estimated from the residuals, T is in units of the noise estimated without
+  /// this pose (externally studentised), and T / dof is F(dof, ν − dof).
   double statistic = 0.0;
   int dof = 0;            ///< 0: nothing left to check (the pose alone determines something)
   double leverage = 0.0;  ///< trace H_kk (the pose's own direction counts 2)
-  double p_value = 1.0;   ///< P(χ²(dof) ≥ T)
+  double p_value = 1.0;   ///< P(χ²(dof) ≥ T), or P(F(dof, ν − dof) ≥ T / dof) (noise estimated)
   double z = 0.0;         ///< normal deviate of the same upper-tail probability
   /// Prediction error of this pose by the fit without it, ‖(I − H_kk)⁺ r‖ (noise-σ units; the
   /// exact leave-one-out residual for a linear model, first order otherwise).
