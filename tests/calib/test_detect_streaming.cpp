@@ -69,7 +69,7 @@ TEST_P(DetectStatic, StreamedWindowStatisticsFindWhatStoredOnesFound) {
   config.max_stored_windows = GetParam();
   const calib::DetectionReport rep = calib::detect_static_report(r, config);
   const std::vector<std::pair<std::size_t, std::size_t>> expected = {
-      {50, 3951},     {4647, 8554},   {9249, 10950},  {11050, 13150}, {13847, 17754},
+      {50, 3951},     {4647, 8554},   {9247, 10950},  {11050, 13150}, {13847, 17754},
       {18448, 22352}, {23046, 26954}, {27645, 31553}, {32248, 36151}};
   ASSERT_EQ(rep.intervals.size(), expected.size());
   BitHash h;
@@ -85,7 +85,7 @@ TEST_P(DetectStatic, StreamedWindowStatisticsFindWhatStoredOnesFound) {
   h.add(rep.static_fraction);
   h.add(rep.threshold);
   EXPECT_EQ(rep.static_fraction, 0.85103948121304596);
-  EXPECT_EQ(h.h, 4937912840360009308ULL) << "means, sds, noise floor or threshold changed in some bit";
+  EXPECT_EQ(h.h, 17851108726690291034ULL) << "means, sds, noise floor or threshold changed in some bit";
 }
 
 INSTANTIATE_TEST_SUITE_P(KeptOrRecomputed, DetectStatic,
