@@ -1,6 +1,6 @@
 # Google Benchmark targets: bench/bench_<area>.cpp -> bench_<area>. Figures go to docs/, never to pass/fail.
 find_package(benchmark REQUIRED CONFIG)
-set(_bench_deps_model accelbench::model accelbench_rng)
+set(_bench_deps_model accelbench::model)
 set(_bench_deps_sim accelbench::sim accelbench_bullet)
 set(_bench_deps_calib accelbench::calib Ceres::ceres)
 set(_bench_deps_study accelbench::study)

@@ -22,11 +22,3 @@ if(NOT TARGET accelbench_bullet)
   endforeach()
 endif()
 
-# Header-only random-number libraries: pcg-cpp (seekable PCG64) and Boost.Random's ziggurat normal.
-find_path(PCG_INCLUDE_DIR pcg_random.hpp REQUIRED)
-find_package(Boost 1.74 REQUIRED CONFIG)
-if(NOT TARGET accelbench_rng)
-  add_library(accelbench_rng INTERFACE)
-  target_include_directories(accelbench_rng SYSTEM INTERFACE "${PCG_INCLUDE_DIR}")
-  target_link_libraries(accelbench_rng INTERFACE Boost::headers)
-endif()

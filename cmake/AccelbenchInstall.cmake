@@ -9,7 +9,7 @@ foreach(dir ${_include_dirs})
   install(DIRECTORY ${PROJECT_SOURCE_DIR}/${dir}/include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endforeach()
 install(TARGETS accelbench_model accelbench_sim accelbench_calib ${_study_targets} accelbench_study
-  accelbench_bullet accelbench_rng
+  accelbench_bullet
   EXPORT accelbenchTargets
   ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
   LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}

@@ -1,3 +1,3 @@
-# model/: sensor vocabulary and the defect model. Eigen only (plus header-only RNG; threads for
-# the Allan deviation of long records).
-accelbench_library(model PUBLIC_DEPS Eigen3::Eigen PRIVATE_DEPS accelbench_rng Threads::Threads)
+# model/: sensor vocabulary and the defect model. Eigen only (threads for the Allan deviation of
+# long records).
+accelbench_library(model PUBLIC_DEPS Eigen3::Eigen PRIVATE_DEPS Threads::Threads)

@@ -8,7 +8,6 @@ PACKAGES=(
   libeigen3-dev libbullet-dev libceres-dev
   libyaml-cpp-dev libcli11-dev libfmt-dev nlohmann-json3-dev
   libgtest-dev libgmock-dev libbenchmark-dev
-  libpcg-cpp-dev libboost-random-dev
   gnuplot-nox
   slurmd slurmctld slurm-client munge jq
 )

@@ -91,7 +91,7 @@ function(accelbench_test_area area)
   endif()
 endfunction()
 
-accelbench_test_area(model accelbench::model accelbench_rng)
+accelbench_test_area(model accelbench::model)
 accelbench_test_area(sim accelbench::sim accelbench_bullet)
 accelbench_test_area(calib accelbench::calib Ceres::ceres)
 accelbench_test_area(study accelbench::study nlohmann_json::nlohmann_json yaml-cpp fmt::fmt)

@@ -3,4 +3,4 @@
 accelbench_library(study_engine
   PUBLIC_DEPS accelbench::study_plot accelbench::study_io accelbench::study_scenario accelbench::study_sys
               accelbench::model accelbench::sim accelbench::calib nlohmann_json::nlohmann_json
-  PRIVATE_DEPS fmt::fmt Threads::Threads accelbench_rng)
+  PRIVATE_DEPS fmt::fmt Threads::Threads)

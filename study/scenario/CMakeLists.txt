@@ -3,4 +3,4 @@
 accelbench_library(study_scenario
   PUBLIC_DEPS accelbench::study_sys accelbench::model accelbench::sim accelbench::calib Eigen3::Eigen
               nlohmann_json::nlohmann_json
-  PRIVATE_DEPS yaml-cpp fmt::fmt accelbench_rng)
+  PRIVATE_DEPS yaml-cpp fmt::fmt)
