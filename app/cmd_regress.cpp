@@ -57,8 +57,9 @@ void register_regress(CLI::App& app, Runner& run) {
       const study::RegressResult r = study::run_regress(*o);
       fmt::print("{}", r.table);
       if (r.interrupted) return kExitInterrupted;
-      if (r.pairing_broken) return kExitPairingBroken;
-      return r.ok ? kExitOk : kExitRegressWorse;
+      // A method whose pairing holds and got worse is worse, whatever another method's pairing.
+      if (!r.worse.empty()) return kExitRegressWorse;
+      return r.pairing_broken ? kExitPairingBroken : kExitOk;
     };
   });
 }

@@ -4,7 +4,9 @@
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_harness.hpp"
@@ -78,6 +80,26 @@ TEST(RegressCli, ExitCodesForPassWorseAndBrokenPairing) {
   r = regress(base, "--set schedule.dwell_s=5.5");
   EXPECT_EQ(r.code, 4) << r.output;
   EXPECT_THAT(r.output, HasSubstr("pairing broken"));
+}
+
+// One method's pairing broken does not hide another's paired regression: the baseline's
+// noise-method errors reversed in trial order (no longer this build's draws) and its known_pose
+// errors halved (so this build's are twice as large) give 3, naming both.
+TEST(RegressCli, AWorseMethodIsWorseWhenAnotherMethodsPairingBroke) {
+  const std::string base = small_baseline("mixed");
+  auto b = nlohmann::ordered_json::parse(harness::slurp(base));
+  auto& methods = b["scenarios"]["seed_3d_dodecahedron"]["methods"];
+  ASSERT_TRUE(methods.contains("noise"));
+  for (auto& [name, row] : methods["noise"]["trial_errors"].items()) std::reverse(row.begin(), row.end());
+  for (auto& [name, row] : methods["known_pose"]["trial_errors"].items())
+    for (auto& v : row)
+      if (v.is_number()) v = 0.5 * v.get<double>();
+  std::ofstream(base) << b.dump();
+  const auto r = regress(base, "");
+  EXPECT_EQ(r.code, 3) << r.output;
+  EXPECT_THAT(r.output, HasSubstr("noise: pairing broken"));
+  EXPECT_THAT(r.output, HasSubstr("the others' findings below stand"));
+  EXPECT_THAT(r.output, HasSubstr("known_pose"));
 }
 
 TEST(RegressCli, HostileBaselineIsBadInputNamingFileAndKey) {

@@ -339,8 +339,10 @@ RegressResult compare_with_baseline(const nlohmann::ordered_json& baseline,
   }
   for (const auto& n : r.notes) t += "regress: " + n + "\n";
   if (r.pairing_broken) {
-    t += "regress: pairing broken: no verdict (neither pass nor fail); if the change of the draws is "
-         "intended, update the baseline deliberately (--update --overwrite) and say so in its commit\n";
+    t += "regress: pairing broken: no verdict (neither pass nor fail) for the method(s) above";
+    if (!r.worse.empty()) t += "; the others' findings below stand";
+    t += "; if the change of the draws is intended, update the baseline deliberately (--update "
+         "--overwrite) and say so in its commit\n";
     if (!unpaired_info.empty())
       t += "regress: for information, the unpaired rules flag:\n" + findings_table(unpaired_info);
   }

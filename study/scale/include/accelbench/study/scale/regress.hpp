@@ -62,9 +62,11 @@ struct RegressOptions {
 };
 
 struct RegressResult {
-  bool ok = true;               ///< nothing got worse, pairing held (or update)
-  bool interrupted = false;     ///< stopped by *stop: not ok, no baseline written
-  bool pairing_broken = false;  ///< the draws changed: not ok, and no verdict either way
+  bool ok = true;            ///< nothing got worse, pairing held (or update)
+  bool interrupted = false;  ///< stopped by *stop: not ok, no baseline written
+  /// The draws changed for some method: not ok, and no verdict for it either way (worse holds the
+  /// findings of the methods whose pairing held).
+  bool pairing_broken = false;
   std::vector<RegressFinding> worse;
   std::vector<RegressChange> changes;  ///< paired methods
   std::vector<std::string> notes;      ///< why pairing broke; a format-1 baseline
