@@ -45,6 +45,21 @@ struct LanePair {
   }
 };
 
+// blocks steps of the four lanes of state[j][lane], their words into out[4 b .. 4 b + 3], the
+// state in registers meanwhile (as two pairs).
+[[gnu::always_inline]] inline void step_lanes(std::uint64_t (&state)[4][4], std::uint64_t* out,
+                                              std::size_t blocks) {
+  LanePair lo, hi;
+  lo.load(state, 0);
+  hi.load(state, 2);
+  for (std::size_t b = 0; b < blocks; ++b) {
+    lo.step(out + 4 * b);
+    hi.step(out + 4 * b + 2);
+  }
+  lo.store(state, 0);
+  hi.store(state, 2);
+}
+
 inline double to_unit(std::uint64_t x) { return static_cast<double>(x >> 11) * 0x1.0p-53; }
 
 // (w >> 12) · 2⁻⁵² exactly: the 52 bits as the mantissa of a double in [1, 2), less 1.
@@ -147,28 +162,22 @@ void RandomStream::draw_words(std::uint64_t* out, std::size_t n) {
   std::size_t k = 0;
   while (k < n && used_ < 4) out[k++] = block_[used_++];
   if (k == n) return;
-  // The four lanes as two pairs, their state in registers.
-  LanePair lo, hi;
-  lo.load(lanes_, 0);
-  hi.load(lanes_, 2);
-  for (; k + 4 <= n; k += 4) {
-    lo.step(out + k);
-    hi.step(out + k + 2);
-  }
+  const std::size_t blocks = (n - k) / 4;
+  step_lanes(lanes_, out + k, blocks);
+  k += 4 * blocks;
   if (k < n) {
-    lo.step(block_);
-    hi.step(block_ + 2);
+    step_lanes(lanes_, block_, 1);
     used_ = 0;
     while (k < n) out[k++] = block_[used_++];
   }
-  lo.store(lanes_, 0);
-  hi.store(lanes_, 2);
 }
 
 std::uint64_t RandomStream::next_u64() {
-  std::uint64_t w;
-  draw_words(&w, 1);
-  return w;
+  if (used_ == 4) {
+    step_lanes(lanes_, block_, 1);
+    used_ = 0;
+  }
+  return block_[used_++];
 }
 
 double RandomStream::normal() { return normal_of(next_u64(), fix_); }
