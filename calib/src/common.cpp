@@ -2,6 +2,8 @@
 
 #include <Eigen/Eigenvalues>
 
+#include "accelbench/calib/information.hpp"
+
 namespace accelbench::calib::detail {
 
 void check_input(const std::string& method, const CalibInput& in, bool need_up, std::size_t min_poses) {
@@ -42,7 +44,7 @@ std::vector<Vec3> weights(const std::string& method, const CalibInput& in) {
 }
 
 Observability observability_of(const Eigen::MatrixXd& information, const std::vector<std::string>& names,
-                               double rel_tol) {
+                               double rel_tol, bool condition_number) {
   Observability obs;
   const Eigen::Index p = information.rows();
   const Eigen::VectorXd d = information.diagonal();
@@ -63,7 +65,10 @@ Observability observability_of(const Eigen::MatrixXd& information, const std::ve
     for (Eigen::Index b = 0; b < q; ++b)
       scaled(a, b) = information(keep[a], keep[b]) / std::sqrt(d(keep[a]) * d(keep[b]));
   double lmax = 1.0, lmin = 0.0;
-  if (q > 0) {
+  // Without the condition number, a Cholesky factor that proves every eigenvalue above
+  // rel_tol · λmax shows there is no null direction, at a fifth of the eigen-decomposition.
+  const bool proven = q > 0 && !condition_number && inverse_if_well_conditioned(scaled, rel_tol);
+  if (q > 0 && !proven) {
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
     const Eigen::VectorXd& lambda = es.eigenvalues();
     lmax = std::max(lambda.maxCoeff(), 1e-300);
@@ -79,7 +84,11 @@ Observability observability_of(const Eigen::MatrixXd& information, const std::ve
   for (Eigen::Index j = 0; j < p; ++j)
     if (bad[static_cast<std::size_t>(j)]) obs.undetermined.push_back(names[static_cast<std::size_t>(j)]);
   obs.ok = obs.undetermined.empty();
-  obs.condition_number = obs.ok && lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity();
+  if (!obs.ok)
+    obs.condition_number = std::numeric_limits<double>::infinity();
+  else
+    obs.condition_number = proven ? std::numeric_limits<double>::quiet_NaN()
+                                  : (lmin > 0.0 ? lmax / lmin : std::numeric_limits<double>::infinity());
   return obs;
 }
 

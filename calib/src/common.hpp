@@ -36,9 +36,11 @@ std::vector<Vec3> weights(const std::string& method, const CalibInput& in);
 
 /// Observability of a symmetric information matrix: scaled to unit diagonal, eigenvalues below
 /// rel_tol·λmax are null directions; parameters with a component ≥ 0.1 of a null vector (in
-/// scaled units) are undetermined.
+/// scaled units) are undetermined. condition_number = false (a fit without its diagnostics)
+/// leaves Observability::condition_number NaN when a Cholesky factor proves the matrix well
+/// conditioned, and skips the eigen-decomposition.
 Observability observability_of(const Eigen::MatrixXd& information, const std::vector<std::string>& names,
-                               double rel_tol = 1e-10);
+                               double rel_tol = 1e-10, bool condition_number = true);
 
 /// Orthonormal basis (3×2) of the tangent plane of S² at unit u.
 Eigen::Matrix<double, 3, 2> tangent_basis(const Vec3& u);

@@ -81,7 +81,7 @@ Estimate known_pose_fit(const CalibInput& original) {
 
   // Observability before solving (the information of the known-direction model).
   const Eigen::Matrix<double, 12, 12> H = detail::linear_information(Mat3::Identity(), u, w, g, false, 0.0);
-  Observability obs = detail::observability_of(H, names);
+  Observability obs = detail::observability_of(H, names, 1e-10, in.diagnostics);
   if (!obs.ok || K < 4) {
     Vec3 normal;
     obs.ok = false;

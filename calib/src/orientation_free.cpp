@@ -245,8 +245,8 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
     const std::vector<std::string> at_identity = {"gain0", "angle_xy", "angle_xz", "gain1", "angle_yz",
                                                   "gain2", "b0",       "b1",       "b2"};
     const Observability obs =
-        full ? detail::observability_of(Eigen::MatrixXd(reduce_upper(H12)), at_identity, rel_tol)
-             : detail::observability_of(Eigen::MatrixXd(reduce_diagonal(H12)), names, rel_tol);
+        full ? detail::observability_of(Eigen::MatrixXd(reduce_upper(H12)), at_identity, rel_tol, false)
+             : detail::observability_of(Eigen::MatrixXd(reduce_diagonal(H12)), names, rel_tol, false);
     if (!obs.ok) throw Error(method + ": " + join(obs.undetermined) + " undetermined: " + lack);
   }
 
@@ -352,7 +352,8 @@ Estimate fit_free(const CalibInput& original, FreeRung rung) {
     e.linear_covariance = L;
     G = Eigen::MatrixXd::Identity(6, 6);
   }
-  e.observability = detail::observability_of(Eigen::MatrixXd(e.covariance.inverse()), e.names);
+  e.observability =
+      detail::observability_of(Eigen::MatrixXd(e.covariance.inverse()), e.names, 1e-10, in.diagnostics);
   if (full)
     e.notes.push_back(
         "linear = canonical frame: M upper triangular (sensor z = body z, sensor y in the body yz plane)");

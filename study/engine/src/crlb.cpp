@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "accelbench/calib/information.hpp"
 #include "accelbench/model/accelerometer.hpp"
 #include "crlb_jacobian.hpp"
 
@@ -32,6 +33,8 @@ std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& info) {
   if ((d.array() <= 0.0).any() || !d.allFinite()) return std::nullopt;
   const Eigen::VectorXd s = d.cwiseSqrt().cwiseInverse();
   const Eigen::MatrixXd scaled = s.asDiagonal() * info * s.asDiagonal();
+  if (const auto inv_scaled = calib::inverse_if_well_conditioned(scaled, 1e-12))
+    return Eigen::MatrixXd(s.asDiagonal() * *inv_scaled * s.asDiagonal());
   Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> es(scaled);
   const double lmin = es.eigenvalues().minCoeff(), lmax = es.eigenvalues().maxCoeff();
   if (!(lmin > 1e-12 * lmax)) return std::nullopt;

@@ -21,7 +21,9 @@ struct Observability {
   bool ok = true;
   std::vector<std::string> undetermined;  ///< parameter names the data cannot determine
   std::string reason;                     ///< what the schedule lacks
-  double condition_number = 0.0;          ///< of the (scaled) information matrix
+  /// Of the (scaled) information matrix; NaN when not computed (CalibInput::diagnostics off and
+  /// the information proven well conditioned without it).
+  double condition_number = 0.0;
 };
 
 /// A derived parameter set with its propagated covariance (e.g. the intrinsic 9 of a 12-parameter

@@ -54,7 +54,9 @@ Mat3 canonical_triad(double angle_xy_rad, double angle_xz_rad, double angle_yz_r
 
 /// Inverse of a symmetric positive-definite information matrix (scaled to unit diagonal
 /// first), or nullopt when it is singular or so ill-conditioned (smallest scaled eigenvalue
-/// below 1e-12 of the largest) that the bound would be numerical noise.
+/// below 1e-12 of the largest) that the bound would be numerical noise. By the Cholesky factor
+/// when it proves the matrix far from that (calib::inverse_if_well_conditioned), else by the
+/// eigen-decomposition.
 std::optional<Eigen::MatrixXd> invert_information(const Eigen::MatrixXd& information);
 
 /// 12×12 CRLB covariance over [M row-major, b] (order of model::linear_names()).
