@@ -104,8 +104,19 @@ inline double with_sign(double x, std::uint64_t w) {
       } while (b + b < a * a);
       return kZigR + a;
     }
-    const double y = kZigF[s.layer] + mantissa_unit(fix()) * (kZigF[s.layer + 1] - kZigF[s.layer]);
-    if (y < std::exp(-0.5 * s.x * s.x)) return s.x;
+    const unsigned i = s.layer;
+    const double v = mantissa_unit(fix());
+    // The chord through the wedge's corners is y = F[i] + t (F[i+1] − F[i]), t = 0 at X[i] and
+    // 1 at X[i+1]. f lies below it where it is convex (x ≥ 1) and above it where it is concave
+    // (x ≤ 1), so most of the wedge is decided without exp; the margin of 1e-9 keeps every such
+    // decision the one the exp would take.
+    const double t = (kZigX[i] - s.x) / (kZigX[i] - kZigX[i + 1]);
+    const bool convex = kZigX[i + 1] >= 1.0, concave = kZigX[i] <= 1.0;
+    if (concave && v < t - 1e-9) return s.x;
+    if (!(convex && v > t + 1e-9)) {
+      const double y = kZigF[i] + v * (kZigF[i + 1] - kZigF[i]);
+      if (y < std::exp(-0.5 * s.x * s.x)) return s.x;
+    }
     s = step(fix());
     if (s.accepted) return s.x;
   }
@@ -193,7 +204,37 @@ void RandomStream::fill_normal(double* out, std::size_t n, double sigma) {
   auto* words = reinterpret_cast<std::uint64_t*>(out);
   draw_words(words, n);
   Xoshiro256pp fix = fix_;
-  for (std::size_t k = 0; k < n; ++k) {
+  // Two words at a time, the fast step in SSE2 registers (the same operations as step() and
+  // with_sign(), so the same bits); a pair with a rejection goes word by word, in order, so fix
+  // is drawn from as by n calls of normal().
+  using F64x2 = double __attribute__((vector_size(16)));
+  const U64x2 one = {0x3ff0000000000000ULL, 0x3ff0000000000000ULL};
+  const U64x2 sign_bit = {0x8000000000000000ULL, 0x8000000000000000ULL};
+  const F64x2 sigma2 = {sigma, sigma};
+  std::size_t k = 0;
+  for (; k + 2 <= n; k += 2) {
+    U64x2 w;
+    std::memcpy(&w, out + k, sizeof w);
+    const auto i0 = static_cast<unsigned>(w[0] & 0xff), i1 = static_cast<unsigned>(w[1] & 0xff);
+    const U64x2 mantissa = (w >> 12) | one;
+    F64x2 u;
+    std::memcpy(&u, &mantissa, sizeof u);
+    const F64x2 edge = {kZigX[i0], kZigX[i1]}, next = {kZigX[i0 + 1], kZigX[i1 + 1]};
+    const F64x2 x = (u - 1.0) * edge;
+    if (__builtin_expect(x[0] < next[0] && x[1] < next[1], 1)) {
+      U64x2 bits;
+      std::memcpy(&bits, &x, sizeof bits);
+      bits ^= (w << 55) & sign_bit;
+      F64x2 y;
+      std::memcpy(&y, &bits, sizeof y);
+      y *= sigma2;
+      std::memcpy(out + k, &y, sizeof y);
+    } else {
+      out[k] = sigma * normal_of(w[0], fix);
+      out[k + 1] = sigma * normal_of(w[1], fix);
+    }
+  }
+  if (k < n) {
     std::uint64_t w;
     std::memcpy(&w, out + k, sizeof w);
     out[k] = sigma * normal_of(w, fix);

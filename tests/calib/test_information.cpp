@@ -64,8 +64,8 @@ TEST(Information, TheCholeskyShortcutProvesWhatItClaims) {
 }
 
 CalibInput table(const std::vector<Vec3>& dirs, bool diagnostics) {
-  CalibInput in = test::noisy_table(model::linear_part(test::linear_sensor()), dirs, 1e-3 * test::kG, 500, 9, 0,
-                                    true);
+  CalibInput in =
+      test::noisy_table(model::linear_part(test::linear_sensor()), dirs, 1e-3 * test::kG, 500, 9, 0, true);
   in.diagnostics = diagnostics;
   return in;
 }

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -106,6 +107,30 @@ TEST(Rng, GoldenValues) {
   EXPECT_EQ(n1, -0x1.c5822f7ad6703p-11);
   EXPECT_EQ(n2, 0x1.0ce98aeb9818p+0);
   EXPECT_EQ(v0, 0x1.250bf6c0fe128p-4);
+  // And a million normals, about 15,000 of them through the wedge test or the tail: FNV-1a over
+  // their bits, the same drawn by fill_normal in blocks of 777 and by normal() one at a time.
+  const auto hash_of = [](bool blocks) {
+    RandomStream s(1, 0, "golden-million", 0);
+    std::uint64_t h = 1469598103934665603ULL;
+    std::vector<double> block(777);
+    for (std::size_t done = 0; done < 1'000'000; done += block.size()) {
+      const std::size_t n = std::min<std::size_t>(block.size(), 1'000'000 - done);
+      if (blocks)
+        s.fill_normal(block.data(), n);
+      else
+        for (std::size_t k = 0; k < n; ++k) block[k] = s.normal();
+      for (std::size_t k = 0; k < n; ++k) {
+        std::uint64_t b;
+        std::memcpy(&b, &block[k], sizeof b);
+        for (int i = 0; i < 8; ++i) h = (h ^ ((b >> (8 * i)) & 255u)) * 1099511628211ULL;
+      }
+    }
+    return h;
+  };
+  const std::uint64_t h = hash_of(true);
+  if (std::getenv("ACCELBENCH_PRINT_GOLDEN")) std::printf("%#llxULL\n", static_cast<unsigned long long>(h));
+  EXPECT_EQ(h, hash_of(false));
+  EXPECT_EQ(h, 0x18a64da43bf46483ULL);
 }
 
 // The ziggurat's tables (generated, ziggurat_tables.hpp) are what they say: edges falling from
