@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <string>
 #include <type_traits>
 #include <vector>
@@ -225,7 +226,10 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
   // Stage 2: noise, axis by axis, each process its own stream, drawn in blocks into a
   // contiguous per-axis sum that is added to y once (disabled processes draw nothing).
   const Vec3 b_on = turn_on_bias(p, key);
-  std::vector<double> acc, w;
+  // acc: the axis's noise sum; w: one process's draws (uninitialised: each is drawn before use).
+  std::vector<double> acc;
+  const std::unique_ptr<double[]> w_buffer(n_an > 0 ? new double[n_an] : nullptr);
+  double* const w = w_buffer.get();
   for (int i = 0; i < 3; ++i) {
     const double N = ns.noise_density_mps2_rthz(i), B = ns.bias_instability_mps2(i);
     const double K = ns.random_walk_mps3_rthz(i);
@@ -234,18 +238,20 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
         for (auto& v : y) v(i) += b_on(i);
       continue;
     }
-    acc.assign(n_an, b_on(i));
+    acc.resize(n_an);
     if (N > 0.0) {
-      w.resize(n_an);
-      RandomStream(key.seed, key.trial, "white", i).fill_normal(w.data(), n_an, N * std::sqrt(rate_an_hz));
+      RandomStream(key.seed, key.trial, "white", i).fill_normal(w, n_an, N * std::sqrt(rate_an_hz));
+      // acc = b_on + white, in one pass (the sum a filled acc plus the draws would give).
       if (noise_scaled) {
         const double cu = ns.noise_orientation_coeff(i) / units::kStandardGravity_mps2;
         const double ct = ns.noise_temperature_coeff_per_K(i);
         for (std::size_t j = 0; j < n_an; ++j)
-          acc[j] += w[j] * (1.0 + cu * std::abs(u[j](i)) + ct * (theta[j] - p.det.theta0_c));
+          acc[j] = b_on(i) + w[j] * (1.0 + cu * std::abs(u[j](i)) + ct * (theta[j] - p.det.theta0_c));
       } else {
-        for (std::size_t j = 0; j < n_an; ++j) acc[j] += w[j];
+        for (std::size_t j = 0; j < n_an; ++j) acc[j] = b_on(i) + w[j];
       }
+    } else {
+      std::fill(acc.begin(), acc.end(), b_on(i));
     }
     if (B > 0.0) {
       const double tau = ns.bias_instability_tau_s(i);
@@ -253,8 +259,7 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
       // Exact discretisation of the first-order Gauss–Markov process, started stationary:
       // drive sd B √(1 − φ²), written with expm1 to keep precision for Δt ≪ τ_c.
       const double drive = B * std::sqrt(-std::expm1(-2.0 * dt_an_s / tau));
-      w.resize(n_an);
-      RandomStream(key.seed, key.trial, "instability", i).fill_normal(w.data(), n_an);
+      RandomStream(key.seed, key.trial, "instability", i).fill_normal(w, n_an);
       double b = B * w[0];
       acc[0] += b;
       for (std::size_t j = 1; j < n_an; ++j) {
@@ -263,8 +268,7 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
       }
     }
     if (K > 0.0) {
-      w.resize(n_an);
-      RandomStream(key.seed, key.trial, "random_walk", i).fill_normal(w.data(), n_an, K * std::sqrt(dt_an_s));
+      RandomStream(key.seed, key.trial, "random_walk", i).fill_normal(w, n_an, K * std::sqrt(dt_an_s));
       double r = 0.0;
       for (std::size_t j = 0; j < n_an; ++j) {
         acc[j] += r;
