@@ -241,12 +241,17 @@ Readings simulate_readings(const SensorParams& p, const MotionSeries& m, TrialKe
     acc.resize(n_an);
     if (N > 0.0) {
       RandomStream(key.seed, key.trial, "white", i).fill_normal(w, n_an, N * std::sqrt(rate_an_hz));
-      // acc = b_on + white, in one pass (the sum a filled acc plus the draws would give).
+      // acc = b_on + white, in one pass (the sum a filled acc plus the draws would give); white
+      // noise alone goes straight into y, the same sum without the pass through acc.
+      const bool alone = B <= 0.0 && K <= 0.0;
       if (noise_scaled) {
         const double cu = ns.noise_orientation_coeff(i) / units::kStandardGravity_mps2;
         const double ct = ns.noise_temperature_coeff_per_K(i);
         for (std::size_t j = 0; j < n_an; ++j)
           acc[j] = b_on(i) + w[j] * (1.0 + cu * std::abs(u[j](i)) + ct * (theta[j] - p.det.theta0_c));
+      } else if (alone) {
+        for (std::size_t j = 0; j < n_an; ++j) y[j](i) += b_on(i) + w[j];
+        continue;
       } else {
         for (std::size_t j = 0; j < n_an; ++j) acc[j] = b_on(i) + w[j];
       }
