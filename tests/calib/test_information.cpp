@@ -49,6 +49,12 @@ TEST(Information, TheCholeskyShortcutProvesWhatItClaims) {
         if (!inv) continue;
         ++answered;
         EXPECT_GT(lmin, rel_tol * lmax) << q << " " << kappa;
+        // The eigen-decomposition's inverse, which it replaces, to the last digits κ·ε allow.
+        const Eigen::MatrixXd by_eigen =
+            es.eigenvectors() * es.eigenvalues().cwiseInverse().asDiagonal() * es.eigenvectors().transpose();
+        EXPECT_LT((*inv - by_eigen).cwiseAbs().maxCoeff(),
+                  1e-14 * q * (lmax / lmin) * by_eigen.cwiseAbs().maxCoeff())
+            << q << " " << kappa;
         const Eigen::MatrixXd I = S * *inv;
         // Backward-stable Cholesky: the residual of S S⁻¹ grows like κ · ε.
         EXPECT_LT((I - Eigen::MatrixXd::Identity(q, q)).cwiseAbs().maxCoeff(), 1e-14 * q * lmax / lmin)
