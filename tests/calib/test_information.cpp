@@ -1,15 +1,13 @@
-// The Cholesky shortcut for well-conditioned information matrices: it proves what it claims, and
-// skipping the eigen-decomposition changes nothing but the condition number left out.
+// The Cholesky shortcut for well-conditioned information matrices proves what it claims
+// (test_observability.cpp: fits that use it differ only by the condition number left out).
 #include <gmock/gmock.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Eigenvalues>
 #include <cmath>
 
-#include "accelbench/calib/calibrate.hpp"
 #include "accelbench/calib/information.hpp"
 #include "accelbench/model/rng.hpp"
-#include "synth.hpp"
 
 namespace accelbench::calib {
 namespace {
@@ -67,46 +65,6 @@ TEST(Information, TheCholeskyShortcutProvesWhatItClaims) {
   EXPECT_FALSE(inverse_if_well_conditioned(N, rel_tol));
   EXPECT_FALSE(inverse_if_well_conditioned(Eigen::MatrixXd(0, 0), rel_tol));
   EXPECT_FALSE(inverse_if_well_conditioned(Eigen::MatrixXd::Identity(3, 4), rel_tol));
-}
-
-CalibInput table(const std::vector<Vec3>& dirs, bool diagnostics) {
-  CalibInput in =
-      test::noisy_table(model::linear_part(test::linear_sensor()), dirs, 1e-3 * test::kG, 500, 9, 0, true);
-  in.diagnostics = diagnostics;
-  return in;
-}
-
-std::string error_of(const std::string& method, const CalibInput& in) {
-  try {
-    estimate(method, in);
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return "(no error)";
-}
-
-// A fit without its diagnostics (as a study runs it) refuses the same schedules with the same
-// message, gives the same estimate bit for bit, and leaves only the condition number out.
-TEST(Information, WithoutTheDiagnosticsOnlyTheConditionNumberIsLeftOut) {
-  std::vector<Vec3> plane;
-  for (int k = 0; k < 8; ++k) plane.emplace_back(std::cos(0.785 * k), std::sin(0.785 * k), 0.0);
-  for (const std::string method : {"known_pose", "orientation_free"}) {
-    SCOPED_TRACE(method);
-    EXPECT_EQ(error_of(method, table(plane, true)), error_of(method, table(plane, false)));
-    EXPECT_THAT(error_of(method, table(plane, false)), ::testing::HasSubstr("undetermined"));
-    CalibInput with = table(test::dodecahedron(), true), without = table(test::dodecahedron(), false);
-    if (method == "orientation_free")
-      for (CalibInput* in : {&with, &without})
-        for (auto& p : in->poses) p.up_B.reset();
-    const Estimate a = estimate(method, with), b = estimate(method, without);
-    EXPECT_GT(a.observability.condition_number, 1.0);
-    EXPECT_TRUE(std::isfinite(a.observability.condition_number));
-    EXPECT_TRUE(std::isnan(b.observability.condition_number));
-    EXPECT_TRUE(a.observability.ok && b.observability.ok);
-    ASSERT_EQ(a.values.size(), b.values.size());
-    for (Eigen::Index j = 0; j < a.values.size(); ++j) EXPECT_EQ(a.values(j), b.values(j)) << a.names[j];
-    EXPECT_TRUE(a.covariance == b.covariance);
-  }
 }
 
 }  // namespace

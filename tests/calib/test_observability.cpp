@@ -47,6 +47,33 @@ std::vector<Vec3> in_xy_plane(int n) {
   return v;
 }
 
+// A fit without its diagnostics (as a study runs it) checks observability by a Cholesky factor
+// where that proves it (calib/information.hpp): it refuses the same schedules with the same
+// message, gives the same estimate bit for bit, and leaves only the condition number out.
+TEST(Observability, WithoutTheDiagnosticsOnlyTheConditionNumberIsLeftOut) {
+  for (const std::string method : {"known_pose", "orientation_free"}) {
+    SCOPED_TRACE(method);
+    const bool with_up = method == "known_pose";
+    const auto with_diagnostics = [&](const std::vector<Vec3>& dirs, bool diagnostics) {
+      CalibInput in = table(dirs, with_up);
+      in.diagnostics = diagnostics;
+      return in;
+    };
+    const std::string refused = error_of(method, with_diagnostics(in_xy_plane(8), false));
+    EXPECT_THAT(refused, HasSubstr("undetermined"));
+    EXPECT_EQ(refused, error_of(method, with_diagnostics(in_xy_plane(8), true)));
+    const Estimate a = estimate(method, with_diagnostics(test::dodecahedron(), true));
+    const Estimate b = estimate(method, with_diagnostics(test::dodecahedron(), false));
+    EXPECT_GT(a.observability.condition_number, 1.0);
+    EXPECT_TRUE(std::isfinite(a.observability.condition_number));
+    EXPECT_TRUE(std::isnan(b.observability.condition_number));
+    EXPECT_TRUE(a.observability.ok && b.observability.ok);
+    ASSERT_EQ(a.values.size(), b.values.size());
+    for (Eigen::Index j = 0; j < a.values.size(); ++j) EXPECT_EQ(a.values(j), b.values(j)) << a.names[j];
+    EXPECT_TRUE(a.covariance == b.covariance);
+  }
+}
+
 TEST(Observability, KnownPoseCoplanarNamesTheColumnAlongTheNormal) {
   const std::string m = error_of("known_pose", table(in_xy_plane(8)));
   EXPECT_THAT(m, AllOf(HasSubstr("M02"), HasSubstr("M12"), HasSubstr("M22"), HasSubstr("one plane"),
