@@ -3,6 +3,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
+#include <tuple>
 
 #include "accelbench/calib/diagnostics.hpp"
 #include "accelbench/calib/stats.hpp"
@@ -335,6 +336,17 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
   PMat SW = S;
   PCol gW = PCol::Zero(p);  // Σ over the flagged of X̃ᵀ r̃
   PCol delta = PCol::Zero(p);
+  // χ² and residual dof of the fit without the intervals out (first order: θ moved by delta).
+  const auto without_out = [&] {
+    double chi2 = 0.0;
+    int m = 0;
+    for (std::size_t k = 0; k < K; ++k) {
+      if (out[k]) continue;
+      chi2 += (R.rt[k] - R.Xt[k] * delta).squaredNorm();
+      m += static_cast<int>(R.rt[k].size());
+    }
+    return std::pair<double, int>{chi2, m - static_cast<int>(p)};
+  };
   for (std::size_t round = 0; round <= K / 4; ++round) {
     // Round 0 is the full fit, whose statistics the loop above has.
     PMat CW;
@@ -348,14 +360,7 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
     // that pose k itself inflates (a pose far off hides behind its own residual). So it is
     // divided by the noise estimated without it, (χ² − T_k) / (ν − dof_k), and T_k / dof_k is
     // F(dof_k, ν − dof_k); χ² and ν are those of the fit without the flagged intervals.
-    double chi2_round = 0.0;
-    int nu_round = -static_cast<int>(p);
-    if (!noise_known)
-      for (std::size_t k = 0; k < K; ++k) {
-        if (out[k]) continue;
-        chi2_round += (R.rt[k] - R.Xt[k] * delta).squaredNorm();
-        nu_round += static_cast<int>(R.rt[k].size());
-      }
+    const auto [chi2_round, nu_round] = noise_known ? std::pair<double, int>{0.0, 0} : without_out();
     std::size_t worst = K;
     for (std::size_t k = 0; k < K; ++k) {
       if (out[k]) continue;
@@ -395,15 +400,7 @@ void diagnose(Estimate& e, const LinearisedFit& f, bool noise_known) {
   }
   if (!D.flagged.empty()) {
     // χ² of the fit without the flagged intervals (first order), on its own dof.
-    double chi2 = 0.0;
-    int m = 0;
-    for (std::size_t k = 0; k < K; ++k) {
-      if (out[k]) continue;
-      chi2 += (R.rt[k] - R.Xt[k] * delta).squaredNorm();
-      m += static_cast<int>(R.rt[k].size());
-    }
-    D.chi2_without_flagged = chi2;
-    D.dof_without_flagged = m - static_cast<int>(p);
+    std::tie(D.chi2_without_flagged, D.dof_without_flagged) = without_out();
   }
 
   if (e.misfit && e.dof > 2) {

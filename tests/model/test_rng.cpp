@@ -108,29 +108,24 @@ TEST(Rng, GoldenValues) {
   EXPECT_EQ(n2, 0x1.0ce98aeb9818p+0);
   EXPECT_EQ(v0, 0x1.250bf6c0fe128p-4);
   // And a million normals, about 15,000 of them through the wedge test or the tail: FNV-1a over
-  // their bits, the same drawn by fill_normal in blocks of 777 and by normal() one at a time.
+  // their bytes, the same drawn by fill_normal in blocks of 777 and by normal() one at a time.
   const auto hash_of = [](bool blocks) {
     RandomStream s(1, 0, "golden-million", 0);
-    std::uint64_t h = 1469598103934665603ULL;
-    std::vector<double> block(777);
-    for (std::size_t done = 0; done < 1'000'000; done += block.size()) {
-      const std::size_t n = std::min<std::size_t>(block.size(), 1'000'000 - done);
+    std::vector<double> x(1'000'000);
+    for (std::size_t done = 0; done < x.size(); done += 777) {
+      const std::size_t n = std::min<std::size_t>(777, x.size() - done);
       if (blocks)
-        s.fill_normal(block.data(), n);
+        s.fill_normal(x.data() + done, n);
       else
-        for (std::size_t k = 0; k < n; ++k) block[k] = s.normal();
-      for (std::size_t k = 0; k < n; ++k) {
-        std::uint64_t b;
-        std::memcpy(&b, &block[k], sizeof b);
-        for (int i = 0; i < 8; ++i) h = (h ^ ((b >> (8 * i)) & 255u)) * 1099511628211ULL;
-      }
+        for (std::size_t k = 0; k < n; ++k) x[done + k] = s.normal();
     }
-    return h;
+    return accelbench::model::fnv1a64(
+        std::string_view(reinterpret_cast<const char*>(x.data()), x.size() * sizeof(double)));
   };
   const std::uint64_t h = hash_of(true);
   if (std::getenv("ACCELBENCH_PRINT_GOLDEN")) std::printf("%#llxULL\n", static_cast<unsigned long long>(h));
   EXPECT_EQ(h, hash_of(false));
-  EXPECT_EQ(h, 0x18a64da43bf46483ULL);
+  EXPECT_EQ(h, 0x36f900cf3ed65675ULL);
 }
 
 // The ziggurat's tables (generated, ziggurat_tables.hpp) are what they say: edges falling from
